@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(phdlab VERSION 0.1.0 LANGUAGES C CXX)
+
+# PHD Lab: Proportional-and-Hysteretic-Damping impedance control explorer.
+# One library per top-level folder; dependencies are explicit below and in each folder.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(PHDLAB_BUILD_TESTS "Build GoogleTest tests and benchmarks" ON)
+
+# Warnings apply to our targets only (not to third-party headers, which are SYSTEM).
+add_library(phd_warnings INTERFACE)
+target_compile_options(phd_warnings INTERFACE -Wall -Wextra)
+
+# Data root: shipped experiments/ and assets/ are found here unless PHDLAB_DATA_DIR is set at run time.
+set(PHDLAB_SOURCE_DATA_DIR ${CMAKE_SOURCE_DIR})
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+find_package(assimp REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(DART REQUIRED COMPONENTS utils-urdf CONFIG)
+find_package(ALGLIB REQUIRED CONFIG)
+add_library(phd_alglib INTERFACE)
+target_include_directories(phd_alglib SYSTEM INTERFACE ${ALGLIB_INCLUDE_DIRS})
+target_link_libraries(phd_alglib INTERFACE ${ALGLIB_LIB})
+
+add_subdirectory(controllers)
+add_subdirectory(physics)
+add_subdirectory(render)
+add_subdirectory(experiments)
+add_subdirectory(app)
+
+if(PHDLAB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,362 @@
+#include "physics/robot_model.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "physics/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace phd::physics {
+namespace {
+
+// Collects urdfdom's console_bridge messages so that a parse failure becomes one line of ours.
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+Eigen::Isometry3d to_iso(const urdf::Pose& p) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  t.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized().toRotationMatrix();
+  return t;
+}
+
+std::string resolve_mesh_path(const std::string& urdf_path, const std::string& filename) {
+  std::string f = filename;
+  const std::string file_prefix = "file://";
+  const std::string package_prefix = "package://";
+  if (f.rfind(file_prefix, 0) == 0) return f.substr(file_prefix.size());
+  const fs::path base = fs::path(urdf_path).parent_path();
+  if (f.rfind(package_prefix, 0) == 0) {
+    // package://<pkg>/<rest>: resolved as <rest> relative to the URDF's folder, then its parent.
+    std::string rest = f.substr(package_prefix.size());
+    const auto slash = rest.find('/');
+    rest = slash == std::string::npos ? rest : rest.substr(slash + 1);
+    for (const fs::path& root : {base, base.parent_path()}) {
+      if (fs::exists(root / rest)) return (root / rest).string();
+    }
+    return (base / rest).string();
+  }
+  if (fs::path(f).is_absolute()) return f;
+  return (base / f).string();
+}
+
+Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& urdf_path,
+                          const std::string& where, bool load_meshes) {
+  if (!g) throw InputError(urdf_path + ": " + where + ": missing <geometry>");
+  Geometry out;
+  switch (g->type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(*g);
+      out.kind = Geometry::Kind::Box;
+      out.box_size_m = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      if ((out.box_size_m.array() <= 0.0).any()) {
+        throw InputError(urdf_path + ": " + where + ": <box size> must be positive");
+      }
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(*g);
+      out.kind = Geometry::Kind::Cylinder;
+      out.radius_m = c.radius;
+      out.length_m = c.length;
+      if (!(c.radius > 0.0 && c.length > 0.0)) {
+        throw InputError(urdf_path + ": " + where + ": <cylinder> radius and length must be positive");
+      }
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& s = static_cast<const urdf::Sphere&>(*g);
+      out.kind = Geometry::Kind::Sphere;
+      out.radius_m = s.radius;
+      if (!(s.radius > 0.0)) throw InputError(urdf_path + ": " + where + ": <sphere radius> must be positive");
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(*g);
+      out.kind = Geometry::Kind::Mesh;
+      out.mesh_path = resolve_mesh_path(urdf_path, m.filename);
+      out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      if (!fs::exists(out.mesh_path)) {
+        throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "' not found (looked for " +
+                         out.mesh_path + ")");
+      }
+      if (load_meshes) {
+        try {
+          out.mesh = load_mesh(out.mesh_path);
+        } catch (const InputError& e) {
+          throw InputError(urdf_path + ": " + where + ": " + e.what());
+        }
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+void check_inertial(const Inertial& in, const std::string& urdf_path, const std::string& link) {
+  const std::string where = urdf_path + ": link '" + link + "' <inertial>: ";
+  if (!std::isfinite(in.mass_kg) || in.mass_kg < 0.0) {
+    throw InputError(where + "<mass value> must be a finite number >= 0, got " + std::to_string(in.mass_kg));
+  }
+  if (!in.inertia_kgm2.allFinite()) throw InputError(where + "<inertia> has a non-finite entry");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(in.inertia_kgm2);
+  const Eigen::Vector3d ev = eig.eigenvalues();
+  const double scale = std::max(1e-12, ev.cwiseAbs().maxCoeff());
+  if (ev.minCoeff() < -1e-9 * scale) throw InputError(where + "<inertia> is not positive semi-definite");
+  // Principal moments of a real body obey the triangle inequality.
+  if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-6)) {
+    throw InputError(where + "<inertia> violates the triangle inequality of principal moments");
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path + ": mesh file not found");
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
+                aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  if (scene == nullptr || scene->mNumMeshes == 0) {
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "no triangle mesh in the file";
+    throw InputError(path + ": cannot read mesh: " + why);
+  }
+  auto mesh = std::make_shared<MeshData>();
+  mesh->path = path;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    MeshData::Part part;
+    part.positions.reserve(am->mNumVertices);
+    part.normals.reserve(am->mNumVertices);
+    for (unsigned v = 0; v < am->mNumVertices; ++v) {
+      const aiVector3D& p = am->mVertices[v];
+      part.positions.emplace_back(p.x, p.y, p.z);
+      mesh->bounds.extend(part.positions.back());
+      const aiVector3D n = am->HasNormals() ? am->mNormals[v] : aiVector3D(0, 0, 1);
+      part.normals.emplace_back(Eigen::Vector3f(n.x, n.y, n.z).normalized());
+    }
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k) part.indices.push_back(face.mIndices[k]);
+    }
+    if (am->mMaterialIndex < scene->mNumMaterials) {
+      aiColor4D c;
+      if (scene->mMaterials[am->mMaterialIndex]->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) {
+        part.diffuse_rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a);
+        part.has_material_color = true;
+      }
+    }
+    if (!part.indices.empty()) mesh->parts.push_back(std::move(part));
+  }
+  if (mesh->parts.empty()) throw InputError(path + ": cannot read mesh: no triangles in the file");
+  return mesh;
+}
+
+int RobotModel::link_index(const std::string& n) const {
+  for (size_t i = 0; i < links.size(); ++i) {
+    if (links[i].name == n) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+int RobotModel::joint_index(const std::string& n) const {
+  for (size_t i = 0; i < joints.size(); ++i) {
+    if (joints[i].name == n) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+namespace {
+template <class Items>
+std::string names_of(const Items& items) {
+  std::string s;
+  for (const auto& it : items) s += (s.empty() ? "" : ", ") + it.name;
+  return s;
+}
+}  // namespace
+
+int RobotModel::require_link(const std::string& n, const std::string& what) const {
+  const int i = link_index(n);
+  if (i < 0) throw InputError(what + ": robot '" + name + "' has no link '" + n + "'; it has: " + names_of(links));
+  return i;
+}
+
+int RobotModel::require_joint(const std::string& n, const std::string& what) const {
+  const int i = joint_index(n);
+  if (i < 0) throw InputError(what + ": robot '" + name + "' has no joint '" + n + "'; it has: " + names_of(joints));
+  return i;
+}
+
+double RobotModel::total_mass_kg() const {
+  double m = 0.0;
+  for (const Link& l : links) m += l.inertial.mass_kg;
+  return m;
+}
+
+RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
+  std::ifstream file(path);
+  if (!file) throw InputError(path + ": cannot open URDF file");
+  std::stringstream buffer;
+  buffer << file.rdbuf();
+
+  CapturingHandler handler;
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(buffer.str());
+  console_bridge::restorePreviousOutputHandler();
+  if (!urdf_model) {
+    throw InputError(path + ": malformed URDF: " + (handler.first_error.empty() ? "parse failed" : handler.first_error));
+  }
+  const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
+  if (!root) throw InputError(path + ": malformed URDF: no root link");
+
+  RobotModel model;
+  model.name = urdf_model->getName();
+  model.source_path = path;
+  for (const auto& [link_name, mass] : options.link_mass_kg) {
+    if (!urdf_model->getLink(link_name)) {
+      throw InputError(path + ": mass override names link '" + link_name + "', which the URDF does not have");
+    }
+    if (!std::isfinite(mass) || mass < 0.0) {
+      throw InputError(path + ": mass override for link '" + link_name + "' must be >= 0 kg, got " + std::to_string(mass));
+    }
+  }
+
+  // Depth-first from the root; joints[j] is the parent joint of links[j + 1].
+  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit = [&](const urdf::LinkConstSharedPtr& ul,
+                                                                         int parent_joint) {
+    const int link_id = static_cast<int>(model.links.size());
+    model.links.emplace_back();
+    {
+      Link& link = model.links.back();
+      link.name = ul->name;
+      link.parent_joint = parent_joint;
+      if (ul->inertial) {
+        const auto& in = *ul->inertial;
+        link.inertial.mass_kg = in.mass;
+        link.inertial.link_from_com = to_iso(in.origin);
+        link.inertial.inertia_kgm2 << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      }
+      check_inertial(link.inertial, path, link.name);
+      if (auto it = options.link_mass_kg.find(link.name); it != options.link_mass_kg.end()) {
+        const double old_mass = link.inertial.mass_kg;
+        if (old_mass > 0.0) link.inertial.inertia_kgm2 *= it->second / old_mass;
+        link.inertial.mass_kg = it->second;
+      }
+      for (size_t v = 0; v < ul->visual_array.size(); ++v) {
+        const auto& uv = ul->visual_array[v];
+        VisualShape vis;
+        vis.geometry = convert_geometry(uv->geometry, path, "link '" + link.name + "' <visual> " + std::to_string(v),
+                                        options.load_meshes);
+        vis.link_from_shape = to_iso(uv->origin);
+        vis.material_name = uv->material_name;
+        if (uv->material) {
+          const auto& c = uv->material->color;
+          vis.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+          vis.has_color = true;
+        }
+        link.visuals.push_back(std::move(vis));
+      }
+      for (size_t c = 0; c < ul->collision_array.size(); ++c) {
+        const auto& uc = ul->collision_array[c];
+        CollisionShape col;
+        col.geometry = convert_geometry(uc->geometry, path, "link '" + link.name + "' <collision> " + std::to_string(c),
+                                        options.load_meshes);
+        col.link_from_shape = to_iso(uc->origin);
+        link.collisions.push_back(std::move(col));
+      }
+    }
+    for (const auto& uj : ul->child_joints) {
+      const int joint_id = static_cast<int>(model.joints.size());
+      model.joints.emplace_back();
+      model.links[link_id].child_joints.push_back(joint_id);
+      {
+        Joint& j = model.joints.back();
+        j.name = uj->name;
+        j.parent_link = link_id;
+        j.parent_from_joint = to_iso(uj->parent_to_joint_origin_transform);
+        const std::string where = path + ": joint '" + j.name + "': ";
+        switch (uj->type) {
+          case urdf::Joint::REVOLUTE: j.type = JointType::Revolute; break;
+          case urdf::Joint::CONTINUOUS: j.type = JointType::Continuous; break;
+          case urdf::Joint::PRISMATIC: j.type = JointType::Prismatic; break;
+          case urdf::Joint::FIXED: j.type = JointType::Fixed; break;
+          default:
+            throw InputError(where + "unsupported joint type (expected revolute, continuous, prismatic or fixed)");
+        }
+        if (j.moves()) {
+          const Eigen::Vector3d axis(uj->axis.x, uj->axis.y, uj->axis.z);
+          if (!(axis.norm() > 1e-9)) throw InputError(where + "<axis> must be non-zero");
+          j.axis = axis.normalized();
+          j.dof_index = model.num_dofs++;
+          model.dof_joints.push_back(joint_id);
+        }
+        if (uj->limits) {
+          j.effort_limit = uj->limits->effort;
+          j.velocity_limit = uj->limits->velocity;
+          if (j.type == JointType::Revolute || j.type == JointType::Prismatic) {
+            j.lower = uj->limits->lower;
+            j.upper = uj->limits->upper;
+            j.has_position_limits = j.lower < j.upper;
+            if (j.lower > j.upper) throw InputError(where + "<limit> lower must not exceed upper");
+          }
+          if (j.effort_limit < 0.0 || j.velocity_limit < 0.0) {
+            throw InputError(where + "<limit> effort and velocity must be >= 0");
+          }
+        }
+        if (uj->dynamics) {
+          j.damping = uj->dynamics->damping;
+          j.friction = uj->dynamics->friction;
+          if (j.damping < 0.0 || j.friction < 0.0) throw InputError(where + "<dynamics> damping and friction must be >= 0");
+        }
+      }
+      const auto child = urdf_model->getLink(uj->child_link_name);
+      if (!child) throw InputError(path + ": joint '" + uj->name + "': child link '" + uj->child_link_name + "' not found");
+      model.joints[joint_id].child_link = static_cast<int>(model.links.size());
+      visit(child, joint_id);
+    }
+  };
+  visit(root, -1);
+
+  for (size_t j = 0; j < model.joints.size(); ++j) {
+    const Link& child = model.links[model.joints[j].child_link];
+    if (model.joints[j].moves() && child.inertial.mass_kg <= 0.0) {
+      // A massless moving link gives a singular mass matrix; say so rather than let the engine blow up.
+      bool has_massive_descendant = false;
+      std::function<void(int)> scan = [&](int l) {
+        if (model.links[l].inertial.mass_kg > 0.0) has_massive_descendant = true;
+        for (int cj : model.links[l].child_joints) scan(model.joints[cj].child_link);
+      };
+      scan(model.joints[j].child_link);
+      if (!has_massive_descendant) {
+        throw InputError(path + ": link '" + child.name + "' moves on joint '" + model.joints[j].name +
+                         "' but has no mass: give it an <inertial>");
+      }
+    }
+  }
+  // Depth-first order makes joint j the parent of link j + 1: check the invariant stated in the header.
+  for (size_t j = 0; j < model.joints.size(); ++j) {
+    if (model.joints[j].child_link != static_cast<int>(j) + 1) throw std::logic_error("robot model ordering invariant");
+  }
+  return model;
+}
+
+}  // namespace phd::physics
