@@ -1,0 +1,119 @@
+#include "experiments/experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "physics/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace phd::exp {
+
+std::string data_dir() {
+  if (const char* env = std::getenv("PHDLAB_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  return PHDLAB_SOURCE_DATA_DIR;
+}
+
+std::vector<ExperimentInfo> list_experiments() {
+  std::vector<ExperimentInfo> out;
+  const fs::path dir = fs::path(data_dir()) / "experiments";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() != ".toml") continue;
+    ExperimentInfo info;
+    info.name = entry.path().stem().string();
+    info.path = entry.path().string();
+    try {
+      const toml::table t = toml::parse_file(info.path);
+      info.description = t["description"].value_or(std::string("(no description)"));
+    } catch (const toml::parse_error& e) {
+      info.description = "(malformed: " + std::string(e.description()) + ")";
+    }
+    out.push_back(info);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return out;
+}
+
+std::string resolve_experiment(const std::string& name_or_path) {
+  std::error_code ec;
+  if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".toml");
+  if (!looks_like_path) {
+    const fs::path shipped = fs::path(data_dir()) / "experiments" / (name_or_path + ".toml");
+    if (fs::is_regular_file(shipped, ec)) return shipped.string();
+  }
+  std::string names;
+  for (const auto& e : list_experiments()) names += (names.empty() ? "" : ", ") + e.name;
+  if (looks_like_path) throw InputError(name_or_path + ": cannot open experiment file");
+  throw InputError("unknown experiment '" + name_or_path + "': not a file and not a shipped experiment (shipped: " +
+                   names + ")");
+}
+
+std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path) {
+  const fs::path p(path);
+  std::error_code ec;
+  if (p.is_absolute()) {
+    if (!fs::exists(p, ec)) config.fail(key, "an existing file (" + path + " not found)");
+    return path;
+  }
+  const fs::path beside = fs::path(config.source()).parent_path() / p;
+  if (fs::exists(beside, ec)) return beside.string();
+  const fs::path in_data = fs::path(data_dir()) / p;
+  if (fs::exists(in_data, ec)) return in_data.string();
+  config.fail(key, "an existing file (looked for " + beside.string() + " and " + in_data.string() + ")");
+}
+
+namespace {
+
+std::string default_out_dir(const std::string& name) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  std::ostringstream s;
+  s << "runs/" << name << "-" << std::put_time(&tm, "%Y%m%d-%H%M%S");
+  return s.str();
+}
+
+}  // namespace
+
+RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& options) {
+  const std::string path = resolve_experiment(name_or_path);
+  std::vector<std::string> overrides = options.overrides;
+  if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));  // --seed wins over the file
+  Config config = Config::load_file(path, overrides);
+  const std::string name = config.get_string("name", fs::path(path).stem().string());
+  config.get_string("description", std::string());
+  const std::string kind = config.get_choice("kind", runner_kinds());
+  const std::int64_t seed = config.get_int("seed", 1);
+  if (seed < 0) config.fail("seed", "an integer >= 0");
+
+  std::unique_ptr<OutputDir> out;
+  if (options.write_outputs) out = std::make_unique<OutputDir>(options.out_dir.empty() ? default_out_dir(name) : options.out_dir);
+
+  Progress progress(name, options.progress);
+  RunContext ctx{config, out.get(), options, name, static_cast<std::uint64_t>(seed), progress};
+  find_runner(kind)(ctx);
+
+  RunOutcome outcome;
+  outcome.summary = nlohmann::json::object();
+  outcome.summary["experiment"] = name;
+  outcome.summary["kind"] = kind;
+  outcome.summary["seed"] = seed;
+  for (auto& [k, v] : ctx.summary.items()) outcome.summary[k] = v;
+  if (out) {
+    out->write_text("experiment.toml", config.resolved_toml());
+    out->write_text("summary.json", outcome.summary.dump(2) + "\n");
+    throw_if_interrupted();
+    out->commit();
+    outcome.out_dir = out->final_path();
+  }
+  return outcome;
+}
+
+}  // namespace phd::exp

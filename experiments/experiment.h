@@ -1,0 +1,68 @@
+// Running an experiment file end to end: resolve it, read it, dispatch on its `kind`, write the outputs.
+//
+//   phd::exp::RunOptions opt;  opt.overrides = {"controller.phd.beta=0.3"};
+//   phd::exp::RunOutcome r = phd::exp::run_experiment("rod_chirp", opt);   // r.summary is summary.json
+//
+// Every experiment file has the top-level keys  name, description, kind, seed.
+// Outputs in the run directory: experiment.toml (resolved), summary.json, per-case folders.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiments/config.h"
+#include "experiments/output.h"
+
+namespace phd::exp {
+
+// Root of the shipped experiments/ and assets/: $PHDLAB_DATA_DIR, else the source tree it was built from.
+std::string data_dir();
+// An experiment name ("rod_chirp") or a path to a TOML file. Throws InputError listing shipped names.
+std::string resolve_experiment(const std::string& name_or_path);
+// A path from an experiment file: absolute; else relative to the experiment file's folder if it exists
+// there; else relative to data_dir(). Throws InputError naming the key when nothing exists.
+std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path);
+
+struct ExperimentInfo {
+  std::string name, description, path;
+};
+std::vector<ExperimentInfo> list_experiments();
+
+struct RunOptions {
+  std::vector<std::string> overrides;     // "dotted.key=value"
+  std::optional<std::uint64_t> seed;      // overrides the file's seed
+  std::string out_dir;                    // empty: runs/<name>-<timestamp>
+  bool progress = true;                   // progress line on stderr for runs over a second
+  bool figures = true;                    // figures/*.png and *.svg
+  bool video = false;                     // video.mp4
+  bool write_outputs = true;              // false: compute the summary only (benchmarks, tests)
+};
+
+struct RunOutcome {
+  std::string out_dir;                    // where the results are (empty when write_outputs is false)
+  nlohmann::json summary;
+};
+
+// What a runner gets: the experiment file (top-level keys already read), the output directory, options.
+struct RunContext {
+  Config& config;
+  OutputDir* out;                         // null when outputs are not written
+  const RunOptions& options;
+  std::string name;
+  std::uint64_t seed = 0;
+  Progress& progress;
+  nlohmann::json summary = nlohmann::json::object();  // the runner fills "cases" and anything else
+};
+
+using Runner = void (*)(RunContext&);
+// The runner for an experiment kind ("rod", ...), or null. Defined in registry.cc.
+Runner find_runner(const std::string& kind);
+std::vector<std::string> runner_kinds();
+
+// Throws InputError (exit 2) for bad input and SimulationError (exit 3) when a simulation fails.
+RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& options);
+
+}  // namespace phd::exp

@@ -1,0 +1,565 @@
+#include "experiments/rod_experiment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "physics/errors.h"
+#include "physics/single_dof.h"
+#include "physics/world.h"
+
+namespace phd::exp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const std::vector<std::string> kLawTypes{"pd", "phd", "hyperbola", "reid"};
+
+struct ControllerSpec {
+  ctrl::JointImpedance law;
+  bool match = false;           // PD: b = "match"
+  std::string match_to;         // PD: controller whose FRF PD is synced to
+  bool matched_stiffness = false;  // PHD: k = k_PD / (1 - beta), eq. 26
+  std::string matched_to;       // PHD: the PD controller giving k_PD
+};
+
+double read_beta(Config& c, const std::string& p, double def) {
+  if (c.has(p + ".epsilon")) {
+    if (c.has(p + ".beta")) c.fail(p + ".beta", "either beta or epsilon, not both");
+    const double eps = c.get_double(p + ".epsilon");
+    if (!(eps > -1.0 && eps <= 1.0)) c.fail(p + ".epsilon", "a number in (-1, 1]");
+    const double beta = ctrl::beta_from_epsilon(eps);
+    if (!(beta < 1.0)) c.fail(p + ".epsilon", "a number in (0, 1] (epsilon <= 0 gives beta >= 1: no proactive stiffness)");
+    return beta;
+  }
+  const double beta = c.get_double(p + ".beta", def);
+  if (!(beta >= 0.0 && beta < 1.0)) c.fail(p + ".beta", "a number in [0, 1)");
+  return beta;
+}
+
+ControllerSpec read_controller(Config& c, const std::string& name) {
+  const std::string p = "controller." + name;
+  if (!c.has(p)) c.fail(p, "a [" + p + "] table for the controller listed in cases.controllers");
+  const bool known = std::find(kLawTypes.begin(), kLawTypes.end(), name) != kLawTypes.end();
+  const std::string type = c.get_choice(p + ".type", kLawTypes, known ? std::optional<std::string>(name) : std::nullopt);
+  ControllerSpec s;
+  if (type == "pd") {
+    s.law.type = ctrl::ImpedanceType::Pd;
+    s.law.pd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    const auto b = c.get_double_or_string(p + ".b", std::string("match"));
+    if (std::holds_alternative<std::string>(b)) {
+      if (std::get<std::string>(b) != "match") c.fail(p + ".b", "a number >= 0 (N m s/rad) or \"match\"");
+      s.match = true;
+      s.match_to = c.get_string(p + ".match_to", std::string("phd"));
+    } else {
+      s.law.pd.b_Nms_per_rad = std::get<double>(b);
+      if (s.law.pd.b_Nms_per_rad < 0.0) c.fail(p + ".b", "a number >= 0 (N m s/rad) or \"match\"");
+    }
+  } else if (type == "phd") {
+    s.law.type = ctrl::ImpedanceType::Phd;
+    const std::string stiffness = c.get_choice(p + ".stiffness", {"k", "matched"}, std::string("k"));
+    s.law.phd.beta = read_beta(c, p, 0.3);
+    if (stiffness == "matched") {
+      s.matched_stiffness = true;
+      s.matched_to = c.get_string(p + ".matched_to", std::string("pd"));
+    } else {
+      s.law.phd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    }
+    s.law.phd.n_Nm = c.get_double_in(p + ".n", 0.0, 0.0, kInf);
+    s.law.phd.d_rad_s = c.get_double_in(p + ".d", 1e-3, 0.0, kInf);
+  } else if (type == "hyperbola") {
+    s.law.type = ctrl::ImpedanceType::Hyperbola;
+    s.law.hyperbola.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    s.law.hyperbola.beta = read_beta(c, p, 0.3);
+    s.law.hyperbola.lambda_Nm2 = c.get_double_in(p + ".lambda", 0.0, 0.0, kInf);
+  } else {
+    s.law.type = ctrl::ImpedanceType::Reid;
+    s.law.reid.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    s.law.reid.eta = c.get_double(p + ".eta", 0.6 / M_PI);
+    if (!(s.law.reid.eta >= 0.0 && s.law.reid.eta * M_PI / 2.0 < 1.0)) c.fail(p + ".eta", "a number in [0, 2/pi)");
+  }
+  return s;
+}
+
+std::string mass_label(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", m);
+  return buf;
+}
+
+}  // namespace
+
+RodSpec read_rod_spec(Config& c) {
+  RodSpec s;
+  s.dt_s = c.get_double_in("sim.dt_s", 1e-3, 1e-6, 1e-2);
+  s.duration_s = c.get_double_in("sim.duration_s", 60.0, 1e-3, 36000.0);
+  s.gravity_mps2 = c.get_double_in("sim.gravity_mps2", 9.81, 0.0, 100.0);
+  s.engine = c.get_choice("sim.engine", {"bullet", "rk4"}, std::string("bullet"));
+
+  s.urdf_path = resolve_data_path(c, "robot.urdf", c.get_string("robot.urdf", std::string("assets/rod/rod.urdf")));
+  s.tip_link = c.get_string("robot.tip_link", std::string("tip"));
+  const std::vector<double> masses = c.get_doubles("robot.tip_masses_kg", std::vector<double>{0.66, 4.56});
+  if (masses.empty()) c.fail("robot.tip_masses_kg", "at least one mass");
+  for (double m : masses) {
+    if (!(m > 0.0)) c.fail("robot.tip_masses_kg", "masses > 0 kg");
+  }
+
+  s.reference = c.get_choice("reference.type", {"constant", "step"}, std::string("constant"));
+  s.q_des_rad = c.get_double_in("reference.q_des_rad", 0.0, -M_PI, M_PI);
+  if (s.reference == "step") {
+    s.step_rad = c.get_double_in("reference.step_rad", 0.1, -1.0, 1.0);
+    s.step_time_s = c.get_double_in("reference.step_time_s", 0.5, 0.0, s.duration_s);
+  }
+
+  s.excitation = c.get_choice("excitation.type", {"chirp", "impulse", "none"}, std::string("chirp"));
+  if (s.excitation == "chirp") {
+    s.chirp.f0_hz = c.get_double_in("excitation.f0_hz", 0.05, 1e-4, kInf);
+    s.chirp.f1_hz = c.get_double_in("excitation.f1_hz", 5.0, 1e-4, 0.5 / s.dt_s);
+    if (!(s.chirp.f1_hz > s.chirp.f0_hz)) c.fail("excitation.f1_hz", "a frequency above excitation.f0_hz");
+    s.chirp.amplitude = c.get_double_in("excitation.amplitude_Nm", 0.5, 0.0, kInf);
+    s.chirp.start_s = c.get_double_in("excitation.start_s", 0.0, 0.0, s.duration_s);
+    s.chirp.duration_s =
+        c.get_double_in("excitation.duration_s", s.duration_s - s.chirp.start_s, 1e-3, s.duration_s - s.chirp.start_s);
+  } else if (s.excitation == "impulse") {
+    s.pulse.impulse = c.get_double("excitation.impulse_Nms", 0.05);
+    s.pulse.start_s = c.get_double_in("excitation.time_s", 0.5, 0.0, s.duration_s);
+    s.pulse.width_s = c.get_double_in("excitation.width_s", 0.01, s.dt_s, s.duration_s);
+  }
+
+  s.gravity_compensation = c.get_bool("gravity_compensation.enabled", true);
+  if (s.gravity_compensation) s.gcomp_mass_error = c.get_double_in("gravity_compensation.mass_error", 0.0, -1.0, 10.0);
+
+  s.q_sensor.noise_std = c.get_double_in("sensor.q_noise_rad", 0.0, 0.0, kInf);
+  s.q_sensor.quantum = c.get_double_in("sensor.q_quantum_rad", 0.0, 0.0, kInf);
+  s.qd_sensor.noise_std = c.get_double_in("sensor.qd_noise_rad_s", 0.0, 0.0, kInf);
+  s.filter_velocity = c.get_bool("filter.velocity", false);
+  s.filter_torque = c.get_bool("filter.torque", false);
+  if (s.filter_velocity || s.filter_torque) {
+    s.filter.cutoff_rad_s = c.get_double_in("filter.cutoff_rad_s", 120.0, 1e-3, M_PI / s.dt_s * 0.999);
+    s.filter.damping = c.get_double_in("filter.damping", 0.7071067811865476, 1e-3, 10.0);
+  }
+  s.torque_limit_Nm = c.get_double_in("actuator.torque_limit_Nm", 0.0, 0.0, kInf);
+
+  if (s.excitation == "chirp") {
+    const std::vector<double> band = c.get_doubles("analysis.fit_band_hz", std::vector<double>{0.1, 4.0});
+    if (band.size() != 2 || !(band[0] > 0.0 && band[1] > band[0])) {
+      c.fail("analysis.fit_band_hz", "[f_lo, f_hi] with 0 < f_lo < f_hi (Hz)");
+    }
+    s.fit_f_lo_hz = band[0];
+    s.fit_f_hi_hz = band[1];
+    s.loop_band = c.get_double_in("analysis.loop_band", 0.15, 0.01, 0.9);
+    s.loop_frequencies_hz = c.get_doubles("analysis.loop_frequencies_hz", s.loop_frequencies_hz);
+  }
+  s.write_timeseries = c.get_bool("output.timeseries", true);
+  s.decimate = static_cast<int>(c.get_int("output.decimate", 1));
+  if (s.decimate < 1) c.fail("output.decimate", "an integer >= 1");
+
+  // Controllers and cases.
+  std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
+  if (names.empty()) c.fail("cases.controllers", "at least one controller");
+  std::map<std::string, ControllerSpec> specs;
+  for (const std::string& n : names) {
+    if (specs.count(n)) c.fail("cases.controllers", "distinct names ('" + n + "' twice)");
+    specs[n] = read_controller(c, n);
+  }
+  for (auto& [n, sp] : specs) {
+    if (sp.matched_stiffness) {
+      auto it = specs.find(sp.matched_to);
+      if (it == specs.end() || it->second.law.type != ctrl::ImpedanceType::Pd) {
+        c.fail("controller." + n + ".matched_to", "the name of a PD controller listed in cases.controllers");
+      }
+      sp.law.phd.k_Nm_per_rad = ctrl::matched_phd_stiffness(it->second.law.pd.k_Nm_per_rad, sp.law.phd.beta);
+    }
+    if (sp.match) {
+      if (s.excitation != "chirp") c.fail("controller." + n + ".b", "a number: \"match\" needs excitation.type = \"chirp\"");
+      auto it = specs.find(sp.match_to);
+      if (it == specs.end() || it->second.match) {
+        c.fail("controller." + n + ".match_to", "a controller listed in cases.controllers with a fixed law");
+      }
+    }
+  }
+  for (const std::string& n : names) {
+    for (double m : masses) {
+      RodCase rc;
+      rc.controller = n;
+      rc.name = n + "_m" + mass_label(m) + "kg";
+      rc.law = specs[n].law;
+      rc.tip_mass_kg = m;
+      rc.match_pd_damping = specs[n].match;
+      rc.match_to = specs[n].match_to;
+      s.cases.push_back(rc);
+    }
+  }
+  return s;
+}
+
+std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg) {
+  physics::UrdfLoadOptions opt;
+  opt.link_mass_kg[spec.tip_link] = tip_mass_kg;
+  return std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
+}
+
+RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_ptr<const physics::RobotModel> model,
+                           std::uint64_t seed) {
+  const Eigen::Vector3d g(0.0, 0.0, -spec.gravity_mps2);
+  const physics::SingleDofDynamics truth = physics::single_dof_dynamics(*model, Eigen::Isometry3d::Identity(), g);
+  const physics::SingleDofDynamics predicted = physics::single_dof_dynamics(
+      *model, Eigen::Isometry3d::Identity(), g, {{spec.tip_link, 1.0 + spec.gcomp_mass_error}});
+  const int n = static_cast<int>(std::lround(spec.duration_s / spec.dt_s));
+
+  RodTrace tr;
+  tr.inertia_kgm2 = truth.inertia_kgm2;
+  for (auto* v : {&tr.t_s, &tr.q_rad, &tr.qd_rad_s, &tr.q_meas_rad, &tr.qd_meas_rad_s, &tr.q_des_rad, &tr.dq_rad,
+                  &tr.dqd_rad_s, &tr.tau_spring_Nm, &tr.tau_damping_Nm, &tr.tau_controller_Nm, &tr.tau_gcomp_Nm,
+                  &tr.tau_gravity_Nm, &tr.tau_chirp_Nm, &tr.tau_applied_Nm}) {
+    v->resize(n);
+  }
+
+  ctrl::SensorModel q_sensor(spec.q_sensor, seed * 2 + 0), qd_sensor(spec.qd_sensor, seed * 2 + 1);
+  ctrl::SecondOrderLowPass vel_filter, tau_filter;
+  if (spec.filter_velocity) vel_filter = ctrl::SecondOrderLowPass(spec.filter, spec.dt_s);
+  if (spec.filter_torque) tau_filter = ctrl::SecondOrderLowPass(spec.filter, spec.dt_s);
+
+  // Plant: Bullet, or the RK4 reference over the same equation of motion.
+  std::unique_ptr<physics::World> world;
+  std::unique_ptr<physics::Rk4SingleDof> rk4;
+  Eigen::VectorXd qv(1), qdv(1), tauv(1);
+  if (spec.engine == "bullet") {
+    physics::WorldOptions wo;
+    wo.dt_s = spec.dt_s;
+    wo.gravity_mps2 = g;
+    world = std::make_unique<physics::World>(wo);
+    physics::BodyOptions bo;
+    bo.fixed_base = true;
+    bo.collisions = false;  // nothing to touch: the rig stands alone
+    world->add_body(model, bo);
+    qv[0] = spec.q_des_rad;
+    qdv[0] = 0.0;
+    world->set_joint_state(0, qv, qdv);
+  } else {
+    rk4 = std::make_unique<physics::Rk4SingleDof>(truth);
+    rk4->q_rad = spec.q_des_rad;
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const double t = i * spec.dt_s;
+    double q, qd;
+    if (world) {
+      world->joint_positions(0, qv);
+      world->joint_velocities(0, qdv);
+      q = qv[0];
+      qd = qdv[0];
+    } else {
+      q = rk4->q_rad;
+      qd = rk4->qd_rad_s;
+    }
+    if (!std::isfinite(q) || !std::isfinite(qd) || std::abs(qd) > 1e3) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "case '%s': simulation diverged at t = %.3f s, joint '%s': q = %g rad, qd = %g rad/s",
+                    c.name.c_str(), t, model->joints[model->dof_joints[0]].name.c_str(), q, qd);
+      throw SimulationError(buf);
+    }
+    double q_meas = q_sensor.measure(q);
+    double qd_meas = qd_sensor.measure(qd);
+    if (spec.filter_velocity) qd_meas = vel_filter.step(qd_meas);
+    const double q_des = spec.reference == "step" && t >= spec.step_time_s ? spec.q_des_rad + spec.step_rad : spec.q_des_rad;
+    const double dq = q_des - q_meas, dqd = -qd_meas;
+    const ctrl::ImpedanceTorque law = c.law.torque(dq, dqd);
+    double tau_ctrl = law.total_Nm();
+    if (spec.filter_torque) tau_ctrl = tau_filter.step(tau_ctrl);
+    const double tau_gcomp = spec.gravity_compensation ? -predicted.gravity_torque_Nm(q_meas) : 0.0;
+    const double tau_ext = spec.excitation == "chirp" ? spec.chirp.value(t)
+                           : spec.excitation == "impulse" ? spec.pulse.value(t)
+                                                          : 0.0;
+    double tau = tau_ctrl + tau_gcomp + tau_ext;
+    if (spec.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec.torque_limit_Nm, spec.torque_limit_Nm);
+
+    tr.t_s[i] = t;
+    tr.q_rad[i] = q;
+    tr.qd_rad_s[i] = qd;
+    tr.q_meas_rad[i] = q_meas;
+    tr.qd_meas_rad_s[i] = qd_meas;
+    tr.q_des_rad[i] = q_des;
+    tr.dq_rad[i] = dq;
+    tr.dqd_rad_s[i] = dqd;
+    tr.tau_spring_Nm[i] = law.spring_Nm;
+    tr.tau_damping_Nm[i] = law.damping_Nm;
+    tr.tau_controller_Nm[i] = tau_ctrl;
+    tr.tau_gcomp_Nm[i] = tau_gcomp;
+    tr.tau_gravity_Nm[i] = truth.gravity_torque_Nm(q);
+    tr.tau_chirp_Nm[i] = tau_ext;
+    tr.tau_applied_Nm[i] = tau;
+
+    if (world) {
+      tauv[0] = tau;
+      world->set_joint_torques(0, tauv);
+      world->step();
+    } else {
+      rk4->step(spec.dt_s, tau);
+    }
+    if ((i & 4095) == 0) throw_if_interrupted();
+  }
+  return tr;
+}
+
+namespace {
+
+nlohmann::json law_json(const ctrl::JointImpedance& law) {
+  nlohmann::json j;
+  j["type"] = ctrl::to_string(law.type);
+  switch (law.type) {
+    case ctrl::ImpedanceType::Pd:
+      j["k_Nm_per_rad"] = law.pd.k_Nm_per_rad;
+      j["b_Nms_per_rad"] = law.pd.b_Nms_per_rad;
+      break;
+    case ctrl::ImpedanceType::Phd:
+      j["k_Nm_per_rad"] = law.phd.k_Nm_per_rad;
+      j["beta"] = law.phd.beta;
+      j["n_Nm"] = law.phd.n_Nm;
+      j["d_rad_s"] = law.phd.d_rad_s;
+      break;
+    case ctrl::ImpedanceType::Hyperbola:
+      j["k_Nm_per_rad"] = law.hyperbola.k_Nm_per_rad;
+      j["beta"] = law.hyperbola.beta;
+      j["lambda_Nm2"] = law.hyperbola.lambda_Nm2;
+      break;
+    case ctrl::ImpedanceType::Reid:
+      j["k_Nm_per_rad"] = law.reid.k_Nm_per_rad;
+      j["eta"] = law.reid.eta;
+      break;
+  }
+  return j;
+}
+
+double json_number(double v) { return std::isfinite(v) ? v : 0.0; }
+
+struct CaseResult {
+  RodTrace trace;
+  std::optional<Frf> frf;
+  std::optional<ComplexStiffnessFit> fit;
+  std::vector<LoopCycle> cycles;
+  double zeta_loop = std::numeric_limits<double>::quiet_NaN();
+  int loop_cycles_used = 0;
+};
+
+void write_case_files(const RodSpec& spec, const RodCase& c, const CaseResult& r, OutputDir& out) {
+  const RodTrace& t = r.trace;
+  if (spec.write_timeseries) {
+    CsvTable csv;
+    csv.add("t_s", t.t_s);
+    csv.add("q_rad", t.q_rad);
+    csv.add("qd_rad_s", t.qd_rad_s);
+    csv.add("q_meas_rad", t.q_meas_rad);
+    csv.add("qd_meas_rad_s", t.qd_meas_rad_s);
+    csv.add("q_des_rad", t.q_des_rad);
+    csv.add("dq_rad", t.dq_rad);
+    csv.add("dqd_rad_s", t.dqd_rad_s);
+    csv.add("tau_spring_Nm", t.tau_spring_Nm);
+    csv.add("tau_damping_Nm", t.tau_damping_Nm);
+    csv.add("tau_controller_Nm", t.tau_controller_Nm);
+    csv.add("tau_gcomp_Nm", t.tau_gcomp_Nm);
+    csv.add("tau_gravity_Nm", t.tau_gravity_Nm);
+    csv.add("tau_chirp_Nm", t.tau_chirp_Nm);
+    csv.add("tau_applied_Nm", t.tau_applied_Nm);
+    out.write_text(c.name + "/timeseries.csv", csv.to_string(spec.decimate));
+  }
+  if (r.frf) {
+    std::vector<double> f, mag, mag_db, phase, fit_mag, fit_phase;
+    for (size_t i = 0; i < r.frf->f_hz.size(); ++i) {
+      f.push_back(r.frf->f_hz[i]);
+      mag.push_back(std::abs(r.frf->h[i]));
+      mag_db.push_back(20.0 * std::log10(mag.back()));
+      phase.push_back(std::arg(r.frf->h[i]) * 180.0 / M_PI);
+      const std::complex<double> m = r.fit->model(f.back());
+      fit_mag.push_back(std::abs(m));
+      fit_phase.push_back(std::arg(m) * 180.0 / M_PI);
+    }
+    CsvTable csv;
+    csv.add("f_hz", f);
+    csv.add("mag_rad_per_Nm", mag);
+    csv.add("mag_db", mag_db);
+    csv.add("phase_deg", phase);
+    csv.add("fit_mag_rad_per_Nm", fit_mag);
+    csv.add("fit_phase_deg", fit_phase);
+    out.write_text(c.name + "/frf.csv", csv.to_string());
+
+    std::vector<double> cf, ce, ca, cz;
+    for (const LoopCycle& cy : r.cycles) {
+      cf.push_back(cy.f_hz);
+      ce.push_back(cy.energy_J);
+      ca.push_back(cy.amplitude_rad);
+      cz.push_back(cy.zeta);
+    }
+    CsvTable cyc;
+    cyc.add("f_hz", cf);
+    cyc.add("energy_J", ce);
+    cyc.add("amplitude_rad", ca);
+    cyc.add("zeta", cz);
+    out.write_text(c.name + "/cycles.csv", cyc.to_string());
+  }
+}
+
+// The single loop nearest each requested frequency (and the resonance), for Fig. 6 d-f.
+nlohmann::json loops_json(const RodSpec& spec, const CaseResult& r, double f_res, OutputDir* out, const RodCase& c) {
+  nlohmann::json loops = nlohmann::json::array();
+  if (r.cycles.empty()) return loops;
+  std::vector<std::pair<std::string, double>> wanted;
+  for (double f : spec.loop_frequencies_hz) wanted.emplace_back(f < f_res ? "low" : "high", f);
+  wanted.emplace_back("resonance", f_res);
+  std::sort(wanted.begin(), wanted.end(), [](auto& a, auto& b) { return a.second < b.second; });
+  std::string csv = "band,f_hz,t_s,dq_rad,tau_controller_Nm\n";
+  char buf[160];
+  for (const auto& [label, f] : wanted) {
+    const LoopCycle* best = &r.cycles.front();
+    for (const LoopCycle& cy : r.cycles) {
+      if (std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
+    }
+    loops.push_back({{"band", label}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
+                     {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}});
+    for (int i = best->begin; i < best->end; ++i) {
+      std::snprintf(buf, sizeof buf, "%s,%.6g,%.6f,%.9g,%.9g\n", label.c_str(), best->f_hz, r.trace.t_s[i],
+                    r.trace.dq_rad[i], r.trace.tau_controller_Nm[i]);
+      csv += buf;
+    }
+  }
+  if (out) out->write_text(c.name + "/loops.csv", csv);
+  return loops;
+}
+
+}  // namespace
+
+void run_rod_experiment(RunContext& ctx) {
+  RodSpec spec = read_rod_spec(ctx.config);
+  ctx.config.check_unknown_keys();
+
+  std::map<double, std::shared_ptr<const physics::RobotModel>> models;
+  for (const RodCase& c : spec.cases) {
+    if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(spec, c.tip_mass_kg);
+  }
+  const double first_mass = spec.cases.front().tip_mass_kg;
+
+  std::vector<CaseResult> results(spec.cases.size());
+  const Chirp& chirp = spec.chirp;
+  auto simulate = [&](size_t i) {
+    RodCase& c = spec.cases[i];
+    ctx.progress.update(static_cast<double>(i) / spec.cases.size(), "case " + c.name);
+    CaseResult& r = results[i];
+    r.trace = simulate_rod_case(spec, c, models[c.tip_mass_kg], ctx.seed * 1000 + i);
+    if (spec.excitation == "chirp") {
+      std::vector<double> disp(r.trace.q_meas_rad.size());
+      for (size_t k = 0; k < disp.size(); ++k) disp[k] = r.trace.q_meas_rad[k] - r.trace.q_des_rad[k];
+      r.frf = compute_frf(r.trace.tau_chirp_Nm, disp, spec.dt_s, chirp.f0_hz, chirp.f1_hz);
+      r.fit = fit_complex_stiffness(*r.frf, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
+      r.cycles = chirp_cycles(chirp, spec.dt_s, r.trace.dq_rad, r.trace.tau_controller_Nm,
+                              c.law.stiffness_Nm_per_rad());
+      // Eq. 14 on the loops the rod really made near its natural frequency (its own cycles, not the
+      // chirp's: a lightly damped rod keeps ringing at f_n while the sweep moves on).
+      double peak = 0.0;
+      for (double v : r.trace.dq_rad) peak = std::max(peak, std::abs(v));
+      const std::vector<LoopCycle> own = response_cycles(spec.dt_s, r.trace.dq_rad, r.trace.tau_controller_Nm,
+                                                         c.law.stiffness_Nm_per_rad(), 0.05 * peak);
+      r.zeta_loop = loop_zeta(own, r.fit->natural_frequency_hz(), spec.loop_band, 0.5, &r.loop_cycles_used);
+    }
+  };
+  // Fixed laws first; PD "match" cases then take b from their target's FRF at the first tip mass.
+  for (size_t i = 0; i < spec.cases.size(); ++i) {
+    if (!spec.cases[i].match_pd_damping) simulate(i);
+  }
+  for (size_t i = 0; i < spec.cases.size(); ++i) {
+    RodCase& c = spec.cases[i];
+    if (!c.match_pd_damping) continue;
+    size_t target = spec.cases.size();
+    for (size_t j = 0; j < spec.cases.size(); ++j) {
+      if (spec.cases[j].controller == c.match_to && spec.cases[j].tip_mass_kg == first_mass) target = j;
+    }
+    if (target == spec.cases.size() || !results[target].frf) throw std::logic_error("PD match target missing");
+    const double J1 = results[target].trace.inertia_kgm2;
+    c.law.pd.b_Nms_per_rad =
+        match_pd_damping(*results[target].frf, c.law.pd.k_Nm_per_rad, J1, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
+    simulate(i);
+  }
+  ctx.progress.update(1.0, "analysis and outputs");
+
+  nlohmann::json cases = nlohmann::json::array();
+  for (size_t i = 0; i < spec.cases.size(); ++i) {
+    const RodCase& c = spec.cases[i];
+    const CaseResult& r = results[i];
+    nlohmann::json j;
+    j["name"] = c.name;
+    j["controller"] = c.controller;
+    j["controller_type"] = ctrl::to_string(c.law.type);
+    j["law"] = law_json(c.law);
+    if (c.match_pd_damping) j["law"]["b_matched_to"] = c.match_to;
+    j["tip_mass_kg"] = c.tip_mass_kg;
+    j["inertia_kgm2"] = r.trace.inertia_kgm2;
+    j["nominal_zeta"] = c.law.nominal_zeta(r.trace.inertia_kgm2);
+    j["model_natural_frequency_hz"] = std::sqrt(c.law.stiffness_Nm_per_rad() / r.trace.inertia_kgm2) / (2.0 * M_PI);
+    double max_q = 0.0, max_tau = 0.0;
+    for (size_t k = 0; k < r.trace.q_rad.size(); ++k) {
+      max_q = std::max(max_q, std::abs(r.trace.q_rad[k] - spec.q_des_rad));
+      max_tau = std::max(max_tau, std::abs(r.trace.tau_applied_Nm[k]));
+    }
+    j["max_abs_displacement_rad"] = max_q;
+    j["max_abs_torque_Nm"] = max_tau;
+    if (r.fit) {
+      const ComplexStiffnessFit& f = *r.fit;
+      j["zeta_frf"] = f.zeta();
+      j["zeta_loop"] = json_number(r.zeta_loop);
+      j["loop_cycles_used"] = r.loop_cycles_used;
+      j["fit"] = {{"k", f.k},
+                  {"J", f.J},
+                  {"b", f.b},
+                  {"h", f.h},
+                  {"units", "k, h: N m/rad; J: kg m^2; b: N m s/rad"},
+                  {"zeta_msd", f.zeta_msd()},
+                  {"zeta_hysteretic", f.zeta_hysteretic()},
+                  {"natural_frequency_hz", f.natural_frequency_hz()},
+                  {"rms_log_error", f.rms_log_error},
+                  {"bins", f.bins},
+                  {"band_hz", {spec.fit_f_lo_hz, spec.fit_f_hi_hz}}};
+      j["frf"] = {{"band_hz", {r.frf->f_lo_hz, r.frf->f_hi_hz}},
+                  {"resolution_hz", r.frf->resolution_hz},
+                  {"bins", r.frf->f_hz.size()}};
+      j["loops"] = loops_json(spec, r, f.natural_frequency_hz(), ctx.out, c);
+    }
+    if (spec.reference == "step") {
+      const StepMetrics m = step_metrics(r.trace.q_rad, spec.dt_s, spec.step_time_s, spec.q_des_rad,
+                                         spec.q_des_rad + spec.step_rad);
+      j["step"] = {{"overshoot_pct", m.overshoot_pct},
+                   {"rise_time_s", json_number(m.rise_time_s)},
+                   {"settling_time_s", json_number(m.settling_time_s)},
+                   {"peak_time_s", m.peak_time_s},
+                   {"final_error_rad", m.final_error}};
+    }
+    if (spec.excitation == "impulse") {
+      const ImpulseMetrics m = impulse_metrics(r.trace.q_rad, spec.dt_s, spec.pulse.start_s, spec.q_des_rad);
+      j["impulse"] = {{"peak_rad", m.peak},
+                      {"peak_time_s", m.peak_time_s},
+                      {"overshoot", m.overshoot},
+                      {"settling_time_s", m.settling_time_s}};
+    }
+    cases.push_back(j);
+    if (ctx.out) write_case_files(spec, c, r, *ctx.out);
+  }
+  ctx.summary["cases"] = cases;
+
+  // Inertia sensitivity per controller: zeta at the last tip mass over zeta at the first.
+  if (spec.excitation == "chirp") {
+    nlohmann::json cmp = nlohmann::json::object();
+    for (size_t i = 0; i < spec.cases.size(); ++i) {
+      for (size_t j = i + 1; j < spec.cases.size(); ++j) {
+        const RodCase &a = spec.cases[i], &b = spec.cases[j];
+        if (a.controller != b.controller || a.tip_mass_kg != first_mass) continue;
+        const double J1 = results[i].trace.inertia_kgm2, J2 = results[j].trace.inertia_kgm2;
+        cmp[a.controller] = {{"tip_masses_kg", {a.tip_mass_kg, b.tip_mass_kg}},
+                             {"zeta_frf_ratio", results[j].fit->zeta() / results[i].fit->zeta()},
+                             {"zeta_loop_ratio", json_number(results[j].zeta_loop / results[i].zeta_loop)},
+                             {"sqrt_J1_over_J2", std::sqrt(J1 / J2)}};
+      }
+    }
+    ctx.summary["inertia_sensitivity"] = cmp;
+  }
+}
+
+}  // namespace phd::exp

@@ -1,0 +1,54 @@
+// Closed-form dynamics of a fixed-base robot with one moving joint (the rod rig), and the reference
+// integrator used to check Bullet.
+//
+// Everything downstream of the joint is one rigid body (fixed joints only), so, with q the joint angle,
+//   J qdd = tau_g(q) + tau                         (eq. 11/12 of the paper, tau = all applied torques)
+//   J      = sum over links of (I_com + m (|r|^2 I - r r')) projected on the axis   [kg m^2]
+//   tau_g  = axis . (c(q) x m g)                   c(q): composite COM relative to the joint, world frame
+#pragma once
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <map>
+#include <string>
+
+#include "physics/robot_model.h"
+
+namespace phd::physics {
+
+struct SingleDofDynamics {
+  double inertia_kgm2 = 0.0;                        // J about the joint axis
+  double mass_kg = 0.0;                             // moving mass
+  Eigen::Vector3d com_joint_m = Eigen::Vector3d::Zero();  // composite COM in the joint frame at q = 0
+  Eigen::Vector3d axis_joint = Eigen::Vector3d::UnitY();   // unit axis, joint frame
+  Eigen::Matrix3d world_from_joint0 = Eigen::Matrix3d::Identity();  // rotation of the joint frame at q = 0
+  Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};
+
+  // Gravity torque about the joint at angle q [N m].
+  double gravity_torque_Nm(double q_rad) const;
+};
+
+// Throws InputError unless the model has exactly one moving joint that is revolute or continuous and
+// everything after it is fixed. mass_scale multiplies the mass of the named links (e.g. a tip-mass
+// estimation error for a predicted gravity compensation); inertia is not needed for that use.
+SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isometry3d& world_from_root,
+                                      const Eigen::Vector3d& gravity_mps2,
+                                      const std::map<std::string, double>& mass_scale = {});
+
+// Classic RK4 over J qdd = tau_g(q) + tau(t, q, qd). torque_Nm is held constant over a step when
+// hold_torque is true (zero-order hold, as a 1 kHz controller driving Bullet does).
+class Rk4SingleDof {
+ public:
+  explicit Rk4SingleDof(const SingleDofDynamics& dyn) : dyn_(dyn) {}
+  // One step of dt with a constant applied torque.
+  void step(double dt_s, double torque_Nm);
+  double q_rad = 0.0;
+  double qd_rad_s = 0.0;
+  double energy_J() const;  // kinetic + gravitational potential (zero at q = 0)
+
+ private:
+  double accel(double q, double tau) const { return (dyn_.gravity_torque_Nm(q) + tau) / dyn_.inertia_kgm2; }
+  SingleDofDynamics dyn_;
+};
+
+}  // namespace phd::physics

@@ -1,0 +1,486 @@
+#include "physics/world.h"
+
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "physics/errors.h"
+
+namespace phd::physics {
+namespace {
+
+btVector3 bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+btTransform bt(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d& r = t.linear();
+  btMatrix3x3 m(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2));
+  return btTransform(m, bt(Eigen::Vector3d(t.translation())));
+}
+
+Eigen::Isometry3d eig(const btTransform& t) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& m = t.getBasis();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = m[r][c];
+  out.translation() = eig(t.getOrigin());
+  return out;
+}
+
+// Principal inertial frame of a link: link_from_principal and the principal moments.
+struct Principal {
+  Eigen::Isometry3d link_from_principal = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d moments_kgm2 = Eigen::Vector3d::Zero();
+};
+
+Principal principal_frame(const Inertial& in, const Eigen::Matrix3d& extra_inertia_com) {
+  Principal p;
+  const Eigen::Matrix3d inertia = in.inertia_kgm2 + extra_inertia_com;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(inertia);
+  Eigen::Matrix3d v = solver.eigenvectors();
+  if (v.determinant() < 0.0) v.col(2) = -v.col(2);
+  p.moments_kgm2 = solver.eigenvalues().cwiseMax(0.0);
+  p.link_from_principal = in.link_from_com;
+  p.link_from_principal.linear() = in.link_from_com.linear() * v;
+  return p;
+}
+
+btCollisionShape* make_shape(const Geometry& g, std::vector<std::unique_ptr<btCollisionShape>>& owned) {
+  btCollisionShape* s = nullptr;
+  switch (g.kind) {
+    case Geometry::Kind::Box: s = new btBoxShape(bt(Eigen::Vector3d(g.box_size_m / 2.0))); break;
+    case Geometry::Kind::Sphere: s = new btSphereShape(g.radius_m); break;
+    case Geometry::Kind::Cylinder: s = new btCylinderShapeZ(btVector3(g.radius_m, g.radius_m, g.length_m / 2.0)); break;
+    case Geometry::Kind::Mesh: {
+      if (!g.mesh) throw InputError(g.mesh_path + ": mesh collision shape needs the mesh loaded");
+      auto* hull = new btConvexHullShape();
+      for (const auto& part : g.mesh->parts) {
+        for (const auto& p : part.positions) {
+          hull->addPoint(btVector3(p.x() * g.mesh_scale.x(), p.y() * g.mesh_scale.y(), p.z() * g.mesh_scale.z()), false);
+        }
+      }
+      hull->recalcLocalAabb();
+      hull->optimizeConvexHull();
+      hull->setMargin(0.001);
+      s = hull;
+      break;
+    }
+  }
+  owned.emplace_back(s);
+  return s;
+}
+
+}  // namespace
+
+void WorldOptions::validate() const {
+  if (!(std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.1)) {
+    throw std::invalid_argument("dt_s: expected a number in (0, 0.1] s, got " + std::to_string(dt_s));
+  }
+  if (!gravity_mps2.allFinite()) throw std::invalid_argument("gravity_mps2: expected finite numbers");
+  if (solver_iterations < 1) throw std::invalid_argument("solver_iterations: expected >= 1");
+  if (!(std::isfinite(ground_friction) && ground_friction >= 0.0)) {
+    throw std::invalid_argument("ground_friction: expected a number >= 0");
+  }
+}
+
+struct World::Impl {
+  struct Body {
+    std::shared_ptr<const RobotModel> model;
+    BodyOptions options;
+    btMultiBody* mb = nullptr;
+    std::vector<Eigen::Isometry3d> link_from_bt;   // [links] URDF link frame -> Bullet (principal) frame
+    std::vector<Eigen::Isometry3d> bt_from_link;   // inverses
+    std::vector<int> dof_bt_link;                  // [num_dofs] Bullet link index of each DoF
+    Eigen::VectorXd pending_tau;                   // [num_dofs] N m, applied at the next step
+    std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+    std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+    btAlignedObjectArray<btQuaternion> scratch_q;
+    btAlignedObjectArray<btVector3> scratch_m;
+  };
+
+  WorldOptions options;
+  double time_s = 0.0;
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btCollisionObject> ground;
+  std::vector<std::unique_ptr<Body>> bodies;
+
+  Body& body(int i) {
+    if (i < 0 || i >= static_cast<int>(bodies.size())) throw std::out_of_range("World: no body " + std::to_string(i));
+    return *bodies[i];
+  }
+  const Body& body(int i) const { return const_cast<Impl*>(this)->body(i); }
+
+  void update_kinematics(Body& b) {
+    b.mb->forwardKinematics(b.scratch_q, b.scratch_m);
+    b.mb->updateCollisionObjectWorldTransforms(b.scratch_q, b.scratch_m);
+  }
+};
+
+World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& w = *impl_;
+  w.options = options;
+  w.config = std::make_unique<btDefaultCollisionConfiguration>();
+  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.config.get());
+  w.broadphase = std::make_unique<btDbvtBroadphase>();
+  w.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  w.world = std::make_unique<btMultiBodyDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                                       w.config.get());
+  w.world->setGravity(bt(options.gravity_mps2));
+  w.world->getSolverInfo().m_numIterations = options.solver_iterations;
+  if (options.ground_plane) {
+    auto* plane = new btStaticPlaneShape(btVector3(0, 0, 1), 0);
+    w.shapes.emplace_back(plane);
+    w.ground = std::make_unique<btCollisionObject>();
+    w.ground->setCollisionShape(plane);
+    w.ground->setFriction(options.ground_friction);
+    w.ground->setRestitution(0.0);
+    w.world->addCollisionObject(w.ground.get(), btBroadphaseProxy::StaticFilter,
+                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+  }
+}
+
+World::~World() {
+  Impl& w = *impl_;
+  for (auto& b : w.bodies) {
+    for (auto& c : b->constraints) w.world->removeMultiBodyConstraint(c.get());
+    for (auto& c : b->colliders) w.world->removeCollisionObject(c.get());
+    w.world->removeMultiBody(b->mb);
+    delete b->mb;
+  }
+  if (w.ground) w.world->removeCollisionObject(w.ground.get());
+}
+
+int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptions& options) {
+  if (!model_ptr) throw std::invalid_argument("World::add_body: null model");
+  Impl& w = *impl_;
+  const RobotModel& model = *model_ptr;
+  auto body = std::make_unique<Impl::Body>();
+  Impl::Body& b = *body;
+  b.model = model_ptr;
+  b.options = options;
+  if (!options.armature_kgm2.empty() && static_cast<int>(options.armature_kgm2.size()) != model.num_dofs) {
+    throw std::invalid_argument("armature_kgm2: expected " + std::to_string(model.num_dofs) + " values");
+  }
+
+  const int n_links = static_cast<int>(model.links.size());
+  std::vector<Principal> principal(n_links);
+  for (int l = 0; l < n_links; ++l) {
+    Eigen::Matrix3d extra = Eigen::Matrix3d::Zero();
+    const int pj = model.links[l].parent_joint;
+    if (pj >= 0 && model.joints[pj].moves() && !options.armature_kgm2.empty()) {
+      const double ia = options.armature_kgm2[model.joints[pj].dof_index];
+      // Joint axis (child link frame) expressed in the com frame.
+      const Eigen::Vector3d a = model.links[l].inertial.link_from_com.linear().transpose() * model.joints[pj].axis;
+      extra = ia * a * a.transpose();
+    }
+    principal[l] = principal_frame(model.links[l].inertial, extra);
+  }
+  b.link_from_bt.resize(n_links);
+  b.bt_from_link.resize(n_links);
+  for (int l = 0; l < n_links; ++l) {
+    b.link_from_bt[l] = principal[l].link_from_principal;
+    b.bt_from_link[l] = principal[l].link_from_principal.inverse();
+  }
+
+  const Link& root = model.links[0];
+  b.mb = new btMultiBody(n_links - 1, options.fixed_base ? 0.0 : root.inertial.mass_kg,
+                         bt(principal[0].moments_kgm2), options.fixed_base, /*canSleep=*/false);
+  b.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(options.world_from_root * b.link_from_bt[0])));
+
+  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
+    const Joint& joint = model.joints[j];
+    const int child = joint.child_link, parent = joint.parent_link;
+    const int bt_link = child - 1, bt_parent = parent - 1;
+    // parent com frame -> joint frame, and this com frame -> this link frame (== joint frame at q=0).
+    const Eigen::Isometry3d pcom_from_joint = b.bt_from_link[parent] * joint.parent_from_joint;
+    const Eigen::Isometry3d com_from_link = b.bt_from_link[child];
+    const Eigen::Quaterniond rot_parent_to_this(com_from_link.linear() * pcom_from_joint.linear().transpose());
+    const btQuaternion q(rot_parent_to_this.x(), rot_parent_to_this.y(), rot_parent_to_this.z(), rot_parent_to_this.w());
+    const btVector3 parent_com_to_pivot = bt(Eigen::Vector3d(pcom_from_joint.translation()));
+    const btVector3 pivot_to_com = bt(Eigen::Vector3d(-com_from_link.translation()));
+    const double mass = model.links[child].inertial.mass_kg;
+    const btVector3 moments = bt(principal[child].moments_kgm2);
+    const btVector3 axis = bt(Eigen::Vector3d(com_from_link.linear() * joint.axis));
+    switch (joint.type) {
+      case JointType::Revolute:
+      case JointType::Continuous:
+        b.mb->setupRevolute(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
+                            !options.self_collision);
+        break;
+      case JointType::Prismatic:
+        b.mb->setupPrismatic(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
+                             !options.self_collision);
+        break;
+      case JointType::Fixed:
+        b.mb->setupFixed(bt_link, mass, moments, bt_parent, q, parent_com_to_pivot, pivot_to_com);
+        break;
+    }
+    if (joint.moves()) b.dof_bt_link.push_back(bt_link);
+  }
+  b.mb->finalizeMultiDof();
+  b.mb->setLinearDamping(0.0);
+  b.mb->setAngularDamping(0.0);
+  b.mb->setMaxCoordinateVelocity(1e30);
+  b.mb->setUseGyroTerm(true);
+  b.mb->setCanSleep(false);
+  b.mb->setHasSelfCollision(options.self_collision);
+  w.world->addMultiBody(b.mb);
+
+  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
+    const Joint& joint = model.joints[j];
+    if (options.joint_limits && joint.has_position_limits) {
+      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(b.mb, j, joint.lower, joint.upper);
+      w.world->addMultiBodyConstraint(c.get());
+      b.constraints.push_back(std::move(c));
+    }
+    if (joint.moves() && joint.friction > 0.0) {
+      auto c = std::make_unique<btMultiBodyJointMotor>(b.mb, j, 0.0, joint.friction * w.options.dt_s);
+      w.world->addMultiBodyConstraint(c.get());
+      b.constraints.push_back(std::move(c));
+    }
+  }
+
+  if (options.collisions) {
+    for (int l = 0; l < n_links; ++l) {
+      const Link& link = model.links[l];
+      if (link.collisions.empty()) continue;
+      auto* compound = new btCompoundShape();
+      w.shapes.emplace_back(compound);
+      for (const CollisionShape& cs : link.collisions) {
+        btCollisionShape* s = make_shape(cs.geometry, w.shapes);
+        compound->addChildShape(bt(Eigen::Isometry3d(b.bt_from_link[l] * cs.link_from_shape)), s);
+      }
+      auto col = std::make_unique<btMultiBodyLinkCollider>(b.mb, l - 1);
+      col->setCollisionShape(compound);
+      col->setFriction(options.link_friction);
+      col->setRestitution(0.0);
+      col->setActivationState(DISABLE_DEACTIVATION);
+      const bool is_static = l == 0 && options.fixed_base;
+      const int group = is_static ? int(btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::DefaultFilter);
+      const int mask = is_static ? int(btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
+                                 : int(btBroadphaseProxy::AllFilter);
+      w.world->addCollisionObject(col.get(), group, mask);
+      if (l == 0) {
+        b.mb->setBaseCollider(col.get());
+      } else {
+        b.mb->getLink(l - 1).m_collider = col.get();
+      }
+      b.colliders.push_back(std::move(col));
+    }
+  }
+  b.pending_tau = Eigen::VectorXd::Zero(model.num_dofs);
+  w.update_kinematics(b);
+  w.bodies.push_back(std::move(body));
+  return static_cast<int>(w.bodies.size()) - 1;
+}
+
+const RobotModel& World::model(int body) const { return *impl_->body(body).model; }
+double World::time_s() const { return impl_->time_s; }
+double World::dt_s() const { return impl_->options.dt_s; }
+int World::num_dofs(int body) const { return impl_->body(body).model->num_dofs; }
+
+void World::joint_positions(int body, Eigen::VectorXd& q) const {
+  const auto& b = impl_->body(body);
+  q.resize(b.model->num_dofs);
+  for (int d = 0; d < q.size(); ++d) q[d] = b.mb->getJointPos(b.dof_bt_link[d]);
+}
+
+void World::joint_velocities(int body, Eigen::VectorXd& qd) const {
+  const auto& b = impl_->body(body);
+  qd.resize(b.model->num_dofs);
+  for (int d = 0; d < qd.size(); ++d) qd[d] = b.mb->getJointVel(b.dof_bt_link[d]);
+}
+
+Eigen::VectorXd World::joint_positions(int body) const {
+  Eigen::VectorXd q;
+  joint_positions(body, q);
+  return q;
+}
+
+Eigen::VectorXd World::joint_velocities(int body) const {
+  Eigen::VectorXd qd;
+  joint_velocities(body, qd);
+  return qd;
+}
+
+void World::set_joint_state(int body, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  auto& b = impl_->body(body);
+  if (q.size() != b.model->num_dofs || qd.size() != b.model->num_dofs) {
+    throw std::invalid_argument("World::set_joint_state: expected vectors of size " + std::to_string(b.model->num_dofs));
+  }
+  for (int d = 0; d < q.size(); ++d) {
+    b.mb->setJointPos(b.dof_bt_link[d], q[d]);
+    b.mb->setJointVel(b.dof_bt_link[d], qd[d]);
+  }
+  impl_->update_kinematics(b);
+}
+
+Eigen::Isometry3d World::root_pose(int body) const {
+  const auto& b = impl_->body(body);
+  return eig(b.mb->getBaseWorldTransform()) * b.bt_from_link[0];
+}
+
+Eigen::Vector3d World::root_linear_velocity(int body) const {
+  const auto& b = impl_->body(body);
+  const Eigen::Vector3d v_com = eig(b.mb->getBaseVel());
+  const Eigen::Vector3d w = eig(b.mb->getBaseOmega());
+  const Eigen::Isometry3d world_from_com = eig(b.mb->getBaseWorldTransform());
+  const Eigen::Vector3d r = root_pose(body).translation() - world_from_com.translation();
+  return v_com + w.cross(r);
+}
+
+Eigen::Vector3d World::root_angular_velocity(int body) const { return eig(impl_->body(body).mb->getBaseOmega()); }
+
+void World::set_root_state(int body, const Eigen::Isometry3d& world_from_root, const Eigen::Vector3d& v,
+                           const Eigen::Vector3d& w) {
+  auto& b = impl_->body(body);
+  const Eigen::Isometry3d world_from_com = world_from_root * b.link_from_bt[0];
+  b.mb->setBaseWorldTransform(bt(world_from_com));
+  const Eigen::Vector3d r = world_from_com.translation() - world_from_root.translation();
+  b.mb->setBaseVel(bt(Eigen::Vector3d(v + w.cross(r))));
+  b.mb->setBaseOmega(bt(w));
+  impl_->update_kinematics(b);
+}
+
+void World::set_joint_torques(int body, const Eigen::VectorXd& tau) {
+  auto& b = impl_->body(body);
+  if (tau.size() != b.model->num_dofs) {
+    throw std::invalid_argument("World::set_joint_torques: expected a vector of size " + std::to_string(b.model->num_dofs));
+  }
+  b.pending_tau = tau;
+}
+
+void World::add_external_force(int body, int link, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
+  auto& b = impl_->body(body);
+  if (link < 0 || link >= static_cast<int>(b.model->links.size())) throw std::out_of_range("World: no such link");
+  if (link == 0) {
+    const Eigen::Vector3d com = eig(b.mb->getBaseWorldTransform().getOrigin());
+    b.mb->addBaseForce(bt(f));
+    b.mb->addBaseTorque(bt(Eigen::Vector3d((p - com).cross(f))));
+  } else {
+    const Eigen::Vector3d com = eig(b.mb->getLink(link - 1).m_cachedWorldTransform.getOrigin());
+    b.mb->addLinkForce(link - 1, bt(f));
+    b.mb->addLinkTorque(link - 1, bt(Eigen::Vector3d((p - com).cross(f))));
+  }
+}
+
+void World::step() {
+  Impl& w = *impl_;
+  for (auto& bp : w.bodies) {
+    Impl::Body& b = *bp;
+    const RobotModel& m = *b.model;
+    for (int d = 0; d < m.num_dofs; ++d) {
+      const int link = b.dof_bt_link[d];
+      const double damping = m.joints[m.dof_joints[d]].damping;
+      b.mb->addJointTorque(link, b.pending_tau[d] - damping * b.mb->getJointVel(link));
+    }
+  }
+  w.world->stepSimulation(w.options.dt_s, 0, w.options.dt_s);
+  w.time_s += w.options.dt_s;
+  for (auto& bp : w.bodies) {
+    bp->pending_tau.setZero();
+    w.update_kinematics(*bp);
+  }
+}
+
+Eigen::Isometry3d World::link_pose(int body, int link) const {
+  const auto& b = impl_->body(body);
+  if (link < 0 || link >= static_cast<int>(b.model->links.size())) throw std::out_of_range("World: no such link");
+  const btTransform& t = link == 0 ? b.mb->getBaseWorldTransform() : b.mb->getLink(link - 1).m_cachedWorldTransform;
+  return eig(t) * b.bt_from_link[link];
+}
+
+void World::link_poses(int body, std::vector<Eigen::Isometry3d>& out) const {
+  const auto& b = impl_->body(body);
+  out.resize(b.model->links.size());
+  for (size_t l = 0; l < out.size(); ++l) out[l] = link_pose(body, static_cast<int>(l));
+}
+
+Eigen::Vector3d World::center_of_mass(int body) const {
+  const auto& b = impl_->body(body);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (size_t l = 0; l < b.model->links.size(); ++l) {
+    const double m = b.model->links[l].inertial.mass_kg;
+    sum += m * (link_pose(body, static_cast<int>(l)) * b.model->links[l].inertial.link_from_com.translation());
+    mass += m;
+  }
+  return mass > 0.0 ? Eigen::Vector3d(sum / mass) : Eigen::Vector3d(root_pose(body).translation());
+}
+
+std::vector<ContactInfo> World::contacts(int body) const {
+  const Impl& w = *impl_;
+  const auto& b = w.body(body);
+  std::vector<ContactInfo> out;
+  const int n = w.dispatcher->getNumManifolds();
+  for (int i = 0; i < n; ++i) {
+    const btPersistentManifold* man = w.dispatcher->getManifoldByIndexInternal(i);
+    const auto* c0 = btMultiBodyLinkCollider::upcast(man->getBody0());
+    const auto* c1 = btMultiBodyLinkCollider::upcast(man->getBody1());
+    const bool is0 = c0 && c0->m_multiBody == b.mb;
+    const bool is1 = c1 && c1->m_multiBody == b.mb;
+    if (!is0 && !is1) continue;
+    if (is0 && is1) continue;  // self contact: internal, not reported
+    const double sign = is0 ? 1.0 : -1.0;  // normalWorldOnB points from B toward A
+    for (int p = 0; p < man->getNumContacts(); ++p) {
+      const btManifoldPoint& pt = man->getContactPoint(p);
+      if (pt.getDistance() > 1e-3) continue;
+      ContactInfo ci;
+      ci.link = (is0 ? c0->m_link : c1->m_link) + 1;
+      ci.position_world_m = eig(is0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+      ci.normal_world = sign * eig(pt.m_normalWorldOnB);
+      ci.normal_force_N = pt.m_appliedImpulse / w.options.dt_s;
+      ci.force_world_N = ci.normal_force_N * ci.normal_world +
+                         sign * (pt.m_appliedImpulseLateral1 * eig(pt.m_lateralFrictionDir1) +
+                                 pt.m_appliedImpulseLateral2 * eig(pt.m_lateralFrictionDir2)) / w.options.dt_s;
+      out.push_back(ci);
+    }
+  }
+  return out;
+}
+
+void World::check_state(int body, double max_speed) const {
+  const auto& b = impl_->body(body);
+  const RobotModel& m = *b.model;
+  auto fail = [&](const std::string& what, const std::string& where) {
+    std::ostringstream s;
+    s << "simulation diverged at t = " << impl_->time_s << " s, " << where << ": " << what;
+    throw SimulationError(s.str());
+  };
+  for (int d = 0; d < m.num_dofs; ++d) {
+    const double q = b.mb->getJointPos(b.dof_bt_link[d]);
+    const double qd = b.mb->getJointVel(b.dof_bt_link[d]);
+    const std::string joint = "joint '" + m.joints[m.dof_joints[d]].name + "'";
+    if (!std::isfinite(q) || !std::isfinite(qd)) fail("position or velocity is not finite", joint);
+    if (std::abs(qd) > max_speed) fail("speed " + std::to_string(qd) + " rad/s exceeds " + std::to_string(max_speed), joint);
+  }
+  if (!b.options.fixed_base) {
+    const Eigen::Isometry3d t = eig(b.mb->getBaseWorldTransform());
+    const Eigen::Vector3d v = eig(b.mb->getBaseVel()), w = eig(b.mb->getBaseOmega());
+    const std::string where = "floating base '" + m.links[0].name + "'";
+    if (!t.matrix().allFinite() || !v.allFinite() || !w.allFinite()) fail("pose or velocity is not finite", where);
+    if (w.norm() > max_speed) fail("angular speed exceeds " + std::to_string(max_speed) + " rad/s", where);
+  }
+}
+
+btMultiBody* World::native_body(int body) { return impl_->body(body).mb; }
+btMultiBodyDynamicsWorld* World::native_world() { return impl_->world.get(); }
+
+}  // namespace phd::physics
