@@ -334,16 +334,7 @@ nlohmann::json law_json(const ctrl::JointImpedance& law) {
 
 double json_number(double v) { return std::isfinite(v) ? v : 0.0; }
 
-struct CaseResult {
-  RodTrace trace;
-  std::optional<Frf> frf;
-  std::optional<ComplexStiffnessFit> fit;
-  std::vector<LoopCycle> cycles;
-  double zeta_loop = std::numeric_limits<double>::quiet_NaN();
-  int loop_cycles_used = 0;
-};
-
-void write_case_files(const RodSpec& spec, const RodCase& c, const CaseResult& r, OutputDir& out) {
+void write_case_files(const RodSpec& spec, const RodCase& c, const RodCaseResult& r, OutputDir& out) {
   const RodTrace& t = r.trace;
   if (spec.write_timeseries) {
     CsvTable csv;
@@ -401,7 +392,7 @@ void write_case_files(const RodSpec& spec, const RodCase& c, const CaseResult& r
 }
 
 // The single loop nearest each requested frequency (and the resonance), for Fig. 6 d-f.
-nlohmann::json loops_json(const RodSpec& spec, const CaseResult& r, double f_res, OutputDir* out, const RodCase& c) {
+nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_res, OutputDir* out, const RodCase& c) {
   nlohmann::json loops = nlohmann::json::array();
   if (r.cycles.empty()) return loops;
   std::vector<std::pair<std::string, double>> wanted;
@@ -439,12 +430,12 @@ void run_rod_experiment(RunContext& ctx) {
   }
   const double first_mass = spec.cases.front().tip_mass_kg;
 
-  std::vector<CaseResult> results(spec.cases.size());
+  std::vector<RodCaseResult> results(spec.cases.size());
   const Chirp& chirp = spec.chirp;
   auto simulate = [&](size_t i) {
     RodCase& c = spec.cases[i];
     ctx.progress.update(static_cast<double>(i) / spec.cases.size(), "case " + c.name);
-    CaseResult& r = results[i];
+    RodCaseResult& r = results[i];
     r.trace = simulate_rod_case(spec, c, models[c.tip_mass_kg], ctx.seed * 1000 + i);
     if (spec.excitation == "chirp") {
       std::vector<double> disp(r.trace.q_meas_rad.size());
@@ -484,7 +475,7 @@ void run_rod_experiment(RunContext& ctx) {
   nlohmann::json cases = nlohmann::json::array();
   for (size_t i = 0; i < spec.cases.size(); ++i) {
     const RodCase& c = spec.cases[i];
-    const CaseResult& r = results[i];
+    const RodCaseResult& r = results[i];
     nlohmann::json j;
     j["name"] = c.name;
     j["controller"] = c.controller;

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <map>
 #include <memory>
 #include <string>
@@ -81,6 +83,16 @@ struct RodTrace {
   std::vector<double> tau_spring_Nm, tau_damping_Nm, tau_controller_Nm, tau_gcomp_Nm, tau_gravity_Nm,
       tau_chirp_Nm, tau_applied_Nm;
   double inertia_kgm2 = 0.0;            // J about the joint, from the model
+};
+
+// A simulated and analysed case.
+struct RodCaseResult {
+  RodTrace trace;
+  std::optional<Frf> frf;                     // chirp runs
+  std::optional<ComplexStiffnessFit> fit;     // chirp runs
+  std::vector<LoopCycle> cycles;              // chirp cycles (one per 2 pi of chirp phase)
+  double zeta_loop = std::numeric_limits<double>::quiet_NaN();
+  int loop_cycles_used = 0;
 };
 
 // Simulates one case. model: the rod with its tip mass set. Throws SimulationError on divergence.
