@@ -399,22 +399,30 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
   for (double f : spec.loop_frequencies_hz) wanted.emplace_back(f < f_res ? "low" : "high", f);
   wanted.emplace_back("resonance", f_res);
   std::sort(wanted.begin(), wanted.end(), [](auto& a, auto& b) { return a.second < b.second; });
-  std::string csv = "band,f_hz,t_s,dq_rad,tau_controller_Nm\n";
-  char buf[160];
-  for (const auto& [label, f] : wanted) {
+  std::vector<double> band_index, band_f, t, dq, tau;
+  for (size_t w = 0; w < wanted.size(); ++w) {
+    const auto& [label, f] = wanted[w];
     const LoopCycle* best = &r.cycles.front();
     for (const LoopCycle& cy : r.cycles) {
       if (std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
     }
-    loops.push_back({{"band", label}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
+    loops.push_back({{"band", label}, {"index", w}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
                      {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}});
     for (int i = best->begin; i < best->end; ++i) {
-      std::snprintf(buf, sizeof buf, "%s,%.6g,%.6f,%.9g,%.9g\n", label.c_str(), best->f_hz, r.trace.t_s[i],
-                    r.trace.dq_rad[i], r.trace.tau_controller_Nm[i]);
-      csv += buf;
+      band_index.push_back(static_cast<double>(w));
+      band_f.push_back(best->f_hz);
+      t.push_back(r.trace.t_s[i]);
+      dq.push_back(r.trace.dq_rad[i]);
+      tau.push_back(r.trace.tau_controller_Nm[i]);
     }
   }
-  if (out) out->write_text(c.name + "/loops.csv", csv);
+  CsvTable csv;  // band: index into summary "loops" (sorted by frequency: low, resonance, high)
+  csv.add("band", band_index);
+  csv.add("f_hz", band_f);
+  csv.add("t_s", t);
+  csv.add("dq_rad", dq);
+  csv.add("tau_controller_Nm", tau);
+  if (out) out->write_text(c.name + "/loops.csv", csv.to_string());
   return loops;
 }
 

@@ -7,13 +7,6 @@
 
 namespace phd::physics {
 
-double SingleDofDynamics::gravity_torque_Nm(double q) const {
-  const Eigen::Matrix3d r = world_from_joint0 * Eigen::AngleAxisd(q, axis_joint).toRotationMatrix();
-  const Eigen::Vector3d c_world = r * com_joint_m;
-  const Eigen::Vector3d axis_world = world_from_joint0 * axis_joint;  // the axis does not move with q
-  return axis_world.dot(c_world.cross(mass_kg * gravity_mps2));
-}
-
 SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isometry3d& world_from_root,
                                       const Eigen::Vector3d& gravity, const std::map<std::string, double>& mass_scale) {
   int moving = -1;
@@ -62,6 +55,13 @@ SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isom
   if (d.mass_kg <= 0.0) throw InputError(model.source_path + ": the moving part has no mass");
   d.com_joint_m = first_moment / d.mass_kg;
   d.inertia_kgm2 = joint.axis.dot(inertia_joint * joint.axis);
+  const Eigen::Vector3d a = joint.axis, c = d.com_joint_m;
+  const Eigen::Vector3d u = d.world_from_joint0 * (c - a * a.dot(c)), v = d.world_from_joint0 * a.cross(c);
+  const Eigen::Vector3d a_w = d.world_from_joint0 * a;
+  d.gravity_cos_Nm = d.mass_kg * a_w.dot(u.cross(gravity));
+  d.gravity_sin_Nm = d.mass_kg * a_w.dot(v.cross(gravity));
+  d.height_cos_J = -d.mass_kg * gravity.dot(u);
+  d.height_sin_J = -d.mass_kg * gravity.dot(v);
   return d;
 }
 
@@ -79,12 +79,7 @@ void Rk4SingleDof::step(double dt, double tau) {
 }
 
 double Rk4SingleDof::energy_J() const {
-  // Potential V(q) = -integral of tau_g: for a rigid body V = -m g . c(q) + const; zero at q = 0.
-  auto height_term = [&](double q) {
-    const Eigen::Matrix3d r = dyn_.world_from_joint0 * Eigen::AngleAxisd(q, dyn_.axis_joint).toRotationMatrix();
-    return -dyn_.mass_kg * dyn_.gravity_mps2.dot(r * dyn_.com_joint_m);
-  };
-  return 0.5 * dyn_.inertia_kgm2 * qd_rad_s * qd_rad_s + height_term(q_rad) - height_term(0.0);
+  return 0.5 * dyn_.inertia_kgm2 * qd_rad_s * qd_rad_s + dyn_.potential_energy_J(q_rad);
 }
 
 }  // namespace phd::physics

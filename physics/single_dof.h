@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <string>
@@ -24,8 +25,20 @@ struct SingleDofDynamics {
   Eigen::Matrix3d world_from_joint0 = Eigen::Matrix3d::Identity();  // rotation of the joint frame at q = 0
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};
 
+  // With Rodrigues' formula the composite COM moves as c(q) = u cos q + v sin q + w (world frame), so
+  //   tau_g(q) = A cos q + B sin q,  A = m axis.(u x g),  B = m axis.(v x g)       [N m]
+  //   V(q)     = -m g.c(q)                                                           [J]
+  double gravity_cos_Nm = 0.0, gravity_sin_Nm = 0.0;  // A, B
+  double height_cos_J = 0.0, height_sin_J = 0.0;      // -m g.u, -m g.v
+
   // Gravity torque about the joint at angle q [N m].
-  double gravity_torque_Nm(double q_rad) const;
+  double gravity_torque_Nm(double q_rad) const {
+    return gravity_cos_Nm * std::cos(q_rad) + gravity_sin_Nm * std::sin(q_rad);
+  }
+  // Gravitational potential energy relative to q = 0 [J].
+  double potential_energy_J(double q_rad) const {
+    return height_cos_J * (std::cos(q_rad) - 1.0) + height_sin_J * std::sin(q_rad);
+  }
 };
 
 // Throws InputError unless the model has exactly one moving joint that is revolute or continuous and

@@ -40,6 +40,7 @@ Eigen::Isometry3d eig(const btTransform& t) {
 
 // Principal inertial frame of a link: link_from_principal and the principal moments.
 struct Principal {
+  double mass_kg = 0.0;
   Eigen::Isometry3d link_from_principal = Eigen::Isometry3d::Identity();
   Eigen::Vector3d moments_kgm2 = Eigen::Vector3d::Zero();
 };
@@ -95,18 +96,32 @@ void WorldOptions::validate() const {
 }
 
 struct World::Impl {
+  // Links joined by fixed joints are merged into one Bullet link (their "owner": the nearest ancestor
+  // reached through a moving joint, or the root), which halves the articulated-body work of the rod
+  // (rod + tip weight) and keeps Bullet's link count at the number of moving joints.
   struct Body {
     std::shared_ptr<const RobotModel> model;
     BodyOptions options;
     btMultiBody* mb = nullptr;
-    std::vector<Eigen::Isometry3d> link_from_bt;   // [links] URDF link frame -> Bullet (principal) frame
+    std::vector<int> owner;                        // [links] owning model link of each model link
+    std::vector<Eigen::Isometry3d> owner_from_link;  // [links]
+    std::vector<int> bt_index;                     // [links] Bullet link index of an owner (-1: base)
+    std::vector<Eigen::Isometry3d> link_from_bt;   // [links] owner link frame -> Bullet (principal) frame
     std::vector<Eigen::Isometry3d> bt_from_link;   // inverses
     std::vector<int> dof_bt_link;                  // [num_dofs] Bullet link index of each DoF
+    std::vector<int> bt_owner;                     // [Bullet links + 1] owner model link; [0] is the base
     Eigen::VectorXd pending_tau;                   // [num_dofs] N m, applied at the next step
     std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
     std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
     btAlignedObjectArray<btQuaternion> scratch_q;
     btAlignedObjectArray<btVector3> scratch_m;
+    bool kinematics_stale = false;                 // link world transforms need a forward pass
+
+    // world_from_bt of an owner link.
+    btTransform bt_pose(int owner_link) const {
+      const int i = bt_index[owner_link];
+      return i < 0 ? mb->getBaseWorldTransform() : mb->getLink(i).m_cachedWorldTransform;
+    }
   };
 
   WorldOptions options;
@@ -126,9 +141,18 @@ struct World::Impl {
   }
   const Body& body(int i) const { return const_cast<Impl*>(this)->body(i); }
 
+  // Link world transforms are computed on demand: stepping alone does not need them.
   void update_kinematics(Body& b) {
     b.mb->forwardKinematics(b.scratch_q, b.scratch_m);
     b.mb->updateCollisionObjectWorldTransforms(b.scratch_q, b.scratch_m);
+    b.kinematics_stale = false;
+  }
+  void ensure_kinematics(const Body& b) const {
+    if (b.kinematics_stale) {
+      Body& mb = const_cast<Body&>(b);
+      mb.mb->forwardKinematics(mb.scratch_q, mb.scratch_m);
+      mb.kinematics_stale = false;
+    }
   }
 };
 
@@ -167,6 +191,47 @@ World::~World() {
   if (w.ground) w.world->removeCollisionObject(w.ground.get());
 }
 
+namespace {
+
+// Inertial of an owner link and everything fixed to it, in the owner's link frame.
+Inertial composite_inertial(const RobotModel& model, const std::vector<int>& owner,
+                            const std::vector<Eigen::Isometry3d>& owner_from_link, int o) {
+  double mass = 0.0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    if (owner[l] != o) continue;
+    const Inertial& in = model.links[l].inertial;
+    mass += in.mass_kg;
+    first += in.mass_kg * (owner_from_link[l] * in.link_from_com.translation());
+  }
+  Inertial out;
+  out.mass_kg = mass;
+  const Eigen::Vector3d c = mass > 0.0 ? Eigen::Vector3d(first / mass) : Eigen::Vector3d::Zero();
+  out.link_from_com = Eigen::Isometry3d::Identity();
+  out.link_from_com.translation() = c;
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    if (owner[l] != o) continue;
+    const Inertial& in = model.links[l].inertial;
+    const Eigen::Isometry3d owner_from_com = owner_from_link[l] * in.link_from_com;
+    const Eigen::Matrix3d R = owner_from_com.linear();
+    const Eigen::Vector3d r = owner_from_com.translation() - c;
+    out.inertia_kgm2 += R * in.inertia_kgm2 * R.transpose() +
+                        in.mass_kg * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  }
+  // A single link keeps its own com frame orientation exactly.
+  int count = 0, only = -1;
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    if (owner[l] == o) {
+      ++count;
+      only = static_cast<int>(l);
+    }
+  }
+  if (count == 1) return model.links[only].inertial;
+  return out;
+}
+
+}  // namespace
+
 int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptions& options) {
   if (!model_ptr) throw std::invalid_argument("World::add_body: null model");
   Impl& w = *impl_;
@@ -180,59 +245,74 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
   }
 
   const int n_links = static_cast<int>(model.links.size());
+  b.owner.assign(n_links, 0);
+  b.owner_from_link.assign(n_links, Eigen::Isometry3d::Identity());
+  for (const Joint& j : model.joints) {
+    if (j.moves()) {
+      b.owner[j.child_link] = j.child_link;
+    } else {
+      b.owner[j.child_link] = b.owner[j.parent_link];
+      b.owner_from_link[j.child_link] = b.owner_from_link[j.parent_link] * j.parent_from_joint;
+    }
+  }
+  b.bt_index.assign(n_links, -1);
+  b.bt_owner.push_back(0);
+  int n_bt = 0;
+  for (int l = 1; l < n_links; ++l) {
+    if (b.owner[l] == l) {
+      b.bt_index[l] = n_bt++;
+      b.bt_owner.push_back(l);
+    }
+  }
+
   std::vector<Principal> principal(n_links);
+  b.link_from_bt.assign(n_links, Eigen::Isometry3d::Identity());
+  b.bt_from_link.assign(n_links, Eigen::Isometry3d::Identity());
   for (int l = 0; l < n_links; ++l) {
+    if (b.owner[l] != l) continue;
+    const Inertial in = composite_inertial(model, b.owner, b.owner_from_link, l);
     Eigen::Matrix3d extra = Eigen::Matrix3d::Zero();
     const int pj = model.links[l].parent_joint;
-    if (pj >= 0 && model.joints[pj].moves() && !options.armature_kgm2.empty()) {
+    if (pj >= 0 && !options.armature_kgm2.empty()) {
       const double ia = options.armature_kgm2[model.joints[pj].dof_index];
       // Joint axis (child link frame) expressed in the com frame.
-      const Eigen::Vector3d a = model.links[l].inertial.link_from_com.linear().transpose() * model.joints[pj].axis;
+      const Eigen::Vector3d a = in.link_from_com.linear().transpose() * model.joints[pj].axis;
       extra = ia * a * a.transpose();
     }
-    principal[l] = principal_frame(model.links[l].inertial, extra);
-  }
-  b.link_from_bt.resize(n_links);
-  b.bt_from_link.resize(n_links);
-  for (int l = 0; l < n_links; ++l) {
+    principal[l] = principal_frame(in, extra);
+    principal[l].mass_kg = in.mass_kg;
     b.link_from_bt[l] = principal[l].link_from_principal;
     b.bt_from_link[l] = principal[l].link_from_principal.inverse();
   }
 
-  const Link& root = model.links[0];
-  b.mb = new btMultiBody(n_links - 1, options.fixed_base ? 0.0 : root.inertial.mass_kg,
-                         bt(principal[0].moments_kgm2), options.fixed_base, /*canSleep=*/false);
+  b.mb = new btMultiBody(n_bt, options.fixed_base ? 0.0 : principal[0].mass_kg, bt(principal[0].moments_kgm2),
+                         options.fixed_base, /*canSleep=*/false);
   b.mb->setBaseWorldTransform(bt(Eigen::Isometry3d(options.world_from_root * b.link_from_bt[0])));
 
   for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
     const Joint& joint = model.joints[j];
-    const int child = joint.child_link, parent = joint.parent_link;
-    const int bt_link = child - 1, bt_parent = parent - 1;
+    if (!joint.moves()) continue;
+    const int child = joint.child_link, parent_owner = b.owner[joint.parent_link];
     // parent com frame -> joint frame, and this com frame -> this link frame (== joint frame at q=0).
-    const Eigen::Isometry3d pcom_from_joint = b.bt_from_link[parent] * joint.parent_from_joint;
+    const Eigen::Isometry3d pcom_from_joint =
+        b.bt_from_link[parent_owner] * b.owner_from_link[joint.parent_link] * joint.parent_from_joint;
     const Eigen::Isometry3d com_from_link = b.bt_from_link[child];
     const Eigen::Quaterniond rot_parent_to_this(com_from_link.linear() * pcom_from_joint.linear().transpose());
     const btQuaternion q(rot_parent_to_this.x(), rot_parent_to_this.y(), rot_parent_to_this.z(), rot_parent_to_this.w());
     const btVector3 parent_com_to_pivot = bt(Eigen::Vector3d(pcom_from_joint.translation()));
     const btVector3 pivot_to_com = bt(Eigen::Vector3d(-com_from_link.translation()));
-    const double mass = model.links[child].inertial.mass_kg;
+    const double mass = principal[child].mass_kg;
     const btVector3 moments = bt(principal[child].moments_kgm2);
     const btVector3 axis = bt(Eigen::Vector3d(com_from_link.linear() * joint.axis));
-    switch (joint.type) {
-      case JointType::Revolute:
-      case JointType::Continuous:
-        b.mb->setupRevolute(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
-                            !options.self_collision);
-        break;
-      case JointType::Prismatic:
-        b.mb->setupPrismatic(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
-                             !options.self_collision);
-        break;
-      case JointType::Fixed:
-        b.mb->setupFixed(bt_link, mass, moments, bt_parent, q, parent_com_to_pivot, pivot_to_com);
-        break;
+    const int bt_link = b.bt_index[child], bt_parent = b.bt_index[parent_owner];
+    if (joint.type == JointType::Prismatic) {
+      b.mb->setupPrismatic(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
+                           !options.self_collision);
+    } else {
+      b.mb->setupRevolute(bt_link, mass, moments, bt_parent, q, axis, parent_com_to_pivot, pivot_to_com,
+                          !options.self_collision);
     }
-    if (joint.moves()) b.dof_bt_link.push_back(bt_link);
+    b.dof_bt_link.push_back(bt_link);
   }
   b.mb->finalizeMultiDof();
   b.mb->setLinearDamping(0.0);
@@ -243,44 +323,51 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
   b.mb->setHasSelfCollision(options.self_collision);
   w.world->addMultiBody(b.mb);
 
-  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
-    const Joint& joint = model.joints[j];
+  for (int d = 0; d < model.num_dofs; ++d) {
+    const Joint& joint = model.joints[model.dof_joints[d]];
+    const int bt_link = b.dof_bt_link[d];
     if (options.joint_limits && joint.has_position_limits) {
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(b.mb, j, joint.lower, joint.upper);
+      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(b.mb, bt_link, joint.lower, joint.upper);
       w.world->addMultiBodyConstraint(c.get());
       b.constraints.push_back(std::move(c));
     }
-    if (joint.moves() && joint.friction > 0.0) {
-      auto c = std::make_unique<btMultiBodyJointMotor>(b.mb, j, 0.0, joint.friction * w.options.dt_s);
+    if (joint.friction > 0.0) {
+      auto c = std::make_unique<btMultiBodyJointMotor>(b.mb, bt_link, 0.0, joint.friction * w.options.dt_s);
       w.world->addMultiBodyConstraint(c.get());
       b.constraints.push_back(std::move(c));
     }
   }
 
   if (options.collisions) {
-    for (int l = 0; l < n_links; ++l) {
-      const Link& link = model.links[l];
-      if (link.collisions.empty()) continue;
-      auto* compound = new btCompoundShape();
-      w.shapes.emplace_back(compound);
-      for (const CollisionShape& cs : link.collisions) {
-        btCollisionShape* s = make_shape(cs.geometry, w.shapes);
-        compound->addChildShape(bt(Eigen::Isometry3d(b.bt_from_link[l] * cs.link_from_shape)), s);
+    for (int o = 0; o < n_links; ++o) {
+      if (b.owner[o] != o) continue;
+      btCompoundShape* compound = nullptr;
+      for (int l = 0; l < n_links; ++l) {
+        if (b.owner[l] != o) continue;
+        for (const CollisionShape& cs : model.links[l].collisions) {
+          if (!compound) {
+            compound = new btCompoundShape();
+            w.shapes.emplace_back(compound);
+          }
+          btCollisionShape* s = make_shape(cs.geometry, w.shapes);
+          compound->addChildShape(bt(Eigen::Isometry3d(b.bt_from_link[o] * b.owner_from_link[l] * cs.link_from_shape)), s);
+        }
       }
-      auto col = std::make_unique<btMultiBodyLinkCollider>(b.mb, l - 1);
+      if (!compound) continue;
+      auto col = std::make_unique<btMultiBodyLinkCollider>(b.mb, b.bt_index[o]);
       col->setCollisionShape(compound);
       col->setFriction(options.link_friction);
       col->setRestitution(0.0);
       col->setActivationState(DISABLE_DEACTIVATION);
-      const bool is_static = l == 0 && options.fixed_base;
+      const bool is_static = o == 0 && options.fixed_base;
       const int group = is_static ? int(btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::DefaultFilter);
       const int mask = is_static ? int(btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
                                  : int(btBroadphaseProxy::AllFilter);
       w.world->addCollisionObject(col.get(), group, mask);
-      if (l == 0) {
+      if (o == 0) {
         b.mb->setBaseCollider(col.get());
       } else {
-        b.mb->getLink(l - 1).m_collider = col.get();
+        b.mb->getLink(b.bt_index[o]).m_collider = col.get();
       }
       b.colliders.push_back(std::move(col));
     }
@@ -370,14 +457,16 @@ void World::set_joint_torques(int body, const Eigen::VectorXd& tau) {
 void World::add_external_force(int body, int link, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
   auto& b = impl_->body(body);
   if (link < 0 || link >= static_cast<int>(b.model->links.size())) throw std::out_of_range("World: no such link");
-  if (link == 0) {
-    const Eigen::Vector3d com = eig(b.mb->getBaseWorldTransform().getOrigin());
+  impl_->ensure_kinematics(b);
+  const int o = b.owner[link];
+  const Eigen::Vector3d com = eig(b.bt_pose(o).getOrigin());
+  const btVector3 torque = bt(Eigen::Vector3d((p - com).cross(f)));
+  if (b.bt_index[o] < 0) {
     b.mb->addBaseForce(bt(f));
-    b.mb->addBaseTorque(bt(Eigen::Vector3d((p - com).cross(f))));
+    b.mb->addBaseTorque(torque);
   } else {
-    const Eigen::Vector3d com = eig(b.mb->getLink(link - 1).m_cachedWorldTransform.getOrigin());
-    b.mb->addLinkForce(link - 1, bt(f));
-    b.mb->addLinkTorque(link - 1, bt(Eigen::Vector3d((p - com).cross(f))));
+    b.mb->addLinkForce(b.bt_index[o], bt(f));
+    b.mb->addLinkTorque(b.bt_index[o], torque);
   }
 }
 
@@ -396,15 +485,16 @@ void World::step() {
   w.time_s += w.options.dt_s;
   for (auto& bp : w.bodies) {
     bp->pending_tau.setZero();
-    w.update_kinematics(*bp);
+    bp->kinematics_stale = true;
   }
 }
 
 Eigen::Isometry3d World::link_pose(int body, int link) const {
   const auto& b = impl_->body(body);
   if (link < 0 || link >= static_cast<int>(b.model->links.size())) throw std::out_of_range("World: no such link");
-  const btTransform& t = link == 0 ? b.mb->getBaseWorldTransform() : b.mb->getLink(link - 1).m_cachedWorldTransform;
-  return eig(t) * b.bt_from_link[link];
+  impl_->ensure_kinematics(b);
+  const int o = b.owner[link];
+  return eig(b.bt_pose(o)) * b.bt_from_link[o] * b.owner_from_link[link];
 }
 
 void World::link_poses(int body, std::vector<Eigen::Isometry3d>& out) const {
@@ -443,7 +533,7 @@ std::vector<ContactInfo> World::contacts(int body) const {
       const btManifoldPoint& pt = man->getContactPoint(p);
       if (pt.getDistance() > 1e-3) continue;
       ContactInfo ci;
-      ci.link = (is0 ? c0->m_link : c1->m_link) + 1;
+      ci.link = b.bt_owner[(is0 ? c0->m_link : c1->m_link) + 1];
       ci.position_world_m = eig(is0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
       ci.normal_world = sign * eig(pt.m_normalWorldOnB);
       ci.normal_force_N = pt.m_appliedImpulse / w.options.dt_s;
