@@ -406,8 +406,12 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
     for (const LoopCycle& cy : r.cycles) {
       if (std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
     }
+    double mean_tau = 0.0;
+    for (int i = best->begin; i < best->end; ++i) mean_tau += r.trace.tau_controller_Nm[i];
+    mean_tau /= std::max(1, best->end - best->begin);
+    // zeta per loop: ~0 for a near-linear loop, beta/pi for a hysteretic one; mean torque: the bias.
     loops.push_back({{"band", label}, {"index", w}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
-                     {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}});
+                     {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}, {"mean_torque_Nm", mean_tau}});
     for (int i = best->begin; i < best->end; ++i) {
       band_index.push_back(static_cast<double>(w));
       band_f.push_back(best->f_hz);

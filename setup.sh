@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# PHD Lab set-up for a fresh Debian 12 machine (run as root, or with sudo available).
+#
+#   bash setup.sh run    install what is missing, build, run the default experiment (rod_chirp)
+#   bash setup.sh test   install what is missing, build, run the whole test suite (CTest)
+#   bash setup.sh build  install what is missing and build only
+#
+# Everything comes from Debian packages; nothing is downloaded from anywhere else.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+mode="${1:-run}"
+case "$mode" in run|test|build) ;; *) echo "usage: bash setup.sh [run|test|build]" >&2; exit 2 ;; esac
+
+packages=(
+  build-essential cmake ninja-build pkg-config ccache
+  libeigen3-dev libbullet-dev liburdfdom-dev libassimp-dev
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfftw3-dev
+  libdart-dev libdart-utils-urdf-dev libdart-external-ikfast-dev libalglib-dev libmujoco-dev
+  libosmesa6-dev libfreetype-dev fonts-dejavu-core libpng-dev
+  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+jobs="$(nproc)"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$jobs"
+
+case "$mode" in
+  run) build/bin/phdlab run rod_chirp ;;
+  test) ctest --test-dir build --output-on-failure -j "$jobs" ;;
+  build) ;;
+esac
