@@ -93,24 +93,58 @@ void CsvTable::add(const std::string& name, const std::vector<double>& column) {
   columns.push_back(&column);
 }
 
+namespace {
+
+// Formats rows [begin, end) into buf (large enough: 25 bytes per number plus a newline per row).
+char* format_rows(const CsvTable& t, size_t begin, size_t end, int decimate, char* p) {
+  for (size_t r = begin; r < end; r += decimate) {
+    for (size_t c = 0; c < t.columns.size(); ++c) {
+      p = std::to_chars(p, p + 32, (*t.columns[c])[r]).ptr;
+      *p++ = ',';
+    }
+    p[-1] = '\n';
+  }
+  return p;
+}
+
+std::string header(const CsvTable& t) {
+  std::string out;
+  for (size_t c = 0; c < t.names.size(); ++c) out += (c ? "," : "") + t.names[c];
+  return out + '\n';
+}
+
+}  // namespace
+
 std::string CsvTable::to_string(int decimate) const {
   if (decimate < 1) decimate = 1;
-  std::string out;
-  for (size_t c = 0; c < names.size(); ++c) out += (c ? "," : "") + names[c];
-  out += '\n';
+  std::string out = header(*this);
   if (columns.empty()) return out;
-  const size_t rows = columns.front()->size();
-  out.reserve(out.size() + rows / decimate * columns.size() * 14);
-  char buf[32];
-  for (size_t r = 0; r < rows; r += decimate) {
-    for (size_t c = 0; c < columns.size(); ++c) {
-      if (c) out += ',';
-      const auto res = std::to_chars(buf, buf + sizeof buf, (*columns[c])[r]);
-      out.append(buf, res.ptr);
-    }
-    out += '\n';
-  }
+  const size_t rows = columns.front()->size(), start = out.size();
+  out.resize(start + (rows / decimate + 1) * (columns.size() * 25 + 1));
+  char* end = format_rows(*this, 0, rows, decimate, out.data() + start);
+  out.resize(end - out.data());
   return out;
+}
+
+void CsvTable::write(const std::string& path, int decimate) const {
+  if (decimate < 1) decimate = 1;
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw InputError(path + ": cannot write file");
+  const std::string head = header(*this);
+  bool ok = std::fwrite(head.data(), 1, head.size(), f) == head.size();
+  const size_t rows = columns.empty() ? 0 : columns.front()->size();
+  const size_t chunk = 4096 * static_cast<size_t>(decimate);  // rows per write
+  std::vector<char> buf((chunk / decimate + 1) * (columns.size() * 25 + 1));
+  for (size_t r = 0; ok && r < rows; r += chunk) {
+    char* end = format_rows(*this, r, std::min(rows, r + chunk), decimate, buf.data());
+    ok = std::fwrite(buf.data(), 1, end - buf.data(), f) == static_cast<size_t>(end - buf.data());
+  }
+  ok = (std::fclose(f) == 0) && ok;
+  if (!ok) throw InputError(path + ": cannot write file (disk full?)");
+}
+
+void OutputDir::write_csv(const std::string& relative, const CsvTable& table, int decimate) const {
+  table.write(path(relative), decimate);
 }
 
 std::atomic<bool>& interrupt_flag() {

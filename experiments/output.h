@@ -10,6 +10,16 @@
 
 namespace phd::exp {
 
+// Column-major table written as CSV with shortest round-trip number formatting (std::to_chars).
+struct CsvTable {
+  std::vector<std::string> names;              // [columns] header, units in the names
+  std::vector<const std::vector<double>*> columns;  // [columns] each [rows], not owned
+  void add(const std::string& name, const std::vector<double>& column);
+  std::string to_string(int decimate = 1) const;  // every decimate-th row
+  // Streams the table to a file (no whole-file string in memory). Throws InputError if it cannot write.
+  void write(const std::string& path, int decimate = 1) const;
+};
+
 class OutputDir {
  public:
   // final_path: where the results go. Throws InputError if it exists and is not a PHD Lab output
@@ -22,6 +32,7 @@ class OutputDir {
   // Path inside the temporary directory; creates the parent folders.
   std::string path(const std::string& relative) const;
   void write_text(const std::string& relative, std::string_view content) const;
+  void write_csv(const std::string& relative, const CsvTable& table, int decimate = 1) const;
   // Replaces an earlier PHD Lab output at final_path, then renames the temporary directory onto it.
   void commit();
   const std::string& final_path() const { return final_; }
@@ -34,14 +45,6 @@ class OutputDir {
 
 // Writes a file through "<path>.partial" and a rename, so a reader never sees half a file.
 void write_file_atomically(const std::string& path, std::string_view content);
-
-// Column-major table written as CSV with shortest round-trip number formatting (std::to_chars).
-struct CsvTable {
-  std::vector<std::string> names;              // [columns] header, units in the names
-  std::vector<const std::vector<double>*> columns;  // [columns] each [rows], not owned
-  void add(const std::string& name, const std::vector<double>& column);
-  std::string to_string(int decimate = 1) const;  // every decimate-th row
-};
 
 // Set by the SIGINT/SIGTERM handler that the application installs; long loops poll it.
 std::atomic<bool>& interrupt_flag();

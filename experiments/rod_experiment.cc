@@ -243,7 +243,7 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
   }
 
   for (int i = 0; i < n; ++i) {
-    const double t = i * spec.dt_s;
+    const double t = i * spec.dt_s;  // exact multiples: t is identical for every case and engine
     double q, qd;
     if (world) {
       world->joint_positions(0, qv);
@@ -353,7 +353,7 @@ void write_case_files(const RodSpec& spec, const RodCase& c, const RodCaseResult
     csv.add("tau_gravity_Nm", t.tau_gravity_Nm);
     csv.add("tau_chirp_Nm", t.tau_chirp_Nm);
     csv.add("tau_applied_Nm", t.tau_applied_Nm);
-    out.write_text(c.name + "/timeseries.csv", csv.to_string(spec.decimate));
+    out.write_csv(c.name + "/timeseries.csv", csv, spec.decimate);
   }
   if (r.frf) {
     std::vector<double> f, mag, mag_db, phase, fit_mag, fit_phase;
