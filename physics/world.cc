@@ -372,6 +372,28 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
       b.colliders.push_back(std::move(col));
     }
   }
+  // Bullet solves a multibody constraint (joint limit, friction motor) only in the simulation island of
+  // the link's collider: a link without one would silently ignore its limits. Such links get a tiny
+  // collider that collides with nothing, only to carry the island.
+  if (!b.constraints.empty()) {
+    for (int o = 0; o < n_links; ++o) {
+      if (b.owner[o] != o) continue;
+      const bool has = o == 0 ? b.mb->getBaseCollider() != nullptr : b.mb->getLink(b.bt_index[o]).m_collider != nullptr;
+      if (has) continue;
+      auto* dot = new btSphereShape(1e-3);
+      w.shapes.emplace_back(dot);
+      auto col = std::make_unique<btMultiBodyLinkCollider>(b.mb, b.bt_index[o]);
+      col->setCollisionShape(dot);
+      col->setActivationState(DISABLE_DEACTIVATION);
+      w.world->addCollisionObject(col.get(), 0, 0);
+      if (o == 0) {
+        b.mb->setBaseCollider(col.get());
+      } else {
+        b.mb->getLink(b.bt_index[o]).m_collider = col.get();
+      }
+      b.colliders.push_back(std::move(col));
+    }
+  }
   b.pending_tau = Eigen::VectorXd::Zero(model.num_dofs);
   w.update_kinematics(b);
   w.bodies.push_back(std::move(body));

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <random>
 
 #include "controllers/impedance.h"
@@ -208,6 +209,70 @@ TEST(World, DivergenceIsReportedWithTimeAndJoint) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("rod_joint"), std::string::npos) << msg;
     EXPECT_NE(msg.find("t = "), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace phd::physics
+
+namespace phd::physics {
+namespace {
+
+std::shared_ptr<const RobotModel> rod_with_dynamics(double damping, double friction) {
+  std::ifstream f(source_path("assets/rod/rod.urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string from = "<dynamics damping=\"0\" friction=\"0\"/>";
+  urdf.replace(urdf.find(from), from.size(),
+               "<dynamics damping=\"" + std::to_string(damping) + "\" friction=\"" + std::to_string(friction) + "\"/>");
+  for (size_t at; (at = urdf.find("\"meshes/")) != std::string::npos;) urdf.replace(at + 1, 7, source_path("assets/rod/meshes/"));
+  return std::make_shared<const RobotModel>(load_urdf(test::write_temp("rod_dynamics.urdf", urdf)));
+}
+
+// URDF <dynamics damping>: a spinning rod without gravity slows as qd0 exp(-c t / J).
+TEST(World, UrdfJointDampingDecaysSpeedExponentially) {
+  auto model = rod_with_dynamics(0.05, 0.0);
+  const double J = single_dof_dynamics(*model, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()).inertia_kgm2;
+  World world({.dt_s = 1e-3, .gravity_mps2 = Eigen::Vector3d::Zero()});
+  BodyOptions bo;
+  bo.collisions = false;
+  bo.joint_limits = false;
+  world.add_body(model, bo);
+  world.set_joint_state(0, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, 2.0));
+  for (int i = 0; i < 2000; ++i) world.step();
+  EXPECT_NEAR(world.joint_velocities(0)[0], 2.0 * std::exp(-0.05 * 2.0 / J), 2e-3);
+}
+
+// Joint limits hold a joint driven against them (also without colliders).
+TEST(World, JointLimitsHold) {
+  World world({.dt_s = 1e-3, .gravity_mps2 = Eigen::Vector3d::Zero()});
+  BodyOptions bo;
+  bo.collisions = false;
+  world.add_body(rod_with_dynamics(0.0, 0.0), bo);
+  for (int i = 0; i < 3000; ++i) {
+    world.set_joint_torques(0, Eigen::VectorXd::Constant(1, 2.0));
+    world.step();
+  }
+  EXPECT_NEAR(world.joint_positions(0)[0], 2.5, 0.02);  // upper limit 2.5 rad
+}
+
+// URDF <dynamics friction>: a torque below the friction level does not move the joint; above it, it does.
+TEST(World, UrdfJointFrictionHoldsBelowItsLevel) {
+  auto model = rod_with_dynamics(0.0, 0.5);
+  for (double tau : {0.3, 1.0}) {
+    World world({.dt_s = 1e-3, .gravity_mps2 = Eigen::Vector3d::Zero()});
+    BodyOptions bo;
+    bo.collisions = false;  // constraints must work without colliders too
+    bo.joint_limits = false;
+    world.add_body(model, bo);
+    for (int i = 0; i < 1000; ++i) {
+      world.set_joint_torques(0, Eigen::VectorXd::Constant(1, tau));
+      world.step();
+    }
+    if (tau < 0.5) {
+      EXPECT_NEAR(world.joint_positions(0)[0], 0.0, 1e-6);
+    } else {
+      EXPECT_GT(world.joint_positions(0)[0], 0.1);
+    }
   }
 }
 
