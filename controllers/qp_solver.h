@@ -6,7 +6,11 @@
 //
 // H must be symmetric positive definite (the dual method starts from the unconstrained optimum).
 // Sizes: x [n], A_eq [m_eq x n], A_in [m_in x n]. The solver keeps its workspace between calls, so
-// re-solving problems of the same size allocates nothing.
+// re-solving problems of the same size allocates nothing (use the solve(problem, result) overload
+// with a reused QpResult to avoid the result's own allocations as well).
+//
+// Multipliers follow   H x + f = A_eq' lambda_eq + A_in' lambda_in,   lambda_in >= 0.
+// The algorithm and its tolerances are described in qp_solver.cc.
 #pragma once
 
 #include <Eigen/Dense>
@@ -18,13 +22,22 @@ namespace phd::ctrl {
 struct QpProblem {
   Eigen::MatrixXd H;      // [n x n] symmetric positive definite
   Eigen::VectorXd f;      // [n]
-  Eigen::MatrixXd A_eq;   // [m_eq x n]
+  Eigen::MatrixXd A_eq;   // [m_eq x n]   (0 x 0 is accepted for m_eq = 0)
   Eigen::VectorXd b_eq;   // [m_eq]
-  Eigen::MatrixXd A_in;   // [m_in x n]
+  Eigen::MatrixXd A_in;   // [m_in x n]   (0 x 0 is accepted for m_in = 0)
   Eigen::VectorXd b_in;   // [m_in]
 };
 
-enum class QpStatus { Optimal, Infeasible, NotConvex, InvalidInput, MaxIterations };
+// Optimal        x is the unique optimum.
+// Infeasible     the constraints admit no x (inconsistent equalities, or inequalities that
+//                cannot hold together with them).
+// NotConvex      H is not positive definite (LLT fails, or a pivot is negligible: H singular).
+// InvalidInput   size mismatch, non-finite entry, or H not symmetric (relative 1e-9); the
+//                message names the matrix.
+// MaxIterations  the active-set iteration cap 10*(m_eq+m_in)+50 was reached.
+// NumericalError the final check found the iterate inaccurate (extremely ill-conditioned data);
+//                x is the last iterate. (Extension of the original interface.)
+enum class QpStatus { Optimal, Infeasible, NotConvex, InvalidInput, MaxIterations, NumericalError };
 const char* to_string(QpStatus status);
 
 struct QpResult {
@@ -34,15 +47,28 @@ struct QpResult {
   int iterations = 0;         // active-set changes
   int active_constraints = 0; // inequalities active at the optimum
   std::string message;        // why, when not Optimal
+  Eigen::VectorXd lambda_eq;  // [m_eq] equality multipliers (0 for a skipped redundant row)
+  Eigen::VectorXd lambda_in;  // [m_in] inequality multipliers, >= 0, 0 when inactive
 };
 
 class QpSolver {
  public:
+  QpSolver();
+  ~QpSolver();
+  // Copies get a workspace of their own (the workspace is only a cache); moves take it along.
+  QpSolver(const QpSolver& other);
+  QpSolver& operator=(const QpSolver& other);
+  QpSolver(QpSolver&& other) noexcept;
+  QpSolver& operator=(QpSolver&& other) noexcept;
+
   QpResult solve(const QpProblem& problem);
+  // Same, writing into `result`; when result's vectors already have the right sizes and the
+  // status is Optimal, nothing is allocated. Never throws (bar std::bad_alloc on first use).
+  void solve(const QpProblem& problem, QpResult& result);
 
  private:
   struct Workspace;
-  std::shared_ptr<Workspace> ws_;
+  std::unique_ptr<Workspace> ws_;
 };
 
 }  // namespace phd::ctrl

@@ -1,0 +1,456 @@
+// Goldfarb-Idnani dual active-set method for dense strictly convex QPs.
+//
+// Reference: D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly
+// convex quadratic programs", Mathematical Programming 27 (1983) 1-33.
+//
+// Problem (see qp_solver.h):  min 1/2 x'Hx + f'x  s.t.  A_eq x = b_eq,  A_in x >= b_in.
+// Every constraint is a row n_i' x (= or >=) b_i. The active set A holds q constraints with
+// normals N = [n_a1 ... n_aq] (n x q) and multipliers u (q); H x + f = N u holds throughout,
+// with u >= 0 on active inequalities (dual feasibility), so the method walks through dual
+// feasible points and stops at the first primal feasible one, which is then optimal.
+//
+// Factorisation. H = L L' (LLT). With Q orthogonal such that  Q' L^-1 N = [R; 0],
+// R (q x q) upper triangular, we keep
+//     J = L^-T Q  (n x n),   J = [J1 | J2],  J1: first q columns,  J J' = H^-1,
+// so that J1' N = R and J2' N = 0. For a candidate normal n_p, with d = J' n_p = [d1; d2]:
+//     z = J2 d2          primal step direction (H^-1 n_p projected on the active null space)
+//     r = R^-1 d1        dual step direction (how the active multipliers change)
+//     z' n_p = |d2|^2.
+//
+// Algorithm.
+//  0. LLT of H (fails -> NotConvex); J = L^-T; x = -H^-1 f = -J J' f; q = 0.
+//  1. Equalities, in order. For each: compute d, z, r. If |d2| <= kDependentTol |d|, n_p is a
+//     combination of the already active equality normals: the row is redundant if its residual
+//     is ~0 (skipped, multiplier 0), otherwise the equalities are inconsistent -> Infeasible.
+//     Otherwise take the full step t = -(n_p'x - b_p) / |d2|^2 (any sign):
+//     x += t z,  u += t [-r; 1],  and add p to A.
+//  2. Inequalities. s = A_in x - b_in. Among inactive rows pick the most violated one relative to
+//     its row norm, s_p / |n_p| minimal with s_p < -tol_p; none -> Optimal. Candidate multiplier
+//     u_p = 0. Repeat:
+//       d, z, r as above.
+//       t1 = min over active INEQUALITIES k with r_k > 0 of u_k / r_k (partial/dual step that
+//            would drive u_k to zero), index l; inf if none.
+//       t2 = -s_p / |d2|^2 (full step making p active), inf if |d2| <= kDependentTol |d|.
+//       t1 = t2 = inf -> the dual is unbounded along [-r; 1]: Infeasible.
+//       t = min(t1, t2);  x += t z (z = 0 when t2 = inf);  u += t [-r; 1].
+//       t = t2 -> add p to A, back to 2.   t = t1 -> drop l from A, s_p = n_p'x - b_p, repeat.
+//  The iteration cap counts active-set changes: 10*(m_eq + m_in) + 50 -> MaxIterations.
+//
+// Updates of J and R (Givens rotations, O(n^2) each).
+//  add p:  rotate columns (j-1, j) of J for j = n-1 .. q+1 so that d = J'n_p gets zeros in
+//          d[q+1..n-1]; rotations among J2 leave J1 and R unchanged. R's new column is d[0..q].
+//  drop k: delete column k of R; R is then upper Hessenberg in columns k..q-2. Rotations of rows
+//          (j, j+1), j = k..q-2, restore the triangle, applied to columns (j, j+1) of J as well.
+//
+// Tolerances (all relative, so scaling a row or the problem does not change decisions):
+//  kSymmetryTol    |H_ij - H_ji| <= 1e-9 max|H|, else InvalidInput (a non-symmetric H is a
+//                  malformed problem rather than a non-convex one).
+//  kPivotTol       min_i L_ii^2 > 1e-13 max_i H_ii, else NotConvex (numerically singular H).
+//  kDependentTol   1e-10: |d2| <= 1e-10 |d| means n_p lies in the span of the active normals.
+//  kFeasibilityTol 1e-11: row i violated iff s_i < -1e-11 (|b_i| + |n_i| |x|).
+//  kRedundantTol   1e-9: a dependent equality with |s| <= 1e-9 (|b| + |n| |x|) is redundant.
+//  kVerifyTol      1e-7: final check of primal feasibility; failing it -> NumericalError.
+//
+// No allocation in solve() once the workspace has the problem's sizes (asserted in the tests
+// with a counting operator new). The solver throws nothing: bad numbers map to a status.
+#include "controllers/qp_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+namespace phd::ctrl {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSymmetryTol = 1e-9;
+constexpr double kPivotTol = 1e-13;
+constexpr double kDependentTol = 1e-10;
+constexpr double kFeasibilityTol = 1e-11;
+constexpr double kRedundantTol = 1e-9;
+constexpr double kVerifyTol = 1e-7;
+
+// Always-on internal invariant (a bug, never a property of the data): report and abort.
+#define PHD_QP_CHECK(cond)                                                                 \
+  do {                                                                                     \
+    if (!(cond)) {                                                                         \
+      std::fprintf(stderr, "qp_solver.cc:%d: invariant failed: %s\n", __LINE__, #cond);    \
+      std::abort();                                                                        \
+    }                                                                                      \
+  } while (false)
+
+// Rotation (c, s) with [c s; -s c] [a; b] = [h; 0], h = sqrt(a^2 + b^2) > 0 (b != 0 assumed).
+struct Givens {
+  double c, s, h;
+};
+inline Givens make_givens(double a, double b) {
+  const double h = std::sqrt(a * a + b * b);
+  return {a / h, b / h, h};
+}
+
+// Columns x, y (length n, contiguous) <- x c + y s, -x s + y c.
+inline void rotate_columns(double* x, double* y, int n, const Givens& g) {
+  for (int k = 0; k < n; ++k) {
+    const double xk = x[k];
+    const double yk = y[k];
+    x[k] = g.c * xk + g.s * yk;
+    y[k] = -g.s * xk + g.c * yk;
+  }
+}
+
+std::string size_text(Eigen::Index r, Eigen::Index c) {
+  return std::to_string(r) + "x" + std::to_string(c);
+}
+
+}  // namespace
+
+const char* to_string(QpStatus status) {
+  switch (status) {
+    case QpStatus::Optimal: return "Optimal";
+    case QpStatus::Infeasible: return "Infeasible";
+    case QpStatus::NotConvex: return "NotConvex";
+    case QpStatus::InvalidInput: return "InvalidInput";
+    case QpStatus::MaxIterations: return "MaxIterations";
+    case QpStatus::NumericalError: return "NumericalError";
+  }
+  return "Unknown";
+}
+
+struct QpSolver::Workspace {
+  int n = -1, m_eq = -1, m_in = -1;
+  Eigen::MatrixXd L;      // [n x n] LLT storage; lower triangle is L (H = L L')
+  Eigen::MatrixXd J;      // [n x n] J = L^-T Q
+  Eigen::MatrixXd R;      // [n x n] upper triangular, top-left q x q block in use
+  Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)
+  Eigen::MatrixXd At_in;  // [n x m_in] A_in'
+  Eigen::VectorXd x;      // [n] current iterate
+  Eigen::VectorXd d;      // [n] J' n_p
+  Eigen::VectorXd z;      // [n] primal step direction
+  Eigen::VectorXd r;      // [n] dual step direction (first q entries)
+  Eigen::VectorXd u;      // [n+1] multipliers of the active set, then the candidate's
+  Eigen::VectorXd s_in;   // [m_in] A_in x - b_in
+  Eigen::VectorXd s_eq;   // [m_eq] A_eq x - b_eq (final check)
+  Eigen::VectorXd Hx;     // [n]
+  Eigen::VectorXd norm_eq, norm_in;  // row 2-norms
+  Eigen::VectorXi active;            // [n] ids: equality i -> i, inequality i -> m_eq + i
+  Eigen::VectorXi in_active;         // [m_in] 1 when inequality i is in the active set
+  int q = 0;
+
+  void resize(int n_, int m_eq_, int m_in_) {
+    if (n_ == n && m_eq_ == m_eq && m_in_ == m_in) return;
+    n = n_; m_eq = m_eq_; m_in = m_in_;
+    L.resize(n, n); J.resize(n, n); R.resize(n, n);
+    At_eq.resize(n, m_eq); At_in.resize(n, m_in);
+    x.resize(n); d.resize(n); z.resize(n); r.resize(n); u.resize(n + 1); Hx.resize(n);
+    s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
+    active.resize(n); in_active.resize(m_in);
+  }
+
+  // d = J' n_p, z = J2 d2, r = R^-1 d1. Returns whether n_p is (numerically) in span(N).
+  template <typename Normal>
+  bool step_directions(const Normal& n_p) {
+    const int m = n - q;
+    d.noalias() = J.transpose() * n_p;
+    if (m > 0) {
+      z.noalias() = J.rightCols(m) * d.tail(m);
+    } else {
+      z.setZero();
+    }
+    if (q > 0) {
+      r.head(q) = d.head(q);
+      R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r.head(q));
+    }
+    const double d2 = m > 0 ? d.tail(m).norm() : 0.0;
+    return !(d2 > kDependentTol * d.norm());  // also true for NaN
+  }
+
+  // Appends constraint `id` whose d = J' n_p is current; requires n_p independent of N.
+  void add_constraint(int id) {
+    PHD_QP_CHECK(q < n);
+    for (int j = n - 1; j > q; --j) {
+      if (d[j] == 0.0) continue;
+      const Givens g = make_givens(d[j - 1], d[j]);
+      d[j - 1] = g.h;
+      d[j] = 0.0;
+      rotate_columns(J.col(j - 1).data(), J.col(j).data(), n, g);
+    }
+    R.col(q).head(q + 1) = d.head(q + 1);
+    active[q] = id;
+    ++q;
+  }
+
+  // Removes active-set position k (an inequality); u[k..q] shift left with it (u[q] is the
+  // candidate's multiplier).
+  void drop_constraint(int k) {
+    PHD_QP_CHECK(k >= 0 && k < q);
+    PHD_QP_CHECK(active[k] >= m_eq);
+    in_active[active[k] - m_eq] = 0;
+    for (int col = k; col + 1 < q; ++col) {
+      R.col(col).head(col + 2) = R.col(col + 1).head(col + 2);
+      active[col] = active[col + 1];
+    }
+    for (int i = k; i < q; ++i) u[i] = u[i + 1];
+    // Restore the triangle: zero R(j+1, j) for j = k .. q-2.
+    for (int j = k; j + 1 < q; ++j) {
+      const double b = R(j + 1, j);
+      if (b == 0.0) continue;
+      const Givens g = make_givens(R(j, j), b);
+      R(j, j) = g.h;
+      R(j + 1, j) = 0.0;
+      for (int col = j + 1; col + 1 < q; ++col) {
+        const double a1 = R(j, col);
+        const double b1 = R(j + 1, col);
+        R(j, col) = g.c * a1 + g.s * b1;
+        R(j + 1, col) = -g.s * a1 + g.c * b1;
+      }
+      rotate_columns(J.col(j).data(), J.col(j + 1).data(), n, g);
+    }
+    --q;
+  }
+};
+
+QpSolver::QpSolver() = default;
+QpSolver::~QpSolver() = default;
+QpSolver::QpSolver(const QpSolver&) {}
+QpSolver& QpSolver::operator=(const QpSolver& other) {
+  if (this != &other) ws_.reset();
+  return *this;
+}
+QpSolver::QpSolver(QpSolver&&) noexcept = default;
+QpSolver& QpSolver::operator=(QpSolver&&) noexcept = default;
+
+QpResult QpSolver::solve(const QpProblem& problem) {
+  QpResult result;
+  solve(problem, result);
+  return result;
+}
+
+void QpSolver::solve(const QpProblem& p, QpResult& res) {
+  res.status = QpStatus::InvalidInput;
+  res.objective = 0.0;
+  res.iterations = 0;
+  res.active_constraints = 0;
+  res.message.clear();
+
+  // ---- Validation: sizes, finiteness, symmetry. ----
+  const Eigen::Index n = p.H.rows();
+  auto invalid = [&](std::string why) {
+    res.status = QpStatus::InvalidInput;
+    res.message = std::move(why);
+  };
+  if (n == 0) return invalid("H is empty: the problem has no variables");
+  if (p.H.cols() != n) return invalid("H must be square, got " + size_text(n, p.H.cols()));
+  if (p.f.size() != n)
+    return invalid("f has size " + std::to_string(p.f.size()) + ", expected n = " + std::to_string(n));
+  const Eigen::Index m_eq = p.b_eq.size();
+  const Eigen::Index m_in = p.b_in.size();
+  const bool eq_empty_ok = m_eq == 0 && p.A_eq.size() == 0;
+  const bool in_empty_ok = m_in == 0 && p.A_in.size() == 0;
+  if (!eq_empty_ok && (p.A_eq.rows() != m_eq || p.A_eq.cols() != n))
+    return invalid("A_eq is " + size_text(p.A_eq.rows(), p.A_eq.cols()) + ", expected " +
+                   size_text(m_eq, n) + " (rows = size of b_eq, columns = n)");
+  if (!in_empty_ok && (p.A_in.rows() != m_in || p.A_in.cols() != n))
+    return invalid("A_in is " + size_text(p.A_in.rows(), p.A_in.cols()) + ", expected " +
+                   size_text(m_in, n) + " (rows = size of b_in, columns = n)");
+  if (!p.H.allFinite()) return invalid("H has a non-finite entry");
+  if (!p.f.allFinite()) return invalid("f has a non-finite entry");
+  if (m_eq > 0 && !p.A_eq.allFinite()) return invalid("A_eq has a non-finite entry");
+  if (!p.b_eq.allFinite()) return invalid("b_eq has a non-finite entry");
+  if (m_in > 0 && !p.A_in.allFinite()) return invalid("A_in has a non-finite entry");
+  if (!p.b_in.allFinite()) return invalid("b_in has a non-finite entry");
+  {
+    const double h_max = p.H.cwiseAbs().maxCoeff();
+    double asym = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < j; ++i) asym = std::max(asym, std::abs(p.H(i, j) - p.H(j, i)));
+    if (asym > kSymmetryTol * h_max)
+      return invalid("H is not symmetric (max |H_ij - H_ji| = " + std::to_string(asym) + ")");
+  }
+
+  if (!ws_) ws_ = std::make_unique<Workspace>();
+  Workspace& w = *ws_;
+  w.resize(static_cast<int>(n), static_cast<int>(m_eq), static_cast<int>(m_in));
+  res.x.resize(n);
+  res.lambda_eq.resize(m_eq);
+  res.lambda_eq.setZero();
+  res.lambda_in.resize(m_in);
+  res.lambda_in.setZero();
+  res.x.setZero();
+
+  // ---- Step 0: Cholesky, J = L^-T, unconstrained minimum. ----
+  w.L = p.H;
+  {
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.L);
+    if (llt.info() != Eigen::Success) {
+      res.status = QpStatus::NotConvex;
+      res.message = "H is not positive definite (Cholesky failed)";
+      return;
+    }
+  }
+  {
+    const double pivot2_min = w.L.diagonal().cwiseAbs2().minCoeff();
+    if (!(pivot2_min > kPivotTol * p.H.diagonal().maxCoeff())) {
+      res.status = QpStatus::NotConvex;
+      res.message = "H is singular to working precision (smallest Cholesky pivot^2 " +
+                    std::to_string(pivot2_min) + ")";
+      return;
+    }
+  }
+  w.J.setIdentity();
+  w.L.triangularView<Eigen::Lower>().transpose().solveInPlace(w.J);
+  w.d.noalias() = w.J.transpose() * p.f;
+  w.z.noalias() = w.J * w.d;  // (a negated product would go through a temporary)
+  w.x = -w.z;
+  w.q = 0;
+  w.u.setZero();
+  w.R.setZero();
+  if (m_eq > 0) {
+    w.At_eq = p.A_eq.transpose();
+    w.norm_eq = w.At_eq.colwise().norm().transpose();
+  }
+  if (m_in > 0) {
+    w.At_in = p.A_in.transpose();
+    w.norm_in = w.At_in.colwise().norm().transpose();
+  }
+  w.in_active.setZero();
+  const int max_iterations = static_cast<int>(10 * (m_eq + m_in) + 50);
+  auto finish = [&](QpStatus status, const char* why) {
+    res.status = status;
+    res.message = why;
+    res.x = w.x;
+  };
+
+  // Zero rows: 0 = b / 0 >= b hold or fail regardless of x.
+  for (Eigen::Index i = 0; i < m_eq; ++i)
+    if (w.norm_eq[i] == 0.0 && p.b_eq[i] != 0.0)
+      return finish(QpStatus::Infeasible, "an equality row of A_eq is zero but its b_eq is not");
+  for (Eigen::Index i = 0; i < m_in; ++i)
+    if (w.norm_in[i] == 0.0 && p.b_in[i] > 0.0)
+      return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0");
+
+  // ---- Step 1: equalities. ----
+  for (int i = 0; i < m_eq; ++i) {
+    if (w.norm_eq[i] == 0.0) continue;  // 0 = 0
+    const auto n_p = w.At_eq.col(i);
+    const double s_p = n_p.dot(w.x) - p.b_eq[i];
+    const bool dependent = w.step_directions(n_p);
+    if (dependent) {
+      const double scale = std::abs(p.b_eq[i]) + w.norm_eq[i] * w.x.norm();
+      if (std::abs(s_p) <= kRedundantTol * scale) continue;  // redundant, multiplier 0
+      return finish(QpStatus::Infeasible,
+                    "the equality constraints are linearly dependent and inconsistent");
+    }
+    const int m = static_cast<int>(n) - w.q;
+    const double t = -s_p / w.d.tail(m).squaredNorm();
+    w.x += t * w.z;
+    w.u.head(w.q) -= t * w.r.head(w.q);
+    w.u[w.q] = t;
+    w.add_constraint(i);
+    ++res.iterations;
+  }
+  const int q_eq = w.q;  // equalities stay active for good
+
+  // ---- Step 2: inequalities. ----
+  while (true) {
+    if (m_in == 0) break;
+    w.s_in.noalias() = p.A_in * w.x;
+    w.s_in -= p.b_in;
+    const double x_norm = w.x.norm();
+    int ip = -1;
+    double worst = 0.0;
+    for (int i = 0; i < m_in; ++i) {
+      if (w.in_active[i] || w.norm_in[i] == 0.0) continue;
+      const double s = w.s_in[i];
+      if (!(s < -kFeasibilityTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm))) continue;
+      const double v = -s / w.norm_in[i];
+      if (v > worst) {
+        worst = v;
+        ip = i;
+      }
+    }
+    if (!std::isfinite(x_norm))
+      return finish(QpStatus::NumericalError, "the iterate became non-finite");
+    if (ip < 0) break;  // primal feasible: optimal
+
+    const auto n_p = w.At_in.col(ip);
+    double s_p = w.s_in[ip];
+    w.u[w.q] = 0.0;
+    while (true) {
+      if (res.iterations >= max_iterations)
+        return finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
+      const bool dependent = w.step_directions(n_p);
+      const int m = static_cast<int>(n) - w.q;
+      double t2 = kInf;
+      // s_p < 0 in exact arithmetic; rounding after partial steps may leave it at ~0.
+      if (!dependent) t2 = std::max(0.0, -s_p / w.d.tail(m).squaredNorm());
+      double t1 = kInf;
+      int l = -1;
+      for (int k = q_eq; k < w.q; ++k) {
+        if (w.r[k] > 0.0) {
+          const double ratio = std::max(w.u[k], 0.0) / w.r[k];
+          if (ratio < t1) {
+            t1 = ratio;
+            l = k;
+          }
+        }
+      }
+      if (t1 == kInf && t2 == kInf)
+        return finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
+                                            "(together with the equalities)");
+      if (std::isnan(t2) || std::isnan(t1))
+        return finish(QpStatus::NumericalError, "non-finite step length");
+      const double t = std::min(t1, t2);
+      if (t2 < kInf) w.x += t * w.z;
+      w.u.head(w.q) -= t * w.r.head(w.q);
+      w.u[w.q] += t;
+      ++res.iterations;
+      if (t2 <= t1) {
+        w.in_active[ip] = 1;
+        w.add_constraint(static_cast<int>(m_eq) + ip);
+        break;
+      }
+      w.u[l] = 0.0;
+      w.drop_constraint(l);
+      s_p = n_p.dot(w.x) - p.b_in[ip];
+    }
+  }
+
+  // ---- Output and final check. ----
+  res.x = w.x;
+  for (int k = 0; k < w.q; ++k) {
+    const int id = w.active[k];
+    if (id < m_eq) {
+      res.lambda_eq[id] = w.u[k];
+    } else {
+      PHD_QP_CHECK(w.in_active[id - m_eq] == 1);
+      res.lambda_in[id - m_eq] = std::max(w.u[k], 0.0);
+      ++res.active_constraints;
+    }
+  }
+  w.Hx.noalias() = p.H * w.x;
+  res.objective = 0.5 * w.x.dot(w.Hx) + p.f.dot(w.x);
+  const double x_norm = w.x.norm();
+  bool ok = std::isfinite(res.objective) && std::isfinite(x_norm);
+  if (m_eq > 0) {
+    w.s_eq.noalias() = p.A_eq * w.x;
+    w.s_eq -= p.b_eq;
+    for (Eigen::Index i = 0; i < m_eq && ok; ++i)
+      ok = std::abs(w.s_eq[i]) <= kVerifyTol * (std::abs(p.b_eq[i]) + w.norm_eq[i] * x_norm);
+  }
+  if (m_in > 0) {
+    w.s_in.noalias() = p.A_in * w.x;
+    w.s_in -= p.b_in;
+    for (Eigen::Index i = 0; i < m_in && ok; ++i)
+      ok = w.s_in[i] >= -kVerifyTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm);
+  }
+  if (!ok) {
+    res.status = QpStatus::NumericalError;
+    res.message = "final check failed: the iterate violates the constraints (ill-conditioned data)";
+    return;
+  }
+  res.status = QpStatus::Optimal;
+}
+
+}  // namespace phd::ctrl
