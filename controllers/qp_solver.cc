@@ -91,7 +91,7 @@ inline Givens make_givens(double a, double b) {
 }
 
 // Columns x, y (length n, contiguous) <- x c + y s, -x s + y c.
-inline void rotate_columns(double* x, double* y, int n, const Givens& g) {
+inline void rotate_columns(double* __restrict x, double* __restrict y, int n, const Givens& g) {
   for (int k = 0; k < n; ++k) {
     const double xk = x[k];
     const double yk = y[k];
@@ -120,75 +120,101 @@ const char* to_string(QpStatus status) {
 
 struct QpSolver::Workspace {
   int n = -1, m_eq = -1, m_in = -1;
-  Eigen::MatrixXd L;      // [n x n] LLT storage; lower triangle is L (H = L L')
-  Eigen::MatrixXd J;      // [n x n] J = L^-T Q
-  Eigen::MatrixXd R;      // [n x n] upper triangular, top-left q x q block in use
+  Eigen::MatrixXd U;      // [n x n] Cholesky factor, upper triangle: H = U'U (U = L')
+  Eigen::MatrixXd J;      // [n x n] J = L^-T Q = U^-1 Q
+  Eigen::MatrixXd R;      // [n x n] upper triangular; blocks R11 (equalities), R22 in use
   Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)
   Eigen::MatrixXd At_in;  // [n x m_in] A_in'
   Eigen::VectorXd x;      // [n] current iterate
   Eigen::VectorXd d;      // [n] J' n_p
-  Eigen::VectorXd z;      // [n] primal step direction
-  Eigen::VectorXd r;      // [n] dual step direction (first q entries)
-  Eigen::VectorXd u;      // [n+1] multipliers of the active set, then the candidate's
+  Eigen::VectorXd r;      // [n] dual step direction, entries [q_eq, q)
+  Eigen::VectorXd u;      // [n+1] inequality multipliers at [q_eq, q), the candidate's at q
   Eigen::VectorXd s_in;   // [m_in] A_in x - b_in
   Eigen::VectorXd s_eq;   // [m_eq] A_eq x - b_eq (final check)
-  Eigen::VectorXd Hx;     // [n]
+  Eigen::VectorXd g;      // [n] H x (+ f ...) at the end
   Eigen::VectorXd norm_eq, norm_in;  // row 2-norms
   Eigen::VectorXi active;            // [n] ids: equality i -> i, inequality i -> m_eq + i
   Eigen::VectorXi in_active;         // [m_in] 1 when inequality i is in the active set
-  int q = 0;
+  int q = 0;     // active constraints
+  int q_eq = 0;  // of which equalities (always the first q_eq, never dropped)
 
   void resize(int n_, int m_eq_, int m_in_) {
     if (n_ == n && m_eq_ == m_eq && m_in_ == m_in) return;
     n = n_; m_eq = m_eq_; m_in = m_in_;
-    L.resize(n, n); J.resize(n, n); R.resize(n, n);
+    U.resize(n, n); J.resize(n, n); R.resize(n, n);
     At_eq.resize(n, m_eq); At_in.resize(n, m_in);
-    x.resize(n); d.resize(n); z.resize(n); r.resize(n); u.resize(n + 1); Hx.resize(n);
+    x.resize(n); d.resize(n); r.resize(n); u.resize(n + 1); g.resize(n);
     s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
     active.resize(n); in_active.resize(m_in);
   }
 
-  // d = J' n_p, z = J2 d2, r = R^-1 d1. Returns whether n_p is (numerically) in span(N).
-  template <typename Normal>
-  bool step_directions(const Normal& n_p) {
-    const int m = n - q;
-    d.noalias() = J.transpose() * n_p;
-    if (m > 0) {
-      z.noalias() = J.rightCols(m) * d.tail(m);
-    } else {
-      z.setZero();
+  // Upper Cholesky factor of H (H = U'U), column by column ("dot" form, contiguous columns):
+  //   U(i, j) = (H(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i)   for i < j,
+  //   U(j, j)^2 = H(j, j) - |U(0:j, j)|^2                     (the pivot).
+  // Returns the first column whose pivot is <= pivot_floor (or NaN), else -1; `pivot_min` is the
+  // smallest pivot seen. Only H's upper triangle is read. (Hand-written rather than Eigen's LLT:
+  // at n ~ 34 the blocked LLT and triangular solves cost several times more.)
+  int cholesky(const Eigen::MatrixXd& H, double pivot_floor, double& pivot_min) {
+    pivot_min = kInf;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < j; ++i)
+        U(i, j) = (H(i, j) - U.col(i).head(i).dot(U.col(j).head(i))) / U(i, i);
+      const double pivot = H(j, j) - U.col(j).head(j).squaredNorm();
+      pivot_min = std::min(pivot_min, pivot);
+      if (!(pivot > pivot_floor)) return j;  // also catches NaN
+      U(j, j) = std::sqrt(pivot);
     }
-    if (q > 0) {
-      r.head(q) = d.head(q);
-      R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r.head(q));
-    }
-    const double d2 = m > 0 ? d.tail(m).norm() : 0.0;
-    return !(d2 > kDependentTol * d.norm());  // also true for NaN
+    return -1;
   }
 
-  // Appends constraint `id` whose d = J' n_p is current; requires n_p independent of N.
-  void add_constraint(int id) {
+  // J = U^-1 (upper triangular). Column j solves U x = e_j bottom-up in axpy form:
+  //   x_k /= U(k, k);  x(0:k) -= x_k U(0:k, k)   for k = j .. 0.
+  void invert_factor() {
+    J.setZero();
+    for (int j = 0; j < n; ++j) {
+      auto x = J.col(j);
+      x[j] = 1.0;
+      for (int k = j; k >= 0; --k) {
+        x[k] /= U(k, k);
+        if (k > 0) x.head(k) -= x[k] * U.col(k).head(k);
+      }
+    }
+  }
+
+  // r[q_eq, q) = R22^-1 d[q_eq, q), R22 = R(q_eq:q, q_eq:q) upper triangular, axpy form.
+  void solve_r22() {
+    for (int c = q - 1; c >= q_eq; --c) r[c] = d[c];
+    for (int c = q - 1; c >= q_eq; --c) {
+      r[c] /= R(c, c);
+      if (c > q_eq) r.segment(q_eq, c - q_eq) -= r[c] * R.col(c).segment(q_eq, c - q_eq);
+    }
+  }
+
+  // Appends constraint `id` whose d = J' n_p is current in d[q0..n); requires n_p independent of
+  // the active normals. Rotations of columns (j-1, j), j > q, of J zero d[q+1..n); they mix only
+  // J2's columns, so J1' N (= R) is unchanged. R's new column: d[q0..q].
+  void add_constraint(int id, int q0) {
     PHD_QP_CHECK(q < n);
     for (int j = n - 1; j > q; --j) {
       if (d[j] == 0.0) continue;
-      const Givens g = make_givens(d[j - 1], d[j]);
-      d[j - 1] = g.h;
+      const Givens giv = make_givens(d[j - 1], d[j]);
+      d[j - 1] = giv.h;
       d[j] = 0.0;
-      rotate_columns(J.col(j - 1).data(), J.col(j).data(), n, g);
+      rotate_columns(J.col(j - 1).data(), J.col(j).data(), n, giv);
     }
-    R.col(q).head(q + 1) = d.head(q + 1);
+    R.col(q).segment(q0, q + 1 - q0) = d.segment(q0, q + 1 - q0);
     active[q] = id;
     ++q;
   }
 
   // Removes active-set position k (an inequality); u[k..q] shift left with it (u[q] is the
-  // candidate's multiplier).
+  // candidate's multiplier). Touches rows/columns >= k >= q_eq only.
   void drop_constraint(int k) {
-    PHD_QP_CHECK(k >= 0 && k < q);
+    PHD_QP_CHECK(k >= q_eq && k < q);
     PHD_QP_CHECK(active[k] >= m_eq);
     in_active[active[k] - m_eq] = 0;
     for (int col = k; col + 1 < q; ++col) {
-      R.col(col).head(col + 2) = R.col(col + 1).head(col + 2);
+      R.col(col).segment(q_eq, col + 2 - q_eq) = R.col(col + 1).segment(q_eq, col + 2 - q_eq);
       active[col] = active[col + 1];
     }
     for (int i = k; i < q; ++i) u[i] = u[i + 1];
@@ -196,16 +222,16 @@ struct QpSolver::Workspace {
     for (int j = k; j + 1 < q; ++j) {
       const double b = R(j + 1, j);
       if (b == 0.0) continue;
-      const Givens g = make_givens(R(j, j), b);
-      R(j, j) = g.h;
+      const Givens giv = make_givens(R(j, j), b);
+      R(j, j) = giv.h;
       R(j + 1, j) = 0.0;
       for (int col = j + 1; col + 1 < q; ++col) {
         const double a1 = R(j, col);
         const double b1 = R(j + 1, col);
-        R(j, col) = g.c * a1 + g.s * b1;
-        R(j + 1, col) = -g.s * a1 + g.c * b1;
+        R(j, col) = giv.c * a1 + giv.s * b1;
+        R(j + 1, col) = -giv.s * a1 + giv.c * b1;
       }
-      rotate_columns(J.col(j).data(), J.col(j + 1).data(), n, g);
+      rotate_columns(J.col(j).data(), J.col(j + 1).data(), n, giv);
     }
     --q;
   }
@@ -280,32 +306,26 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
   res.x.setZero();
 
   // ---- Step 0: Cholesky, J = L^-T, unconstrained minimum. ----
-  w.L = p.H;
   {
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.L);
-    if (llt.info() != Eigen::Success) {
+    const double diag_max = p.H.diagonal().maxCoeff();
+    double pivot_min = 0.0;
+    const int bad = w.cholesky(p.H, kPivotTol * std::max(diag_max, 0.0), pivot_min);
+    if (bad >= 0) {
       res.status = QpStatus::NotConvex;
-      res.message = "H is not positive definite (Cholesky failed)";
+      res.message = pivot_min <= 0.0
+                        ? "H is not positive definite (Cholesky pivot " + std::to_string(pivot_min) +
+                              " at column " + std::to_string(bad) + ")"
+                        : "H is singular to working precision (Cholesky pivot " +
+                              std::to_string(pivot_min) + " at column " + std::to_string(bad) + ")";
       return;
     }
   }
-  {
-    const double pivot2_min = w.L.diagonal().cwiseAbs2().minCoeff();
-    if (!(pivot2_min > kPivotTol * p.H.diagonal().maxCoeff())) {
-      res.status = QpStatus::NotConvex;
-      res.message = "H is singular to working precision (smallest Cholesky pivot^2 " +
-                    std::to_string(pivot2_min) + ")";
-      return;
-    }
-  }
-  w.J.setIdentity();
-  w.L.triangularView<Eigen::Lower>().transpose().solveInPlace(w.J);
+  w.invert_factor();
   w.d.noalias() = w.J.transpose() * p.f;
-  w.z.noalias() = w.J * w.d;  // (a negated product would go through a temporary)
-  w.x = -w.z;
+  w.x.noalias() = w.J * w.d;
+  w.x = -w.x;  // x = -H^-1 f
   w.q = 0;
-  w.u.setZero();
-  w.R.setZero();
+  w.q_eq = 0;
   if (m_eq > 0) {
     w.At_eq = p.A_eq.transpose();
     w.norm_eq = w.At_eq.colwise().norm().transpose();
@@ -330,34 +350,37 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
     if (w.norm_in[i] == 0.0 && p.b_in[i] > 0.0)
       return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0");
 
-  // ---- Step 1: equalities. ----
+  // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). ----
   for (int i = 0; i < m_eq; ++i) {
     if (w.norm_eq[i] == 0.0) continue;  // 0 = 0
     const auto n_p = w.At_eq.col(i);
     const double s_p = n_p.dot(w.x) - p.b_eq[i];
-    const bool dependent = w.step_directions(n_p);
-    if (dependent) {
+    const int m = static_cast<int>(n) - w.q;
+    w.d.noalias() = w.J.transpose() * n_p;
+    const double d2_norm2 = m > 0 ? w.d.tail(m).squaredNorm() : 0.0;
+    if (!(std::sqrt(d2_norm2) > kDependentTol * w.d.norm())) {
       const double scale = std::abs(p.b_eq[i]) + w.norm_eq[i] * w.x.norm();
       if (std::abs(s_p) <= kRedundantTol * scale) continue;  // redundant, multiplier 0
       return finish(QpStatus::Infeasible,
                     "the equality constraints are linearly dependent and inconsistent");
     }
-    const int m = static_cast<int>(n) - w.q;
-    const double t = -s_p / w.d.tail(m).squaredNorm();
-    w.x += t * w.z;
-    w.u.head(w.q) -= t * w.r.head(w.q);
-    w.u[w.q] = t;
-    w.add_constraint(i);
+    const double t = -s_p / d2_norm2;
+    w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));  // x += t z, z = J2 d2
+    w.add_constraint(i, 0);
     ++res.iterations;
   }
-  const int q_eq = w.q;  // equalities stay active for good
+  w.q_eq = w.q;
+  const int q_eq = w.q_eq;
+  const int live = static_cast<int>(n) - q_eq;  // J's columns that inequalities can change
 
-  // ---- Step 2: inequalities. ----
-  while (true) {
-    if (m_in == 0) break;
+  // ---- Step 2: inequalities. J's first q_eq columns and R11 stay fixed from here on, so
+  // d, r and the rotations only involve columns/rows >= q_eq. ----
+  while (m_in > 0) {
     w.s_in.noalias() = p.A_in * w.x;
     w.s_in -= p.b_in;
     const double x_norm = w.x.norm();
+    if (!std::isfinite(x_norm))
+      return finish(QpStatus::NumericalError, "the iterate became non-finite");
     int ip = -1;
     double worst = 0.0;
     for (int i = 0; i < m_in; ++i) {
@@ -370,21 +393,29 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
         ip = i;
       }
     }
-    if (!std::isfinite(x_norm))
-      return finish(QpStatus::NumericalError, "the iterate became non-finite");
     if (ip < 0) break;  // primal feasible: optimal
 
     const auto n_p = w.At_in.col(ip);
     double s_p = w.s_in[ip];
+    // |J' n_p| = |L^-1 n_p| is invariant under the rotations; its fixed part J_eq' n_p once.
+    double d_eq_norm2 = 0.0;
+    if (q_eq > 0) {
+      w.d.head(q_eq).noalias() = w.J.leftCols(q_eq).transpose() * n_p;
+      d_eq_norm2 = w.d.head(q_eq).squaredNorm();
+    }
     w.u[w.q] = 0.0;
     while (true) {
       if (res.iterations >= max_iterations)
         return finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
-      const bool dependent = w.step_directions(n_p);
       const int m = static_cast<int>(n) - w.q;
-      double t2 = kInf;
-      // s_p < 0 in exact arithmetic; rounding after partial steps may leave it at ~0.
-      if (!dependent) t2 = std::max(0.0, -s_p / w.d.tail(m).squaredNorm());
+      const int qi = w.q - q_eq;  // active inequalities
+      w.d.tail(live).noalias() = w.J.rightCols(live).transpose() * n_p;
+      const double d2_norm2 = m > 0 ? w.d.tail(m).squaredNorm() : 0.0;
+      const double d_norm = std::sqrt(d_eq_norm2 + w.d.tail(live).squaredNorm());
+      const bool dependent = !(std::sqrt(d2_norm2) > kDependentTol * d_norm);
+      w.solve_r22();
+      // Full step: s_p < 0 in exact arithmetic; rounding after partial steps may leave it ~0.
+      const double t2 = dependent ? kInf : std::max(0.0, -s_p / d2_norm2);
       double t1 = kInf;
       int l = -1;
       for (int k = q_eq; k < w.q; ++k) {
@@ -396,19 +427,19 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
           }
         }
       }
+      if (std::isnan(t2) || std::isnan(t1))
+        return finish(QpStatus::NumericalError, "non-finite step length");
       if (t1 == kInf && t2 == kInf)
         return finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
                                             "(together with the equalities)");
-      if (std::isnan(t2) || std::isnan(t1))
-        return finish(QpStatus::NumericalError, "non-finite step length");
       const double t = std::min(t1, t2);
-      if (t2 < kInf) w.x += t * w.z;
-      w.u.head(w.q) -= t * w.r.head(w.q);
+      if (t2 < kInf && m > 0) w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));
+      w.u.segment(q_eq, qi) -= t * w.r.segment(q_eq, qi);
       w.u[w.q] += t;
       ++res.iterations;
       if (t2 <= t1) {
         w.in_active[ip] = 1;
-        w.add_constraint(static_cast<int>(m_eq) + ip);
+        w.add_constraint(static_cast<int>(m_eq) + ip, q_eq);
         break;
       }
       w.u[l] = 0.0;
@@ -417,20 +448,29 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
     }
   }
 
-  // ---- Output and final check. ----
+  // ---- Output. Inequality multipliers from u; equality ones from stationarity restricted to
+  // J_eq: J_eq'(Hx + f - A_in' l_in) = J_eq' A_eq' l_eq = R11 l_eq. ----
   res.x = w.x;
-  for (int k = 0; k < w.q; ++k) {
-    const int id = w.active[k];
-    if (id < m_eq) {
-      res.lambda_eq[id] = w.u[k];
-    } else {
-      PHD_QP_CHECK(w.in_active[id - m_eq] == 1);
-      res.lambda_in[id - m_eq] = std::max(w.u[k], 0.0);
-      ++res.active_constraints;
+  for (int k = q_eq; k < w.q; ++k) {
+    const int id = w.active[k] - static_cast<int>(m_eq);
+    PHD_QP_CHECK(id >= 0 && id < m_in && w.in_active[id] == 1);
+    res.lambda_in[id] = std::max(w.u[k], 0.0);
+    ++res.active_constraints;
+  }
+  w.g.noalias() = p.H * w.x;
+  res.objective = 0.5 * w.x.dot(w.g) + p.f.dot(w.x);
+  if (q_eq > 0) {
+    w.g += p.f;
+    if (m_in > 0) w.g.noalias() -= p.A_in.transpose() * res.lambda_in;
+    w.r.head(q_eq).noalias() = w.J.leftCols(q_eq).transpose() * w.g;
+    w.R.topLeftCorner(q_eq, q_eq).triangularView<Eigen::Upper>().solveInPlace(w.r.head(q_eq));
+    for (int k = 0; k < q_eq; ++k) {
+      PHD_QP_CHECK(w.active[k] >= 0 && w.active[k] < m_eq);
+      res.lambda_eq[w.active[k]] = w.r[k];
     }
   }
-  w.Hx.noalias() = p.H * w.x;
-  res.objective = 0.5 * w.x.dot(w.Hx) + p.f.dot(w.x);
+
+  // ---- Final check of primal feasibility (guards against loss of accuracy). ----
   const double x_norm = w.x.norm();
   bool ok = std::isfinite(res.objective) && std::isfinite(x_norm);
   if (m_eq > 0) {
