@@ -56,6 +56,7 @@
 #include "controllers/qp_solver.h"
 
 #include <algorithm>
+#include <Eigen/Jacobi>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,14 +91,10 @@ inline Givens make_givens(double a, double b) {
   return {a / h, b / h, h};
 }
 
-// Columns x, y (length n, contiguous) <- x c + y s, -x s + y c.
-inline void rotate_columns(double* __restrict x, double* __restrict y, int n, const Givens& g) {
-  for (int k = 0; k < n; ++k) {
-    const double xk = x[k];
-    const double yk = y[k];
-    x[k] = g.c * xk + g.s * yk;
-    y[k] = -g.s * xk + g.c * yk;
-  }
+// Columns a, b of M <- a c + b s, -a s + b c (Eigen's vectorised plane rotation; Eigen applies
+// the transpose of the rotation it is given on the right, hence -s).
+inline void rotate_columns(Eigen::MatrixXd& M, int a, int b, const Givens& g) {
+  M.applyOnTheRight(a, b, Eigen::JacobiRotation<double>(g.c, -g.s));
 }
 
 std::string size_text(Eigen::Index r, Eigen::Index c) {
@@ -200,7 +197,7 @@ struct QpSolver::Workspace {
       const Givens giv = make_givens(d[j - 1], d[j]);
       d[j - 1] = giv.h;
       d[j] = 0.0;
-      rotate_columns(J.col(j - 1).data(), J.col(j).data(), n, giv);
+      rotate_columns(J, j - 1, j, giv);
     }
     R.col(q).segment(q0, q + 1 - q0) = d.segment(q0, q + 1 - q0);
     active[q] = id;
@@ -231,7 +228,7 @@ struct QpSolver::Workspace {
         R(j, col) = giv.c * a1 + giv.s * b1;
         R(j + 1, col) = -giv.s * a1 + giv.c * b1;
       }
-      rotate_columns(J.col(j).data(), J.col(j + 1).data(), n, giv);
+      rotate_columns(J, j, j + 1, giv);
     }
     --q;
   }
