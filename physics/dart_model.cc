@@ -1,0 +1,287 @@
+#include "physics/dart_model.h"
+
+#include <dart/dart.hpp>
+#include <dart/utils/urdf/DartLoader.hpp>
+
+#include <stdexcept>
+
+#include "physics/errors.h"
+#include "physics/world.h"
+
+namespace phd::physics {
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return s;
+}
+
+}  // namespace
+
+void DartModelOptions::validate(const RobotModel& model) const {
+  if (!armature_kgm2.empty() && static_cast<int>(armature_kgm2.size()) != model.num_dofs) {
+    throw std::invalid_argument("armature_kgm2: expected " + std::to_string(model.num_dofs) + " values, got " +
+                                std::to_string(armature_kgm2.size()));
+  }
+  for (double a : armature_kgm2) {
+    if (!(std::isfinite(a) && a >= 0.0)) throw std::invalid_argument("armature_kgm2: expected values >= 0 kg m^2");
+  }
+  if (!gravity_mps2.allFinite()) throw std::invalid_argument("gravity_mps2: expected finite numbers");
+  for (const auto& f : frames) {
+    if (model.link_index(f.link) < 0) throw std::invalid_argument("frames." + f.name + ".link: no link '" + f.link + "'");
+  }
+  for (const auto& c : contacts) {
+    if (model.link_index(c.link) < 0) {
+      throw std::invalid_argument("contacts." + c.name + ".link: no link '" + c.link + "'");
+    }
+  }
+}
+
+// The ONE place where DART's ordering meets ours. Ours: [base 6 (DART FreeJoint: w, v in base frame);
+// joints in RobotModel DoF order]; DART: its skeleton DoF order. dart_of[i] = DART index of our index i.
+struct DofMap {
+  std::vector<int> dart_of;   // [nv]
+  std::vector<int> ours_of;   // [nv] inverse
+  bool identity = true;
+
+  void build(const RobotModel& model, const dart::dynamics::Skeleton& skel) {
+    const int nv = 6 + model.num_dofs;
+    dart_of.assign(nv, -1);
+    ours_of.assign(nv, -1);
+    const auto* root = skel.getRootJoint();
+    for (int i = 0; i < 6; ++i) dart_of[i] = static_cast<int>(root->getIndexInSkeleton(i));
+    for (int d = 0; d < model.num_dofs; ++d) {
+      const std::string& name = model.joints[model.dof_joints[d]].name;
+      const auto* joint = skel.getJoint(name);
+      if (!joint || joint->getNumDofs() != 1) {
+        throw InputError(model.source_path + ": DART skeleton has no 1-DoF joint '" + name + "'");
+      }
+      dart_of[6 + d] = static_cast<int>(joint->getIndexInSkeleton(0));
+    }
+    for (int i = 0; i < nv; ++i) {
+      ours_of[dart_of[i]] = i;
+      identity = identity && dart_of[i] == i;
+    }
+  }
+  template <class Vec>
+  void to_dart(const Eigen::VectorXd& ours, Vec& dart) const {
+    for (size_t i = 0; i < dart_of.size(); ++i) dart[dart_of[i]] = ours[i];
+  }
+  template <class Vec>
+  void to_ours(const Vec& dart, Eigen::VectorXd& ours) const {
+    for (size_t i = 0; i < dart_of.size(); ++i) ours[i] = dart[dart_of[i]];
+  }
+  void matrix_to_ours(const Eigen::MatrixXd& dart, Eigen::MatrixXd& ours) const {
+    if (identity) {
+      ours = dart;
+      return;
+    }
+    const int n = static_cast<int>(dart_of.size());
+    for (int c = 0; c < n; ++c)
+      for (int r = 0; r < n; ++r) ours(r, c) = dart(dart_of[r], dart_of[c]);
+  }
+};
+
+struct DartRobotModel::Impl {
+  dart::dynamics::SkeletonPtr skel;
+  DofMap map;
+  std::vector<dart::dynamics::BodyNode*> bodies;   // [links] by RobotModel link index
+  std::vector<double> mass_kg;                     // [links]
+  double total_mass_kg = 0.0;
+  std::vector<int> frame_link, contact_link;
+  Eigen::VectorXd dart_q, dart_dq, scratch_q, scratch_qd;
+  std::vector<Eigen::MatrixXd> body_J;             // [links] 6 x nv, origin of the link, world, our order
+};
+
+DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const DartModelOptions& options)
+    : model_(std::move(model)), options_(options), impl_(std::make_unique<Impl>()) {
+  if (!model_) throw std::invalid_argument("DartRobotModel: null model");
+  const RobotModel& m = *model_;
+  options_.validate(m);
+  Impl& s = *impl_;
+
+  dart::utils::DartLoader loader;  // root joint: FLOATING (FreeJoint) by default
+  s.skel = loader.parseSkeleton(dart::common::Uri::createFromPath(m.source_path));
+  if (!s.skel) throw InputError(m.source_path + ": DART could not load the URDF");
+  if (!dynamic_cast<dart::dynamics::FreeJoint*>(s.skel->getRootJoint())) {
+    throw InputError(m.source_path + ": DART root joint is not a FreeJoint");
+  }
+  if (static_cast<int>(s.skel->getNumDofs()) != 6 + m.num_dofs) {
+    throw InputError(m.source_path + ": DART skeleton has " + std::to_string(s.skel->getNumDofs()) +
+                     " DoFs, expected 6 + " + std::to_string(m.num_dofs));
+  }
+  s.skel->setGravity(options_.gravity_mps2);
+  s.map.build(m, *s.skel);
+
+  const int n_links = static_cast<int>(m.links.size());
+  s.bodies.resize(n_links);
+  s.mass_kg.resize(n_links);
+  for (int l = 0; l < n_links; ++l) {
+    s.bodies[l] = s.skel->getBodyNode(m.links[l].name);
+    if (!s.bodies[l]) throw InputError(m.source_path + ": DART skeleton has no body '" + m.links[l].name + "'");
+    s.mass_kg[l] = s.bodies[l]->getMass();
+    s.total_mass_kg += s.mass_kg[l];
+  }
+  if (!options_.armature_kgm2.empty() && options_.armature_model == ArmatureModel::ChildLinkInertia) {
+    for (int d = 0; d < m.num_dofs; ++d) {
+      const Joint& joint = m.joints[m.dof_joints[d]];
+      if (joint.type == JointType::Prismatic) {
+        throw std::invalid_argument("armature_kgm2: ChildLinkInertia needs revolute joints ('" + joint.name + "')");
+      }
+      auto* bn = s.bodies[joint.child_link];
+      dart::dynamics::Inertia inertia = bn->getInertia();
+      // The DART body frame is the URDF link frame, in which the joint axis is given.
+      inertia.setMoment(inertia.getMoment() + options_.armature_kgm2[d] * joint.axis * joint.axis.transpose());
+      bn->setInertia(inertia);
+    }
+  }
+  for (const auto& f : options_.frames) s.frame_link.push_back(m.link_index(f.link));
+  for (const auto& c : options_.contacts) s.contact_link.push_back(m.link_index(c.link));
+  s.dart_q = Eigen::VectorXd::Zero(nv());
+  s.dart_dq = Eigen::VectorXd::Zero(nv());
+  s.body_J.assign(n_links, Eigen::MatrixXd::Zero(6, nv()));
+  s.skel->setPositions(s.dart_q);
+  s.skel->setVelocities(s.dart_dq);
+  s.skel->setAccelerations(Eigen::VectorXd::Zero(nv()));
+}
+
+DartRobotModel::~DartRobotModel() = default;
+
+Eigen::Matrix<double, 6, 1> DartRobotModel::base_twist_from_world(const Eigen::Isometry3d& world_from_base,
+                                                                  const Eigen::Vector3d& w_world,
+                                                                  const Eigen::Vector3d& v_origin_world) {
+  Eigen::Matrix<double, 6, 1> t;
+  t.head<3>() = world_from_base.linear().transpose() * w_world;
+  t.tail<3>() = world_from_base.linear().transpose() * v_origin_world;
+  return t;
+}
+
+void DartRobotModel::set_state(const Eigen::Isometry3d& world_from_base, const Eigen::VectorXd& q_joints,
+                               const Eigen::VectorXd& qdot) {
+  Impl& s = *impl_;
+  if (q_joints.size() != num_dofs() || qdot.size() != nv()) {
+    throw std::invalid_argument("DartRobotModel::set_state: expected q of size " + std::to_string(num_dofs()) +
+                                " and qdot of size " + std::to_string(nv()));
+  }
+  const Eigen::Vector6d base = dart::dynamics::FreeJoint::convertToPositions(world_from_base);
+  for (int i = 0; i < 6; ++i) s.dart_q[s.map.dart_of[i]] = base[i];
+  for (int d = 0; d < num_dofs(); ++d) s.dart_q[s.map.dart_of[6 + d]] = q_joints[d];
+  s.map.to_dart(qdot, s.dart_dq);
+  s.skel->setPositions(s.dart_q);
+  s.skel->setVelocities(s.dart_dq);
+  s.skel->setAccelerations(Eigen::VectorXd::Zero(nv()));
+}
+
+void DartRobotModel::set_state_from_world(const World& world, int body) {
+  Impl& s = *impl_;
+  const Eigen::Isometry3d t = world.root_pose(body);
+  world.joint_positions(body, s.scratch_q);
+  world.joint_velocities(body, s.scratch_qd);
+  Eigen::VectorXd qdot(nv());
+  qdot.head<6>() = base_twist_from_world(t, world.root_angular_velocity(body), world.root_linear_velocity(body));
+  qdot.tail(num_dofs()) = s.scratch_qd;
+  set_state(t, s.scratch_q, qdot);
+  time_s_ = world.time_s();
+}
+
+void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
+  Impl& s = *impl_;  // scratch only: the model state does not change
+  const int n = nv();
+  auto& skel = *s.skel;
+  const dart::dynamics::Frame* world = dart::dynamics::Frame::World();
+
+  out.time_s = time_s_;
+  out.world_from_base = s.bodies[0]->getWorldTransform();
+  out.q_joints.resize(num_dofs());
+  for (int d = 0; d < num_dofs(); ++d) out.q_joints[d] = s.dart_q[s.map.dart_of[6 + d]];
+  out.qdot.resize(n);
+  s.map.to_ours(s.dart_dq, out.qdot);
+  out.M.resize(n, n);
+  s.map.matrix_to_ours(skel.getMassMatrix(), out.M);
+  out.h.resize(n);
+  s.map.to_ours(skel.getCoriolisAndGravityForces(), out.h);
+  if (!options_.armature_kgm2.empty() && options_.armature_model == ArmatureModel::Diagonal) {
+    for (int d = 0; d < num_dofs(); ++d) out.M(6 + d, 6 + d) += options_.armature_kgm2[d];
+  }
+
+  // Link-origin Jacobians (world, [angular; linear]) in our column order, from DART's compact ones.
+  Eigen::Vector3d com_sum = Eigen::Vector3d::Zero(), acc_sum = Eigen::Vector3d::Zero();
+  out.J_com.setZero(3, n);
+  for (size_t l = 0; l < s.bodies.size(); ++l) {
+    const auto* bn = s.bodies[l];
+    const auto& Jc = bn->getWorldJacobian();
+    const auto& deps = bn->getDependentGenCoordIndices();
+    Eigen::MatrixXd& J = s.body_J[l];
+    J.setZero();
+    for (size_t k = 0; k < deps.size(); ++k) J.col(s.map.ours_of[deps[k]]) = Jc.col(k);
+    const Eigen::Vector3d p_com = bn->getCOM(world);
+    const Eigen::Vector3d r = p_com - bn->getWorldTransform().translation();
+    out.J_com.noalias() += s.mass_kg[l] * (J.bottomRows<3>() - skew(r) * J.topRows<3>());
+    com_sum += s.mass_kg[l] * p_com;
+    acc_sum += s.mass_kg[l] * bn->getCOMLinearAcceleration(world, world);  // qddot = 0: Jdot qdot
+  }
+  out.J_com /= s.total_mass_kg;
+  out.com_world_m = com_sum / s.total_mass_kg;
+  out.com_velocity_mps.noalias() = out.J_com * out.qdot;
+  out.Jdot_qdot_com = acc_sum / s.total_mass_kg;
+
+  out.frames.resize(options_.frames.size());
+  for (size_t f = 0; f < options_.frames.size(); ++f) {
+    const auto& spec = options_.frames[f];
+    const int l = s.frame_link[f];
+    const auto* bn = s.bodies[l];
+    auto& fr = out.frames[f];
+    fr.name = spec.name;
+    fr.link = l;
+    fr.world_from_frame = bn->getWorldTransform() * spec.link_from_frame;
+    const Eigen::Vector3d offset = spec.link_from_frame.translation();
+    const Eigen::Vector3d r = bn->getWorldTransform().linear() * offset;
+    const Eigen::MatrixXd& J = s.body_J[l];
+    fr.J.resize(6, n);
+    fr.J.topRows<3>() = J.topRows<3>();
+    fr.J.bottomRows<3>() = J.bottomRows<3>() - skew(r) * J.topRows<3>();
+    fr.Jdot_qdot.head<3>() = bn->getAngularAcceleration(world, world);
+    fr.Jdot_qdot.tail<3>() = bn->getLinearAcceleration(offset, world, world);
+  }
+  out.contacts.resize(options_.contacts.size());
+  for (size_t c = 0; c < options_.contacts.size(); ++c) {
+    const auto& spec = options_.contacts[c];
+    const int l = s.contact_link[c];
+    const auto* bn = s.bodies[l];
+    auto& pc = out.contacts[c];
+    pc.name = spec.name;
+    pc.link = l;
+    pc.position_world_m = bn->getWorldTransform() * spec.position_link_m;
+    const Eigen::Vector3d r = bn->getWorldTransform().linear() * spec.position_link_m;
+    const Eigen::MatrixXd& J = s.body_J[l];
+    pc.J.resize(3, n);
+    pc.J = J.bottomRows<3>() - skew(r) * J.topRows<3>();
+    pc.Jdot_qdot = bn->getLinearAcceleration(spec.position_link_m, world, world);
+  }
+}
+
+Eigen::VectorXd DartRobotModel::forward_dynamics(const Eigen::VectorXd& tau) const {
+  const Impl& s = *impl_;
+  if (tau.size() != num_dofs()) throw std::invalid_argument("DartRobotModel::forward_dynamics: tau has the wrong size");
+  Eigen::VectorXd qdd(nv());
+  if (!options_.armature_kgm2.empty() && options_.armature_model == ArmatureModel::Diagonal) {
+    ctrl::FloatingBaseState st;
+    update(st);
+    Eigen::VectorXd rhs = -st.h;
+    rhs.tail(num_dofs()) += tau;
+    qdd = st.M.ldlt().solve(rhs);
+    return qdd;
+  }
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(nv()), ours = Eigen::VectorXd::Zero(nv());
+  ours.tail(num_dofs()) = tau;
+  s.map.to_dart(ours, f);
+  s.skel->setForces(f);
+  s.skel->computeForwardDynamics();
+  s.map.to_ours(s.skel->getAccelerations(), qdd);
+  s.skel->setForces(Eigen::VectorXd::Zero(nv()));
+  s.skel->setAccelerations(Eigen::VectorXd::Zero(nv()));
+  return qdd;
+}
+
+}  // namespace phd::physics
