@@ -4,4 +4,4 @@ add_library(phd_physics STATIC ${PHD_PHYSICS_SOURCES})
 target_include_directories(phd_physics PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(phd_physics
   PUBLIC Eigen3::Eigen PkgConfig::BULLET
-  PRIVATE PkgConfig::URDFDOM assimp::assimp dart dart-utils-urdf phd_warnings)
+  PRIVATE PkgConfig::URDFDOM assimp::assimp dart dart-utils-urdf mujoco::mujoco phd_warnings)

@@ -1,0 +1,123 @@
+// DRACO-like biped: cost of one 1 ms step under plain joint PD in Bullet (physics::World, 10 solver
+// iterations), DART (its own world, LCP contacts) and MuJoCo (generated MJCF), standing on both line
+// feet; and the cost of the whole-body-control model update (World state -> FloatingBaseState).
+//   build/bin/phdlab_bench --benchmark_filter=Draco
+// Each benchmark re-places the robot in the nominal stance every 500 steps (the reset is timed too).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "physics/dart_model.h"
+#include "physics/dart_world.h"
+#include "physics/draco_robot.h"
+#include "physics/mujoco_world.h"
+#include "physics/world.h"
+
+namespace phd::physics {
+namespace {
+
+const std::string kUrdf = std::string(PHDLAB_SOURCE_DATA_DIR) + "/" + draco::kUrdfPath;
+constexpr int kResetEvery = 500;
+
+struct Pd {
+  Eigen::VectorXd q0, kp, kd, q, qd, tau;
+  explicit Pd(const RobotModel& m) {
+    q0 = draco::nominal_joint_positions(m);
+    const auto arm = draco::armature_kgm2(m);
+    kp.resize(m.num_dofs);
+    kd.resize(m.num_dofs);
+    for (int d = 0; d < m.num_dofs; ++d) {
+      const bool ankle = arm[d] < draco::kHipArmature_kgm2;
+      kp[d] = ankle ? 300.0 : 1000.0;
+      kd[d] = ankle ? 5.0 : 50.0;
+    }
+    tau.resize(m.num_dofs);
+  }
+  const Eigen::VectorXd& torques() {
+    tau = kp.cwiseProduct(q0 - q) - kd.cwiseProduct(qd);
+    return tau;
+  }
+};
+
+void BM_DracoBulletStep(benchmark::State& state) {
+  auto model = draco::load(kUrdf, false);
+  Pd pd(*model);
+  const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
+  World world({.dt_s = 1e-3, .solver_iterations = 10, .ground_plane = true, .ground_friction = 0.7});
+  const int body = world.add_body(model, draco::body_options(*model, root));
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->num_dofs);
+  int k = 0;
+  for (auto _ : state) {
+    if (k++ % kResetEvery == 0) {
+      world.set_root_state(body, root, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+      world.set_joint_state(body, pd.q0, zero);
+    }
+    world.joint_positions(body, pd.q);
+    world.joint_velocities(body, pd.qd);
+    world.set_joint_torques(body, pd.torques());
+    world.step();
+  }
+  state.counters["contacts"] = static_cast<double>(world.contacts(body).size());
+}
+BENCHMARK(BM_DracoBulletStep)->Unit(benchmark::kMicrosecond);
+
+void BM_DracoDartStep(benchmark::State& state) {
+  auto model = draco::load(kUrdf, false);
+  Pd pd(*model);
+  const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
+  DartWorld world(model, {.dt_s = 1e-3, .ground_friction = 0.7, .armature_kgm2 = draco::armature_kgm2(*model)});
+  int k = 0;
+  for (auto _ : state) {
+    if (k++ % kResetEvery == 0) world.set_state(root, pd.q0);
+    world.joint_positions(pd.q);
+    world.joint_velocities(pd.qd);
+    world.set_joint_torques(pd.torques());
+    world.step();
+  }
+  state.counters["contacts"] = world.num_contacts();
+}
+BENCHMARK(BM_DracoDartStep)->Unit(benchmark::kMicrosecond);
+
+void BM_DracoMujocoStep(benchmark::State& state) {
+  auto model = draco::load(kUrdf, false);
+  Pd pd(*model);
+  const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
+  MujocoWorld world(model, {.dt_s = 1e-3, .ground_friction = 0.7, .armature_kgm2 = draco::armature_kgm2(*model)});
+  int k = 0;
+  for (auto _ : state) {
+    if (k++ % kResetEvery == 0) world.set_state(root, pd.q0);
+    world.joint_positions(pd.q);
+    world.joint_velocities(pd.qd);
+    world.set_joint_torques(pd.torques());
+    world.step();
+  }
+  state.counters["contacts"] = world.num_contacts();
+}
+BENCHMARK(BM_DracoMujocoStep)->Unit(benchmark::kMicrosecond);
+
+// The WBC's model update: read the Bullet state, then M, h, COM, 3 task frames, 4 contact points.
+void BM_DracoModelUpdate(benchmark::State& state) {
+  auto model = draco::load(kUrdf, false);
+  Pd pd(*model);
+  World world({.dt_s = 1e-3, .ground_plane = true, .ground_friction = 0.7});
+  const int body = world.add_body(model, draco::body_options(*model, draco::standing_root_pose(*model, pd.q0)));
+  for (int i = 0; i < 50; ++i) {  // a state with some motion
+    world.joint_positions(body, pd.q);
+    world.joint_velocities(body, pd.qd);
+    world.set_joint_torques(body, pd.torques());
+    world.step();
+  }
+  DartRobotModel dart(model, draco::dart_model_options(*model));
+  ctrl::FloatingBaseState st;
+  dart.set_state_from_world(world, body);
+  dart.update(st);
+  for (auto _ : state) {
+    dart.set_state_from_world(world, body);
+    dart.update(st);
+    benchmark::DoNotOptimize(st.M.data());
+  }
+}
+BENCHMARK(BM_DracoModelUpdate)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace phd::physics
