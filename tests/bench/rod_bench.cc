@@ -52,10 +52,12 @@ std::shared_ptr<const physics::RobotModel> rod_model() {
       physics::load_urdf(std::string(PHDLAB_SOURCE_DATA_DIR) + "/assets/rod/rod.urdf", opt));
 }
 
+// One controlled step of the rod rig in Bullet; Arg: 1 with the URDF's joint-limit constraint, 0 without.
 void BM_BulletRodStep(benchmark::State& state) {
   physics::World world({});
   physics::BodyOptions bo;
   bo.collisions = false;
+  bo.joint_limits = state.range(0) != 0;
   world.add_body(rod_model(), bo);
   Eigen::VectorXd q(1), qd(1), tau(1);
   const ctrl::PhdParams p{20.0, 0.3, 0.0, 5e-4};
@@ -66,12 +68,8 @@ void BM_BulletRodStep(benchmark::State& state) {
     world.set_joint_torques(0, tau);
     world.step();
   }
-  state.counters["us_per_step"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["us_per_step"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsIterationInvariantRate |
-                                                                             benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_BulletRodStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BulletRodStep)->Arg(1)->Arg(0)->ArgName("limits")->Unit(benchmark::kMicrosecond);
 
 void BM_Rk4RodStep(benchmark::State& state) {
   const auto model = rod_model();
@@ -102,4 +100,3 @@ BENCHMARK(BM_RodChirpRun)->Arg(1)->Arg(0)->ArgName("outputs")->Unit(benchmark::k
 
 }  // namespace
 
-BENCHMARK_MAIN();
