@@ -190,40 +190,29 @@ double Config::get_double_in(const std::string& key, std::optional<double> def, 
   return v;
 }
 
-std::int64_t Config::get_int(const std::string& key, std::optional<std::int64_t> def) {
+template <class T, class IsType>
+T Config::get_scalar(const std::string& key, const std::optional<T>& def, IsType is_type, const char* expected) {
   const toml::node* n = find(key);
   if (n == nullptr) {
-    if (!def) fail(key, "an integer (required key is missing)");
+    if (!def) fail(key, std::string(expected) + " (required key is missing)");
     record_value(key, *def);
     return *def;
   }
-  if (!n->is_integer()) fail(key, "an integer");
+  if (!is_type(*n)) fail(key, expected);
   record(key, *n);
-  return *n->value<std::int64_t>();
+  return *n->value<T>();
+}
+
+std::int64_t Config::get_int(const std::string& key, std::optional<std::int64_t> def) {
+  return get_scalar<std::int64_t>(key, def, [](const toml::node& n) { return n.is_integer(); }, "an integer");
 }
 
 bool Config::get_bool(const std::string& key, std::optional<bool> def) {
-  const toml::node* n = find(key);
-  if (n == nullptr) {
-    if (!def) fail(key, "true or false (required key is missing)");
-    record_value(key, *def);
-    return *def;
-  }
-  if (!n->is_boolean()) fail(key, "true or false");
-  record(key, *n);
-  return *n->value<bool>();
+  return get_scalar<bool>(key, def, [](const toml::node& n) { return n.is_boolean(); }, "true or false");
 }
 
 std::string Config::get_string(const std::string& key, std::optional<std::string> def) {
-  const toml::node* n = find(key);
-  if (n == nullptr) {
-    if (!def) fail(key, "a string (required key is missing)");
-    record_value(key, *def);
-    return *def;
-  }
-  if (!n->is_string()) fail(key, "a string");
-  record(key, *n);
-  return *n->value<std::string>();
+  return get_scalar<std::string>(key, def, [](const toml::node& n) { return n.is_string(); }, "a string");
 }
 
 std::string Config::get_choice(const std::string& key, const std::vector<std::string>& allowed,

@@ -59,6 +59,8 @@ class Config {
   void record(const std::string& key, const toml::node& value);
   template <class T>
   void record_value(const std::string& key, const T& value);
+  template <class T, class IsType>
+  T get_scalar(const std::string& key, const std::optional<T>& def, IsType is_type, const char* expected);
 
   std::string source_;
   toml::table table_;

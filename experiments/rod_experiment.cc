@@ -242,6 +242,8 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     rk4->q_rad = spec.q_des_rad;
   }
 
+  const bool step_reference = spec.reference == "step";
+  const bool chirp = spec.excitation == "chirp", impulse = spec.excitation == "impulse";
   for (int i = 0; i < n; ++i) {
     const double t = i * spec.dt_s;  // exact multiples: t is identical for every case and engine
     double q, qd;
@@ -263,15 +265,13 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     double q_meas = q_sensor.measure(q);
     double qd_meas = qd_sensor.measure(qd);
     if (spec.filter_velocity) qd_meas = vel_filter.step(qd_meas);
-    const double q_des = spec.reference == "step" && t >= spec.step_time_s ? spec.q_des_rad + spec.step_rad : spec.q_des_rad;
+    const double q_des = step_reference && t >= spec.step_time_s ? spec.q_des_rad + spec.step_rad : spec.q_des_rad;
     const double dq = q_des - q_meas, dqd = -qd_meas;
     const ctrl::ImpedanceTorque law = c.law.torque(dq, dqd);
     double tau_ctrl = law.total_Nm();
     if (spec.filter_torque) tau_ctrl = tau_filter.step(tau_ctrl);
     const double tau_gcomp = spec.gravity_compensation ? -predicted.gravity_torque_Nm(q_meas) : 0.0;
-    const double tau_ext = spec.excitation == "chirp" ? spec.chirp.value(t)
-                           : spec.excitation == "impulse" ? spec.pulse.value(t)
-                                                          : 0.0;
+    const double tau_ext = chirp ? spec.chirp.value(t) : impulse ? spec.pulse.value(t) : 0.0;
     double tau = tau_ctrl + tau_gcomp + tau_ext;
     if (spec.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec.torque_limit_Nm, spec.torque_limit_Nm);
 
