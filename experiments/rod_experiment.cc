@@ -244,8 +244,12 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
 
   const bool step_reference = spec.reference == "step";
   const bool chirp = spec.excitation == "chirp", impulse = spec.excitation == "impulse";
+  // t = i / rate when the rate is a whole number of hertz: the nearest double to the true time, which
+  // prints short ("0.006", not "0.006000000000000001") and is identical for every case and engine.
+  const double rate_hz = std::round(1.0 / spec.dt_s);
+  const bool whole_rate = std::abs(rate_hz * spec.dt_s - 1.0) < 1e-12;
   for (int i = 0; i < n; ++i) {
-    const double t = i * spec.dt_s;  // exact multiples: t is identical for every case and engine
+    const double t = whole_rate ? i / rate_hz : i * spec.dt_s;
     double q, qd;
     if (world) {
       world->joint_positions(0, qv);
