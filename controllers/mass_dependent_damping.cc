@@ -1,0 +1,131 @@
+#include "controllers/mass_dependent_damping.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace phd::ctrl {
+namespace {
+
+// f(A) = V f(D) V' of a symmetric matrix, f applied to the eigenvalues; tmp is workspace.
+template <class F>
+void symmetric_function(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig, const Eigen::MatrixXd& A, F f,
+                        Eigen::MatrixXd& tmp, Eigen::MatrixXd& out) {
+  eig.compute(A, Eigen::ComputeEigenvectors);
+  const Eigen::Index m = A.rows();
+  const double lmax = eig.eigenvalues().cwiseAbs().maxCoeff();
+  tmp.resize(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) tmp.col(i) = eig.eigenvectors().col(i) * f(eig.eigenvalues()(i), lmax);
+  out.resize(m, m);
+  out.noalias() = tmp * eig.eigenvectors().transpose();
+}
+
+// A <- (A + A')/2 without a temporary.
+void symmetrize(Eigen::MatrixXd& A) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = j + 1; i < A.rows(); ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
+}
+
+}  // namespace
+
+void MassDependentDampingParams::validate() const {
+  if (!(std::isfinite(zeta) && zeta > 0.0)) {
+    throw std::invalid_argument("zeta: expected a finite number > 0, got " + std::to_string(zeta));
+  }
+  if (!(std::isfinite(singular_value_threshold) && singular_value_threshold >= 0.0 &&
+        singular_value_threshold < 1.0)) {
+    throw std::invalid_argument("singular_value_threshold: expected a number in [0, 1), got " +
+                                std::to_string(singular_value_threshold));
+  }
+}
+
+MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& params) : params_(params) {
+  params_.validate();
+}
+
+bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
+                                   const Eigen::MatrixXd& K, Eigen::MatrixXd& B) {
+  const Eigen::Index nv = M.rows();
+  const Eigen::Index m = J_e.rows();
+  if (M.cols() != nv || (J_c.rows() > 0 && J_c.cols() != nv) || J_e.cols() != nv || K.rows() != m ||
+      K.cols() != m) {
+    throw std::invalid_argument(
+        "MassDependentDamping: expected M [nv x nv], J_c [c x nv], J_e [m x nv], K [m x m]");
+  }
+  if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !K.allFinite()) return false;
+  const double rel = params_.singular_value_threshold;
+  // Eigenvalue functions: pseudo-inverse (relative cut), positive square roots (negatives -> 0).
+  auto pinv_f = [rel](double l, double lmax) { return (l > rel * lmax && l > 0.0) ? 1.0 / l : 0.0; };
+  auto sqrt_f = [](double l, double) { return l > 0.0 ? std::sqrt(l) : 0.0; };
+  auto isqrt_f = [](double l, double) { return 1.0 / std::sqrt(l); };
+
+  // (3) Lambda^-1 = M^-1 - M^-1 J_c' (J_c M^-1 J_c')^+ J_c M^-1
+  llt_M_.compute(M);
+  if (llt_M_.info() != Eigen::Success) return false;
+  Minv_.setIdentity(nv, nv);
+  llt_M_.solveInPlace(Minv_);
+  Lambda_inv_ = Minv_;
+  if (J_c.rows() > 0) {
+    MinvJcT_.resize(nv, J_c.rows());
+    MinvJcT_.noalias() = Minv_ * J_c.transpose();
+    G_.resize(J_c.rows(), J_c.rows());
+    G_.noalias() = J_c * MinvJcT_;
+    symmetric_function(eig_, G_, pinv_f, tmp_, Gpinv_);
+    tmp2_.resize(nv, J_c.rows());
+    tmp2_.noalias() = MinvJcT_ * Gpinv_;
+    Lambda_inv_.noalias() -= tmp2_ * MinvJcT_.transpose();
+  }
+  // (4) M_c = (J_e Lambda^-1 J_e')^-1 (pseudo-inverse when singular)
+  JeL_.resize(m, nv);
+  JeL_.noalias() = J_e * Lambda_inv_;
+  P_.resize(m, m);
+  P_.noalias() = JeL_ * J_e.transpose();
+  symmetrize(P_);
+  eig_.compute(P_, Eigen::EigenvaluesOnly);
+  const double pmax = eig_.eigenvalues().maxCoeff();
+  mc_definite_ = pmax > 0.0 && eig_.eigenvalues().minCoeff() > rel * pmax;
+  symmetric_function(eig_, P_, pinv_f, tmp_, Mc_);
+  if (mc_definite_) {
+    // Eq. 4-6 literally: L = chol(M_c), W^2 = L^-1 K L^-T, B = 2 zeta L W L'.
+    llt_Mc_.compute(Mc_);
+    if (llt_Mc_.info() != Eigen::Success) {
+      mc_definite_ = false;
+    } else {
+      L_ = llt_Mc_.matrixL();
+      W2_ = K;
+      llt_Mc_.matrixL().solveInPlace(W2_);  // L^-1 K
+      tmp_ = W2_.transpose();                 // K L^-T
+      llt_Mc_.matrixL().solveInPlace(tmp_);   // L^-1 K L^-T
+      W2_ = tmp_;
+      symmetrize(W2_);
+      symmetric_function(eig_, W2_, sqrt_f, tmp_, W_);
+      tmp2_.resize(m, m);
+      tmp2_.noalias() = L_ * W_;
+      B.resize(m, m);
+      B.noalias() = (2.0 * params_.zeta) * tmp2_ * L_.transpose();
+      symmetrize(B);
+      return true;
+    }
+  }
+  // Singular M_c: B = 2 zeta K^1/2 (K^-1/2 M_c K^-1/2)^1/2 K^1/2 (same value as eq. 4-6 when defined).
+  Ksym_ = K;
+  symmetrize(Ksym_);
+  eig_.compute(Ksym_, Eigen::EigenvaluesOnly);
+  if (!(eig_.eigenvalues().minCoeff() > 0.0)) return false;
+  symmetric_function(eig_, Ksym_, sqrt_f, tmp_, ks_);
+  symmetric_function(eig_, Ksym_, isqrt_f, tmp_, ksi_);
+  tmp2_.resize(m, m);
+  tmp2_.noalias() = ksi_ * Mc_;
+  W2_.resize(m, m);
+  W2_.noalias() = tmp2_ * ksi_;
+  symmetrize(W2_);
+  symmetric_function(eig_, W2_, sqrt_f, tmp_, W_);
+  tmp2_.resize(m, m);
+  tmp2_.noalias() = ks_ * W_;
+  B.resize(m, m);
+  B.noalias() = (2.0 * params_.zeta) * tmp2_ * ks_;
+  symmetrize(B);
+  return true;
+}
+
+}  // namespace phd::ctrl

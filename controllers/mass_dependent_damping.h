@@ -1,0 +1,56 @@
+// Mass-dependent damping matrix, paper eq. 3-6: a damping B that gives the damping ratio zeta in
+// every mode of the contact-constrained system M_c xdd + B xd + K x = 0 (x = J_e q):
+//
+//   Lambda^-1 = M^-1 - M^-1 J_c' (J_c M^-1 J_c')^+ J_c M^-1     contact-constrained inverse inertia (3)
+//   M_c = (J_e Lambda^-1 J_e')^-1 = L L'                        (Cholesky)                          (4)
+//   W^2 = L^-1 K L^-T,   W its symmetric positive square root                                      (5)
+//   B = 2 L zeta W L'                                                                               (6)
+//
+// (.)^+ is a truncated pseudo-inverse: DRACO's toe+heel point contacts give a 12-row J_c of rank 10.
+// In the whole-body controller J_e = [0_{n x 6}  I_n] (joint space), so B [n x n] damps joint
+// velocity errors: tau_LL = K dq + B dqd replaces the PD damping at the low level (wbc_laws.h).
+// With both feet on the ground the joints keep only nv - rank(J_c) free directions, so
+// J_e Lambda^-1 J_e' is singular; then M_c is its pseudo-inverse (zero inertia, hence zero damping,
+// along joint motions the contacts forbid) and eq. 4-6 are evaluated in the equivalent form that
+// needs no L^-1:  B = 2 zeta K^1/2 (K^-1/2 M_c K^-1/2)^1/2 K^1/2  (L W L' is the matrix geometric
+// mean of M_c and K for any factor L; identical to eq. 4-6 whenever M_c is positive definite).
+// B is symmetric positive semi-definite (definite when M_c is). 1-DoF check: B = 2 zeta sqrt(k m).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "controllers/pseudo_inverse.h"
+
+namespace phd::ctrl {
+
+struct MassDependentDampingParams {
+  double zeta = 0.7;                       // damping ratio, > 0
+  double singular_value_threshold = 1e-6;  // pseudo-inverses of eq. 3 and 4 (relative to the largest
+                                           // singular value), in [0, 1)
+  void validate() const;                   // std::invalid_argument naming the field
+};
+
+class MassDependentDamping {
+ public:
+  explicit MassDependentDamping(const MassDependentDampingParams& params = {});
+  // M [nv x nv] SPD, J_c [c x nv] (c = 0 allowed), J_e [m x nv], K [m x m] symmetric positive
+  // definite. Writes B [m x m]. Returns false (B untouched) if M or K is not positive definite or a
+  // value is not finite; throws std::invalid_argument on inconsistent sizes.
+  bool compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
+               const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
+  // Intermediate results of the last successful compute().
+  const Eigen::MatrixXd& constrained_inverse_inertia() const { return Lambda_inv_; }  // [nv x nv]
+  const Eigen::MatrixXd& task_inertia() const { return Mc_; }                         // M_c [m x m]
+  bool task_inertia_was_definite() const { return mc_definite_; }  // eq. 4-6 literally (Cholesky)
+  const MassDependentDampingParams& params() const { return params_; }
+
+ private:
+  MassDependentDampingParams params_;
+  PseudoInverse pinv_;
+  Eigen::LLT<Eigen::MatrixXd> llt_M_, llt_Mc_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
+  Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, Lambda_inv_, JeL_, P_, Mc_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
+  bool mc_definite_ = false;
+};
+
+}  // namespace phd::ctrl

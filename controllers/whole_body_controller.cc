@@ -1,0 +1,226 @@
+#include "controllers/whole_body_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace phd::ctrl {
+namespace {
+
+// Rotation vector of R_des R' (world frame), angle in [0, pi].
+Eigen::Vector3d orientation_error(const Eigen::Quaterniond& q_des, const Eigen::Quaterniond& q) {
+  Eigen::Quaterniond e = q_des.normalized() * q.normalized().conjugate();
+  if (e.w() < 0.0) e.coeffs() = -e.coeffs();
+  const Eigen::Vector3d v = e.vec();
+  const double s = v.norm();
+  if (s < 1e-12) return 2.0 * v;  // small-angle limit
+  return (2.0 * std::atan2(s, e.w()) / s) * v;
+}
+
+template <class Fn>
+void prefixed(const std::string& prefix, Fn fn) {
+  try {
+    fn();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(prefix + "." + e.what());
+  }
+}
+
+}  // namespace
+
+void TaskGains::validate(const std::string& where) const {
+  if (!(std::isfinite(kp_per_s2) && kp_per_s2 >= 0.0)) {
+    throw std::invalid_argument(where + ".kp_per_s2: expected a finite number >= 0, got " + std::to_string(kp_per_s2));
+  }
+  if (!(std::isfinite(kd_per_s) && kd_per_s >= 0.0)) {
+    throw std::invalid_argument(where + ".kd_per_s: expected a finite number >= 0, got " + std::to_string(kd_per_s));
+  }
+}
+
+void WbcParams::validate(int n_joints) const {
+  if (n_joints < 1) throw std::invalid_argument("n_joints: expected >= 1, got " + std::to_string(n_joints));
+  prefixed("kin", [&] { kin.validate(); });
+  com_gains.validate("com_gains");
+  torso_gains.validate("torso_gains");
+  posture_gains.validate("posture_gains");
+  prefixed("dyn", [&] { dyn.validate(); });
+  acceleration_law.validate(n_joints, "acceleration_law", true);
+  torque_law.validate(n_joints, "torque_law", false);
+  prefixed("mdd", [&] { mdd.validate(); });
+  if (!(output_torque_limit_Nm > 0.0)) {
+    throw std::invalid_argument("output_torque_limit_Nm: expected a number > 0 (inf: no clip), got " +
+                                std::to_string(output_torque_limit_Nm));
+  }
+}
+
+WbcParams WbcParams::defaults(int n_joints) {
+  WbcParams p;
+  p.acceleration_law = JointLawParams::uniform_pd(n_joints, 100.0, 20.0);
+  p.torque_law = JointLawParams::uniform_pd(n_joints, 100.0, 10.0);
+  return p;
+}
+
+WholeBodyController::WholeBodyController(const WbcParams& params, int n_joints)
+    : params_(params), n_(n_joints), kin_((params.validate(n_joints), params.kin)), dyn_(params.dyn) {
+  MassDependentDampingParams mp = params_.mdd;
+  if (params_.torque_law.type == JointLawType::MassDependentDamping) mp.zeta = params_.torque_law.mdd_zeta;
+  mdd_ = MassDependentDamping(mp);
+  const int nv = 6 + n_;
+  if (params_.com_task) tasks_.push_back({"com", Eigen::MatrixXd::Zero(3, nv), Eigen::VectorXd::Zero(3),
+                                          Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)});
+  if (params_.torso_task) tasks_.push_back({"torso", Eigen::MatrixXd::Zero(3, nv), Eigen::VectorXd::Zero(3),
+                                            Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)});
+  if (params_.posture_task) {
+    KinTask t{"posture", Eigen::MatrixXd::Zero(n_, nv), Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_),
+              Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)};
+    t.J.rightCols(n_).setIdentity();
+    tasks_.push_back(std::move(t));
+  }
+  Je_ = Eigen::MatrixXd::Zero(n_, nv);
+  Je_.rightCols(n_).setIdentity();
+  K_ = Eigen::MatrixXd::Zero(n_, n_);
+  for (int j = 0; j < n_ && params_.torque_law.type == JointLawType::MassDependentDamping; ++j) {
+    K_(j, j) = params_.torque_law.pd[j].k_Nm_per_rad;
+  }
+  out_.damping_matrix = Eigen::MatrixXd::Zero(n_, n_);
+  dq0_ = Eigen::VectorXd::Zero(nv);
+}
+
+void WholeBodyController::reset() {
+  have_prev_ = false;
+  dyn_.reset();
+  out_.damping_matrix.setZero();
+}
+
+const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const WbcReferences& refs) {
+  const int nv = 6 + n_;
+  auto bad = [](const std::string& what) { throw std::invalid_argument("WholeBodyController: " + what); };
+  if (s.n_joints() != n_ || s.nv() != nv) {
+    bad("state has " + std::to_string(s.n_joints()) + " joints and nv = " + std::to_string(s.nv()) +
+        ", expected " + std::to_string(n_) + " and " + std::to_string(nv));
+  }
+  if (s.J_com.rows() != 3 || s.J_com.cols() != nv) bad("J_com must be [3 x nv]");
+  const int k = static_cast<int>(s.contacts.size());
+  for (const PointJacobian& c : s.contacts) {
+    if (c.J.rows() != 3 || c.J.cols() != nv) bad("contact '" + c.name + "': J must be [3 x nv]");
+  }
+  const Eigen::VectorXd& qdot = s.qdot;
+  const auto qd_j = qdot.tail(n_);
+
+  // Contact constraint.
+  Jc_.resize(3 * k, nv);
+  Jc_dot_qdot_.resize(3 * k);
+  for (int c = 0; c < k; ++c) {
+    Jc_.middleRows(3 * c, 3) = s.contacts[c].J;
+    Jc_dot_qdot_.segment<3>(3 * c) = s.contacts[c].Jdot_qdot;
+  }
+
+  // 1. Tasks.
+  std::size_t ti = 0;
+  if (params_.com_task) {
+    KinTask& t = tasks_[ti++];
+    const TaskGains& g = params_.com_gains;
+    t.J = s.J_com;
+    t.Jdot_qdot = s.Jdot_qdot_com;
+    t.error = refs.com_position_m - s.com_world_m;
+    t.xd_des = refs.com_velocity_mps;
+    t.xdd_cmd = refs.com_acceleration_mps2 + g.kp_per_s2 * t.error + g.kd_per_s * (refs.com_velocity_mps - s.com_velocity_mps);
+  }
+  if (params_.torso_task) {
+    KinTask& t = tasks_[ti++];
+    const TaskGains& g = params_.torso_gains;
+    Eigen::Quaterniond q_now;
+    if (params_.torso_frame.empty()) {
+      const Eigen::Matrix3d R = s.world_from_base.linear();
+      t.J.setZero();
+      t.J.leftCols<3>() = R;
+      t.Jdot_qdot.setZero();  // d/dt(R w_b) = R wdot_b, since Rdot w_b = R (w_b x w_b) = 0
+      q_now = Eigen::Quaterniond(R);
+    } else {
+      const FrameJacobian* f = nullptr;
+      for (const FrameJacobian& fr : s.frames) {
+        if (fr.name == params_.torso_frame) f = &fr;
+      }
+      if (f == nullptr) bad("torso_frame '" + params_.torso_frame + "' is not among the state's frames");
+      if (f->J.rows() != 6 || f->J.cols() != nv) bad("frame '" + f->name + "': J must be [6 x nv]");
+      t.J = f->J.topRows<3>();
+      t.Jdot_qdot = f->Jdot_qdot.head<3>();
+      q_now = Eigen::Quaterniond(f->world_from_frame.linear());
+    }
+    t.error = orientation_error(refs.torso_orientation, q_now);
+    t.xd_des = refs.torso_angular_velocity_radps;
+    const Eigen::Vector3d w_now = t.J * qdot;
+    t.xdd_cmd = refs.torso_angular_acceleration_radps2 + g.kp_per_s2 * t.error +
+                g.kd_per_s * (refs.torso_angular_velocity_radps - w_now);
+  }
+  if (params_.posture_task) {
+    KinTask& t = tasks_[ti++];
+    const TaskGains& g = params_.posture_gains;
+    if (refs.posture_rad.size() != n_) bad("references.posture_rad must have n_joints entries");
+    t.error = refs.posture_rad - s.q_joints;
+    if (refs.posture_velocity_radps.size() == n_) {
+      t.xd_des = refs.posture_velocity_radps;
+    } else if (refs.posture_velocity_radps.size() == 0) {
+      t.xd_des.setZero();
+    } else {
+      bad("references.posture_velocity_radps must be empty or have n_joints entries");
+    }
+    if (refs.posture_acceleration_radps2.size() == n_) {
+      t.xdd_cmd = refs.posture_acceleration_radps2;
+    } else if (refs.posture_acceleration_radps2.size() == 0) {
+      t.xdd_cmd.setZero();
+    } else {
+      bad("references.posture_acceleration_radps2 must be empty or have n_joints entries");
+    }
+    t.xdd_cmd += g.kp_per_s2 * t.error;
+    t.xdd_cmd += g.kd_per_s * (t.xd_des - qd_j);
+  }
+
+  // KinWBC.
+  dq0_.setZero();
+  if (params_.q_des_integration == QdesIntegration::FromPrevious && have_prev_) {
+    dq0_.tail(n_) = out_.q_des_rad - s.q_joints;
+  }
+  kin_.compute(Jc_, Jc_dot_qdot_, qdot, std::span<const KinTask>(tasks_.data(), tasks_.size()), dq0_, kin_out_);
+  out_.q_des_rad = s.q_joints + kin_out_.delta_q.tail(n_);
+  out_.qd_des_radps = kin_out_.qd.tail(n_);
+  out_.qdd_des = kin_out_.qdd;
+  out_.task_rank = kin_out_.task_rank;
+  have_prev_ = true;
+
+  dq_ = out_.q_des_rad - s.q_joints;
+  dqd_ = out_.qd_des_radps - qd_j;
+
+  // 2. Acceleration law (eq. 21 / 23).
+  joint_law_feedback(params_.acceleration_law, dq_, dqd_, spring_, damping_);
+  out_.qdd_wbc = out_.qdd_des;
+  out_.qdd_wbc.tail(n_) += spring_;
+  out_.qdd_wbc.tail(n_) += damping_;
+
+  // 3. DynWBC.
+  const DynWbcResult& d = dyn_.solve(s, out_.qdd_wbc);
+  out_.tau_wbc_Nm = d.tau_wbc_Nm;
+  out_.contact_forces_N = d.contact_forces_N;
+  out_.qp_status = d.status;
+  out_.torque_held = d.held;
+  out_.qp_failures_total = d.failures_total;
+  out_.qp_iterations = d.iterations;
+  out_.qp_objective = d.objective;
+  out_.qp_solve_time_s = d.solve_time_s;
+
+  // 4. Low level (eq. 25).
+  joint_law_feedback(params_.torque_law, dq_, dqd_, out_.tau_ll_spring_Nm, out_.tau_ll_damping_Nm);
+  out_.damping_failed = false;
+  if (params_.torque_law.type == JointLawType::MassDependentDamping) {
+    if (!mdd_.compute(s.M, Jc_, Je_, K_, out_.damping_matrix)) out_.damping_failed = true;
+    out_.tau_ll_damping_Nm.noalias() = out_.damping_matrix * dqd_;
+  }
+  out_.tau_act_Nm = out_.tau_wbc_Nm + out_.tau_ll_spring_Nm + out_.tau_ll_damping_Nm;
+  if (std::isfinite(params_.output_torque_limit_Nm)) {
+    const double L = params_.output_torque_limit_Nm;
+    out_.tau_act_Nm = out_.tau_act_Nm.cwiseMax(-L).cwiseMin(L);
+  }
+  return out_;
+}
+
+}  // namespace phd::ctrl
