@@ -177,8 +177,14 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
   }
 
   // KinWBC.
+  // Start of the recursion: the previous targets expressed at the current state (FromPrevious), the
+  // base target as a displacement in the current base frame [rotation vector; translation].
   dq0_.setZero();
   if (params_.q_des_integration == QdesIntegration::FromPrevious && have_prev_) {
+    const Eigen::Matrix3d R = s.world_from_base.linear();
+    dq0_.head<3>() = orientation_error(Eigen::Quaterniond(R.transpose() * base_target_.linear()),
+                                       Eigen::Quaterniond::Identity());
+    dq0_.segment<3>(3) = R.transpose() * (base_target_.translation() - s.world_from_base.translation());
     dq0_.tail(n_) = out_.q_des_rad - s.q_joints;
   }
   kin_.compute(Jc_, Jc_dot_qdot_, qdot, std::span<const KinTask>(tasks_.data(), tasks_.size()), dq0_, kin_out_);
@@ -186,6 +192,13 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
   out_.qd_des_radps = kin_out_.qd.tail(n_);
   out_.qdd_des = kin_out_.qdd;
   out_.task_rank = kin_out_.task_rank;
+  {
+    const Eigen::Vector3d w = kin_out_.delta_q.head<3>();
+    const double a = w.norm();
+    base_target_ = s.world_from_base;
+    base_target_.translation() += s.world_from_base.linear() * kin_out_.delta_q.segment<3>(3);
+    if (a > 0.0) base_target_.linear() = s.world_from_base.linear() * Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+  }
   have_prev_ = true;
 
   dq_ = out_.q_des_rad - s.q_joints;

@@ -39,7 +39,9 @@ struct TaskGains {
 
 enum class QdesIntegration {
   FromCurrent,   // q_des = q + dq (linearised at the measured configuration, WBLC default)
-  FromPrevious,  // dq starts from q_des_prev - q, so directions no task commands keep q_des_prev
+  FromPrevious,  // dq starts from the previous targets seen from the current state ([base target
+                 // displacement in the base frame; q_des_prev - q]), so directions no task commands
+                 // keep the previous target instead of following the measured q
 };
 
 struct WbcParams {
@@ -118,6 +120,7 @@ class WholeBodyController {
   WbcOutput out_;
   Eigen::MatrixXd Jc_, Je_, K_;
   Eigen::VectorXd Jc_dot_qdot_, dq0_, dq_, dqd_, spring_, damping_;
+  Eigen::Isometry3d base_target_ = Eigen::Isometry3d::Identity();  // world_from_base target (FromPrevious)
   bool have_prev_ = false;
 };
 
