@@ -46,10 +46,12 @@ void DynWbc::reset() {
 void DynWbc::resize(int nv, int k) {
   nv_ = nv;
   k_ = k;
+  const bool red = params_.eliminate_contact_accelerations;
   const int n = nv - 6;
-  const int nx = nv + 6 * k;
+  const int nx = nv + (red ? 3 : 6) * k;
   const int iF = nv, iA = nv + 3 * k;
-  const int m_eq = 3 * k + 6 + (params_.rigid_contacts ? 3 * k : 0);
+  const int m_acc = red ? 0 : 3 * k;  // rows of eq. 18
+  const int m_eq = m_acc + 6 + (params_.rigid_contacts ? 3 * k : 0);
   const int m_in = 6 * k + 2 * n;
   qp_.H.setZero(nx, nx);
   qp_.H.diagonal().head(nv).setConstant(2.0 * params_.qdd_weight);
@@ -58,13 +60,15 @@ void DynWbc::resize(int nv, int k) {
     qp_.H(iF + 3 * c + 1, iF + 3 * c + 1) = 2.0 * params_.tangential_force_weight;
     qp_.H(iF + 3 * c + 2, iF + 3 * c + 2) = 2.0 * params_.normal_force_weight;
   }
-  qp_.H.diagonal().tail(3 * k).setConstant(2.0 * params_.contact_acceleration_weight);
+  if (!red) qp_.H.diagonal().tail(3 * k).setConstant(2.0 * params_.contact_acceleration_weight);
   qp_.f.setZero(nx);
   qp_.A_eq.setZero(m_eq, nx);
   qp_.b_eq.setZero(m_eq);
-  // (18): [J_c 0 -I] x = -(J_c qdd_WBC + Jdot_c qdot)
-  qp_.A_eq.block(0, iA, 3 * k, 3 * k) = -Eigen::MatrixXd::Identity(3 * k, 3 * k);
-  if (params_.rigid_contacts) qp_.A_eq.block(3 * k + 6, iA, 3 * k, 3 * k).setIdentity();
+  if (!red) {
+    // (18): [J_c 0 -I] x = -(J_c qdd_WBC + Jdot_c qdot)
+    qp_.A_eq.block(0, iA, 3 * k, 3 * k) = -Eigen::MatrixXd::Identity(3 * k, 3 * k);
+    if (params_.rigid_contacts) qp_.A_eq.block(3 * k + 6, iA, 3 * k, 3 * k).setIdentity();
+  }
   qp_.A_in.setZero(m_in, nx);
   qp_.b_in.setZero(m_in);
   const double mu = params_.friction_coefficient;
@@ -80,6 +84,7 @@ void DynWbc::resize(int nv, int k) {
   Jc_.setZero(3 * k, nv);
   Jc_dot_qdot_.setZero(3 * k);
   tmp_nv_.setZero(nv);
+  c_.setZero(3 * k);
   result_.tau_wbc_Nm.setZero(n);
   result_.contact_forces_N.setZero(3 * k);
   result_.contact_accelerations_mps2.setZero(3 * k);
@@ -105,22 +110,39 @@ const DynWbcResult& DynWbc::solve(const FloatingBaseState& s, const Eigen::Vecto
     if (c.J.rows() != 3 || c.J.cols() != nv) bad("contact '" + c.name + "': J must be [3 x nv]");
   }
   if (nv != nv_ || k != k_) resize(nv, k);
+  const bool red = params_.eliminate_contact_accelerations;
+  const double wc = params_.contact_acceleration_weight;
 
-  const int iF = nv, iA = nv + 3 * k;
+  const int iF = nv;
   for (int c = 0; c < k; ++c) {
     Jc_.middleRows(3 * c, 3) = s.contacts[c].J;
     Jc_dot_qdot_.segment<3>(3 * c) = s.contacts[c].Jdot_qdot;
   }
-  // (18)
-  qp_.A_eq.block(0, 0, 3 * k, nv) = Jc_;
-  qp_.b_eq.head(3 * k).noalias() = -Jc_ * qdd_wbc;
-  qp_.b_eq.head(3 * k) -= Jc_dot_qdot_;
+  c_.noalias() = Jc_ * qdd_wbc;
+  c_ += Jc_dot_qdot_;
+  int row = 0;
+  if (!red) {
+    // (18)
+    qp_.A_eq.block(0, 0, 3 * k, nv) = Jc_;
+    qp_.b_eq.head(3 * k) = -c_;
+    row = 3 * k;
+  } else {
+    // (18) substituted: w_c |J_c delta + c|^2 -> H_dd += 2 w_c J_c'J_c, f_d = 2 w_c J_c' c.
+    auto Hdd = qp_.H.topLeftCorner(nv, nv);
+    Hdd.noalias() = (2.0 * wc) * Jc_.transpose() * Jc_;
+    Hdd.diagonal().array() += 2.0 * params_.qdd_weight;
+    qp_.f.head(nv).noalias() = (2.0 * wc) * Jc_.transpose() * c_;
+    if (params_.rigid_contacts) {
+      qp_.A_eq.block(6, 0, 3 * k, nv) = Jc_;
+      qp_.b_eq.segment(6, 3 * k) = -c_;
+    }
+  }
   // (19) floating-base rows: [M_f  -J_cf'  0] x = -(M_f qdd_WBC + h_f)
   tmp_nv_.noalias() = s.M * qdd_wbc;
   tmp_nv_ += s.h;  // M qdd_WBC + h
-  qp_.A_eq.block(3 * k, 0, 6, nv) = s.M.topRows(6);
-  qp_.A_eq.block(3 * k, iF, 6, 3 * k) = -Jc_.leftCols(6).transpose();
-  qp_.b_eq.segment<6>(3 * k) = -tmp_nv_.head<6>();
+  qp_.A_eq.block(row, 0, 6, nv) = s.M.topRows(6);
+  qp_.A_eq.block(row, iF, 6, 3 * k) = -Jc_.leftCols(6).transpose();
+  qp_.b_eq.segment<6>(row) = -tmp_nv_.head<6>();
   // (22) tau = M_j (qdd_WBC + delta) + h_j - J_cj' F:
   //   tau_max - tau >= 0:  [-M_j   J_cj'  0] x >= M_j qdd_WBC + h_j - tau_max
   //   tau - tau_min >= 0:  [ M_j  -J_cj'  0] x >= tau_min - M_j qdd_WBC - h_j
@@ -141,13 +163,19 @@ const DynWbcResult& DynWbc::solve(const FloatingBaseState& s, const Eigen::Vecto
     r.delta_qdd = x.head(nv);
     r.qdd = qdd_wbc + r.delta_qdd;
     r.contact_forces_N = x.segment(iF, 3 * k);
-    r.contact_accelerations_mps2 = x.segment(iA, 3 * k);
+    if (red) {
+      r.contact_accelerations_mps2.noalias() = Jc_ * r.qdd;
+      r.contact_accelerations_mps2 += Jc_dot_qdot_;
+      r.objective = qp_result_.objective + wc * c_.squaredNorm();
+    } else {
+      r.contact_accelerations_mps2 = x.segment(nv + 3 * k, 3 * k);
+      r.objective = qp_result_.objective;
+    }
     // tau = S (M qdd + h - J_c' F)
     tmp_nv_.noalias() = s.M * r.qdd;
     tmp_nv_ += s.h;
     tmp_nv_.noalias() -= Jc_.transpose() * r.contact_forces_N;
     r.tau_wbc_Nm = tmp_nv_.tail(n);
-    r.objective = qp_result_.objective;
     r.active_constraints = qp_result_.active_constraints;
     r.message.clear();
     r.held = false;

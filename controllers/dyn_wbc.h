@@ -14,7 +14,8 @@
 //   Contact normal: world +z (flat ground). Optional rigid_contacts adds xdd_c = 0 as equalities
 //   (hard no-slip contacts; then torque limits can make the problem infeasible, which the soft
 //   paper formulation never is: F_r = 0, tau = 0, delta = -qdd_WBC - M^-1 h is always feasible).
-//   Sizes at DRACO's: nv = 16, k = 4 -> 40 variables, 18 equalities, 24 + 20 inequalities.
+//   Sizes at DRACO's: nv = 16, k = 4 -> 40 variables, 18 equalities, 24 + 20 inequalities
+//   (28 variables and 6 equalities with eliminate_contact_accelerations).
 //
 // Output tau_WBC [n] and F_r. A failed solve (infeasible, invalid numbers, iteration cap) is reported
 // (status, message, failure counters) and the last good torque and forces are held (zero torque
@@ -40,6 +41,11 @@ struct DynWbcParams {
   double torque_min_Nm = -100.0;               // tau_min of eq. 22, same for every joint
   double torque_max_Nm = 100.0;                // tau_max, > torque_min_Nm
   bool rigid_contacts = false;                 // add xdd_c = 0 (not in the paper)
+  // Substitute eq. 18 into eq. 15 instead of carrying xdd_c as variables: x = [delta; F_r] (nv + 3k),
+  // H_dd = 2 (W_q + J_c' W_c J_c), f_d = 2 J_c' W_c (J_c qdd_WBC + Jdot_c qdot), 6 equalities. Same
+  // optimum (the QP objective then lacks the constant w_c |J_c qdd_WBC + Jdot_c qdot|^2, added back
+  // in DynWbcResult::objective); a smaller, faster QP.
+  bool eliminate_contact_accelerations = false;
   // Throws std::invalid_argument naming the field; zero or negative weights make the QP non-convex.
   void validate() const;
 };
@@ -80,7 +86,7 @@ class DynWbc {
   DynWbcResult result_;
   Eigen::MatrixXd Jc_;        // [3k x nv] stacked contact Jacobians
   Eigen::VectorXd Jc_dot_qdot_;
-  Eigen::VectorXd tmp_nv_;
+  Eigen::VectorXd tmp_nv_, c_;  // c = J_c qdd_WBC + Jdot_c qdot
   int nv_ = -1, k_ = -1;
   bool have_good_ = false;
 };

@@ -266,5 +266,41 @@ TEST(WbcDyn, RebuildEachTickKeepsSizesAndRejectsBadSizes) {
   EXPECT_THROW(dyn.solve(s, VectorXd::Zero(5)), std::invalid_argument);
 }
 
+TEST(WbcDyn, EliminatedContactAccelerationsGiveTheSameOptimum) {
+  int compared = 0;
+  for (int seed = 0; seed < 12; ++seed) {
+    std::mt19937_64 rng(300 + seed);
+    // Alternate standing-like problems and ones with active pyramid / torque bounds.
+    const bool active = seed % 2 == 1;
+    FloatingBaseState s = random_state(rng, 10, 4, active ? Eigen::Vector3d(60.0, -45.0, 80.0)
+                                                          : Eigen::Vector3d(3.0, 1.0, 80.0));
+    const VectorXd qdd_wbc = gauss(rng, s.nv(), 1);
+    DynWbcParams full;
+    full.friction_coefficient = 0.3;
+    if (active) full.torque_max_Nm = 30.0;
+    full.rigid_contacts = seed % 4 == 3;
+    DynWbcParams red = full;
+    red.eliminate_contact_accelerations = true;
+    DynWbc a(full), b(red);
+    const DynWbcResult ra = a.solve(s, qdd_wbc);
+    const DynWbcResult& rb = b.solve(s, qdd_wbc);
+    if (ra.status != QpStatus::Optimal) continue;
+    ++compared;
+    ASSERT_EQ(rb.status, QpStatus::Optimal) << rb.message;
+    EXPECT_EQ(b.problem().H.rows(), 28);
+    const double scale = 1.0 + ra.tau_wbc_Nm.norm() + ra.contact_forces_N.norm();
+    EXPECT_LT((ra.tau_wbc_Nm - rb.tau_wbc_Nm).norm(), 1e-7 * scale) << "seed " << seed;
+    EXPECT_LT((ra.contact_forces_N - rb.contact_forces_N).norm(), 1e-7 * scale) << "seed " << seed;
+    EXPECT_LT((ra.delta_qdd - rb.delta_qdd).norm(), 1e-7 * scale) << "seed " << seed;
+    EXPECT_LT((ra.contact_accelerations_mps2 - rb.contact_accelerations_mps2).norm(), 1e-7 * scale);
+    EXPECT_NEAR(ra.objective, rb.objective, 1e-8 * (1.0 + ra.objective)) << "seed " << seed;
+    if (active) {
+      EXPECT_GT(rb.active_constraints, 0);
+    }
+    expect_consistent(s, qdd_wbc, rb, 1e-8);
+  }
+  EXPECT_GE(compared, 9);
+}
+
 }  // namespace
 }  // namespace phd::ctrl
