@@ -11,7 +11,12 @@
 namespace phd::app {
 namespace {
 
-void on_signal(int) { exp::interrupt_flag().store(true); }
+// First SIGINT/SIGTERM: ask the run to stop cleanly (it removes its partial outputs). A second one
+// terminates at once, should a long step not poll the flag.
+void on_signal(int sig) {
+  exp::interrupt_flag().store(true);
+  std::signal(sig, SIG_DFL);
+}
 
 }  // namespace
 
