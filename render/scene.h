@@ -62,8 +62,33 @@ struct Scene {
   Eigen::Vector4d background_rgba{0.92, 0.94, 0.97, 1.0};
 };
 
+// How the camera moves with time (set in the experiment file, [render.camera]):
+//   Fixed: `base` as given.  Orbit: the eye circles `base.target_m` about the vertical axis, one turn per
+//   orbit_period_s, keeping its height and horizontal distance.  Track: the target follows the origin
+//   of link `track_link` (plus base.target_m as an offset in world axes) and the eye keeps its offset
+//   from the target.
+struct CameraRig {
+  enum class Mode { Fixed, Orbit, Track };
+  Mode mode = Mode::Fixed;
+  Camera base;
+  double orbit_period_s = 20.0;
+  int track_link = -1;
+  Camera at(double t_s, const std::vector<Eigen::Isometry3d>& link_poses) const;
+};
+
+// OpenGL-convention matrices (right-handed view, clip z in [-1, 1]).
+Eigen::Matrix4d view_matrix(const Camera& camera);
+Eigen::Matrix4d projection_matrix(const Camera& camera, double aspect);
+// Pixel position (x right, y down, origin top-left) of a world point in a width x height image;
+// z: depth in clip space (outside [-1, 1] means clipped). For tests and picking.
+Eigen::Vector3d project_to_pixel(const Camera& camera, int width, int height, const Eigen::Vector3d& world);
+
 // Appends the URDF visuals of every link at world_from_link[l]. link_poses: [model.links.size()].
 void add_robot(Scene& scene, const physics::RobotModel& model, const std::vector<Eigen::Isometry3d>& link_poses);
+
+// world_from_root that stands a fixed-base robot on the ground: its root link's lowest visual point at
+// z = 0 (identity if the root has no visuals). For rigs like the rod's pedestal.
+Eigen::Isometry3d stand_on_ground(const physics::RobotModel& model);
 
 // Axis-aligned bounds of all items (meshes by their bounds, primitives by their extents); empty if none.
 Eigen::AlignedBox3d scene_bounds(const Scene& scene);

@@ -1,0 +1,117 @@
+#include "render/gl_util.h"
+
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+namespace phd::render {
+namespace {
+
+GLuint compile(const GlApi& gl, GLenum type, const char* src) {
+  const GLuint s = gl.CreateShader(type);
+  gl.ShaderSource(s, 1, &src, nullptr);
+  gl.CompileShader(s);
+  GLint ok = 0;
+  gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+    gl.DeleteShader(s);
+    throw std::runtime_error(std::string("GL shader compilation failed: ") + log);
+  }
+  return s;
+}
+
+}  // namespace
+
+GLuint make_program(const GlApi& gl, const char* vertex_src, const char* fragment_src) {
+  const GLuint vs = compile(gl, GL_VERTEX_SHADER, vertex_src);
+  const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fragment_src);
+  const GLuint p = gl.CreateProgram();
+  gl.AttachShader(p, vs);
+  gl.AttachShader(p, fs);
+  gl.LinkProgram(p);
+  gl.DeleteShader(vs);
+  gl.DeleteShader(fs);
+  GLint ok = 0;
+  gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+    gl.DeleteProgram(p);
+    throw std::runtime_error(std::string("GL program link failed: ") + log);
+  }
+  return p;
+}
+
+RenderTarget::RenderTarget(const GlApi& gl, int width, int height, int samples)
+    : gl_(gl), width_(width), height_(height), samples_(samples) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("RenderTarget: size must be positive");
+  GLint max_samples = 1;
+  gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  if (samples_ > max_samples) samples_ = max_samples;
+  gl.GenFramebuffers(1, &fbo_);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  gl.GenRenderbuffers(1, &color_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, color_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width, height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  gl.GenRenderbuffers(1, &depth_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, depth_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24, width, height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("GL: multisampled framebuffer incomplete");
+  }
+  gl.GenFramebuffers(1, &resolve_fbo_);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
+  gl.GenRenderbuffers(1, &resolve_color_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
+  gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("GL: resolve framebuffer incomplete");
+  }
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+RenderTarget::~RenderTarget() {
+  gl_.DeleteFramebuffers(1, &fbo_);
+  gl_.DeleteFramebuffers(1, &resolve_fbo_);
+  gl_.DeleteRenderbuffers(1, &color_);
+  gl_.DeleteRenderbuffers(1, &depth_);
+  gl_.DeleteRenderbuffers(1, &resolve_color_);
+}
+
+void RenderTarget::bind() {
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  gl_.Viewport(0, 0, width_, height_);
+}
+
+void RenderTarget::resolve_to(GLuint target_fbo) {
+  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+  gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target_fbo);
+  gl_.BlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void RenderTarget::read(Image& out) {
+  resolve_to(resolve_fbo_);
+  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
+  if (out.width != width_ || out.height != height_) out = Image(width_, height_);
+  gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl_.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba.data());
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL rows go bottom to top; Image rows top to bottom.
+  const size_t row = static_cast<size_t>(width_) * 4;
+  std::vector<std::uint8_t> tmp(row);
+  for (int y = 0; y < height_ / 2; ++y) {
+    std::uint8_t* a = out.rgba.data() + y * row;
+    std::uint8_t* b = out.rgba.data() + (height_ - 1 - y) * row;
+    std::memcpy(tmp.data(), a, row);
+    std::memcpy(a, b, row);
+    std::memcpy(b, tmp.data(), row);
+  }
+}
+
+}  // namespace phd::render

@@ -1,0 +1,66 @@
+#include "render/gl_context.h"  // glcorearb.h first: gl.h (from osmesa.h) would hide its 1.x typedefs
+
+#include <GL/osmesa.h>
+
+#include <stdexcept>
+#include <vector>
+
+namespace phd::render {
+
+std::string GlContext::description() {
+  const GlApi& g = gl();
+  auto str = [&](GLenum e) {
+    const GLubyte* s = g.GetString(e);
+    return s ? std::string(reinterpret_cast<const char*>(s)) : std::string("?");
+  };
+  return kind() + ": " + str(GL_RENDERER) + ", OpenGL " + str(GL_VERSION);
+}
+
+const GlApi& GlContext::gl() {
+  if (!api_) {
+    auto api = std::make_unique<GlApi>();
+#define PHD_GL_LOAD(type, name)                                                   \
+  api->name = reinterpret_cast<type>(proc_address("gl" #name));                  \
+  if (api->name == nullptr) throw std::runtime_error("OpenGL function gl" #name " is not available");
+    PHD_GL_FUNCTIONS(PHD_GL_LOAD)
+#undef PHD_GL_LOAD
+    api_ = std::move(api);
+  }
+  return *api_;
+}
+
+namespace {
+
+class OsMesaContext final : public GlContext {
+ public:
+  OsMesaContext() : buffer_(kSize * kSize * 4) {
+    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
+                           OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                           OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    if (ctx_ == nullptr) throw std::runtime_error("OSMesa: cannot create an OpenGL 3.3 core context");
+    make_current();
+  }
+  ~OsMesaContext() override { OSMesaDestroyContext(ctx_); }
+
+  void make_current() override {
+    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, kSize, kSize)) {
+      throw std::runtime_error("OSMesa: cannot make the context current");
+    }
+  }
+  void* proc_address(const char* name) override { return reinterpret_cast<void*>(OSMesaGetProcAddress(name)); }
+
+ protected:
+  std::string kind() const override { return "OSMesa"; }
+
+ private:
+  static constexpr int kSize = 16;
+  OSMesaContext ctx_ = nullptr;
+  std::vector<unsigned char> buffer_;
+};
+
+}  // namespace
+
+std::unique_ptr<GlContext> create_osmesa_context() { return std::make_unique<OsMesaContext>(); }
+
+}  // namespace phd::render

@@ -1,0 +1,45 @@
+// MP4 video through FFmpeg's libraries: H.264 when this FFmpeg has an encoder for it (libx264 on
+// Debian), else MPEG-4 part 2 (the choice is reported by codec_name()). Frames are RGBA Images,
+// converted to YUV 4:2:0 with libswscale. The file is written to "<path>.partial" and renamed onto
+// <path> by finish(); a writer destroyed before finish() (error, interrupt) removes the partial file,
+// so an interrupted video never leaves a truncated file behind.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "render/image.h"
+
+namespace phd::render {
+
+struct VideoSettings {
+  int width = 1280, height = 720;   // px, even (YUV 4:2:0)
+  int fps = 30;
+  int crf = 20;                     // H.264 quality (lower is better); MPEG-4 uses a bit rate instead
+  std::string preset = "veryfast";  // H.264 encoder speed preset
+  void validate() const;            // throws phd::InputError naming the field
+};
+
+class VideoWriter {
+ public:
+  // Throws phd::InputError if the file cannot be created, std::runtime_error if FFmpeg fails.
+  VideoWriter(const std::string& path, const VideoSettings& settings);
+  ~VideoWriter();
+  VideoWriter(const VideoWriter&) = delete;
+  VideoWriter& operator=(const VideoWriter&) = delete;
+
+  // Appends a frame (frame index n is shown at n / fps seconds). The image must have the video's size.
+  void add_frame(const Image& frame);
+  // Flushes the encoder, writes the trailer and renames the partial file onto the path.
+  void finish();
+
+  const std::string& codec_name() const;   // "libx264" or "mpeg4"
+  bool is_h264() const;
+  long frames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace phd::render

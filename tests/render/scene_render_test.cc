@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include "physics/errors.h"
+#include "render/gl_context.h"
+#include "render/scene_renderer.h"
+#include "render_test_util.h"
+
+namespace phd::render {
+namespace {
+
+using rtest::make_rod_scene;
+
+class SceneRenderTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ctx_ = create_osmesa_context().release();
+    renderer_ = new SceneRenderer(*ctx_);
+  }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    delete ctx_;
+  }
+  static GlContext* ctx_;
+  static SceneRenderer* renderer_;
+};
+GlContext* SceneRenderTest::ctx_ = nullptr;
+SceneRenderer* SceneRenderTest::renderer_ = nullptr;
+
+TEST_F(SceneRenderTest, ContextIsCoreProfile33OrNewer) {
+  const std::string d = ctx_->description();
+  EXPECT_NE(d.find("OSMesa"), std::string::npos) << d;
+  GLint major = 0, minor = 0;
+  ctx_->gl().GetIntegerv(GL_MAJOR_VERSION, &major);
+  ctx_->gl().GetIntegerv(GL_MINOR_VERSION, &minor);
+  EXPECT_GE(major * 10 + minor, 33) << d;
+}
+
+TEST_F(SceneRenderTest, RodSceneMatchesGolden) {
+  const auto r = make_rod_scene();
+  const Image img = renderer_->render(r.scene, 320, 240);
+  rtest::expect_matches_golden(img, "rod_scene");
+}
+
+TEST_F(SceneRenderTest, SameRenderTwiceGivesIdenticalPixels) {
+  const auto r = make_rod_scene();
+  const Image a = renderer_->render(r.scene, 320, 240);
+  const Image b = renderer_->render(r.scene, 320, 240);
+  ASSERT_EQ(a.rgba.size(), b.rgba.size());
+  EXPECT_TRUE(a.rgba == b.rgba);
+}
+
+TEST_F(SceneRenderTest, FrameIsNeitherBlackNorEmpty) {
+  const auto r = make_rod_scene();
+  const Image img = renderer_->render(r.scene, 320, 240);
+  const ImageStats s = image_stats(img);
+  EXPECT_GT(s.mean_luma, 60.0);      // not black
+  EXPECT_GT(s.luma_stddev, 10.0);    // not a flat clear colour
+  EXPECT_GT(s.distinct_colors, 500);
+  // An empty scene (no items, no ground) is flat: this is what the check above rejects.
+  Scene empty;
+  empty.ground = false;
+  const ImageStats e = image_stats(renderer_->render(empty, 320, 240));
+  EXPECT_LT(e.luma_stddev, 0.5);
+  EXPECT_LE(e.distinct_colors, 2);
+}
+
+// The tip weight is an STL mesh drawn in its URDF material colour (orange); the pedestal is an OBJ.
+TEST_F(SceneRenderTest, MissingMeshIsCaught) {
+  auto r = make_rod_scene();
+  const Image full = renderer_->render(r.scene, 320, 240);
+  const double orange = color_fraction(full, 0xd9, 0x73, 0x1a, 60);
+  EXPECT_GT(orange, 0.002) << "tip weight (STL) not visible";
+  Scene without = r.scene;
+  std::erase_if(without.items, [](const DrawItem& it) { return it.kind == physics::Geometry::Kind::Mesh; });
+  ASSERT_LT(without.items.size(), r.scene.items.size());
+  const Image missing = renderer_->render(without, 320, 240);
+  EXPECT_LT(color_fraction(missing, 0xd9, 0x73, 0x1a, 60), orange * 0.2);
+  EXPECT_FALSE(rtest::matches(missing, full)) << "the golden metric must reject a frame without its meshes";
+}
+
+TEST_F(SceneRenderTest, WrongCameraIsCaught) {
+  auto r = make_rod_scene();
+  const Image good = renderer_->render(r.scene, 320, 240);
+  // The tip projects onto tip-coloured pixels with the right camera.
+  const Eigen::Vector3d tip = r.poses[r.model.link_index("tip")].translation();
+  const Eigen::Vector3d px = project_to_pixel(r.scene.camera, 320, 240, tip);
+  ASSERT_TRUE(px.x() >= 0 && px.x() < 320 && px.y() >= 0 && px.y() < 240);
+  const std::uint8_t* p = good.pixel(int(px.x()), int(px.y()));
+  EXPECT_GT(p[0], p[2] + 40) << "tip pixel is not orange: " << int(p[0]) << "," << int(p[1]) << "," << int(p[2]);
+  Scene moved = r.scene;
+  moved.camera.eye_m += Eigen::Vector3d(0.15, 0.0, 0.1);
+  EXPECT_FALSE(rtest::matches(renderer_->render(moved, 320, 240), good));
+}
+
+TEST_F(SceneRenderTest, ShadowDarkensGroundUnderTheRod) {
+  auto r = make_rod_scene();
+  r.scene.light_direction = Eigen::Vector3d(0, 0, -1);  // straight down: shadow right below the rod
+  RenderSettings no_shadow;
+  no_shadow.shadows = false;
+  SceneRenderer flat(*ctx_, no_shadow);
+  const Eigen::Vector3d below = r.poses[1] * Eigen::Vector3d(0.3, 0, 0);
+  const Eigen::Vector3d ground(below.x(), below.y(), 0.0);
+  const Eigen::Vector3d px = project_to_pixel(r.scene.camera, 320, 240, ground);
+  const Image with = renderer_->render(r.scene, 320, 240), without = flat.render(r.scene, 320, 240);
+  const int lw = with.pixel(int(px.x()), int(px.y()))[1], lo = without.pixel(int(px.x()), int(px.y()))[1];
+  EXPECT_LT(lw, lo - 30) << "no shadow under the rod";
+}
+
+TEST_F(SceneRenderTest, AntiAliasingSmoothsEdges) {
+  const auto r = make_rod_scene();
+  RenderSettings aliased;
+  aliased.msaa_samples = 1;
+  SceneRenderer plain(*ctx_, aliased);
+  const int aa = image_stats(renderer_->render(r.scene, 320, 240)).distinct_colors;
+  const int no_aa = image_stats(plain.render(r.scene, 320, 240)).distinct_colors;
+  EXPECT_GT(aa, no_aa);  // edge pixels blend colours
+}
+
+TEST_F(SceneRenderTest, ColladaMeshDrawsWithItsMaterialColour) {
+  const auto mesh = physics::load_mesh(rtest::test_dir() + "/render/assets/marker.dae");
+  ASSERT_FALSE(mesh->parts.empty());
+  EXPECT_TRUE(mesh->parts[0].has_material_color);
+  Scene s;
+  DrawItem it;
+  it.kind = physics::Geometry::Kind::Mesh;
+  it.mesh = mesh;
+  it.use_mesh_colors = true;
+  it.scale = Eigen::Vector3d::Constant(0.5);
+  it.world_from_shape.translation() = Eigen::Vector3d(0, 0, 0.3);
+  s.items.push_back(it);
+  s.camera.eye_m = {1.2, -1.2, 1.0};
+  s.camera.target_m = {0, 0, 0.3};
+  const Image img = renderer_->render(s, 320, 240);
+  // The file's material is pure green (0, 0.8, 0): shaded green pixels, and no default grey.
+  size_t green = 0;
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t* p = img.pixel(x, y);
+      if (p[1] > 80 && p[1] > p[0] + 50 && p[1] > p[2] + 50) ++green;
+    }
+  }
+  EXPECT_GT(green, 2000u);
+}
+
+TEST_F(SceneRenderTest, UnknownMeshFormatIsAOneLineInputError) {
+  try {
+    physics::load_mesh(rtest::test_dir() + "/render/assets/not_a_mesh.xyz");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not_a_mesh.xyz"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+TEST(CameraRig, OrbitAndTrack) {
+  CameraRig rig;
+  rig.base.eye_m = {1, 0, 0.5};
+  rig.base.target_m = {0, 0, 0.5};
+  rig.mode = CameraRig::Mode::Orbit;
+  rig.orbit_period_s = 4.0;
+  const Camera c = rig.at(1.0, {});
+  EXPECT_NEAR(c.eye_m.x(), 0.0, 1e-12);
+  EXPECT_NEAR(c.eye_m.y(), 1.0, 1e-12);
+  EXPECT_NEAR(c.eye_m.z(), 0.5, 1e-12);
+  rig.mode = CameraRig::Mode::Track;
+  rig.track_link = 0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(2, 3, 4);
+  const Camera t = rig.at(0.0, {pose});
+  EXPECT_TRUE(t.target_m.isApprox(Eigen::Vector3d(2, 3, 4.5)));
+  EXPECT_TRUE(t.eye_m.isApprox(Eigen::Vector3d(3, 3, 4.5)));
+  rig.track_link = 5;
+  EXPECT_THROW(rig.at(0.0, {pose}), std::invalid_argument);
+}
+
+TEST(Projection, CentreOfViewMapsToImageCentre) {
+  Camera c;
+  const Eigen::Vector3d p = project_to_pixel(c, 640, 480, c.target_m);
+  EXPECT_NEAR(p.x(), 320.0, 1e-9);
+  EXPECT_NEAR(p.y(), 240.0, 1e-9);
+  EXPECT_GT(p.z(), -1.0);
+  EXPECT_LT(p.z(), 1.0);
+}
+
+}  // namespace
+}  // namespace phd::render
