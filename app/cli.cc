@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <filesystem>
+#include <unistd.h>
 #include <cstdio>
 #include <iostream>
 
@@ -34,6 +36,20 @@ int run_cli(int argc, char** argv) {
       ->type_name("KEY=VALUE");
   CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (sensor noise); overrides the file's seed");
   run->add_flag("--quiet", quiet, "No progress line on stderr");
+  bool no_figures = false;
+  run->add_flag("--video", options.video, "Also write DIR/video.mp4 (frames at simulation time, [render] size and fps)");
+  run->add_flag("--no-figures", no_figures, "Skip DIR/figures/*.png and *.svg");
+
+  CLI::App* snap = app.add_subcommand("snapshot", "Render one frame of an experiment's scene at a simulation time");
+  std::string snap_experiment;
+  exp::RunOptions snap_options;
+  double snap_time = 0.0;
+  std::uint64_t snap_seed = 0;
+  snap->add_option("EXPERIMENT", snap_experiment, "Shipped experiment name or path to a TOML file")->required();
+  snap->add_option("--time", snap_time, "Simulation time of the frame [s]")->required();
+  snap->add_option("--out", snap_options.snapshot_path, "PNG file to write")->required();
+  snap->add_option("--set", snap_options.overrides, "Override a key of the experiment file")->type_name("KEY=VALUE");
+  CLI::Option* snap_seed_opt = snap->add_option("--seed", snap_seed, "Random seed; overrides the file's seed");
 
   try {
     app.parse(argc, argv);
@@ -56,8 +72,27 @@ int run_cli(int argc, char** argv) {
     if (run->parsed()) {
       if (*seed_opt) options.seed = seed;
       options.progress = !quiet;
+      options.figures = !no_figures;
       const exp::RunOutcome outcome = exp::run_experiment(experiment, options);
       std::printf("%s\n", outcome.out_dir.c_str());
+      return kExitOk;
+    }
+    if (snap->parsed()) {
+      if (*snap_seed_opt) snap_options.seed = snap_seed;
+      // Fail before simulating when the PNG cannot be written.
+      const std::filesystem::path out(snap_options.snapshot_path);
+      const std::filesystem::path dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
+      std::error_code ec;
+      if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
+        throw InputError(snap_options.snapshot_path + ": cannot write PNG: folder " + dir.string() +
+                         " does not exist or is not writable");
+      }
+      snap_options.snapshot_time_s = snap_time;
+      snap_options.write_outputs = false;
+      snap_options.figures = false;
+      snap_options.progress = false;
+      exp::run_experiment(snap_experiment, snap_options);
+      std::printf("%s\n", snap_options.snapshot_path.c_str());
       return kExitOk;
     }
   } catch (const InputError& e) {

@@ -38,6 +38,8 @@ struct RunOptions {
   bool progress = true;                   // progress line on stderr for runs over a second
   bool figures = true;                    // figures/*.png and *.svg
   bool video = false;                     // video.mp4
+  std::optional<double> snapshot_time_s;  // `phdlab snapshot`: one frame of the scene at this sim time [s]
+  std::string snapshot_path;              //   written to this PNG
   bool write_outputs = true;              // false: compute the summary only (benchmarks, tests)
 };
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "experiments/rod_media.h"
 #include "physics/errors.h"
 #include "physics/single_dof.h"
 #include "physics/world.h"
@@ -422,6 +423,7 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
 
 void run_rod_experiment(RunContext& ctx) {
   RodSpec spec = read_rod_spec(ctx.config);
+  const RodMediaSpec media = read_rod_media_spec(ctx.config);
   ctx.config.check_unknown_keys();
 
   std::map<double, std::shared_ptr<const physics::RobotModel>> models;
@@ -551,6 +553,7 @@ void run_rod_experiment(RunContext& ctx) {
     }
     ctx.summary["inertia_sensitivity"] = cmp;
   }
+  write_rod_media(ctx, spec, media, results);
 }
 
 }  // namespace phd::exp

@@ -204,18 +204,21 @@ struct FigureRenderer::Impl {
         } else {
           const double on = l->style == Series::Style::Dashed ? 4 * l->width_px : l->width_px;
           const double off = l->style == Series::Style::Dashed ? 2.5 * l->width_px : 2 * l->width_px;
-          double phase = 0.0;  // distance into the current on+off period
+          bool on_state = true;  // dash state carried across segments
+          double remaining = on;
           for (size_t i = 1; i < l->points.size(); ++i) {
             const Eigen::Vector2d p = l->points[i - 1], q = l->points[i];
             const double len = (q - p).norm();
             double s = 0.0;
-            while (s < len) {
-              const double in_period = std::fmod(phase, on + off);
-              const double left = in_period < on ? on - in_period : on + off - in_period;
-              const double e = std::min(len, s + left);
-              if (in_period < on) segment(p + (q - p) * (s / len), p + (q - p) * (e / len), l->width_px, l->rgba, false);
-              phase += e - s;
-              s = e;
+            while (len - s > 1e-9) {
+              const double step = std::min(remaining, len - s);
+              if (on_state) segment(p + (q - p) * (s / len), p + (q - p) * ((s + step) / len), l->width_px, l->rgba, false);
+              s += step;
+              remaining -= step;
+              if (remaining <= 1e-9) {
+                on_state = !on_state;
+                remaining = on_state ? on : off;
+              }
             }
           }
         }

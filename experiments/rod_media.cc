@@ -1,0 +1,428 @@
+#include "experiments/rod_media.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "physics/errors.h"
+#include "physics/kinematics.h"
+#include "render/figure_renderer.h"
+#include "render/font.h"
+#include "render/gl_context.h"
+#include "render/scene_renderer.h"
+#include "render/text_overlay.h"
+
+namespace phd::exp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Eigen::Vector3d read_vec3(Config& c, const std::string& key, const Eigen::Vector3d& def) {
+  const std::vector<double> v = c.get_doubles(key, std::vector<double>{def.x(), def.y(), def.z()});
+  if (v.size() != 3) c.fail(key, "[x, y, z] in metres");
+  for (double d : v) {
+    if (!std::isfinite(d)) c.fail(key, "[x, y, z] in metres (finite)");
+  }
+  return {v[0], v[1], v[2]};
+}
+
+// Case colours: one hue per controller (PHD blue, PD red, then green, purple), lighter per tip mass.
+Eigen::Vector4d case_color(const RodSpec& spec, size_t i) {
+  std::vector<std::string> controllers;
+  std::vector<double> masses;
+  for (const RodCase& c : spec.cases) {
+    if (std::find(controllers.begin(), controllers.end(), c.controller) == controllers.end()) controllers.push_back(c.controller);
+    if (std::find(masses.begin(), masses.end(), c.tip_mass_kg) == masses.end()) masses.push_back(c.tip_mass_kg);
+  }
+  const RodCase& c = spec.cases[i];
+  const size_t ci = std::find(controllers.begin(), controllers.end(), c.controller) - controllers.begin();
+  const size_t mi = std::find(masses.begin(), masses.end(), c.tip_mass_kg) - masses.begin();
+  static const Eigen::Vector3d dark[] = {{0.05, 0.25, 0.70}, {0.75, 0.10, 0.08}, {0.10, 0.50, 0.15}, {0.45, 0.15, 0.55}};
+  static const Eigen::Vector3d light[] = {{0.35, 0.65, 0.98}, {0.98, 0.55, 0.20}, {0.45, 0.80, 0.35}, {0.80, 0.50, 0.85}};
+  const double w = masses.size() > 1 ? double(mi) / (masses.size() - 1) : 0.0;
+  const Eigen::Vector3d rgb = dark[ci % 4] * (1.0 - w) + light[ci % 4] * w;
+  return {rgb.x(), rgb.y(), rgb.z(), 1.0};
+}
+
+std::string case_label(const RodCase& c) {
+  char buf[96];
+  std::string ctrl = ctrl::to_string(c.law.type);
+  for (char& ch : ctrl) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  std::snprintf(buf, sizeof buf, "%s, m = %.2f kg", ctrl.c_str(), c.tip_mass_kg);
+  return buf;
+}
+
+size_t tick_at(const RodTrace& t, double time_s, double dt_s) {
+  if (t.t_s.empty()) return 0;
+  const long k = std::lround(time_s / dt_s);
+  return static_cast<size_t>(std::clamp<long>(k, 0, static_cast<long>(t.t_s.size()) - 1));
+}
+
+// The cycle nearest each wanted frequency (same selection as loops.csv, Fig. 6 d-f).
+const LoopCycle* nearest_cycle(const std::vector<LoopCycle>& cycles, double f) {
+  const LoopCycle* best = nullptr;
+  for (const LoopCycle& cy : cycles) {
+    if (!best || std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
+  }
+  return best;
+}
+
+// Removes 360-degree jumps so a phase that passes -180 stays continuous (starts in (-180, 180]).
+void unwrap_degrees(std::vector<double>& deg) {
+  for (size_t i = 1; i < deg.size(); ++i) {
+    while (deg[i] - deg[i - 1] > 180.0) deg[i] -= 360.0;
+    while (deg[i] - deg[i - 1] < -180.0) deg[i] += 360.0;
+  }
+}
+
+render::Figure bode_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+  render::Figure f;
+  f.width_px = media.figure_width_px;
+  f.height_px = media.figure_height_px;
+  f.title = "Fig. 5: receptance of the rod, measured (solid) and eq. 13 fit (dashed)";
+  f.rows = 2;
+  f.axes.resize(2);
+  render::Axes& mag = f.axes[0];
+  render::Axes& ph = f.axes[1];
+  mag.x = {"frequency [Hz]", true, std::nullopt, std::nullopt};
+  mag.y = {"|q / τ| [rad/(N m)]", true, std::nullopt, std::nullopt};
+  mag.legend_pos = render::Axes::LegendPos::BottomLeft;
+  ph.x = mag.x;
+  ph.y = {"phase [deg]", false, std::nullopt, std::nullopt};
+  ph.legend = false;
+  for (size_t i = 0; i < results.size(); ++i) {
+    const RodCaseResult& r = results[i];
+    if (!r.frf || !r.fit) continue;
+    render::Series m, p, fm, fp;
+    m.label = case_label(spec.cases[i]);
+    m.rgba = p.rgba = fm.rgba = fp.rgba = case_color(spec, i);
+    m.width_px = p.width_px = 1.6;
+    fm.width_px = fp.width_px = 1.4;
+    fm.style = fp.style = render::Series::Style::Dashed;
+    for (size_t k = 0; k < r.frf->f_hz.size(); ++k) {
+      const double fk = r.frf->f_hz[k];
+      const std::complex<double> model = r.fit->model(fk);
+      m.x.push_back(fk);
+      m.y.push_back(std::abs(r.frf->h[k]));
+      p.x.push_back(fk);
+      p.y.push_back(std::arg(r.frf->h[k]) * 180.0 / M_PI);
+      fm.x.push_back(fk);
+      fm.y.push_back(std::abs(model));
+      fp.x.push_back(fk);
+      fp.y.push_back(std::arg(model) * 180.0 / M_PI);
+    }
+    unwrap_degrees(p.y);
+    unwrap_degrees(fp.y);
+    mag.series.push_back(std::move(m));
+    ph.series.push_back(std::move(p));
+    mag.series.push_back(std::move(fm));
+    ph.series.push_back(std::move(fp));
+  }
+  return f;
+}
+
+render::Figure loops_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+  render::Figure f;
+  f.width_px = media.figure_width_px * 3 / 2;
+  f.height_px = media.figure_height_px * 5 / 8;
+  f.title = "Fig. 6 d-f: torque-displacement loops (one chirp cycle per band)";
+  std::vector<std::pair<std::string, double>> bands;  // label, frequency (0: the case's resonance)
+  double lo = 0.0, hi = 0.0;
+  for (double fq : spec.loop_frequencies_hz) {
+    if (lo == 0.0 || fq < lo) lo = fq;
+    hi = std::max(hi, fq);
+  }
+  if (lo > 0.0) bands.emplace_back("low band", lo);
+  bands.emplace_back("resonance", 0.0);
+  if (hi > 0.0 && hi != lo) bands.emplace_back("high band", hi);
+  f.cols = static_cast<int>(bands.size());
+  for (const auto& [label, fq] : bands) {
+    render::Axes ax;
+    ax.title = fq > 0.0 ? label + " (≈" + render::tick_label(fq, fq / 10) + " Hz)" : label + " (each case at its own f_n)";
+    ax.x = {"displacement q_des − q [rad]", false, std::nullopt, std::nullopt};
+    ax.y = {"controller torque [N m]", false, std::nullopt, std::nullopt};
+    ax.legend_pos = render::Axes::LegendPos::TopLeft;
+    for (size_t i = 0; i < results.size(); ++i) {
+      const RodCaseResult& r = results[i];
+      if (r.cycles.empty() || !r.fit) continue;
+      const LoopCycle* cy = nearest_cycle(r.cycles, fq > 0.0 ? fq : r.fit->natural_frequency_hz());
+      if (!cy) continue;
+      render::Series s;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, ", %.2f Hz", cy->f_hz);
+      s.label = case_label(spec.cases[i]) + buf;
+      s.rgba = case_color(spec, i);
+      for (int k = cy->begin; k < cy->end; ++k) {
+        s.x.push_back(r.trace.dq_rad[k]);
+        s.y.push_back(r.trace.tau_controller_Nm[k]);
+      }
+      ax.series.push_back(std::move(s));
+    }
+    f.axes.push_back(std::move(ax));
+  }
+  return f;
+}
+
+render::Figure timeseries_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+  render::Figure f;
+  f.width_px = media.figure_width_px;
+  f.height_px = media.figure_height_px;
+  f.title = "Joint angle and torques";
+  f.rows = 2;
+  f.axes.resize(2);
+  f.axes[0].x = {"time [s]", false, std::nullopt, std::nullopt};
+  f.axes[0].y = {"q [rad]", false, std::nullopt, std::nullopt};
+  f.axes[0].legend_pos = render::Axes::LegendPos::BottomLeft;
+  f.axes[1].x = f.axes[0].x;
+  f.axes[1].y = {"torque [N m]", false, std::nullopt, std::nullopt};
+  f.axes[1].legend_pos = render::Axes::LegendPos::BottomLeft;
+  for (size_t i = 0; i < results.size(); ++i) {
+    const RodTrace& t = results[i].trace;
+    render::Series q, tau;
+    q.label = case_label(spec.cases[i]);
+    q.rgba = tau.rgba = case_color(spec, i);
+    q.width_px = tau.width_px = 1.1;
+    q.x = t.t_s;
+    q.y = t.q_rad;
+    tau.x = t.t_s;
+    tau.y = t.tau_controller_Nm;
+    f.axes[0].series.push_back(std::move(q));
+    f.axes[1].series.push_back(std::move(tau));
+  }
+  if (!results.empty() && spec.excitation != "none") {
+    render::Series ext;
+    ext.label = spec.excitation + " torque (applied to every case)";
+    ext.rgba = {0.45, 0.45, 0.48, 1.0};
+    ext.width_px = 1.0;
+    ext.x = results[0].trace.t_s;
+    ext.y = results[0].trace.tau_chirp_Nm;
+    f.axes[1].series.insert(f.axes[1].series.begin(), std::move(ext));
+  }
+  if (!f.axes[1].series.empty()) {
+    for (auto& s : f.axes[1].series) {
+      if (s.label.empty()) continue;
+      if (s.label.find("torque") == std::string::npos) s.label = "controller torque, " + s.label;
+    }
+  }
+  return f;
+}
+
+std::string progress_bar(double fraction) {
+  const int n = 24, full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
+  return "[" + std::string(full, '#') + std::string(n - full, '.') + "]";
+}
+
+}  // namespace
+
+RodMediaSpec read_rod_media_spec(Config& c) {
+  RodMediaSpec m;
+  m.video.width = static_cast<int>(c.get_int("render.width", 1280));
+  m.video.height = static_cast<int>(c.get_int("render.height", 720));
+  if (m.video.width <= 0 || m.video.height <= 0 || m.video.width % 2 || m.video.height % 2 || m.video.width > 7680 ||
+      m.video.height > 4320) {
+    c.fail(m.video.width <= 0 || m.video.width % 2 || m.video.width > 7680 ? "render.width" : "render.height",
+           "an even size in pixels, 2..7680 x 2..4320 (got " + std::to_string(m.video.width) + "x" +
+               std::to_string(m.video.height) + ")");
+  }
+  const std::int64_t fps = c.get_int("render.fps", 30);
+  if (fps < 1 || fps > 240) c.fail("render.fps", "frames per second in 1..240");
+  m.video.fps = static_cast<int>(fps);
+  const std::int64_t msaa = c.get_int("render.msaa_samples", 4);
+  if (msaa < 1 || msaa > 16) c.fail("render.msaa_samples", "1 (off) to 16");
+  m.msaa_samples = static_cast<int>(msaa);
+  m.shadows = c.get_bool("render.shadows", true);
+  m.font_path = c.get_string("render.font", std::string(render::kDefaultFontPath));
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(m.font_path, ec)) {
+    c.fail("render.font", "an existing TrueType font file (" + m.font_path + " not found; install fonts-dejavu-core)");
+  }
+  m.torque_arrow_m_per_Nm = c.get_double_in("render.torque_arrow_m_per_Nm", 0.5, 0.0, 100.0);
+  m.rig_spacing_m = c.get_double_in("render.rig_spacing_m", 0.8, 0.0, 100.0);
+  m.figure_width_px = static_cast<int>(c.get_int("render.figure_width", 1100));
+  m.figure_height_px = static_cast<int>(c.get_int("render.figure_height", 800));
+  if (m.figure_width_px < 320 || m.figure_width_px > 4096) c.fail("render.figure_width", "pixels in 320..4096");
+  if (m.figure_height_px < 240 || m.figure_height_px > 4096) c.fail("render.figure_height", "pixels in 240..4096");
+
+  const std::string mode = c.get_choice("render.camera.mode", {"fixed", "orbit", "track"}, std::string("fixed"));
+  m.camera.mode = mode == "fixed" ? render::CameraRig::Mode::Fixed
+                  : mode == "orbit" ? render::CameraRig::Mode::Orbit
+                                    : render::CameraRig::Mode::Track;
+  // eye/target default to a view framing all rigs (set when the rigs are known: NaN marks "default").
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  m.camera.base.eye_m = c.has("render.camera.eye_m") ? read_vec3(c, "render.camera.eye_m", Eigen::Vector3d::Zero()) : nan;
+  m.camera.base.target_m = c.has("render.camera.target_m") ? read_vec3(c, "render.camera.target_m", Eigen::Vector3d::Zero()) : nan;
+  m.camera.base.fov_y_deg = c.get_double_in("render.camera.fov_deg", 40.0, 5.0, 150.0);
+  if (m.camera.mode == render::CameraRig::Mode::Orbit) {
+    m.camera.orbit_period_s = c.get_double_in("render.camera.orbit_period_s", 20.0, 1e-3, kInf);
+  }
+  if (m.camera.mode == render::CameraRig::Mode::Track) {
+    m.camera_link = c.get_string("render.camera.link", std::string("tip"));
+    m.camera_case = static_cast<int>(c.get_int("render.camera.case", 0));
+    if (m.camera_case < 0) c.fail("render.camera.case", "a case index >= 0");
+  }
+  return m;
+}
+
+RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const RodMediaSpec& m,
+                                 std::vector<std::shared_ptr<const physics::RobotModel>> mods)
+    : spec(s), media(m), models(std::move(mods)) {
+  rig_poses.resize(models.size());
+  link_poses.resize(models.size());
+  for (size_t i = 0; i < models.size(); ++i) {
+    rig_poses[i] = render::stand_on_ground(*models[i]);
+    rig_poses[i].translation().x() += media.rig_spacing_m * double(i);
+  }
+  const double span = media.rig_spacing_m * (models.size() > 0 ? double(models.size() - 1) : 0.0);
+  const double cx = 0.25 + 0.5 * span;
+  default_camera.fov_y_deg = media.camera.base.fov_y_deg;
+  const double dist = std::max(1.3, 0.62 * (span + 0.9) / std::tan(default_camera.fov_y_deg * M_PI / 360.0) / 1.6);
+  default_camera.target_m = Eigen::Vector3d(cx, 0.0, 0.25);
+  default_camera.eye_m = Eigen::Vector3d(cx - 0.15 * dist, -dist, 0.25 + 0.35 * dist);
+}
+
+void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene) {
+  scene.items.clear();
+  scene.markers.clear();
+  scene.arrows.clear();
+  Eigen::VectorXd q(1);
+  for (size_t i = 0; i < models.size(); ++i) {
+    const physics::RobotModel& model = *models[i];
+    const RodTrace& tr = *traces[i];
+    const size_t k = tick_at(tr, t_s, spec.dt_s);
+    q[0] = tr.q_rad.empty() ? 0.0 : tr.q_rad[k];
+    physics::forward_kinematics(model, rig_poses[i], q, link_poses[i]);
+    render::add_robot(scene, model, link_poses[i]);
+    // Centre of mass of the moving links (rod and tip), as a ball.
+    double m_sum = 0.0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    for (size_t l = 1; l < model.links.size(); ++l) {
+      const double m = model.links[l].inertial.mass_kg;
+      com += m * (link_poses[i][l] * model.links[l].inertial.link_from_com.translation());
+      m_sum += m;
+    }
+    if (m_sum > 0.0) scene.markers.push_back({com / m_sum, 0.022, {0.15, 0.8, 0.25, 1.0}});
+    // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
+    const int tip = model.link_index(spec.tip_link);
+    const double tau = tr.tau_chirp_Nm.empty() ? 0.0 : tr.tau_chirp_Nm[k];
+    if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.torque_arrow_m_per_Nm > 0.0) {
+      const physics::Joint& j = model.joints[model.dof_joints[0]];
+      const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
+      const Eigen::Vector3d axis = world_from_joint.linear() * j.axis;
+      const Eigen::Vector3d r = link_poses[i][tip].translation() - world_from_joint.translation();
+      const Eigen::Vector3d tangent = axis.cross(r).normalized();
+      const Eigen::Vector3d v = tangent * (tau * media.torque_arrow_m_per_Nm);
+      const Eigen::Vector3d dir = v.normalized();
+      scene.arrows.push_back({link_poses[i][tip].translation() - v - dir * 0.05, v, 0.007, {0.9, 0.1, 0.1, 1.0}});
+    }
+  }
+  render::Camera base = media.camera.base;
+  if (!base.eye_m.allFinite()) base.eye_m = default_camera.eye_m;
+  if (!base.target_m.allFinite()) {
+    base.target_m = media.camera.mode == render::CameraRig::Mode::Track ? Eigen::Vector3d::Zero() : default_camera.target_m;
+  }
+  render::CameraRig rig = media.camera;
+  rig.base = base;
+  if (rig.mode == render::CameraRig::Mode::Track) {
+    const size_t ci = std::min<size_t>(static_cast<size_t>(media.camera_case), models.size() - 1);
+    rig.track_link = models[ci]->require_link(media.camera_link, "render.camera.link");
+    if (!media.camera.base.eye_m.allFinite()) rig.base.eye_m = Eigen::Vector3d(0.2, -1.2, 0.45);
+    scene.camera = rig.at(t_s, link_poses[ci]);
+  } else {
+    scene.camera = rig.at(t_s, {});
+  }
+}
+
+void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& media,
+                     const std::vector<RodCaseResult>& results) {
+  const bool figures = ctx.out && ctx.options.figures;
+  const bool video = ctx.out && ctx.options.video;
+  const bool snapshot = ctx.options.snapshot_time_s.has_value();
+  if (!figures && !video && !snapshot) return;
+  if (snapshot && !(*ctx.options.snapshot_time_s >= 0.0 && *ctx.options.snapshot_time_s <= spec.duration_s)) {
+    throw InputError("--time " + std::to_string(*ctx.options.snapshot_time_s) + ": expected a time in [0, " +
+                     std::to_string(spec.duration_s) + "] s (sim.duration_s)");
+  }
+  render::Font font(media.font_path);
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
+
+  if (figures) {
+    const std::string dir = ctx.out->path("figures/x");  // creates figures/
+    const std::string stem = dir.substr(0, dir.size() - 1);
+    render::FigureRenderer fr(*gl, font, 4);
+    if (spec.excitation == "chirp") {
+      render::write_figure(fr, font, bode_figure(spec, media, results), stem + "bode");
+      render::write_figure(fr, font, loops_figure(spec, media, results), stem + "loops");
+    }
+    render::write_figure(fr, font, timeseries_figure(spec, media, results), stem + "timeseries");
+  }
+  if (!video && !snapshot) return;
+
+  std::vector<std::shared_ptr<const physics::RobotModel>> models;
+  std::vector<const RodTrace*> traces;
+  for (size_t i = 0; i < spec.cases.size(); ++i) {
+    models.push_back(load_rod_model(spec, spec.cases[i].tip_mass_kg));
+    traces.push_back(&results[i].trace);
+  }
+  RodSceneBuilder builder(spec, media, models);
+  render::RenderSettings rs;
+  rs.msaa_samples = media.msaa_samples;
+  rs.shadows = media.shadows;
+  render::SceneRenderer renderer(*gl, rs);
+  render::Scene scene;
+  render::Image frame;
+  const int w = media.video.width, h = media.video.height;
+  auto caption = [&](double t_s) {
+    const int fs = std::max(10, h / 30);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
+    render::draw_text(frame, font, buf, fs * 0.8, fs * 1.5, fs, {0.1, 0.1, 0.12, 1.0});
+    if (spec.excitation == "chirp" && t_s >= spec.chirp.start_s && t_s <= spec.chirp.start_s + spec.chirp.duration_s) {
+      std::snprintf(buf, sizeof buf, "chirp %.2f Hz", spec.chirp.frequency_hz(t_s));
+      render::draw_text(frame, font, buf, fs * 0.8, fs * 2.9, fs, {0.75, 0.1, 0.1, 1.0});
+    }
+    if (media.camera.mode == render::CameraRig::Mode::Track) return;
+    for (size_t i = 0; i < models.size(); ++i) {
+      const Eigen::Vector3d above = builder.rig_poses[i] * Eigen::Vector3d(0.25, 0.0, 0.22);
+      const Eigen::Vector3d px = render::project_to_pixel(scene.camera, w, h, above);
+      if (px.z() < -1.0 || px.z() > 1.0) continue;
+      const std::string label = case_label(spec.cases[i]);
+      const int lfs = std::max(9, h / 40);
+      render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs,
+                        case_color(spec, i));
+    }
+  };
+
+  if (snapshot) {
+    const double t = *ctx.options.snapshot_time_s;
+    builder.build(traces, t, scene);
+    renderer.render(scene, w, h, frame);
+    caption(t);
+    render::write_png(ctx.options.snapshot_path, frame);
+  }
+  if (video) {
+    const std::string path = ctx.out->path("video.mp4");
+    render::VideoWriter writer(path, media.video);
+    if (!writer.is_h264()) std::fprintf(stderr, "phdlab: no H.264 encoder in this FFmpeg; video.mp4 is MPEG-4 part 2\n");
+    const long frames = static_cast<long>(std::floor(spec.duration_s * media.video.fps + 1e-9));
+    Progress progress("video", ctx.options.progress);
+    for (long n = 0; n < frames; ++n) {
+      const double t = double(n) / media.video.fps;  // simulation time of the frame
+      builder.build(traces, t, scene);
+      renderer.render(scene, w, h, frame);
+      caption(t);
+      writer.add_frame(frame);
+      if ((n & 7) == 0) {
+        throw_if_interrupted();
+        progress.update(double(n) / frames, progress_bar(double(n) / frames) + " frame " + std::to_string(n) + "/" +
+                                                std::to_string(frames) + " (" + writer.codec_name() + ")");
+      }
+    }
+    throw_if_interrupted();
+    writer.finish();
+    progress.update(1.0, progress_bar(1.0) + " " + std::to_string(frames) + " frames");
+  }
+}
+
+}  // namespace phd::exp

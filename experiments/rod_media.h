@@ -1,0 +1,64 @@
+// Figures, video and snapshots of the rod experiments (phd_render, headless through OSMesa).
+//
+// Experiment-file keys (all optional), read before the unknown-key check:
+//   [render]        width = 1280, height = 720 (video and snapshot size, px, even), fps = 30,
+//                   msaa_samples = 4, shadows = true, font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+//                   torque_arrow_m_per_Nm = 0.5 (arrow length of the chirp torque, drawn as the
+//                   equivalent force at the tip), rig_spacing_m = 0.8 (cases stand side by side along x),
+//                   figure_width = 1100, figure_height = 800 (px)
+//   [render.camera] mode = "fixed" | "orbit" | "track", eye_m = [x, y, z], target_m = [x, y, z],
+//                   fov_deg = 40, orbit_period_s = 20 (orbit), link = "tip" (track; target_m is then
+//                   an offset from the link origin), case = 0 (track: which case's rig)
+// Outputs (run directory): figures/bode.{png,svg} (Fig. 5), figures/loops.{png,svg} (Fig. 6 d-f),
+// figures/timeseries.{png,svg}; video.mp4 with --video. Frames are rendered at simulation time stamps
+// k / fps from the recorded q (forward kinematics), so the video plays in real time.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "experiments/experiment.h"
+#include "experiments/rod_experiment.h"
+#include "render/scene.h"
+#include "render/video_writer.h"
+
+namespace phd::exp {
+
+struct RodMediaSpec {
+  render::VideoSettings video;              // [render] width, height, fps
+  int msaa_samples = 4;
+  bool shadows = true;
+  std::string font_path;
+  double torque_arrow_m_per_Nm = 0.5;
+  double rig_spacing_m = 0.8;
+  int figure_width_px = 1100, figure_height_px = 800;
+  render::CameraRig camera;                 // track_link resolved from camera_link when the model is known
+  std::string camera_link = "tip";
+  int camera_case = 0;
+};
+
+// Reads the [render] keys; fails (InputError naming the key) on bad values or a missing font file.
+RodMediaSpec read_rod_media_spec(Config& config);
+
+// After the simulation: figures (when ctx.out and ctx.options.figures), video (ctx.options.video),
+// snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment.
+void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& media,
+                     const std::vector<RodCaseResult>& results);
+
+// The scene at sample index `tick` of every case: rigs side by side, centre-of-mass balls, torque arrows.
+// models[i]: the rod model of case i. Exposed for tests and benchmarks.
+struct RodSceneBuilder {
+  RodSceneBuilder(const RodSpec& spec, const RodMediaSpec& media,
+                  std::vector<std::shared_ptr<const physics::RobotModel>> models);
+  // Fills `scene` (reusing its storage) for time t_s of the recorded traces.
+  void build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene);
+
+  const RodSpec& spec;
+  const RodMediaSpec& media;
+  std::vector<std::shared_ptr<const physics::RobotModel>> models;
+  std::vector<Eigen::Isometry3d> rig_poses;      // world_from_root per case
+  std::vector<std::vector<Eigen::Isometry3d>> link_poses;
+  render::Camera default_camera;                 // frames all rigs
+};
+
+}  // namespace phd::exp
