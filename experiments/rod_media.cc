@@ -69,11 +69,11 @@ const LoopCycle* nearest_cycle(const std::vector<LoopCycle>& cycles, double f) {
   return best;
 }
 
-// Removes 360-degree jumps so a phase that passes -180 stays continuous (starts in (-180, 180]).
+// A receptance of a damped oscillator lags by 0..180 deg; measured noise near -180 deg would wrap to
+// +180. Phases are shown in [-270, 90) deg (no cumulative unwrapping, which drifts on noisy bins).
 void unwrap_degrees(std::vector<double>& deg) {
-  for (size_t i = 1; i < deg.size(); ++i) {
-    while (deg[i] - deg[i - 1] > 180.0) deg[i] -= 360.0;
-    while (deg[i] - deg[i - 1] < -180.0) deg[i] += 360.0;
+  for (double& d : deg) {
+    if (d >= 90.0) d -= 360.0;
   }
 }
 
@@ -176,7 +176,7 @@ render::Figure timeseries_figure(const RodSpec& spec, const RodMediaSpec& media,
   f.axes[0].y = {"q [rad]", false, std::nullopt, std::nullopt};
   f.axes[0].legend_pos = render::Axes::LegendPos::BottomLeft;
   f.axes[1].x = f.axes[0].x;
-  f.axes[1].y = {"torque [N m]", false, std::nullopt, std::nullopt};
+  f.axes[1].y = {"controller torque (colours as above) [N m]", false, std::nullopt, std::nullopt};
   f.axes[1].legend_pos = render::Axes::LegendPos::BottomLeft;
   for (size_t i = 0; i < results.size(); ++i) {
     const RodTrace& t = results[i].trace;
@@ -200,12 +200,7 @@ render::Figure timeseries_figure(const RodSpec& spec, const RodMediaSpec& media,
     ext.y = results[0].trace.tau_chirp_Nm;
     f.axes[1].series.insert(f.axes[1].series.begin(), std::move(ext));
   }
-  if (!f.axes[1].series.empty()) {
-    for (auto& s : f.axes[1].series) {
-      if (s.label.empty()) continue;
-      if (s.label.find("torque") == std::string::npos) s.label = "controller torque, " + s.label;
-    }
-  }
+
   return f;
 }
 
@@ -277,13 +272,14 @@ RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const RodMediaSpec& m,
   const double span = media.rig_spacing_m * (models.size() > 0 ? double(models.size() - 1) : 0.0);
   const double cx = 0.25 + 0.5 * span;
   default_camera.fov_y_deg = media.camera.base.fov_y_deg;
-  const double dist = std::max(1.3, 0.62 * (span + 0.9) / std::tan(default_camera.fov_y_deg * M_PI / 360.0) / 1.6);
-  default_camera.target_m = Eigen::Vector3d(cx, 0.0, 0.25);
-  default_camera.eye_m = Eigen::Vector3d(cx - 0.15 * dist, -dist, 0.25 + 0.35 * dist);
+  const double dist = std::max(1.0, 0.5 * (span + 0.9) / std::tan(default_camera.fov_y_deg * M_PI / 360.0) / 1.5);
+  default_camera.target_m = Eigen::Vector3d(cx, 0.0, 0.22);
+  default_camera.eye_m = Eigen::Vector3d(cx - 0.1 * dist, -dist, 0.3 + 0.25 * dist);
 }
 
 void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene) {
   scene.items.clear();
+  scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(models.size());
   scene.markers.clear();
   scene.arrows.clear();
   Eigen::VectorXd q(1);

@@ -152,9 +152,14 @@ std::vector<double> linear_ticks(double lo, double hi, int target) {
   std::vector<double> t;
   if (!(hi > lo)) return t;
   const double step = nice_step(lo, hi, target);
+  // v = k * step computed as an integer count of step / 10^e so decimals come out exact (0.6, not
+  // 0.6000000000000001).
+  const int e = static_cast<int>(std::floor(std::log10(step) + 1e-9));
+  const double scale = std::pow(10.0, -e + 1);  // step * scale is an integer (steps are 1, 2, 2.5, 5 x 10^e)
+  const double istep = std::round(step * scale);
   const double first = std::ceil(lo / step - 1e-9);
   for (double k = first;; k += 1.0) {
-    double v = k * step;
+    double v = k * istep / scale;
     if (v > hi + step * 1e-9) break;
     if (std::abs(v) < step * 1e-9) v = 0.0;
     t.push_back(v);
@@ -185,7 +190,13 @@ std::string tick_label(double value, double step) {
     std::snprintf(buf, sizeof buf, "%.0e", value);
     return buf;
   }
-  const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(std::abs(step)) - 1e-9)), 0, 6);
+  (void)step;
+  int decimals = 0;  // fewest decimals that show the value exactly (ticks are round numbers)
+  while (decimals < 6) {
+    const double scaled = a * std::pow(10.0, decimals);
+    if (std::abs(scaled - std::round(scaled)) < 1e-6 * std::max(1.0, scaled)) break;
+    ++decimals;
+  }
   std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
   std::string s = buf;
   if (s.find('.') != std::string::npos) {  // 0.50 -> 0.5 (a step of 2.5 can need one more digit)

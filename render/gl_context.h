@@ -13,21 +13,30 @@
 
 namespace phd::render {
 
+// GL 1.1 function types, declared here because glcorearb.h skips them when <GL/gl.h> came first.
+using PhdGlPolygonOffset = void(APIENTRYP)(GLfloat, GLfloat);
+using PhdGlDrawArrays = void(APIENTRYP)(GLenum, GLint, GLsizei);
+using PhdGlDrawElements = void(APIENTRYP)(GLenum, GLsizei, GLenum, const void*);
+using PhdGlGenTextures = void(APIENTRYP)(GLsizei, GLuint*);
+using PhdGlDeleteTextures = void(APIENTRYP)(GLsizei, const GLuint*);
+using PhdGlBindTexture = void(APIENTRYP)(GLenum, GLuint);
+using PhdGlTexSubImage2D = void(APIENTRYP)(GLenum, GLint, GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, const void*);
+
 // The GL 3.3 core functions used by phd_render. X(type, name) lists them once.
 #define PHD_GL_FUNCTIONS(X)                                                                                      \
   X(PFNGLGETSTRINGPROC, GetString) X(PFNGLGETINTEGERVPROC, GetIntegerv) X(PFNGLGETERRORPROC, GetError)           \
   X(PFNGLENABLEPROC, Enable) X(PFNGLDISABLEPROC, Disable) X(PFNGLVIEWPORTPROC, Viewport)                         \
   X(PFNGLSCISSORPROC, Scissor) X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear)                       \
   X(PFNGLCLEARDEPTHPROC, ClearDepth) X(PFNGLDEPTHFUNCPROC, DepthFunc) X(PFNGLDEPTHMASKPROC, DepthMask)            \
-  X(PFNGLBLENDFUNCPROC, BlendFunc) X(PFNGLCULLFACEPROC, CullFace) X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)       \
+  X(PFNGLBLENDFUNCPROC, BlendFunc) X(PFNGLCULLFACEPROC, CullFace) X(PhdGlPolygonOffset, PolygonOffset)       \
   X(PFNGLPIXELSTOREIPROC, PixelStorei) X(PFNGLREADPIXELSPROC, ReadPixels) X(PFNGLFINISHPROC, Finish)             \
   X(PFNGLREADBUFFERPROC, ReadBuffer) X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                          \
   X(PFNGLGENBUFFERSPROC, GenBuffers) X(PFNGLDELETEBUFFERSPROC, DeleteBuffers) X(PFNGLBINDBUFFERPROC, BindBuffer)  \
   X(PFNGLBUFFERDATAPROC, BufferData) X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                    \
   X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays) X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                \
   X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray) X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)       \
-  X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) X(PFNGLDRAWARRAYSPROC, DrawArrays)                        \
-  X(PFNGLDRAWELEMENTSPROC, DrawElements)                                                                         \
+  X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) X(PhdGlDrawArrays, DrawArrays)                        \
+  X(PhdGlDrawElements, DrawElements)                                                                         \
   X(PFNGLCREATESHADERPROC, CreateShader) X(PFNGLSHADERSOURCEPROC, ShaderSource)                                  \
   X(PFNGLCOMPILESHADERPROC, CompileShader) X(PFNGLGETSHADERIVPROC, GetShaderiv)                                  \
   X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog) X(PFNGLDELETESHADERPROC, DeleteShader)                          \
@@ -39,9 +48,9 @@ namespace phd::render {
   X(PFNGLUNIFORM1IPROC, Uniform1i) X(PFNGLUNIFORM1FPROC, Uniform1f) X(PFNGLUNIFORM2FPROC, Uniform2f)              \
   X(PFNGLUNIFORM3FPROC, Uniform3f) X(PFNGLUNIFORM4FPROC, Uniform4f)                                              \
   X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv) X(PFNGLUNIFORMMATRIX3FVPROC, UniformMatrix3fv)                  \
-  X(PFNGLGENTEXTURESPROC, GenTextures) X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                \
-  X(PFNGLBINDTEXTUREPROC, BindTexture) X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                  \
-  X(PFNGLTEXIMAGE2DPROC, TexImage2D) X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                    \
+  X(PhdGlGenTextures, GenTextures) X(PhdGlDeleteTextures, DeleteTextures)                                \
+  X(PhdGlBindTexture, BindTexture) X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                  \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D) X(PhdGlTexSubImage2D, TexSubImage2D)                                    \
   X(PFNGLTEXPARAMETERIPROC, TexParameteri) X(PFNGLTEXPARAMETERFVPROC, TexParameterfv)                            \
   X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers) X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                \
   X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer) X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)            \

@@ -58,20 +58,15 @@ void main() {
     base = mix(base, vec3(0.45, 0.47, 0.50), 0.55 * line);
     specular_weight = 0.05;
   }
-  float lit = 1.0;
-  if (u_shadows == 1) {
-    vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
-    if (p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0 && p.z < 1.0) {
-      float s = 0.0;
-      s += texture(u_shadow, vec3(p.xy + vec2(-0.5, -0.5) * u_texel, p.z));
-      s += texture(u_shadow, vec3(p.xy + vec2( 0.5, -0.5) * u_texel, p.z));
-      s += texture(u_shadow, vec3(p.xy + vec2(-0.5,  0.5) * u_texel, p.z));
-      s += texture(u_shadow, vec3(p.xy + vec2( 0.5,  0.5) * u_texel, p.z));
-      lit = 0.25 * s;
-    }
-  }
   vec3 l = normalize(u_to_light);
   float diffuse = max(dot(n, l), 0.0);
+  float lit = 1.0;
+  if (u_shadows == 1 && diffuse > 0.0) {
+    vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
+    if (p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0 && p.z < 1.0) {
+      lit = texture(u_shadow, p);  // linear filtering: 2x2 percentage-closer filtering in hardware
+    }
+  }
   vec3 h = normalize(l + normalize(u_eye - v_world));
   float spec = specular_weight * pow(max(dot(n, h), 0.0), 32.0) * step(0.0, dot(n, l));
   vec3 ambient = base * (0.30 + 0.12 * n.z);

@@ -4,7 +4,7 @@
 //   1. shadow map: depth of every item from the light (directional, orthographic, fitted to the scene
 //      bounds and the ground under them), shadow_map_size^2, polygon offset against acne;
 //   2. colour pass into a multisampled framebuffer (msaa_samples): Blinn-Phong with a hemispherical
-//      ambient term; shadows looked up with 2x2 hardware PCF (sampler2DShadow, linear) at 4 offsets;
+//      ambient term; shadows looked up with 2x2 hardware PCF (sampler2DShadow, linear filtering), lit faces only;
 //      the ground z = 0 is a quad with an anti-aliased grid (fwidth) that fades with distance;
 //   3. resolve (blit) into the caller's framebuffer (0 = window) or into a readable one (render()).
 // GPU copies of meshes are cached by MeshData address (the cache holds a reference to each mesh).
@@ -21,7 +21,7 @@ namespace phd::render {
 struct RenderSettings {
   int msaa_samples = 4;           // 1: no anti-aliasing
   bool shadows = true;
-  int shadow_map_size = 2048;     // texels per side
+  int shadow_map_size = 1024;     // texels per side
   void validate() const;          // throws std::invalid_argument
 };
 

@@ -1,0 +1,218 @@
+// Renderer speed (OSMesa / llvmpipe, this machine): frames per second of the rod scene, wall time per
+// second of 30 fps video (render + H.264 encode), and MuJoCo's renderer on a comparable scene.
+//
+//   LP_NUM_THREADS=2 build/bin/phdlab_bench --benchmark_filter=Render
+//
+// Counters: fps (frames per wall second); wall_s_per_video_s (below 0.5 is "2x faster than real time").
+#include <benchmark/benchmark.h>
+
+#include <GL/osmesa.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "experiments/rod_media.h"
+#include "physics/kinematics.h"
+#include "render/font.h"
+#include "render/gl_context.h"
+#include "render/scene_renderer.h"
+#include "render/text_overlay.h"
+#include "render/video_writer.h"
+
+#ifdef PHDLAB_HAVE_MUJOCO
+#include <mujoco/mujoco.h>
+#endif
+
+namespace {
+
+using namespace phd;
+
+// One rod rig on its pedestal, q = 0.3 rad, COM ball and disturbance arrow (the golden-test scene).
+render::Scene single_rod_scene() {
+  const physics::RobotModel model = physics::load_urdf(std::string(PHDLAB_SOURCE_DATA_DIR) + "/assets/rod/rod.urdf");
+  static auto keep = std::make_shared<physics::RobotModel>(model);  // keeps mesh data alive
+  std::vector<Eigen::Isometry3d> poses;
+  Eigen::VectorXd q(1);
+  q[0] = 0.3;
+  physics::forward_kinematics(*keep, render::stand_on_ground(*keep), q, poses);
+  render::Scene s;
+  render::add_robot(s, *keep, poses);
+  s.markers.push_back({poses[1] * Eigen::Vector3d(0.45, 0, 0), 0.03, {0.15, 0.8, 0.25, 1.0}});
+  s.arrows.push_back({poses[3].translation() + Eigen::Vector3d(0, 0, 0.06), {0, 0, 0.2}, 0.008, {0.9, 0.1, 0.1, 1}});
+  s.camera.eye_m = {0.62, -0.85, 0.6};
+  s.camera.target_m = {0.24, 0.05, 0.2};
+  s.camera.fov_y_deg = 40.0;
+  return s;
+}
+
+void BM_RenderRodScene(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  auto ctx = render::create_osmesa_context();
+  render::RenderSettings rs;  // defaults: 4x MSAA, shadow map
+  if (state.range(2) >= 0) rs.msaa_samples = static_cast<int>(state.range(2));
+  if (state.range(3) >= 0) rs.shadows = state.range(3) != 0;
+  render::SceneRenderer renderer(*ctx, rs);
+  const render::Scene scene = single_rod_scene();
+  render::Image img;
+  renderer.render(scene, w, h, img);  // warm-up: shader JIT
+  for (auto _ : state) {
+    renderer.render(scene, w, h, img);
+    benchmark::DoNotOptimize(img.rgba.data());
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(std::to_string(rs.msaa_samples) + "x MSAA, shadows " + (rs.shadows ? "on" : "off") +
+                 ", readback; " + ctx->description());
+}
+// Args: width, height, msaa samples (-1: default 4), shadows (-1: default on).
+BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1})->Args({1280, 720, -1, -1})->Args({640, 480, 1, 0})
+    ->Args({640, 480, 1, 1})->Args({640, 480, 4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = 1 s of 30 fps video.
+void BM_RenderRodVideo(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  exp::RodSpec spec;
+  spec.dt_s = 1e-3;
+  spec.urdf_path = std::string(PHDLAB_SOURCE_DATA_DIR) + "/assets/rod/rod.urdf";
+  std::vector<exp::RodTrace> traces(4);
+  std::vector<std::shared_ptr<const physics::RobotModel>> models;
+  for (int i = 0; i < 4; ++i) {
+    exp::RodCase c;
+    c.name = "case" + std::to_string(i);
+    c.tip_mass_kg = i % 2 ? 4.56 : 0.66;
+    spec.cases.push_back(c);
+    models.push_back(exp::load_rod_model(spec, c.tip_mass_kg));
+    for (int k = 0; k < 2000; ++k) {
+      traces[i].t_s.push_back(k * 1e-3);
+      traces[i].q_rad.push_back(0.08 * std::sin(2 * M_PI * 1.5 * k * 1e-3 + i));
+      traces[i].tau_chirp_Nm.push_back(0.3 * std::sin(2 * M_PI * 1.5 * k * 1e-3));
+    }
+  }
+  exp::RodMediaSpec media;
+  media.video.width = w;
+  media.video.height = h;
+  media.font_path = render::kDefaultFontPath;
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  media.camera.base.eye_m = media.camera.base.target_m = nan;
+  exp::RodSceneBuilder builder(spec, media, models);
+  std::vector<const exp::RodTrace*> tp;
+  for (auto& t : traces) tp.push_back(&t);
+  auto ctx = render::create_osmesa_context();
+  render::SceneRenderer renderer(*ctx);
+  render::Font font;
+  render::Scene scene;
+  render::Image frame;
+  const std::string path = (std::filesystem::temp_directory_path() / "phdlab_bench_video.mp4").string();
+  std::string codec;
+  for (auto _ : state) {
+    render::VideoWriter writer(path, media.video);
+    codec = writer.codec_name();
+    for (int n = 0; n < 30; ++n) {
+      builder.build(tp, n / 30.0, scene);
+      renderer.render(scene, w, h, frame);
+      render::draw_text(frame, font, "t = 0.00 s", 20, 40, h / 30, {0, 0, 0, 1});
+      writer.add_frame(frame);
+    }
+    writer.finish();
+  }
+  std::filesystem::remove(path);
+  state.counters["wall_s_per_video_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel("4 rigs, 4x MSAA + shadows, " + codec);
+}
+BENCHMARK(BM_RenderRodVideo)->Args({1280, 720})->Args({640, 480})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+#ifdef PHDLAB_HAVE_MUJOCO
+// MuJoCo 2.2's renderer on a comparable scene: a rod on a pedestal over a ground plane, through an
+// OSMesa compatibility-profile context (MuJoCo uses fixed-function GL). range(2): 1 = MuJoCo defaults
+// (4x multisampling, shadows, reflections), 0 = those off.
+const char* kRodMjcf = R"(
+<mujoco>
+  <visual><global offwidth="1280" offheight="720"/><quality offsamples="4" shadowsize="4096"/></visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" width="512" height="512" rgb1=".8 .8 .8" rgb2=".7 .7 .7"/>
+    <material name="grid" texture="grid" texrepeat="8 8" reflectance=".2"/>
+  </asset>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1" directional="true"/>
+    <geom type="plane" size="3 3 .1" material="grid"/>
+    <geom type="box" pos="0 0 .165" size=".06 .06 .15" rgba=".62 .64 .68 1"/>
+    <geom type="cylinder" pos="0 0 .33" size=".05 .03" euler="90 0 0" rgba=".62 .64 .68 1"/>
+    <body pos="0 .08 .33">
+      <joint type="hinge" axis="0 1 0"/>
+      <geom type="cylinder" fromto="0 0 0 .5 0 0" size=".012" rgba=".15 .35 .75 1"/>
+      <geom type="cylinder" pos=".5 0 0" size=".04 .03" euler="90 0 0" rgba=".85 .45 .1 1"/>
+    </body>
+  </worldbody>
+</mujoco>)";
+
+void BM_RenderMuJoCoRod(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  const bool defaults = state.range(2) != 0;
+  std::vector<unsigned char> buf(16 * 16 * 4);
+  OSMesaContext osm = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  if (!osm || !OSMesaMakeCurrent(osm, buf.data(), GL_UNSIGNED_BYTE, 16, 16)) {
+    state.SkipWithError("OSMesa compat context failed");
+    return;
+  }
+  char err[1000] = "";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  mj_makeEmptyFileVFS(&vfs, "rod.xml", static_cast<int>(std::strlen(kRodMjcf)));
+  std::memcpy(vfs.filedata[vfs.nfile - 1], kRodMjcf, std::strlen(kRodMjcf));
+  mjModel* m = mj_loadXML("rod.xml", &vfs, err, sizeof err);
+  mj_deleteVFS(&vfs);
+  if (!m) {
+    state.SkipWithError(err);
+    return;
+  }
+  if (!defaults) m->vis.quality.offsamples = 0;
+  mjData* d = mj_makeData(m);
+  d->qpos[0] = 0.3;
+  mj_forward(m, d);
+  mjvScene scn;
+  mjvCamera cam;
+  mjvOption opt;
+  mjrContext con;
+  mjv_defaultScene(&scn);
+  mjv_defaultCamera(&cam);
+  mjv_defaultOption(&opt);
+  mjr_defaultContext(&con);
+  mjv_makeScene(m, &scn, 1000);
+  mjr_makeContext(m, &con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &con);
+  if (!defaults) {
+    scn.flags[mjRND_SHADOW] = 0;
+    scn.flags[mjRND_REFLECTION] = 0;
+  }
+  cam.lookat[0] = 0.24;
+  cam.lookat[1] = 0.05;
+  cam.lookat[2] = 0.2;
+  cam.distance = 1.2;
+  cam.azimuth = 120;
+  cam.elevation = -20;
+  std::vector<unsigned char> rgb(static_cast<size_t>(w) * h * 3);
+  const mjrRect viewport{0, 0, w, h};
+  for (int i = 0; i < 3; ++i) {  // warm-up: shader JIT, texture upload
+    mjv_updateScene(m, d, &opt, nullptr, &cam, mjCAT_ALL, &scn);
+    mjr_render(viewport, &scn, &con);
+    mjr_readPixels(rgb.data(), nullptr, viewport, &con);
+  }
+  for (auto _ : state) {
+    mjv_updateScene(m, d, &opt, nullptr, &cam, mjCAT_ALL, &scn);
+    mjr_render(viewport, &scn, &con);
+    mjr_readPixels(rgb.data(), nullptr, viewport, &con);
+    benchmark::DoNotOptimize(rgb.data());
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(defaults ? "MuJoCo 2.2 defaults: 4x MSAA, shadows, reflections" : "MuJoCo 2.2: no MSAA/shadows/reflections");
+  mjr_freeContext(&con);
+  mjv_freeScene(&scn);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  OSMesaDestroyContext(osm);
+}
+BENCHMARK(BM_RenderMuJoCoRod)->Args({640, 480, 1})->Args({640, 480, 0})->Args({1280, 720, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
+
+}  // namespace

@@ -1,0 +1,125 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "physics/errors.h"
+#include "render/image.h"
+#include "render/video_writer.h"
+
+namespace phd::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image gradient(int w, int h, int shift = 0) {
+  Image img(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = img.pixel(x, y);
+      p[0] = static_cast<std::uint8_t>((x * 4 + shift) & 255);
+      p[1] = static_cast<std::uint8_t>(y * 4);
+      p[2] = 128;
+      p[3] = 255;
+    }
+  }
+  return img;
+}
+
+TEST(Png, RoundTrip) {
+  const std::string path = ::testing::TempDir() + "phd_png_test.png";
+  const Image a = gradient(64, 48);
+  write_png(path, a);
+  const Image b = read_png(path);
+  EXPECT_EQ(b.width, 64);
+  EXPECT_EQ(b.height, 48);
+  EXPECT_TRUE(a.rgba == b.rgba);
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(Png, UnwritablePathIsAnInputError) {
+  try {
+    write_png("/nonexistent_dir/x.png", gradient(8, 8));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent_dir/x.png"), std::string::npos);
+  }
+  EXPECT_THROW(read_png("/nonexistent_dir/x.png"), InputError);
+}
+
+TEST(ImageDiff, MetricCountsPixelsOverThreshold) {
+  const Image a = gradient(100, 100);
+  Image b = a;
+  const ImageDiff same = compare_images(a, b);
+  EXPECT_EQ(same.bad_fraction, 0.0);
+  EXPECT_TRUE(std::isinf(same.psnr_db));
+  for (int x = 0; x < 10; ++x) b.pixel(x, 0)[0] ^= 0x40;  // 10 of 10000 pixels off by 64
+  b.pixel(50, 50)[1] += 8;                                  // at the threshold: not counted
+  const ImageDiff d = compare_images(a, b, 8);
+  EXPECT_NEAR(d.bad_fraction, 0.001, 1e-12);
+  EXPECT_EQ(d.max_diff, 64);
+  EXPECT_GT(d.psnr_db, 30.0);
+  EXPECT_FALSE(compare_images(a, gradient(100, 99)).same_size);
+}
+
+TEST(Video, WritesMp4WithH264OrMpeg4) {
+  const std::string path = ::testing::TempDir() + "phd_video_test.mp4";
+  fs::remove(path);
+  VideoSettings s;
+  s.width = 64;
+  s.height = 48;
+  s.fps = 30;
+  std::string codec;
+  {
+    VideoWriter w(path, s);
+    codec = w.codec_name();
+    for (int i = 0; i < 15; ++i) w.add_frame(gradient(64, 48, i * 8));
+    EXPECT_FALSE(fs::exists(path)) << "the video appears only when finished";
+    w.finish();
+    EXPECT_EQ(w.frames(), 15);
+  }
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+  std::ifstream f(path, std::ios::binary);
+  char head[12] = {};
+  f.read(head, 12);
+  EXPECT_EQ(std::string(head + 4, 4), "ftyp");  // ISO base media (MP4)
+  EXPECT_TRUE(codec == "libx264" || codec == "h264" || codec == "mpeg4" || codec.find("264") != std::string::npos) << codec;
+  fs::remove(path);
+}
+
+TEST(Video, InterruptedVideoLeavesNoFile) {
+  const std::string path = ::testing::TempDir() + "phd_video_interrupted.mp4";
+  fs::remove(path);
+  VideoSettings s;
+  s.width = 64;
+  s.height = 48;
+  {
+    VideoWriter w(path, s);
+    for (int i = 0; i < 5; ++i) w.add_frame(gradient(64, 48, i));
+    // destroyed without finish(): what an exception (interrupt) does
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(Video, BadSizeAndPathAreInputErrors) {
+  VideoSettings s;
+  s.width = 0;
+  EXPECT_THROW(s.validate(), InputError);
+  s.width = 641;
+  EXPECT_THROW(s.validate(), InputError);
+  s.width = 640;
+  s.fps = 0;
+  EXPECT_THROW(s.validate(), InputError);
+  s.fps = 30;
+  s.width = 64;
+  s.height = 48;
+  EXPECT_THROW(VideoWriter("/nonexistent_dir/v.mp4", s), InputError);
+  s.height = 0;
+  EXPECT_THROW(VideoWriter(::testing::TempDir() + "v.mp4", s), InputError);
+}
+
+}  // namespace
+}  // namespace phd::render
