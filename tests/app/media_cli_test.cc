@@ -1,0 +1,116 @@
+// phdlab's figure, video and snapshot outputs and their bad-input paths, through the real executable.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "render/image.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(PHDLAB_BIN) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 512> buf;
+  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string short_rod() { return std::string(PHDLAB_TEST_DATA_DIR) + "/render/assets/rod_short.toml"; }
+std::string tmp(const std::string& name) { return (fs::path(::testing::TempDir()) / name).string(); }
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(MediaCli, FiguresByDefaultVideoOnRequest) {
+  const std::string out = tmp("phd_media_run");
+  fs::remove_all(out);
+  const Result r = run("run " + short_rod() + " --out " + out + " --quiet --video");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"bode", "loops", "timeseries"}) {
+    EXPECT_TRUE(fs::exists(out + "/figures/" + f + ".png")) << f;
+    EXPECT_TRUE(fs::exists(out + "/figures/" + f + ".svg")) << f;
+  }
+  ASSERT_TRUE(fs::exists(out + "/video.mp4"));
+  EXPECT_GT(fs::file_size(out + "/video.mp4"), 1000u);
+  EXPECT_FALSE(fs::exists(out + "/video.mp4.partial"));
+  const Result n = run("run " + short_rod() + " --out " + out + " --quiet --no-figures");
+  ASSERT_EQ(n.status, 0) << n.output;
+  EXPECT_FALSE(fs::exists(out + "/figures"));
+  EXPECT_FALSE(fs::exists(out + "/video.mp4"));
+  fs::remove_all(out);
+}
+
+TEST(MediaCli, SnapshotRendersOneFrame) {
+  const std::string png = tmp("phd_snapshot.png");
+  fs::remove(png);
+  const Result r = run("snapshot " + short_rod() + " --time 1.5 --out " + png);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const phd::render::Image img = phd::render::read_png(png);
+  EXPECT_EQ(img.width, 320);
+  EXPECT_EQ(img.height, 240);
+  EXPECT_GT(phd::render::image_stats(img).luma_stddev, 10.0);
+  const Result late = run("snapshot " + short_rod() + " --time 99 --out " + png);
+  EXPECT_EQ(late.status, 2) << late.output;
+  EXPECT_NE(late.output.find("--time"), std::string::npos) << late.output;
+}
+
+TEST(MediaCli, BadInputIsOneLineAndExitTwo) {
+  const std::string out = tmp("phd_media_bad");
+  const std::string bad_mesh = std::string(PHDLAB_TEST_DATA_DIR) + "/render/assets/bad_mesh.urdf";
+  // A parent that is a regular file cannot hold outputs (a missing folder would simply be created).
+  const std::string file = tmp("phd_media_a_file");
+  { FILE* f = std::fopen(file.c_str(), "w"); std::fclose(f); }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"run " + short_rod() + " --out " + out + " --set render.font=/nonexistent/Font.ttf", "render.font"},
+      {"run " + short_rod() + " --out " + out + " --set render.width=0", "render.width"},
+      {"run " + short_rod() + " --out " + out + " --set render.height=0", "render.height"},
+      {"run " + short_rod() + " --out " + out + " --set robot.urdf=" + bad_mesh, "not_a_mesh.xyz"},
+      {"snapshot " + short_rod() + " --time 1 --out /nonexistent_dir/x.png", "/nonexistent_dir/x.png"},
+      {"run " + short_rod() + " --out " + file + "/run", file},
+      {"snapshot " + short_rod() + " --time 1 --out " + file + "/x.png", file},
+  };
+  for (const auto& [args, what] : cases) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_EQ(lines(r.output), 1) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(MediaCli, InterruptedVideoLeavesNothing) {
+  const std::string out = tmp("phd_media_interrupted");
+  fs::remove_all(out);
+  // A long video (the full 3 s at 60 fps, 640x480), interrupted with SIGINT shortly after it starts.
+  const std::string cmd = std::string(PHDLAB_BIN) + " run " + short_rod() + " --out " + out +
+                          " --quiet --video --set render.fps=60 --set render.width=640 --set render.height=480" +
+                          " > /dev/null 2>&1 & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $?";
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[64] = {};
+  fgets(buf, sizeof buf, p);
+  pclose(p);
+  const int status = std::atoi(buf);
+  if (status == 0) GTEST_SKIP() << "the run finished before the interrupt (machine too fast for this test)";
+  EXPECT_EQ(status, 3);
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(fs::path(out).parent_path())) {
+    EXPECT_EQ(e.path().string().find(out + "."), std::string::npos) << "left behind: " << e.path();
+    EXPECT_EQ(e.path().filename().string().find("video.mp4"), std::string::npos) << e.path();
+  }
+}
+
+}  // namespace
