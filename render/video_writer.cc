@@ -4,6 +4,7 @@ extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/log.h>
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 }
@@ -78,6 +79,7 @@ struct VideoWriter::Impl {
 
 VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings) : impl_(std::make_unique<Impl>()) {
   settings.validate();
+  av_log_set_level(AV_LOG_ERROR);  // no encoder statistics on stderr
   Impl& m = *impl_;
   m.path = path;
   m.partial = path + ".partial";
