@@ -23,23 +23,11 @@ endforeach()
 
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
 if(bench_sources)
-  add_executable(phdlab_bench ${bench_sources})
-  target_link_libraries(phdlab_bench PRIVATE phd_app phd_alglib benchmark::benchmark benchmark::benchmark_main phd_warnings)
-  target_compile_definitions(phdlab_bench PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}")
-endif()
-
-# The renderer benchmark compares with MuJoCo's renderer (libmujoco-dev) through an OSMesa context.
-if(TARGET phdlab_bench)
-  # Debian's mujoco::mujoco target names a missing include folder (/usr/include/libqhull_r), so the
-  # library is linked directly.
-  find_library(MUJOCO_LIBRARY mujoco)
-  find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+  # No bench file defines main(): benchmark_main provides it. MuJoCo (physics and renderer) and OSMesa are
+  # the peers measured beside our own figures.
   pkg_check_modules(BENCH_OSMESA REQUIRED IMPORTED_TARGET osmesa)
-  # No bench file defines main(): benchmark_main provides it.
-  target_link_libraries(phdlab_bench PRIVATE PkgConfig::BENCH_OSMESA benchmark::benchmark_main)
-  if(MUJOCO_LIBRARY AND MUJOCO_INCLUDE_DIR)
-    target_include_directories(phdlab_bench SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-    target_link_libraries(phdlab_bench PRIVATE ${MUJOCO_LIBRARY})
-    target_compile_definitions(phdlab_bench PRIVATE PHDLAB_HAVE_MUJOCO=1)
-  endif()
+  add_executable(phdlab_bench ${bench_sources})
+  target_link_libraries(phdlab_bench PRIVATE phd_app phd_alglib benchmark::benchmark benchmark::benchmark_main
+    mujoco::mujoco PkgConfig::BENCH_OSMESA phd_warnings)
+  target_compile_definitions(phdlab_bench PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}" PHDLAB_HAVE_MUJOCO=1)
 endif()
