@@ -41,6 +41,8 @@ int run_cli(int argc, char** argv) {
       ->type_name("KEY=VALUE");
   CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (sensor noise); overrides the file's seed");
   run->add_flag("--quiet", quiet, "No progress line on stderr");
+  run->add_option("--jobs", options.jobs, "Cases run on this many threads (default: one per core); same results")
+      ->check(CLI::Range(1, 256));
   bool no_figures = false;
   run->add_flag("--video", options.video, "Also write DIR/video.mp4 (frames at simulation time, [render] size and fps)");
   run->add_flag("--no-figures", no_figures, "Skip DIR/figures/*.png and *.svg");

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 namespace phd::exp {
@@ -18,9 +19,18 @@ std::vector<cd> real_dft(const std::vector<double>& x) {
   std::vector<double> in(x);
   std::vector<cd> out(n / 2 + 1);
   // FFTW_ESTIMATE: the plan (and so every bit of the result) does not depend on timing measurements.
-  fftw_plan plan = fftw_plan_dft_r2c_1d(n, in.data(), reinterpret_cast<fftw_complex*>(out.data()), FFTW_ESTIMATE);
+  // Planning is not thread-safe in FFTW; executing a plan is.
+  static std::mutex planner;
+  fftw_plan plan;
+  {
+    std::lock_guard<std::mutex> lock(planner);
+    plan = fftw_plan_dft_r2c_1d(n, in.data(), reinterpret_cast<fftw_complex*>(out.data()), FFTW_ESTIMATE);
+  }
   fftw_execute(plan);
-  fftw_destroy_plan(plan);
+  {
+    std::lock_guard<std::mutex> lock(planner);
+    fftw_destroy_plan(plan);
+  }
   return out;
 }
 

@@ -41,6 +41,7 @@ struct RunOptions {
   std::optional<double> snapshot_time_s;  // `phdlab snapshot`: one frame of the scene at this sim time [s]
   std::string snapshot_path;              //   written to this PNG
   bool write_outputs = true;              // false: compute the summary only (benchmarks, tests)
+  int jobs = 0;                           // cases run on this many threads (0: one per core); same results
 };
 
 struct RunOutcome {

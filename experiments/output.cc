@@ -165,6 +165,7 @@ Progress::~Progress() {
 
 void Progress::update(double fraction, std::string_view what) {
   if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mutex_);
   const auto now = std::chrono::steady_clock::now();
   if (now - start_ < std::chrono::seconds(1)) return;
   const bool tty = ::isatty(2);

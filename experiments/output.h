@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,7 +52,7 @@ std::atomic<bool>& interrupt_flag();
 // Throws phd::SimulationError("interrupted") when the flag is set.
 void throw_if_interrupted();
 
-// A progress line on stderr, shown only once the task has run for more than a second.
+// A progress line on stderr, shown only once the task has run for more than a second. Thread-safe.
 class Progress {
  public:
   Progress(std::string label, bool enabled);
@@ -63,6 +64,7 @@ class Progress {
   bool enabled_;
   bool shown_ = false;
   std::chrono::steady_clock::time_point start_, last_;
+  std::mutex mutex_;  // cases may report from several threads
 };
 
 }  // namespace phd::exp

@@ -1,12 +1,14 @@
 #include "experiments/rod_experiment.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 #include "experiments/rod_media.h"
+#include "experiments/parallel.h"
 #include "physics/errors.h"
 #include "physics/single_dof.h"
 #include "physics/world.h"
@@ -450,9 +452,10 @@ void run_rod_experiment(RunContext& ctx) {
 
   std::vector<RodCaseResult> results(spec.cases.size());
   const Chirp& chirp = spec.chirp;
+  std::atomic<size_t> done{0};
   auto simulate = [&](size_t i) {
     RodCase& c = spec.cases[i];
-    ctx.progress.update(static_cast<double>(i) / spec.cases.size(), "case " + c.name);
+    ctx.progress.update(static_cast<double>(done++) / spec.cases.size(), "case " + c.name);
     RodCaseResult& r = results[i];
     r.trace = simulate_rod_case(spec, c, models[c.tip_mass_kg], ctx.seed * 1000 + i);
     if (spec.excitation == "chirp") {
@@ -470,14 +473,15 @@ void run_rod_experiment(RunContext& ctx) {
                                                          c.law.stiffness_Nm_per_rad(), 0.05 * peak);
       r.zeta_loop = loop_zeta(own, r.fit->natural_frequency_hz(), spec.loop_band, 0.5, &r.loop_cycles_used);
     }
+    if (ctx.out) write_case_files(spec, c, r, *ctx.out);
   };
   // Fixed laws first; PD "match" cases then take b from their target's FRF at the first tip mass.
-  for (size_t i = 0; i < spec.cases.size(); ++i) {
-    if (!spec.cases[i].match_pd_damping) simulate(i);
-  }
-  for (size_t i = 0; i < spec.cases.size(); ++i) {
+  // Cases are independent (own World, own seed, own result slot), so they may run on several threads.
+  std::vector<size_t> fixed, matched;
+  for (size_t i = 0; i < spec.cases.size(); ++i) (spec.cases[i].match_pd_damping ? matched : fixed).push_back(i);
+  parallel_for(fixed, ctx.options.jobs, simulate);
+  for (size_t i : matched) {
     RodCase& c = spec.cases[i];
-    if (!c.match_pd_damping) continue;
     size_t target = spec.cases.size();
     for (size_t j = 0; j < spec.cases.size(); ++j) {
       if (spec.cases[j].controller == c.match_to && spec.cases[j].tip_mass_kg == first_mass) target = j;
@@ -486,8 +490,8 @@ void run_rod_experiment(RunContext& ctx) {
     const double J1 = results[target].trace.inertia_kgm2;
     c.law.pd.b_Nms_per_rad =
         match_pd_damping(*results[target].frf, c.law.pd.k_Nm_per_rad, J1, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
-    simulate(i);
   }
+  parallel_for(matched, ctx.options.jobs, simulate);
   ctx.progress.update(1.0, "analysis and outputs");
 
   nlohmann::json cases = nlohmann::json::array();
@@ -549,7 +553,6 @@ void run_rod_experiment(RunContext& ctx) {
                       {"settling_time_s", m.settling_time_s}};
     }
     cases.push_back(j);
-    if (ctx.out) write_case_files(spec, c, r, *ctx.out);
   }
   ctx.summary["cases"] = cases;
 

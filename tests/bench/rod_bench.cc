@@ -82,7 +82,8 @@ void BM_Rk4RodStep(benchmark::State& state) {
 }
 BENCHMARK(BM_Rk4RodStep)->Unit(benchmark::kMicrosecond);
 
-// The whole default run, as `phdlab run rod_chirp` does it (outputs written to a temporary folder).
+// The whole default run, as `phdlab run rod_chirp --no-figures` does it (outputs written to a temporary
+// folder). Args: outputs on/off, threads (1: the one-core figure of the issue; 2: both cores).
 void BM_RodChirpRun(benchmark::State& state) {
   const bool outputs = state.range(0) != 0;
   const std::string out = (std::filesystem::temp_directory_path() / "phdlab_bench_rod_chirp").string();
@@ -92,11 +93,18 @@ void BM_RodChirpRun(benchmark::State& state) {
     opt.progress = false;
     opt.figures = false;
     opt.write_outputs = outputs;
+    opt.jobs = static_cast<int>(state.range(1));
     benchmark::DoNotOptimize(exp::run_experiment("rod_chirp", opt).summary.size());
   }
   std::filesystem::remove_all(out);
 }
-BENCHMARK(BM_RodChirpRun)->Arg(1)->Arg(0)->ArgName("outputs")->Unit(benchmark::kSecond)->Iterations(3);
+BENCHMARK(BM_RodChirpRun)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 2})
+    ->ArgNames({"outputs", "threads"})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3)
+    ->UseRealTime();
 
 }  // namespace
-

@@ -22,6 +22,7 @@ RunOptions quiet_no_outputs(std::vector<std::string> overrides = {}) {
   RunOptions o;
   o.progress = false;
   o.write_outputs = false;
+  o.jobs = 1;
   o.overrides = std::move(overrides);
   return o;
 }
@@ -64,6 +65,9 @@ TEST(RodExperiment, SameFileAndSeedGiveIdenticalNumbers) {
   const std::string a = run_experiment("rod_chirp", opt).summary.dump();
   const std::string b = run_experiment("rod_chirp", opt).summary.dump();
   EXPECT_EQ(a, b);
+  RunOptions threads = opt;  // cases on several threads: the same numbers, bit for bit
+  threads.jobs = 4;
+  EXPECT_EQ(run_experiment("rod_chirp", threads).summary.dump(), a);
   RunOptions other = opt;
   other.seed = 99;
   EXPECT_NE(run_experiment("rod_chirp", other).summary.dump(), a);  // the seed does reach the noise
