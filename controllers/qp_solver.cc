@@ -9,7 +9,7 @@
 // with u >= 0 on active inequalities (dual feasibility), so the method walks through dual
 // feasible points and stops at the first primal feasible one, which is then optimal.
 //
-// Factorisation. H = L L' (LLT). With Q orthogonal such that  Q' L^-1 N = [R; 0],
+// Factorisation. H = L L' = U'U (Cholesky, U = L'). With Q orthogonal such that  Q' L^-1 N = [R; 0],
 // R (q x q) upper triangular, we keep
 //     J = L^-T Q  (n x n),   J = [J1 | J2],  J1: first q columns,  J J' = H^-1,
 // so that J1' N = R and J2' N = 0. For a candidate normal n_p, with d = J' n_p = [d1; d2]:
@@ -18,16 +18,22 @@
 //     z' n_p = |d2|^2.
 //
 // Algorithm.
-//  0. LLT of H (fails -> NotConvex); J = L^-T; x = -H^-1 f = -J J' f; q = 0.
-//  1. Equalities, in order. For each: compute d, z, r. If |d2| <= kDependentTol |d|, n_p is a
+//  0. Cholesky of H (a pivot <= 0 or negligible -> NotConvex); J = L^-T = U^-1;
+//     x = -H^-1 f = -J J' f; q = 0.
+//  1. Equalities, in order. For each: compute d and z. If |d2| <= kDependentTol |d|, n_p is a
 //     combination of the already active equality normals: the row is redundant if its residual
 //     is ~0 (skipped, multiplier 0), otherwise the equalities are inconsistent -> Infeasible.
-//     Otherwise take the full step t = -(n_p'x - b_p) / |d2|^2 (any sign):
-//     x += t z,  u += t [-r; 1],  and add p to A.
+//     Otherwise take the full step t = -(n_p'x - b_p) / |d2|^2 (any sign): x += t z, add p to A.
+//     Equality multipliers are free in sign and never enter a ratio test, so they are not
+//     tracked; at the end they follow from stationarity projected on J_eq (J's first q_eq
+//     columns): J_eq'(Hx + f - A_in' l_in) = J_eq' A_eq' l_eq = R11 l_eq.
+//     From here on J_eq and R11 never change (inequalities are added and dropped behind them),
+//     so step 2 only forms d[q_eq..n) = J(:, q_eq:)' n_p, r over R22 = R(q_eq:q, q_eq:q), and
+//     rotates J's last n - q_eq columns.
 //  2. Inequalities. s = A_in x - b_in. Among inactive rows pick the most violated one relative to
 //     its row norm, s_p / |n_p| minimal with s_p < -tol_p; none -> Optimal. Candidate multiplier
 //     u_p = 0. Repeat:
-//       d, z, r as above.
+//       d, z, r as above (r for the active inequalities only).
 //       t1 = min over active INEQUALITIES k with r_k > 0 of u_k / r_k (partial/dual step that
 //            would drive u_k to zero), index l; inf if none.
 //       t2 = -s_p / |d2|^2 (full step making p active), inf if |d2| <= kDependentTol |d|.
@@ -45,14 +51,22 @@
 // Tolerances (all relative, so scaling a row or the problem does not change decisions):
 //  kSymmetryTol    |H_ij - H_ji| <= 1e-9 max|H|, else InvalidInput (a non-symmetric H is a
 //                  malformed problem rather than a non-convex one).
-//  kPivotTol       min_i L_ii^2 > 1e-13 max_i H_ii, else NotConvex (numerically singular H).
-//  kDependentTol   1e-10: |d2| <= 1e-10 |d| means n_p lies in the span of the active normals.
+//  kPivotTol       every Cholesky pivot L_ii^2 > 1e-13 max_i H_ii, else NotConvex (a pivot
+//                  <= 0: indefinite; a tiny one: singular to working precision).
+//  kDependentTol   1e-10: |d2| <= 1e-10 |d| means n_p lies in the span of the active normals
+//                  (|d| = |L^-1 n_p| is invariant under the rotations; its J_eq part is formed
+//                  once per candidate).
 //  kFeasibilityTol 1e-11: row i violated iff s_i < -1e-11 (|b_i| + |n_i| |x|).
 //  kRedundantTol   1e-9: a dependent equality with |s| <= 1e-9 (|b| + |n| |x|) is redundant.
 //  kVerifyTol      1e-7: final check of primal feasibility; failing it -> NumericalError.
 //
 // No allocation in solve() once the workspace has the problem's sizes (asserted in the tests
-// with a counting operator new). The solver throws nothing: bad numbers map to a status.
+// by counting malloc). The solver throws nothing: bad numbers map to a status. Internal
+// invariants (index ranges, active-set bookkeeping) are always-on PHD_QP_CHECKs that abort:
+// they can only fail through a bug, never through the data.
+//
+// Cost at n = 34, m_eq = 18, m_in = 56: ~50 active-set changes; the O(n^2) Givens updates and
+// the O(m_in n) slack evaluation per outer iteration dominate (see tests/bench/qp_bench.cc).
 #include "controllers/qp_solver.h"
 
 #include <algorithm>
