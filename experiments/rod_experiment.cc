@@ -242,8 +242,14 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     rk4->q_rad = spec.q_des_rad;
   }
 
+  const bool step_reference = spec.reference == "step";
+  const bool chirp = spec.excitation == "chirp", impulse = spec.excitation == "impulse";
+  // t = i / rate when the rate is a whole number of hertz: the nearest double to the true time, which
+  // prints short ("0.006", not "0.006000000000000001") and is identical for every case and engine.
+  const double rate_hz = std::round(1.0 / spec.dt_s);
+  const bool whole_rate = std::abs(rate_hz * spec.dt_s - 1.0) < 1e-12;
   for (int i = 0; i < n; ++i) {
-    const double t = i * spec.dt_s;
+    const double t = whole_rate ? i / rate_hz : i * spec.dt_s;
     double q, qd;
     if (world) {
       world->joint_positions(0, qv);
@@ -263,15 +269,13 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     double q_meas = q_sensor.measure(q);
     double qd_meas = qd_sensor.measure(qd);
     if (spec.filter_velocity) qd_meas = vel_filter.step(qd_meas);
-    const double q_des = spec.reference == "step" && t >= spec.step_time_s ? spec.q_des_rad + spec.step_rad : spec.q_des_rad;
+    const double q_des = step_reference && t >= spec.step_time_s ? spec.q_des_rad + spec.step_rad : spec.q_des_rad;
     const double dq = q_des - q_meas, dqd = -qd_meas;
     const ctrl::ImpedanceTorque law = c.law.torque(dq, dqd);
     double tau_ctrl = law.total_Nm();
     if (spec.filter_torque) tau_ctrl = tau_filter.step(tau_ctrl);
     const double tau_gcomp = spec.gravity_compensation ? -predicted.gravity_torque_Nm(q_meas) : 0.0;
-    const double tau_ext = spec.excitation == "chirp" ? spec.chirp.value(t)
-                           : spec.excitation == "impulse" ? spec.pulse.value(t)
-                                                          : 0.0;
+    const double tau_ext = chirp ? spec.chirp.value(t) : impulse ? spec.pulse.value(t) : 0.0;
     double tau = tau_ctrl + tau_gcomp + tau_ext;
     if (spec.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec.torque_limit_Nm, spec.torque_limit_Nm);
 
@@ -353,7 +357,7 @@ void write_case_files(const RodSpec& spec, const RodCase& c, const RodCaseResult
     csv.add("tau_gravity_Nm", t.tau_gravity_Nm);
     csv.add("tau_chirp_Nm", t.tau_chirp_Nm);
     csv.add("tau_applied_Nm", t.tau_applied_Nm);
-    out.write_text(c.name + "/timeseries.csv", csv.to_string(spec.decimate));
+    out.write_csv(c.name + "/timeseries.csv", csv, spec.decimate);
   }
   if (r.frf) {
     std::vector<double> f, mag, mag_db, phase, fit_mag, fit_phase;
