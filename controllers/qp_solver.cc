@@ -264,12 +264,16 @@ QpResult QpSolver::solve(const QpProblem& problem) {
   return result;
 }
 
-void QpSolver::solve(const QpProblem& p, QpResult& res) {
+void QpSolver::solve(const QpProblem& p, QpResult& res) { solve(p, res, nullptr); }
+
+void QpSolver::solve(const QpProblem& p, QpResult& res, const QpWarmStart* warm) {
   res.status = QpStatus::InvalidInput;
   res.objective = 0.0;
   res.iterations = 0;
   res.active_constraints = 0;
   res.message.clear();
+  res.active_set.clear();
+  res.warm_started = false;
 
   // ---- Validation: sizes, finiteness, symmetry. ----
   const Eigen::Index n = p.H.rows();
@@ -306,6 +310,23 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       return invalid("H is not symmetric (max |H_ij - H_ji| = " + std::to_string(asym) + ")");
   }
 
+  if (warm != nullptr && solve_once(p, res, warm)) {
+    res.warm_started = true;
+    return;
+  }
+  solve_once(p, res, nullptr);
+}
+
+bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* warm) {
+  const Eigen::Index n = p.H.rows();
+  const Eigen::Index m_eq = p.b_eq.size();
+  const Eigen::Index m_in = p.b_in.size();
+  res.iterations = 0;
+  res.active_constraints = 0;
+  res.warm_started = false;
+  res.message.clear();
+  res.active_set.clear();
+  if (res.active_set.capacity() < static_cast<std::size_t>(m_in)) res.active_set.reserve(m_in);
   if (!ws_) ws_ = std::make_unique<Workspace>();
   Workspace& w = *ws_;
   w.resize(static_cast<int>(n), static_cast<int>(m_eq), static_cast<int>(m_in));
@@ -328,7 +349,7 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
                               " at column " + std::to_string(bad) + ")"
                         : "H is singular to working precision (Cholesky pivot " +
                               std::to_string(pivot_min) + " at column " + std::to_string(bad) + ")";
-      return;
+      return true;
     }
   }
   w.invert_factor();
@@ -356,10 +377,10 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
   // Zero rows: 0 = b / 0 >= b hold or fail regardless of x.
   for (Eigen::Index i = 0; i < m_eq; ++i)
     if (w.norm_eq[i] == 0.0 && p.b_eq[i] != 0.0)
-      return finish(QpStatus::Infeasible, "an equality row of A_eq is zero but its b_eq is not");
+      return finish(QpStatus::Infeasible, "an equality row of A_eq is zero but its b_eq is not"), true;
   for (Eigen::Index i = 0; i < m_in; ++i)
     if (w.norm_in[i] == 0.0 && p.b_in[i] > 0.0)
-      return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0");
+      return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0"), true;
 
   // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). ----
   for (int i = 0; i < m_eq; ++i) {
@@ -373,7 +394,7 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       const double scale = std::abs(p.b_eq[i]) + w.norm_eq[i] * w.x.norm();
       if (std::abs(s_p) <= kRedundantTol * scale) continue;  // redundant, multiplier 0
       return finish(QpStatus::Infeasible,
-                    "the equality constraints are linearly dependent and inconsistent");
+                    "the equality constraints are linearly dependent and inconsistent"), true;
     }
     const double t = -s_p / d2_norm2;
     w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));  // x += t z, z = J2 d2
@@ -386,28 +407,12 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
 
   // ---- Step 2: inequalities. J's first q_eq columns and R11 stay fixed from here on, so
   // d, r and the rotations only involve columns/rows >= q_eq. ----
-  while (m_in > 0) {
-    w.s_in.noalias() = p.A_in * w.x;
-    w.s_in -= p.b_in;
-    const double x_norm = w.x.norm();
-    if (!std::isfinite(x_norm))
-      return finish(QpStatus::NumericalError, "the iterate became non-finite");
-    int ip = -1;
-    double worst = 0.0;
-    for (int i = 0; i < m_in; ++i) {
-      if (w.in_active[i] || w.norm_in[i] == 0.0) continue;
-      const double s = w.s_in[i];
-      if (!(s < -kFeasibilityTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm))) continue;
-      const double v = -s / w.norm_in[i];
-      if (v > worst) {
-        worst = v;
-        ip = i;
-      }
-    }
-    if (ip < 0) break;  // primal feasible: optimal
-
+  // One dual step sequence making inequality ip active (adding it, possibly after partial steps
+  // that drop others). s_p = its slack at the current x. With skip_if_dependent (warm hints that
+  // are only binding, not violated) a candidate dependent on the active normals is left out
+  // before anything changes. Returns 0 added, 1 skipped, 2 failed (finish() called).
+  auto make_active = [&](int ip, double s_p, bool skip_if_dependent) -> int {
     const auto n_p = w.At_in.col(ip);
-    double s_p = w.s_in[ip];
     // |J' n_p| = |L^-1 n_p| is invariant under the rotations; its fixed part J_eq' n_p once.
     double d_eq_norm2 = 0.0;
     if (q_eq > 0) {
@@ -415,15 +420,20 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       d_eq_norm2 = w.d.head(q_eq).squaredNorm();
     }
     w.u[w.q] = 0.0;
+    bool first = true;
     while (true) {
-      if (res.iterations >= max_iterations)
-        return finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
+      if (res.iterations >= max_iterations) {
+        finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
+        return 2;
+      }
       const int m = static_cast<int>(n) - w.q;
       const int qi = w.q - q_eq;  // active inequalities
       w.d.tail(live).noalias() = w.J.rightCols(live).transpose() * n_p;
       const double d2_norm2 = m > 0 ? w.d.tail(m).squaredNorm() : 0.0;
       const double d_norm = std::sqrt(d_eq_norm2 + w.d.tail(live).squaredNorm());
       const bool dependent = !(std::sqrt(d2_norm2) > kDependentTol * d_norm);
+      if (first && dependent && skip_if_dependent) return 1;
+      first = false;
       w.solve_r22();
       // Full step: s_p < 0 in exact arithmetic; rounding after partial steps may leave it ~0.
       const double t2 = dependent ? kInf : std::max(0.0, -s_p / d2_norm2);
@@ -438,11 +448,15 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
           }
         }
       }
-      if (std::isnan(t2) || std::isnan(t1))
-        return finish(QpStatus::NumericalError, "non-finite step length");
-      if (t1 == kInf && t2 == kInf)
-        return finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
-                                            "(together with the equalities)");
+      if (std::isnan(t2) || std::isnan(t1)) {
+        finish(QpStatus::NumericalError, "non-finite step length");
+        return 2;
+      }
+      if (t1 == kInf && t2 == kInf) {
+        finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
+                                     "(together with the equalities)");
+        return 2;
+      }
       const double t = std::min(t1, t2);
       if (t2 < kInf && m > 0) w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));
       w.u.segment(q_eq, qi) -= t * w.r.segment(q_eq, qi);
@@ -451,12 +465,51 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       if (t2 <= t1) {
         w.in_active[ip] = 1;
         w.add_constraint(static_cast<int>(m_eq) + ip, q_eq);
-        break;
+        return 0;
       }
       w.u[l] = 0.0;
       w.drop_constraint(l);
       s_p = n_p.dot(w.x) - p.b_in[ip];
     }
+  };
+
+  // 2a. Warm start: the hinted rows, in order, each made active when it is violated or binding
+  // at the current iterate (a strictly satisfied row cannot be added: its multiplier would have
+  // to be negative). Any choice of violated candidate is a valid dual step, so this changes the
+  // path, not the optimum; 2b then continues from wherever the hints left the iterate.
+  if (warm != nullptr && m_in > 0) {
+    for (const int ip : warm->active_in) {
+      if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
+      const double s_p = w.At_in.col(ip).dot(w.x) - p.b_in[ip];
+      const double tol = kFeasibilityTol * (std::abs(p.b_in[ip]) + w.norm_in[ip] * w.x.norm());
+      if (!(s_p <= tol)) continue;  // strictly satisfied (or NaN: left to 2b's checks)
+      if (make_active(ip, s_p, /*skip_if_dependent=*/s_p >= -tol) == 2) return false;
+    }
+  }
+
+  // 2b. Most violated row first, until none is violated.
+  while (m_in > 0) {
+    w.s_in.noalias() = p.A_in * w.x;
+    w.s_in -= p.b_in;
+    const double x_norm = w.x.norm();
+    if (!std::isfinite(x_norm)) {
+      finish(QpStatus::NumericalError, "the iterate became non-finite");
+      return warm == nullptr;
+    }
+    int ip = -1;
+    double worst = 0.0;
+    for (int i = 0; i < m_in; ++i) {
+      if (w.in_active[i] || w.norm_in[i] == 0.0) continue;
+      const double s = w.s_in[i];
+      if (!(s < -kFeasibilityTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm))) continue;
+      const double v = -s / w.norm_in[i];
+      if (v > worst) {
+        worst = v;
+        ip = i;
+      }
+    }
+    if (ip < 0) break;  // primal feasible: optimal
+    if (make_active(ip, w.s_in[ip], false) == 2) return warm == nullptr;
   }
 
   // ---- Output. Inequality multipliers from u; equality ones from stationarity restricted to
@@ -466,6 +519,7 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
     const int id = w.active[k] - static_cast<int>(m_eq);
     PHD_QP_CHECK(id >= 0 && id < m_in && w.in_active[id] == 1);
     res.lambda_in[id] = std::max(w.u[k], 0.0);
+    res.active_set.push_back(id);
     ++res.active_constraints;
   }
   w.g.noalias() = p.H * w.x;
@@ -499,9 +553,10 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
   if (!ok) {
     res.status = QpStatus::NumericalError;
     res.message = "final check failed: the iterate violates the constraints (ill-conditioned data)";
-    return;
+    return warm == nullptr;
   }
   res.status = QpStatus::Optimal;
+  return true;
 }
 
 }  // namespace phd::ctrl

@@ -10,12 +10,20 @@
 // with a reused QpResult to avoid the result's own allocations as well).
 //
 // Multipliers follow   H x + f = A_eq' lambda_eq + A_in' lambda_in,   lambda_in >= 0.
+//
+// Warm start (solve(problem, result, &warm)): a sequence of similar problems (one per control
+// tick) is solved faster by first offering the dual method the previous optimum's active
+// inequalities, in order, before its usual most-violated choice. It changes only the order in
+// which constraints enter, so the optimum is the same (to rounding) whatever the hint holds: a
+// stale or garbage hint (indices out of range, duplicates, inactive rows) costs iterations,
+// never correctness; a warm solve that does not end Optimal is redone cold.
 // The algorithm and its tolerances are described in qp_solver.cc.
 #pragma once
 
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace phd::ctrl {
 
@@ -49,6 +57,17 @@ struct QpResult {
   std::string message;        // why, when not Optimal
   Eigen::VectorXd lambda_eq;  // [m_eq] equality multipliers (0 for a skipped redundant row)
   Eigen::VectorXd lambda_in;  // [m_in] inequality multipliers, >= 0, 0 when inactive
+  // Indices (rows of A_in) of the active_constraints active inequalities, in active-set order
+  // (capacity m_in is reserved, so re-solves do not allocate). Feed it to QpWarmStart.
+  std::vector<int> active_set;
+  bool warm_started = false;  // a warm start was given and its solve was kept (no cold redo)
+};
+
+// Hint for the next solve: inequality rows tried first, in this order (typically the previous
+// solve's result.active_set; assigning one std::vector to another reuses its capacity).
+struct QpWarmStart {
+  std::vector<int> active_in;
+  void clear() { active_in.clear(); }
 };
 
 class QpSolver {
@@ -65,9 +84,13 @@ class QpSolver {
   // Same, writing into `result`; when result's vectors already have the right sizes and the
   // status is Optimal, nothing is allocated. Never throws (bar std::bad_alloc on first use).
   void solve(const QpProblem& problem, QpResult& result);
+  // Warm-started solve (see the header comment); warm == nullptr is the cold solve above.
+  void solve(const QpProblem& problem, QpResult& result, const QpWarmStart* warm);
 
  private:
   struct Workspace;
+  // One attempt; false when a warm attempt must be redone cold.
+  bool solve_once(const QpProblem& problem, QpResult& result, const QpWarmStart* warm);
   std::unique_ptr<Workspace> ws_;
 };
 

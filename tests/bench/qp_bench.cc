@@ -1,12 +1,18 @@
-// Benchmarks of the whole-body controller's QP at its in-use size (n = 34, m_eq = 18,
-// m_in = 56): our Goldfarb-Idnani solver (controllers/qp_solver.h) against ALGLIB's dense IPM.
-// Each iteration solves the next of 64 random feasible problems (same generator as the tests),
-// so the figures are per solve; the median over repetitions is reported.
+// Benchmarks of the Goldfarb-Idnani solver (controllers/qp_solver.h), against ALGLIB's dense IPM.
+//  - BM_QpGoldfarbIdnani: each iteration solves the next of 64 independent random feasible
+//    problems (same generator as the tests), cold.
+//  - BM_QpTickSequence: a control-loop-like sequence of 256 slowly varying problems (each tick
+//    perturbs H, f, b_eq, b_in by ~1e-3 relative, a random walk), solved cold (arg 3 = 0) or
+//    warm-started from the previous tick's active set (arg 3 = 1). Sizes of DynWbc at DRACO's
+//    (controllers/dyn_wbc.h): 40 variables, 18 equalities, 44 inequalities (default form) and
+//    28 variables, 6 equalities, 44 inequalities (eliminate_contact_accelerations).
+// Figures are per solve; the median over repetitions is reported.
 //
 //   phdlab_bench --benchmark_filter=Qp
 #include <benchmark/benchmark.h>
 #include <optimization.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -48,6 +54,65 @@ std::vector<QpProblem> bench_problems(int n, int m_eq, int m_in) {
   for (int i = 0; i < 64; ++i) problems.push_back(bench_problem(rng, n, m_eq, m_in));
   return problems;
 }
+
+// Ticks of a slowly varying problem: a random walk of relative step `rel` on H (symmetric,
+// stays positive definite), f, b_eq and b_in, starting from bench_problem.
+std::vector<QpProblem> tick_sequence(int n, int m_eq, int m_in, int ticks, double rel) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<QpProblem> seq;
+  seq.push_back(bench_problem(rng, n, m_eq, m_in));
+  for (int t = 1; t < ticks; ++t) {
+    QpProblem p = seq.back();
+    MatrixXd E(n, n);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) E(i, j) = g(rng);
+    p.H += (rel / std::sqrt(2.0 * n)) * (E + E.transpose()).cwiseProduct(p.H.cwiseAbs());
+    p.H = 0.5 * (p.H + p.H.transpose());
+    for (int i = 0; i < n; ++i) p.f[i] += rel * (std::abs(p.f[i]) + 0.1) * g(rng);
+    for (int i = 0; i < m_eq; ++i) p.b_eq[i] += rel * (std::abs(p.b_eq[i]) + 0.1) * g(rng);
+    for (int i = 0; i < m_in; ++i) p.b_in[i] += rel * (std::abs(p.b_in[i]) + 0.1) * g(rng);
+    seq.push_back(std::move(p));
+  }
+  return seq;
+}
+
+void BM_QpTickSequence(benchmark::State& state) {
+  const auto seq = tick_sequence(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                 static_cast<int>(state.range(2)), 256, 1e-3);
+  const bool warm = state.range(3) != 0;
+  QpSolver solver;
+  QpResult result;
+  QpWarmStart hint;
+  std::size_t k = 0;
+  long iterations = 0, active = 0, solves = 0, kept = 0;
+  for (auto _ : state) {
+    solver.solve(seq[k], result, warm ? &hint : nullptr);
+    if (result.status != QpStatus::Optimal) state.SkipWithError(result.message.c_str());
+    if (warm) hint.active_in = result.active_set;
+    iterations += result.iterations;
+    active += result.active_constraints;
+    kept += result.warm_started ? 1 : 0;
+    ++solves;
+    benchmark::DoNotOptimize(result.x.data());
+    k = (k + 1) % seq.size();
+  }
+  const double per = 1.0 / static_cast<double>(std::max(1L, solves));
+  state.counters["active_set_changes"] = iterations * per;
+  state.counters["active_inequalities"] = active * per;
+  state.counters["warm_kept"] = kept * per;  // fraction of warm solves not redone cold
+}
+BENCHMARK(BM_QpTickSequence)
+    ->ArgNames({"n", "m_eq", "m_in", "warm"})
+    ->Args({40, 18, 44, 0})
+    ->Args({40, 18, 44, 1})
+    ->Args({28, 6, 44, 0})
+    ->Args({28, 6, 44, 1})
+    ->Args({34, 18, 56, 0})
+    ->Args({34, 18, 56, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(9)
+    ->ReportAggregatesOnly(true);
 
 void BM_QpGoldfarbIdnani(benchmark::State& state) {
   const auto problems = bench_problems(static_cast<int>(state.range(0)),
