@@ -146,6 +146,8 @@ struct QpSolver::Workspace {
   Eigen::VectorXd norm_eq, norm_in;  // row 2-norms
   Eigen::VectorXi active;            // [n] ids: equality i -> i, inequality i -> m_eq + i
   Eigen::VectorXi in_active;         // [m_in] 1 when inequality i is in the active set
+  Eigen::MatrixXd Nb, B;             // [n x n] bulk start: normals N, then L^-1 N -> [R; 0]
+  Eigen::VectorXd bn, rhs, tmp, hc, z;  // [n] bulk start: |L^-1 n_k|, b_k - n_k' x, work, taus
   int q = 0;     // active constraints
   int q_eq = 0;  // of which equalities (always the first q_eq, never dropped)
 
@@ -157,6 +159,94 @@ struct QpSolver::Workspace {
     x.resize(n); d.resize(n); r.resize(n); u.resize(n + 1); g.resize(n);
     s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
     active.resize(n); in_active.resize(m_in);
+    Nb.resize(n, n); B.resize(n, n); bn.resize(n); rhs.resize(n); tmp.resize(n);
+    hc.resize(n); z.resize(n);
+  }
+
+  // Bulk start: makes the q constraints ids[0..q) (equalities first, q_eq of them; ids as in
+  // `active`) active at once from the unconstrained state (J = U^-1, x = x0, q = 0):
+  //   B = J' N = L^-1 N = Q [R; 0] by Householder QR (reflectors kept in B, taus in hc),
+  //   R' y = b_A - N' x0,  u = R^-1 y,  x = x0 + J Q [y; 0]   (H x + f = N u, N' x = b_A).
+  // Returns 0 (nothing changed) when a column is dependent on the previous ones
+  // (|R_kk| <= kDependentTol |L^-1 n_k|) or an inequality multiplier is negative (the point
+  // would not be dual feasible). Otherwise the point is taken: with A_in_check != nullptr and
+  // every other inequality satisfied (the violation test of step 2), it is the optimum: returns
+  // 2 without updating J (u[0..q) then holds all multipliers, equalities' included; J is stale).
+  // Else J <- J Q (the GI factorisation of the active set) and returns 1. One QR instead of q
+  // Givens sweeps; in the warm case of an unchanged active set, no update of J at all.
+  int bulk_start(const Eigen::VectorXd& b_eq, const Eigen::VectorXd& b_in, int q_new, int q_eq_new,
+                 const Eigen::MatrixXd* A_in_check) {
+    PHD_QP_CHECK(q == 0 && q_new <= n && q_eq_new <= q_new);
+    if (q_new == 0) return 1;
+    for (int k = 0; k < q_new; ++k)
+      Nb.col(k) = active[k] < m_eq ? At_eq.col(active[k]) : At_in.col(active[k] - m_eq);
+    auto Bq = B.leftCols(q_new);
+    // J = U^-1 is upper triangular, so J' N is a lower-triangular product.
+    Bq.noalias() = J.transpose().triangularView<Eigen::Lower>() * Nb.leftCols(q_new);
+    for (int k = 0; k < q_new; ++k) {
+      bn[k] = Bq.col(k).norm();
+      rhs[k] = (active[k] < m_eq ? b_eq[active[k]] : b_in[active[k] - m_eq]) - Nb.col(k).dot(x);
+    }
+    // Householder QR, column by column (contiguous dot/axpy on the trailing columns).
+    for (int k = 0; k < q_new; ++k) {
+      double beta = B(k, k);
+      hc[k] = 0.0;
+      if (k + 1 < n) {
+        auto col = B.col(k).tail(n - k);
+        col.makeHouseholderInPlace(hc[k], beta);
+        const auto v = B.col(k).tail(n - k - 1);
+        for (int j = k + 1; j < q_new && hc[k] != 0.0; ++j) {
+          auto bj = B.col(j).tail(n - k);
+          const double t = hc[k] * (bj[0] + v.dot(bj.tail(n - k - 1)));
+          bj[0] -= t;
+          bj.tail(n - k - 1) -= t * v;
+        }
+      }
+      if (!(std::abs(beta) > kDependentTol * bn[k])) return 0;
+      R.col(k).head(k) = B.col(k).head(k);
+      R(k, k) = beta;
+    }
+    // y = R^-T rhs (forward), then u = R^-1 y (backward), both in place.
+    auto Rq = R.topLeftCorner(q_new, q_new);
+    Rq.triangularView<Eigen::Upper>().transpose().solveInPlace(rhs.head(q_new));
+    tmp.head(q_new) = rhs.head(q_new);
+    Rq.triangularView<Eigen::Upper>().solveInPlace(tmp.head(q_new));
+    for (int k = q_eq_new; k < q_new; ++k)
+      if (!(tmp[k] >= 0.0)) return 0;
+    // z = Q [y; 0]: reflectors applied last to first.
+    z.head(q_new) = rhs.head(q_new);
+    z.tail(n - q_new).setZero();
+    for (int k = std::min(q_new, n - 1) - 1; k >= 0; --k) {
+      if (hc[k] == 0.0) continue;
+      const auto v = B.col(k).tail(n - k - 1);
+      auto zk = z.tail(n - k);
+      const double t = hc[k] * (zk[0] + v.dot(zk.tail(n - k - 1)));
+      zk[0] -= t;
+      zk.tail(n - k - 1) -= t * v;
+    }
+    x.noalias() += J.triangularView<Eigen::Upper>() * z;
+    for (int k = 0; k < q_new; ++k) {
+      u[k] = tmp[k];
+      if (k >= q_eq_new) in_active[active[k] - m_eq] = 1;
+    }
+    q = q_new;
+    q_eq = q_eq_new;
+    if (A_in_check != nullptr && m_in > 0) {
+      s_in.noalias() = *A_in_check * x;
+      s_in -= b_in;
+      const double x_norm = x.norm();
+      bool feasible = std::isfinite(x_norm);
+      for (int i = 0; i < m_in && feasible; ++i)
+        feasible = in_active[i] || norm_in[i] == 0.0 ||
+                   !(s_in[i] < -kFeasibilityTol * (std::abs(b_in[i]) + norm_in[i] * x_norm));
+      if (feasible) return 2;
+    }
+    // J <- J Q: reflectors applied on the right, first to last.
+    for (int k = 0; k < std::min(q_new, n - 1); ++k) {
+      if (hc[k] == 0.0) continue;
+      J.rightCols(n - k).applyHouseholderOnTheRight(B.col(k).tail(n - k - 1), hc[k], tmp.data());
+    }
+    return 1;
   }
 
   // Upper Cholesky factor of H (H = U'U), column by column ("dot" form, contiguous columns):
@@ -382,8 +472,37 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
     if (w.norm_in[i] == 0.0 && p.b_in[i] > 0.0)
       return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0"), true;
 
-  // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). ----
-  for (int i = 0; i < m_eq; ++i) {
+  // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). First all
+  // at once (with the warm hints, when given: bulk_start), else one by one, which also handles
+  // redundant and inconsistent equalities. ----
+  bool hints_done = false;    // the warm hints were taken by bulk_start
+  bool bulk_optimal = false;  // ... and its point is the optimum (J not updated)
+  {
+    int qb = 0;
+    for (int i = 0; i < m_eq; ++i)
+      if (w.norm_eq[i] != 0.0 && qb < n) w.active[qb++] = i;
+    const int qb_eq = qb;
+    bool eq_fits = qb_eq == m_eq;  // no zero rows skipped and not more rows than n
+    for (int i = 0; i < m_eq && eq_fits; ++i) eq_fits = w.norm_eq[i] != 0.0;
+    if (eq_fits && warm != nullptr) {
+      for (const int ip : warm->active_in) {
+        if (qb >= n) break;
+        if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
+        w.in_active[ip] = 1;  // marks duplicates; reset below
+        w.active[qb++] = static_cast<int>(m_eq) + ip;
+      }
+      for (int k = qb_eq; k < qb; ++k) w.in_active[w.active[k] - m_eq] = 0;
+      if (qb > qb_eq) {
+        const int got = w.bulk_start(p.b_eq, p.b_in, qb, qb_eq, &p.A_in);
+        hints_done = got > 0;
+        bulk_optimal = got == 2;
+        if (hints_done) res.iterations += qb;
+      }
+    }
+    if (!hints_done && eq_fits && w.bulk_start(p.b_eq, p.b_in, qb_eq, qb_eq, nullptr) > 0)
+      res.iterations += qb_eq;
+  }
+  for (int i = (w.q > 0 ? static_cast<int>(m_eq) : 0); i < m_eq; ++i) {
     if (w.norm_eq[i] == 0.0) continue;  // 0 = 0
     const auto n_p = w.At_eq.col(i);
     const double s_p = n_p.dot(w.x) - p.b_eq[i];
@@ -401,7 +520,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
     w.add_constraint(i, 0);
     ++res.iterations;
   }
-  w.q_eq = w.q;
+  if (!hints_done) w.q_eq = w.q;
   const int q_eq = w.q_eq;
   const int live = static_cast<int>(n) - q_eq;  // J's columns that inequalities can change
 
@@ -477,7 +596,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   // at the current iterate (a strictly satisfied row cannot be added: its multiplier would have
   // to be negative). Any choice of violated candidate is a valid dual step, so this changes the
   // path, not the optimum; 2b then continues from wherever the hints left the iterate.
-  if (warm != nullptr && m_in > 0) {
+  if (warm != nullptr && m_in > 0 && !hints_done) {
     for (const int ip : warm->active_in) {
       if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
       const double s_p = w.At_in.col(ip).dot(w.x) - p.b_in[ip];
@@ -488,7 +607,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   }
 
   // 2b. Most violated row first, until none is violated.
-  while (m_in > 0) {
+  while (m_in > 0 && !bulk_optimal) {
     w.s_in.noalias() = p.A_in * w.x;
     w.s_in -= p.b_in;
     const double x_norm = w.x.norm();
@@ -524,7 +643,9 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   }
   w.g.noalias() = p.H * w.x;
   res.objective = 0.5 * w.x.dot(w.g) + p.f.dot(w.x);
-  if (q_eq > 0) {
+  if (q_eq > 0 && bulk_optimal) {
+    for (int k = 0; k < q_eq; ++k) res.lambda_eq[w.active[k]] = w.u[k];
+  } else if (q_eq > 0) {
     w.g += p.f;
     if (m_in > 0) w.g.noalias() -= p.A_in.transpose() * res.lambda_in;
     w.r.head(q_eq).noalias() = w.J.leftCols(q_eq).transpose() * w.g;

@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 // ---- Allocation counting (glibc): every malloc-family call in the process goes through here.
 // Eigen allocates with std::malloc and libstdc++'s operator new calls malloc, so this sees both.
@@ -731,6 +733,210 @@ TEST(QpSolverTest, ChangingSizesAndCopies) {
     EXPECT_EQ((a.x - b.x).lpNorm<Eigen::Infinity>(), 0.0);
     EXPECT_EQ((a.x - c.x).lpNorm<Eigen::Infinity>(), 0.0);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Warm start
+
+// Next tick of a slowly varying problem: H (kept symmetric), f, b_eq, b_in change by ~rel.
+void perturb(std::mt19937_64& rng, QpProblem& p, double rel) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = static_cast<int>(p.H.rows());
+  MatrixXd E(n, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) E(i, j) = g(rng);
+  p.H += (rel / std::sqrt(2.0 * n)) * (E + E.transpose()).cwiseProduct(p.H.cwiseAbs());
+  p.H = 0.5 * (p.H + p.H.transpose());
+  for (int i = 0; i < n; ++i) p.f[i] += rel * (std::abs(p.f[i]) + 0.1) * g(rng);
+  for (int i = 0; i < p.b_eq.size(); ++i) p.b_eq[i] += rel * (std::abs(p.b_eq[i]) + 0.1) * g(rng);
+  for (int i = 0; i < p.b_in.size(); ++i) p.b_in[i] += rel * (std::abs(p.b_in[i]) + 0.1) * g(rng);
+}
+
+double rel_dx(const VectorXd& a, const VectorXd& b) {
+  return (a - b).lpNorm<Eigen::Infinity>() / (1.0 + b.lpNorm<Eigen::Infinity>());
+}
+
+TEST(QpSolverTest, WarmStartTickSequencesMatchColdAndAlglib) {
+  std::mt19937_64 rng(777);
+  // DynWbc's sizes (default and eliminated forms), the original benchmark size, a small one.
+  const Dims sizes[] = {{40, 18, 44}, {28, 6, 44}, {34, 18, 56}, {12, 3, 30}};
+  QpSolver cold_solver, warm_solver;
+  QpResult cold, warm;
+  QpWarmStart hint;
+  long ticks = 0, kept = 0, fast = 0, cold_iterations = 0, warm_iterations = 0, alglib = 0;
+  long infeasible = 0;
+  double worst_dx = 0.0, worst_ref = 0.0;
+  for (const Dims& d : sizes) {
+    for (int sequence = 0; sequence < 3; ++sequence) {
+      QpProblem p = random_feasible(rng, d);
+      hint.clear();
+      for (int tick = 0; tick < 60; ++tick) {
+        if (tick > 0) perturb(rng, p, sequence == 2 ? 1e-2 : 1e-3);
+        const std::string what = "n=" + std::to_string(d.n) + " seq " + std::to_string(sequence) +
+                                 " tick " + std::to_string(tick);
+        cold_solver.solve(p, cold);
+        warm_solver.solve(p, warm, &hint);
+        if (cold.status == QpStatus::Infeasible) {
+          // The random walk of b (1e-2 sequences) can make a tight problem infeasible.
+          EXPECT_EQ(warm.status, QpStatus::Infeasible) << what;
+          ++infeasible;
+          continue;
+        }
+        ASSERT_EQ(cold.status, QpStatus::Optimal) << what << ": " << cold.message;
+        ASSERT_EQ(warm.status, QpStatus::Optimal) << what << ": " << warm.message;
+        expect_kkt(p, warm, 1e-10, what);
+        const double dx = rel_dx(warm.x, cold.x);
+        worst_dx = std::max(worst_dx, dx);
+        EXPECT_LE(dx, 1e-9) << what;
+        EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * (1.0 + std::abs(cold.objective))) << what;
+        EXPECT_EQ(warm.active_constraints, static_cast<int>(warm.active_set.size()));
+        for (int i = 0; i < d.m_in; ++i) {
+          const bool in_set = std::find(warm.active_set.begin(), warm.active_set.end(), i) !=
+                              warm.active_set.end();
+          if (!in_set) {
+            EXPECT_EQ(warm.lambda_in[i], 0.0) << what;
+          }
+        }
+        if (tick % 15 == 7) {
+          const Reference ref = alglib_solve(p);
+          ASSERT_GT(ref.termination, 0) << what;
+          const double dr = rel_dx(warm.x, ref.x);
+          worst_ref = std::max(worst_ref, dr);
+          EXPECT_LE(dr, 1e-6) << what;
+          ++alglib;
+        }
+        if (tick > 0) {
+          ++ticks;
+          kept += warm.warm_started ? 1 : 0;
+          // Fast path: the hinted set was taken at once and was optimal (one change per row).
+          fast += warm.iterations == d.m_eq + warm.active_constraints ? 1 : 0;
+          cold_iterations += cold.iterations;
+          warm_iterations += warm.iterations;
+        }
+        hint.active_in = warm.active_set;
+      }
+    }
+  }
+  EXPECT_EQ(kept, ticks);                // no warm solve had to be redone cold
+  EXPECT_GT(fast, ticks * 7 / 10);       // and most ticks reuse the previous active set
+  EXPECT_LT(warm_iterations, cold_iterations);
+  EXPECT_GT(ticks, 500);  // enough optimal ticks compared (the rest: both report Infeasible)
+  std::printf("[ info ] %ld warm ticks: worst |dx| vs cold %.2e, vs ALGLIB (%ld) %.2e; "
+              "active-set changes cold %.1f warm %.1f per tick; %ld/%ld on the fast path; "
+              "%ld infeasible ticks (both say so)\n",
+              ticks, worst_dx, alglib, worst_ref, double(cold_iterations) / ticks,
+              double(warm_iterations) / ticks, fast, ticks, infeasible);
+}
+
+TEST(QpSolverTest, WarmStartWithStaleOrGarbageHints) {
+  std::mt19937_64 rng(4242);
+  QpSolver solver;
+  QpResult cold, warm, other;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Dims d = trial % 2 == 0 ? Dims{40, 18, 44} : Dims{28, 6, 44};
+    const QpProblem p = random_feasible(rng, d);
+    const QpProblem q = random_feasible(rng, d);  // a different problem: a stale hint
+    solver.solve(p, cold);
+    ASSERT_EQ(cold.status, QpStatus::Optimal);
+    solver.solve(q, other);
+    ASSERT_EQ(other.status, QpStatus::Optimal);
+    std::uniform_int_distribution<int> any(-5, d.m_in + 5);
+    std::vector<QpWarmStart> hints(6);
+    hints[0].active_in = other.active_set;                   // stale: another problem's optimum
+    for (int i = 0; i < d.m_in; ++i) hints[1].active_in.push_back(i);  // every row
+    for (int i = 0; i < 60; ++i) hints[2].active_in.push_back(any(rng));  // junk, out of range
+    hints[3].active_in = cold.active_set;                     // exact, but duplicated
+    hints[3].active_in.insert(hints[3].active_in.end(), cold.active_set.begin(), cold.active_set.end());
+    hints[4].active_in = cold.active_set;                     // exact, reversed
+    std::reverse(hints[4].active_in.begin(), hints[4].active_in.end());
+    hints[5].active_in = cold.active_set;                     // exact minus one plus a wrong row
+    if (!hints[5].active_in.empty()) hints[5].active_in.pop_back();
+    for (int i = 0; i < d.m_in; ++i)
+      if (std::find(cold.active_set.begin(), cold.active_set.end(), i) == cold.active_set.end()) {
+        hints[5].active_in.push_back(i);
+        break;
+      }
+    for (std::size_t h = 0; h < hints.size(); ++h) {
+      const std::string what = "trial " + std::to_string(trial) + " hint " + std::to_string(h);
+      solver.solve(p, warm, &hints[h]);
+      ASSERT_EQ(warm.status, QpStatus::Optimal) << what << ": " << warm.message;
+      EXPECT_LE(rel_dx(warm.x, cold.x), 1e-9) << what;
+      EXPECT_NEAR(warm.objective, cold.objective, 1e-9 * (1.0 + std::abs(cold.objective))) << what;
+      expect_kkt(p, warm, 1e-10, what);
+    }
+  }
+}
+
+TEST(QpSolverTest, WarmStartOnDegenerateAndInfeasibleProblems) {
+  QpSolver solver;
+  QpResult cold, warm;
+  // Redundant equalities (the bulk start must fall back to the one-by-one path).
+  std::mt19937_64 rng(99);
+  QpProblem p = random_feasible(rng, {20, 6, 30});
+  p.A_eq.conservativeResize(8, Eigen::NoChange);
+  p.b_eq.conservativeResize(8);
+  p.A_eq.row(6) = 2.0 * p.A_eq.row(1);
+  p.b_eq[6] = 2.0 * p.b_eq[1];
+  p.A_eq.row(7) = p.A_eq.row(0) + p.A_eq.row(3);
+  p.b_eq[7] = p.b_eq[0] + p.b_eq[3];
+  solver.solve(p, cold);
+  ASSERT_EQ(cold.status, QpStatus::Optimal) << cold.message;
+  QpWarmStart hint;
+  hint.active_in = cold.active_set;
+  solver.solve(p, warm, &hint);
+  ASSERT_EQ(warm.status, QpStatus::Optimal) << warm.message;
+  EXPECT_LE(rel_dx(warm.x, cold.x), 1e-9);
+  expect_kkt(p, warm, 1e-10, "redundant equalities, warm");
+  // Duplicated inequality rows in the optimal set: the hint holds dependent normals.
+  QpProblem b = box_problem();
+  b.A_in.conservativeResize(12, Eigen::NoChange);
+  b.b_in.conservativeResize(12);
+  b.A_in.row(10) = b.A_in.row(0);  // x0 >= -1 twice (active: c0 = -3)
+  b.b_in[10] = b.b_in[0];
+  b.A_in.row(11) = 3.0 * b.A_in.row(8);  // -x3 >= -4 scaled (active: c3 = 7)
+  b.b_in[11] = 3.0 * b.b_in[8];
+  solver.solve(b, cold);
+  ASSERT_EQ(cold.status, QpStatus::Optimal);
+  hint.active_in = {0, 10, 8, 11, 3, 4};
+  solver.solve(b, warm, &hint);
+  ASSERT_EQ(warm.status, QpStatus::Optimal) << warm.message;
+  EXPECT_LE(rel_dx(warm.x, cold.x), 1e-12);
+  expect_kkt(b, warm, 1e-12, "duplicated rows, warm");
+  // Infeasible: x >= 1 and -x >= 0 (x <= 0); warm or cold, the same verdict.
+  QpProblem inf;
+  inf.H = MatrixXd::Identity(1, 1);
+  inf.f = VectorXd::Zero(1);
+  inf.A_in = (MatrixXd(2, 1) << 1.0, -1.0).finished();
+  inf.b_in = (VectorXd(2) << 1.0, 0.0).finished();
+  hint.active_in = {1, 0};
+  solver.solve(inf, warm, &hint);
+  EXPECT_EQ(warm.status, QpStatus::Infeasible);
+  EXPECT_FALSE(warm.warm_started);  // a failed warm attempt is redone cold
+}
+
+TEST(QpSolverTest, WarmReSolveAllocatesNothing) {
+#if defined(PHD_COUNTS_ALLOCATIONS)
+  std::mt19937_64 rng(5);
+  QpProblem p = random_feasible(rng, {40, 18, 44});
+  QpSolver solver;
+  QpResult r;
+  QpWarmStart hint;
+  hint.active_in.reserve(44);
+  solver.solve(p, r, &hint);
+  ASSERT_EQ(r.status, QpStatus::Optimal);
+  hint.active_in = r.active_set;
+  perturb(rng, p, 1e-3);
+  const long before = g_allocations.load();
+  for (int tick = 0; tick < 3; ++tick) {
+    solver.solve(p, r, &hint);
+    hint.active_in = r.active_set;
+  }
+  const long after = g_allocations.load();
+  EXPECT_EQ(r.status, QpStatus::Optimal);
+  EXPECT_EQ(after - before, 0);
+#else
+  GTEST_SKIP() << "allocation counting needs glibc";
+#endif
 }
 
 TEST(QpSolverTest, StatusNames) {
