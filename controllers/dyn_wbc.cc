@@ -37,6 +37,7 @@ DynWbc::DynWbc(const DynWbcParams& params) : params_(params) { params_.validate(
 
 void DynWbc::reset() {
   have_good_ = false;
+  warm_.clear();
   nv_ = -1;
   k_ = -1;
   result_ = DynWbcResult{};
@@ -93,6 +94,9 @@ void DynWbc::resize(int nv, int k) {
   qp_result_.x.setZero(nx);
   qp_result_.lambda_eq.setZero(m_eq);
   qp_result_.lambda_in.setZero(m_in);
+  qp_result_.active_set.reserve(m_in);
+  warm_.clear();
+  warm_.active_in.reserve(m_in);
   have_good_ = false;
 }
 
@@ -154,7 +158,9 @@ const DynWbcResult& DynWbc::solve(const FloatingBaseState& s, const Eigen::Vecto
   qp_.A_in.block(r0 + n, iF, n, 3 * k) = -Jc_.rightCols(n).transpose();
   qp_.b_in.segment(r0 + n, n).array() = params_.torque_min_Nm - tmp_nv_.tail(n).array();
 
-  solver_.solve(qp_, qp_result_);
+  // Warm start from the previous tick's active set: same optimum, fewer active-set changes.
+  solver_.solve(qp_, qp_result_, &warm_);
+  if (qp_result_.status == QpStatus::Optimal) warm_.active_in = qp_result_.active_set;
   DynWbcResult& r = result_;
   r.status = qp_result_.status;
   r.iterations = qp_result_.iterations;

@@ -17,6 +17,7 @@
 //   Sizes at DRACO's: nv = 16, k = 4 -> 40 variables, 18 equalities, 24 + 20 inequalities
 //   (28 variables and 6 equalities with eliminate_contact_accelerations).
 //
+// Each solve is warm-started from the last optimal tick's active set (QpWarmStart; same optimum).
 // Output tau_WBC [n] and F_r. A failed solve (infeasible, invalid numbers, iteration cap) is reported
 // (status, message, failure counters) and the last good torque and forces are held (zero torque
 // before the first success); it never throws for bad numbers. Inconsistent sizes (a wiring bug)
@@ -83,6 +84,7 @@ class DynWbc {
   QpSolver solver_;
   QpProblem qp_;
   QpResult qp_result_;
+  QpWarmStart warm_;          // last optimal tick's active set: the next solve tries it first
   DynWbcResult result_;
   Eigen::MatrixXd Jc_;        // [3k x nv] stacked contact Jacobians
   Eigen::VectorXd Jc_dot_qdot_;

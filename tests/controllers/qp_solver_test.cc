@@ -7,6 +7,8 @@
 //  - no heap allocation when re-solving a problem of the same size.
 #include "controllers/qp_solver.h"
 
+#include "controllers/dyn_wbc.h"
+
 #include <gtest/gtest.h>
 #include <optimization.h>
 
@@ -937,6 +939,75 @@ TEST(QpSolverTest, WarmReSolveAllocatesNothing) {
 #else
   GTEST_SKIP() << "allocation counting needs glibc";
 #endif
+}
+
+// DynWbc keeps the previous tick's active set (QpWarmStart): over slowly varying DRACO-sized
+// states its outputs equal those of a controller solving every tick cold (a fresh DynWbc).
+TEST(QpSolverTest, DynWbcWarmStartAcrossTicksMatchesCold) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto gauss = [&](int r, int c) {
+    MatrixXd m(r, c);
+    for (int j = 0; j < c; ++j)
+      for (int i = 0; i < r; ++i) m(i, j) = g(rng);
+    return m;
+  };
+  for (const bool eliminate : {false, true}) {
+    DynWbcParams params;
+    params.friction_coefficient = 0.3;
+    params.torque_max_Nm = 30.0;  // active torque bounds and pyramid faces
+    params.eliminate_contact_accelerations = eliminate;
+    const int nv = 16, k = 4;
+    FloatingBaseState s;
+    s.q_joints = gauss(10, 1);
+    s.qdot = gauss(nv, 1);
+    const MatrixXd A = gauss(nv, nv);
+    s.M = A * A.transpose() / nv + MatrixXd::Identity(nv, nv);
+    MatrixXd Jc(3 * k, nv);
+    for (int c = 0; c < k; ++c) {
+      PointJacobian pj;
+      pj.name = "c";
+      pj.name += std::to_string(c);
+      pj.J = gauss(3, nv);
+      pj.Jdot_qdot = 0.1 * gauss(3, 1);
+      Jc.middleRows(3 * c, 3) = pj.J;
+      s.contacts.push_back(pj);
+    }
+    s.h = Jc.transpose() * Eigen::Vector3d(60.0, -45.0, 80.0).replicate(k, 1) + gauss(nv, 1);
+    VectorXd qdd = gauss(nv, 1);
+    DynWbc warm(params);
+    int optimal = 0, with_active = 0;
+    long warm_iterations = 0, cold_iterations = 0;
+    for (int tick = 0; tick < 80; ++tick) {
+      s.M += 1e-3 * (MatrixXd::Identity(nv, nv) * g(rng));
+      s.h += 1e-2 * gauss(nv, 1);
+      qdd += 1e-2 * gauss(nv, 1);
+      for (auto& c : s.contacts) c.J += 1e-3 * gauss(3, nv);
+      DynWbc cold(params);
+      const DynWbcResult rc = cold.solve(s, qdd);
+      const DynWbcResult& rw = warm.solve(s, qdd);
+      ASSERT_EQ(rw.status, rc.status) << "tick " << tick << ": " << rw.message;
+      if (rc.status != QpStatus::Optimal) continue;
+      ++optimal;
+      if (rc.active_constraints > 0) ++with_active;
+      EXPECT_EQ(rw.active_constraints, rc.active_constraints) << "tick " << tick;
+      const double scale = 1.0 + rc.tau_wbc_Nm.norm() + rc.contact_forces_N.norm();
+      EXPECT_LE((rw.tau_wbc_Nm - rc.tau_wbc_Nm).norm(), 1e-9 * scale) << "tick " << tick;
+      EXPECT_LE((rw.contact_forces_N - rc.contact_forces_N).norm(), 1e-9 * scale) << "tick " << tick;
+      EXPECT_LE((rw.delta_qdd - rc.delta_qdd).norm(), 1e-9 * scale) << "tick " << tick;
+      EXPECT_NEAR(rw.objective, rc.objective, 1e-9 * (1.0 + std::abs(rc.objective)));
+      if (tick > 0) {
+        warm_iterations += rw.iterations;
+        cold_iterations += rc.iterations;
+      }
+    }
+    EXPECT_GE(optimal, 70) << "eliminate " << eliminate;
+    EXPECT_GE(with_active, optimal * 9 / 10);
+    EXPECT_LE(warm_iterations, cold_iterations);
+    std::printf("[ info ] DynWbc (%d variables) %d ticks: active-set changes cold %.1f warm %.1f\n",
+                eliminate ? 28 : 40, optimal, double(cold_iterations) / std::max(1, optimal - 1),
+                double(warm_iterations) / std::max(1, optimal - 1));
+  }
 }
 
 TEST(QpSolverTest, StatusNames) {
