@@ -42,6 +42,16 @@
 //       t = t2 -> add p to A, back to 2.   t = t1 -> drop l from A, s_p = n_p'x - b_p, repeat.
 //  The iteration cap counts active-set changes: 10*(m_eq + m_in) + 50 -> MaxIterations.
 //
+// Bulk start (Workspace::bulk_start, replaces step 1's sweeps when the equality rows are nonzero
+// and independent): one Householder QR  L^-1 N = Q [R; 0]  of all the equality normals, J <- J Q,
+// x and multipliers from R (see bulk_start). Warm start (solve(p, r, &warm)): the hinted
+// inequalities are appended to N in that QR; if their multipliers are all >= 0 the point is dual
+// feasible and step 2 continues from it; if it is also primal feasible it is the optimum and J is
+// not even updated (the common control-loop case). Otherwise step 1 runs on the equalities alone
+// and, before step 2's most-violated choice, each hinted row violated or binding at the current
+// x is made active by the usual dual steps (2a). Both only reorder which violated constraint
+// enters, so the optimum is unchanged; a warm solve that does not end Optimal is redone cold.
+//
 // Updates of J and R (Givens rotations, O(n^2) each).
 //  add p:  rotate columns (j-1, j) of J for j = n-1 .. q+1 so that d = J'n_p gets zeros in
 //          d[q+1..n-1]; rotations among J2 leave J1 and R unchanged. R's new column is d[0..q].
