@@ -9,7 +9,7 @@
 // with u >= 0 on active inequalities (dual feasibility), so the method walks through dual
 // feasible points and stops at the first primal feasible one, which is then optimal.
 //
-// Factorisation. H = L L' (LLT). With Q orthogonal such that  Q' L^-1 N = [R; 0],
+// Factorisation. H = L L' = U'U (Cholesky, U = L'). With Q orthogonal such that  Q' L^-1 N = [R; 0],
 // R (q x q) upper triangular, we keep
 //     J = L^-T Q  (n x n),   J = [J1 | J2],  J1: first q columns,  J J' = H^-1,
 // so that J1' N = R and J2' N = 0. For a candidate normal n_p, with d = J' n_p = [d1; d2]:
@@ -18,16 +18,22 @@
 //     z' n_p = |d2|^2.
 //
 // Algorithm.
-//  0. LLT of H (fails -> NotConvex); J = L^-T; x = -H^-1 f = -J J' f; q = 0.
-//  1. Equalities, in order. For each: compute d, z, r. If |d2| <= kDependentTol |d|, n_p is a
+//  0. Cholesky of H (a pivot <= 0 or negligible -> NotConvex); J = L^-T = U^-1;
+//     x = -H^-1 f = -J J' f; q = 0.
+//  1. Equalities, in order. For each: compute d and z. If |d2| <= kDependentTol |d|, n_p is a
 //     combination of the already active equality normals: the row is redundant if its residual
 //     is ~0 (skipped, multiplier 0), otherwise the equalities are inconsistent -> Infeasible.
-//     Otherwise take the full step t = -(n_p'x - b_p) / |d2|^2 (any sign):
-//     x += t z,  u += t [-r; 1],  and add p to A.
+//     Otherwise take the full step t = -(n_p'x - b_p) / |d2|^2 (any sign): x += t z, add p to A.
+//     Equality multipliers are free in sign and never enter a ratio test, so they are not
+//     tracked; at the end they follow from stationarity projected on J_eq (J's first q_eq
+//     columns): J_eq'(Hx + f - A_in' l_in) = J_eq' A_eq' l_eq = R11 l_eq.
+//     From here on J_eq and R11 never change (inequalities are added and dropped behind them),
+//     so step 2 only forms d[q_eq..n) = J(:, q_eq:)' n_p, r over R22 = R(q_eq:q, q_eq:q), and
+//     rotates J's last n - q_eq columns.
 //  2. Inequalities. s = A_in x - b_in. Among inactive rows pick the most violated one relative to
 //     its row norm, s_p / |n_p| minimal with s_p < -tol_p; none -> Optimal. Candidate multiplier
 //     u_p = 0. Repeat:
-//       d, z, r as above.
+//       d, z, r as above (r for the active inequalities only).
 //       t1 = min over active INEQUALITIES k with r_k > 0 of u_k / r_k (partial/dual step that
 //            would drive u_k to zero), index l; inf if none.
 //       t2 = -s_p / |d2|^2 (full step making p active), inf if |d2| <= kDependentTol |d|.
@@ -35,6 +41,16 @@
 //       t = min(t1, t2);  x += t z (z = 0 when t2 = inf);  u += t [-r; 1].
 //       t = t2 -> add p to A, back to 2.   t = t1 -> drop l from A, s_p = n_p'x - b_p, repeat.
 //  The iteration cap counts active-set changes: 10*(m_eq + m_in) + 50 -> MaxIterations.
+//
+// Bulk start (Workspace::bulk_start, replaces step 1's sweeps when the equality rows are nonzero
+// and independent): one Householder QR  L^-1 N = Q [R; 0]  of all the equality normals, J <- J Q,
+// x and multipliers from R (see bulk_start). Warm start (solve(p, r, &warm)): the hinted
+// inequalities are appended to N in that QR; if their multipliers are all >= 0 the point is dual
+// feasible and step 2 continues from it; if it is also primal feasible it is the optimum and J is
+// not even updated (the common control-loop case). Otherwise step 1 runs on the equalities alone
+// and, before step 2's most-violated choice, each hinted row violated or binding at the current
+// x is made active by the usual dual steps (2a). Both only reorder which violated constraint
+// enters, so the optimum is unchanged; a warm solve that does not end Optimal is redone cold.
 //
 // Updates of J and R (Givens rotations, O(n^2) each).
 //  add p:  rotate columns (j-1, j) of J for j = n-1 .. q+1 so that d = J'n_p gets zeros in
@@ -45,14 +61,22 @@
 // Tolerances (all relative, so scaling a row or the problem does not change decisions):
 //  kSymmetryTol    |H_ij - H_ji| <= 1e-9 max|H|, else InvalidInput (a non-symmetric H is a
 //                  malformed problem rather than a non-convex one).
-//  kPivotTol       min_i L_ii^2 > 1e-13 max_i H_ii, else NotConvex (numerically singular H).
-//  kDependentTol   1e-10: |d2| <= 1e-10 |d| means n_p lies in the span of the active normals.
+//  kPivotTol       every Cholesky pivot L_ii^2 > 1e-13 max_i H_ii, else NotConvex (a pivot
+//                  <= 0: indefinite; a tiny one: singular to working precision).
+//  kDependentTol   1e-10: |d2| <= 1e-10 |d| means n_p lies in the span of the active normals
+//                  (|d| = |L^-1 n_p| is invariant under the rotations; its J_eq part is formed
+//                  once per candidate).
 //  kFeasibilityTol 1e-11: row i violated iff s_i < -1e-11 (|b_i| + |n_i| |x|).
 //  kRedundantTol   1e-9: a dependent equality with |s| <= 1e-9 (|b| + |n| |x|) is redundant.
 //  kVerifyTol      1e-7: final check of primal feasibility; failing it -> NumericalError.
 //
 // No allocation in solve() once the workspace has the problem's sizes (asserted in the tests
-// with a counting operator new). The solver throws nothing: bad numbers map to a status.
+// by counting malloc). The solver throws nothing: bad numbers map to a status. Internal
+// invariants (index ranges, active-set bookkeeping) are always-on PHD_QP_CHECKs that abort:
+// they can only fail through a bug, never through the data.
+//
+// Cost at n = 34, m_eq = 18, m_in = 56: ~50 active-set changes; the O(n^2) Givens updates and
+// the O(m_in n) slack evaluation per outer iteration dominate (see tests/bench/qp_bench.cc).
 #include "controllers/qp_solver.h"
 
 #include <algorithm>
@@ -132,6 +156,8 @@ struct QpSolver::Workspace {
   Eigen::VectorXd norm_eq, norm_in;  // row 2-norms
   Eigen::VectorXi active;            // [n] ids: equality i -> i, inequality i -> m_eq + i
   Eigen::VectorXi in_active;         // [m_in] 1 when inequality i is in the active set
+  Eigen::MatrixXd Nb, B;             // [n x n] bulk start: normals N, then L^-1 N -> [R; 0]
+  Eigen::VectorXd bn, rhs, tmp, hc, z;  // [n] bulk start: |L^-1 n_k|, b_k - n_k' x, work, taus
   int q = 0;     // active constraints
   int q_eq = 0;  // of which equalities (always the first q_eq, never dropped)
 
@@ -143,6 +169,94 @@ struct QpSolver::Workspace {
     x.resize(n); d.resize(n); r.resize(n); u.resize(n + 1); g.resize(n);
     s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
     active.resize(n); in_active.resize(m_in);
+    Nb.resize(n, n); B.resize(n, n); bn.resize(n); rhs.resize(n); tmp.resize(n);
+    hc.resize(n); z.resize(n);
+  }
+
+  // Bulk start: makes the q constraints ids[0..q) (equalities first, q_eq of them; ids as in
+  // `active`) active at once from the unconstrained state (J = U^-1, x = x0, q = 0):
+  //   B = J' N = L^-1 N = Q [R; 0] by Householder QR (reflectors kept in B, taus in hc),
+  //   R' y = b_A - N' x0,  u = R^-1 y,  x = x0 + J Q [y; 0]   (H x + f = N u, N' x = b_A).
+  // Returns 0 (nothing changed) when a column is dependent on the previous ones
+  // (|R_kk| <= kDependentTol |L^-1 n_k|) or an inequality multiplier is negative (the point
+  // would not be dual feasible). Otherwise the point is taken: with A_in_check != nullptr and
+  // every other inequality satisfied (the violation test of step 2), it is the optimum: returns
+  // 2 without updating J (u[0..q) then holds all multipliers, equalities' included; J is stale).
+  // Else J <- J Q (the GI factorisation of the active set) and returns 1. One QR instead of q
+  // Givens sweeps; in the warm case of an unchanged active set, no update of J at all.
+  int bulk_start(const Eigen::VectorXd& b_eq, const Eigen::VectorXd& b_in, int q_new, int q_eq_new,
+                 const Eigen::MatrixXd* A_in_check) {
+    PHD_QP_CHECK(q == 0 && q_new <= n && q_eq_new <= q_new);
+    if (q_new == 0) return 1;
+    for (int k = 0; k < q_new; ++k)
+      Nb.col(k) = active[k] < m_eq ? At_eq.col(active[k]) : At_in.col(active[k] - m_eq);
+    auto Bq = B.leftCols(q_new);
+    // J = U^-1 is upper triangular, so J' N is a lower-triangular product.
+    Bq.noalias() = J.transpose().triangularView<Eigen::Lower>() * Nb.leftCols(q_new);
+    for (int k = 0; k < q_new; ++k) {
+      bn[k] = Bq.col(k).norm();
+      rhs[k] = (active[k] < m_eq ? b_eq[active[k]] : b_in[active[k] - m_eq]) - Nb.col(k).dot(x);
+    }
+    // Householder QR, column by column (contiguous dot/axpy on the trailing columns).
+    for (int k = 0; k < q_new; ++k) {
+      double beta = B(k, k);
+      hc[k] = 0.0;
+      if (k + 1 < n) {
+        auto col = B.col(k).tail(n - k);
+        col.makeHouseholderInPlace(hc[k], beta);
+        const auto v = B.col(k).tail(n - k - 1);
+        for (int j = k + 1; j < q_new && hc[k] != 0.0; ++j) {
+          auto bj = B.col(j).tail(n - k);
+          const double t = hc[k] * (bj[0] + v.dot(bj.tail(n - k - 1)));
+          bj[0] -= t;
+          bj.tail(n - k - 1) -= t * v;
+        }
+      }
+      if (!(std::abs(beta) > kDependentTol * bn[k])) return 0;
+      R.col(k).head(k) = B.col(k).head(k);
+      R(k, k) = beta;
+    }
+    // y = R^-T rhs (forward), then u = R^-1 y (backward), both in place.
+    auto Rq = R.topLeftCorner(q_new, q_new);
+    Rq.triangularView<Eigen::Upper>().transpose().solveInPlace(rhs.head(q_new));
+    tmp.head(q_new) = rhs.head(q_new);
+    Rq.triangularView<Eigen::Upper>().solveInPlace(tmp.head(q_new));
+    for (int k = q_eq_new; k < q_new; ++k)
+      if (!(tmp[k] >= 0.0)) return 0;
+    // z = Q [y; 0]: reflectors applied last to first.
+    z.head(q_new) = rhs.head(q_new);
+    z.tail(n - q_new).setZero();
+    for (int k = std::min(q_new, n - 1) - 1; k >= 0; --k) {
+      if (hc[k] == 0.0) continue;
+      const auto v = B.col(k).tail(n - k - 1);
+      auto zk = z.tail(n - k);
+      const double t = hc[k] * (zk[0] + v.dot(zk.tail(n - k - 1)));
+      zk[0] -= t;
+      zk.tail(n - k - 1) -= t * v;
+    }
+    x.noalias() += J.triangularView<Eigen::Upper>() * z;
+    for (int k = 0; k < q_new; ++k) {
+      u[k] = tmp[k];
+      if (k >= q_eq_new) in_active[active[k] - m_eq] = 1;
+    }
+    q = q_new;
+    q_eq = q_eq_new;
+    if (A_in_check != nullptr && m_in > 0) {
+      s_in.noalias() = *A_in_check * x;
+      s_in -= b_in;
+      const double x_norm = x.norm();
+      bool feasible = std::isfinite(x_norm);
+      for (int i = 0; i < m_in && feasible; ++i)
+        feasible = in_active[i] || norm_in[i] == 0.0 ||
+                   !(s_in[i] < -kFeasibilityTol * (std::abs(b_in[i]) + norm_in[i] * x_norm));
+      if (feasible) return 2;
+    }
+    // J <- J Q: reflectors applied on the right, first to last.
+    for (int k = 0; k < std::min(q_new, n - 1); ++k) {
+      if (hc[k] == 0.0) continue;
+      J.rightCols(n - k).applyHouseholderOnTheRight(B.col(k).tail(n - k - 1), hc[k], tmp.data());
+    }
+    return 1;
   }
 
   // Upper Cholesky factor of H (H = U'U), column by column ("dot" form, contiguous columns):
@@ -250,12 +364,16 @@ QpResult QpSolver::solve(const QpProblem& problem) {
   return result;
 }
 
-void QpSolver::solve(const QpProblem& p, QpResult& res) {
+void QpSolver::solve(const QpProblem& p, QpResult& res) { solve(p, res, nullptr); }
+
+void QpSolver::solve(const QpProblem& p, QpResult& res, const QpWarmStart* warm) {
   res.status = QpStatus::InvalidInput;
   res.objective = 0.0;
   res.iterations = 0;
   res.active_constraints = 0;
   res.message.clear();
+  res.active_set.clear();
+  res.warm_started = false;
 
   // ---- Validation: sizes, finiteness, symmetry. ----
   const Eigen::Index n = p.H.rows();
@@ -292,6 +410,23 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       return invalid("H is not symmetric (max |H_ij - H_ji| = " + std::to_string(asym) + ")");
   }
 
+  if (warm != nullptr && solve_once(p, res, warm)) {
+    res.warm_started = true;
+    return;
+  }
+  solve_once(p, res, nullptr);
+}
+
+bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* warm) {
+  const Eigen::Index n = p.H.rows();
+  const Eigen::Index m_eq = p.b_eq.size();
+  const Eigen::Index m_in = p.b_in.size();
+  res.iterations = 0;
+  res.active_constraints = 0;
+  res.warm_started = false;
+  res.message.clear();
+  res.active_set.clear();
+  if (res.active_set.capacity() < static_cast<std::size_t>(m_in)) res.active_set.reserve(m_in);
   if (!ws_) ws_ = std::make_unique<Workspace>();
   Workspace& w = *ws_;
   w.resize(static_cast<int>(n), static_cast<int>(m_eq), static_cast<int>(m_in));
@@ -314,7 +449,7 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
                               " at column " + std::to_string(bad) + ")"
                         : "H is singular to working precision (Cholesky pivot " +
                               std::to_string(pivot_min) + " at column " + std::to_string(bad) + ")";
-      return;
+      return true;
     }
   }
   w.invert_factor();
@@ -342,13 +477,42 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
   // Zero rows: 0 = b / 0 >= b hold or fail regardless of x.
   for (Eigen::Index i = 0; i < m_eq; ++i)
     if (w.norm_eq[i] == 0.0 && p.b_eq[i] != 0.0)
-      return finish(QpStatus::Infeasible, "an equality row of A_eq is zero but its b_eq is not");
+      return finish(QpStatus::Infeasible, "an equality row of A_eq is zero but its b_eq is not"), true;
   for (Eigen::Index i = 0; i < m_in; ++i)
     if (w.norm_in[i] == 0.0 && p.b_in[i] > 0.0)
-      return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0");
+      return finish(QpStatus::Infeasible, "an inequality row of A_in is zero and its b_in > 0"), true;
 
-  // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). ----
-  for (int i = 0; i < m_eq; ++i) {
+  // ---- Step 1: equalities (full steps; their multipliers are recovered at the end). First all
+  // at once (with the warm hints, when given: bulk_start), else one by one, which also handles
+  // redundant and inconsistent equalities. ----
+  bool hints_done = false;    // the warm hints were taken by bulk_start
+  bool bulk_optimal = false;  // ... and its point is the optimum (J not updated)
+  {
+    int qb = 0;
+    for (int i = 0; i < m_eq; ++i)
+      if (w.norm_eq[i] != 0.0 && qb < n) w.active[qb++] = i;
+    const int qb_eq = qb;
+    bool eq_fits = qb_eq == m_eq;  // no zero rows skipped and not more rows than n
+    for (int i = 0; i < m_eq && eq_fits; ++i) eq_fits = w.norm_eq[i] != 0.0;
+    if (eq_fits && warm != nullptr) {
+      for (const int ip : warm->active_in) {
+        if (qb >= n) break;
+        if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
+        w.in_active[ip] = 1;  // marks duplicates; reset below
+        w.active[qb++] = static_cast<int>(m_eq) + ip;
+      }
+      for (int k = qb_eq; k < qb; ++k) w.in_active[w.active[k] - m_eq] = 0;
+      if (qb > qb_eq) {
+        const int got = w.bulk_start(p.b_eq, p.b_in, qb, qb_eq, &p.A_in);
+        hints_done = got > 0;
+        bulk_optimal = got == 2;
+        if (hints_done) res.iterations += qb;
+      }
+    }
+    if (!hints_done && eq_fits && w.bulk_start(p.b_eq, p.b_in, qb_eq, qb_eq, nullptr) > 0)
+      res.iterations += qb_eq;
+  }
+  for (int i = (w.q > 0 ? static_cast<int>(m_eq) : 0); i < m_eq; ++i) {
     if (w.norm_eq[i] == 0.0) continue;  // 0 = 0
     const auto n_p = w.At_eq.col(i);
     const double s_p = n_p.dot(w.x) - p.b_eq[i];
@@ -359,41 +523,25 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       const double scale = std::abs(p.b_eq[i]) + w.norm_eq[i] * w.x.norm();
       if (std::abs(s_p) <= kRedundantTol * scale) continue;  // redundant, multiplier 0
       return finish(QpStatus::Infeasible,
-                    "the equality constraints are linearly dependent and inconsistent");
+                    "the equality constraints are linearly dependent and inconsistent"), true;
     }
     const double t = -s_p / d2_norm2;
     w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));  // x += t z, z = J2 d2
     w.add_constraint(i, 0);
     ++res.iterations;
   }
-  w.q_eq = w.q;
+  if (!hints_done) w.q_eq = w.q;
   const int q_eq = w.q_eq;
   const int live = static_cast<int>(n) - q_eq;  // J's columns that inequalities can change
 
   // ---- Step 2: inequalities. J's first q_eq columns and R11 stay fixed from here on, so
   // d, r and the rotations only involve columns/rows >= q_eq. ----
-  while (m_in > 0) {
-    w.s_in.noalias() = p.A_in * w.x;
-    w.s_in -= p.b_in;
-    const double x_norm = w.x.norm();
-    if (!std::isfinite(x_norm))
-      return finish(QpStatus::NumericalError, "the iterate became non-finite");
-    int ip = -1;
-    double worst = 0.0;
-    for (int i = 0; i < m_in; ++i) {
-      if (w.in_active[i] || w.norm_in[i] == 0.0) continue;
-      const double s = w.s_in[i];
-      if (!(s < -kFeasibilityTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm))) continue;
-      const double v = -s / w.norm_in[i];
-      if (v > worst) {
-        worst = v;
-        ip = i;
-      }
-    }
-    if (ip < 0) break;  // primal feasible: optimal
-
+  // One dual step sequence making inequality ip active (adding it, possibly after partial steps
+  // that drop others). s_p = its slack at the current x. With skip_if_dependent (warm hints that
+  // are only binding, not violated) a candidate dependent on the active normals is left out
+  // before anything changes. Returns 0 added, 1 skipped, 2 failed (finish() called).
+  auto make_active = [&](int ip, double s_p, bool skip_if_dependent) -> int {
     const auto n_p = w.At_in.col(ip);
-    double s_p = w.s_in[ip];
     // |J' n_p| = |L^-1 n_p| is invariant under the rotations; its fixed part J_eq' n_p once.
     double d_eq_norm2 = 0.0;
     if (q_eq > 0) {
@@ -401,15 +549,20 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       d_eq_norm2 = w.d.head(q_eq).squaredNorm();
     }
     w.u[w.q] = 0.0;
+    bool first = true;
     while (true) {
-      if (res.iterations >= max_iterations)
-        return finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
+      if (res.iterations >= max_iterations) {
+        finish(QpStatus::MaxIterations, "iteration cap 10*(m_eq+m_in)+50 reached");
+        return 2;
+      }
       const int m = static_cast<int>(n) - w.q;
       const int qi = w.q - q_eq;  // active inequalities
       w.d.tail(live).noalias() = w.J.rightCols(live).transpose() * n_p;
       const double d2_norm2 = m > 0 ? w.d.tail(m).squaredNorm() : 0.0;
       const double d_norm = std::sqrt(d_eq_norm2 + w.d.tail(live).squaredNorm());
       const bool dependent = !(std::sqrt(d2_norm2) > kDependentTol * d_norm);
+      if (first && dependent && skip_if_dependent) return 1;
+      first = false;
       w.solve_r22();
       // Full step: s_p < 0 in exact arithmetic; rounding after partial steps may leave it ~0.
       const double t2 = dependent ? kInf : std::max(0.0, -s_p / d2_norm2);
@@ -424,11 +577,15 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
           }
         }
       }
-      if (std::isnan(t2) || std::isnan(t1))
-        return finish(QpStatus::NumericalError, "non-finite step length");
-      if (t1 == kInf && t2 == kInf)
-        return finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
-                                            "(together with the equalities)");
+      if (std::isnan(t2) || std::isnan(t1)) {
+        finish(QpStatus::NumericalError, "non-finite step length");
+        return 2;
+      }
+      if (t1 == kInf && t2 == kInf) {
+        finish(QpStatus::Infeasible, "the inequality constraints cannot be satisfied "
+                                     "(together with the equalities)");
+        return 2;
+      }
       const double t = std::min(t1, t2);
       if (t2 < kInf && m > 0) w.x.noalias() += w.J.rightCols(m) * (t * w.d.tail(m));
       w.u.segment(q_eq, qi) -= t * w.r.segment(q_eq, qi);
@@ -437,12 +594,51 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
       if (t2 <= t1) {
         w.in_active[ip] = 1;
         w.add_constraint(static_cast<int>(m_eq) + ip, q_eq);
-        break;
+        return 0;
       }
       w.u[l] = 0.0;
       w.drop_constraint(l);
       s_p = n_p.dot(w.x) - p.b_in[ip];
     }
+  };
+
+  // 2a. Warm start: the hinted rows, in order, each made active when it is violated or binding
+  // at the current iterate (a strictly satisfied row cannot be added: its multiplier would have
+  // to be negative). Any choice of violated candidate is a valid dual step, so this changes the
+  // path, not the optimum; 2b then continues from wherever the hints left the iterate.
+  if (warm != nullptr && m_in > 0 && !hints_done) {
+    for (const int ip : warm->active_in) {
+      if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
+      const double s_p = w.At_in.col(ip).dot(w.x) - p.b_in[ip];
+      const double tol = kFeasibilityTol * (std::abs(p.b_in[ip]) + w.norm_in[ip] * w.x.norm());
+      if (!(s_p <= tol)) continue;  // strictly satisfied (or NaN: left to 2b's checks)
+      if (make_active(ip, s_p, /*skip_if_dependent=*/s_p >= -tol) == 2) return false;
+    }
+  }
+
+  // 2b. Most violated row first, until none is violated.
+  while (m_in > 0 && !bulk_optimal) {
+    w.s_in.noalias() = p.A_in * w.x;
+    w.s_in -= p.b_in;
+    const double x_norm = w.x.norm();
+    if (!std::isfinite(x_norm)) {
+      finish(QpStatus::NumericalError, "the iterate became non-finite");
+      return warm == nullptr;
+    }
+    int ip = -1;
+    double worst = 0.0;
+    for (int i = 0; i < m_in; ++i) {
+      if (w.in_active[i] || w.norm_in[i] == 0.0) continue;
+      const double s = w.s_in[i];
+      if (!(s < -kFeasibilityTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm))) continue;
+      const double v = -s / w.norm_in[i];
+      if (v > worst) {
+        worst = v;
+        ip = i;
+      }
+    }
+    if (ip < 0) break;  // primal feasible: optimal
+    if (make_active(ip, w.s_in[ip], false) == 2) return warm == nullptr;
   }
 
   // ---- Output. Inequality multipliers from u; equality ones from stationarity restricted to
@@ -452,11 +648,14 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
     const int id = w.active[k] - static_cast<int>(m_eq);
     PHD_QP_CHECK(id >= 0 && id < m_in && w.in_active[id] == 1);
     res.lambda_in[id] = std::max(w.u[k], 0.0);
+    res.active_set.push_back(id);
     ++res.active_constraints;
   }
   w.g.noalias() = p.H * w.x;
   res.objective = 0.5 * w.x.dot(w.g) + p.f.dot(w.x);
-  if (q_eq > 0) {
+  if (q_eq > 0 && bulk_optimal) {
+    for (int k = 0; k < q_eq; ++k) res.lambda_eq[w.active[k]] = w.u[k];
+  } else if (q_eq > 0) {
     w.g += p.f;
     if (m_in > 0) w.g.noalias() -= p.A_in.transpose() * res.lambda_in;
     w.r.head(q_eq).noalias() = w.J.leftCols(q_eq).transpose() * w.g;
@@ -485,9 +684,10 @@ void QpSolver::solve(const QpProblem& p, QpResult& res) {
   if (!ok) {
     res.status = QpStatus::NumericalError;
     res.message = "final check failed: the iterate violates the constraints (ill-conditioned data)";
-    return;
+    return warm == nullptr;
   }
   res.status = QpStatus::Optimal;
+  return true;
 }
 
 }  // namespace phd::ctrl
