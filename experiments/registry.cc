@@ -1,5 +1,6 @@
 // The experiment kinds the application knows. Add a kind here when adding a runner.
 #include "experiments/experiment.h"
+#include "experiments/draco_experiment.h"
 #include "experiments/rod_experiment.h"
 
 namespace phd::exp {
@@ -12,6 +13,7 @@ struct Entry {
 
 constexpr Entry kRunners[] = {
     {"rod", &run_rod_experiment},
+    {"draco", &run_draco_experiment},
 };
 
 }  // namespace

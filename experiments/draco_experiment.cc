@@ -1,0 +1,794 @@
+#include "experiments/draco_experiment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include "experiments/analysis.h"
+#include "experiments/output.h"
+#include "physics/dart_model.h"
+#include "physics/draco_robot.h"
+#include "physics/errors.h"
+#include "physics/world.h"
+
+namespace phd::exp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kRadToDeg = 180.0 / M_PI;
+const std::vector<std::string> kLegSuffixes{"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle"};
+
+// [5] per leg joint, or [1] broadcast to all five; each entry in [lo, hi].
+LegValues read_leg(Config& c, const std::string& key, const LegValues& def, double lo, double hi) {
+  LegValues v = c.get_doubles(key, def);
+  if (v.size() == 1) v.assign(5, v[0]);
+  if (v.size() != 5) c.fail(key, "1 or 5 numbers (hip_yaw, hip_roll, hip_pitch, knee, ankle)");
+  for (double x : v) {
+    if (!(x >= lo && x <= hi)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "numbers in [%g, %g]", lo, hi);
+      c.fail(key, buf);
+    }
+  }
+  return v;
+}
+
+DracoController read_controller(Config& c, const std::string& name) {
+  const std::string p = "controller." + name;
+  if (!c.has(p)) c.fail(p, "a [" + p + "] table for the controller listed in cases.controllers");
+  DracoController s;
+  s.name = name;
+  s.acceleration = c.get_choice(p + ".acceleration", {"pd", "phd"}, std::string("pd"));
+  s.acc_k_per_s2 = read_leg(c, p + ".acc_k_per_s2", {100.0}, 0.0, 1e6);
+  if (s.acceleration == "pd") {
+    if (!c.has(p + ".match_to")) s.acc_b_per_s = read_leg(c, p + ".acc_b_per_s", {20.0}, 0.0, 1e5);
+  } else {
+    s.acc_beta = read_leg(c, p + ".acc_beta", {0.6}, 0.0, 0.999);
+    s.acc_n_radps2 = read_leg(c, p + ".acc_n_radps2", {0.0}, 0.0, 1e6);
+    s.acc_d_radps = read_leg(c, p + ".acc_d_radps", {0.01}, 0.0, 1e3);
+  }
+  s.low_level = c.get_choice(p + ".low_level", {"pd", "phd", "mass_dependent"}, std::string("pd"));
+  s.ll_k_Nm_per_rad = read_leg(c, p + ".ll_k_Nm_per_rad", {100.0, 100.0, 100.0, 100.0, 20.0}, 0.0, 1e5);
+  if (s.low_level == "pd") {
+    if (!c.has(p + ".match_to")) s.ll_b_Nms_per_rad = read_leg(c, p + ".ll_b_Nms_per_rad", {10.0, 10.0, 10.0, 10.0, 1.0}, 0.0, 1e4);
+  } else if (s.low_level == "phd") {
+    s.ll_beta = read_leg(c, p + ".ll_beta", {0.6}, 0.0, 0.999);
+    s.ll_n_Nm = read_leg(c, p + ".ll_n_Nm", {0.0}, 0.0, 1e4);
+    s.ll_d_radps = read_leg(c, p + ".ll_d_radps", {0.01}, 0.0, 1e3);
+  } else {
+    s.ll_zeta = c.get_double_in(p + ".ll_zeta", 0.2, 1e-3, 10.0);
+    for (double k : s.ll_k_Nm_per_rad) {
+      if (!(k > 0.0)) c.fail(p + ".ll_k_Nm_per_rad", "numbers > 0 for mass_dependent (K positive definite)");
+    }
+  }
+  if (c.has(p + ".match_to")) {
+    s.match_to = c.get_string(p + ".match_to");
+    if (s.acceleration != "pd" && s.low_level != "pd") {
+      c.fail(p + ".match_to", "no match_to: it syncs PD dampings and this controller has no PD level");
+    }
+  }
+  return s;
+}
+
+std::string mass_label(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", m);
+  return buf;
+}
+
+// Index 0..4 of a DoF within its leg (hip_yaw ... ankle), from its joint name.
+std::vector<int> leg_slot_of_dof(const physics::RobotModel& model) {
+  std::vector<int> slot(model.num_dofs, -1);
+  for (int d = 0; d < model.num_dofs; ++d) {
+    const std::string& name = model.joints[model.dof_joints[d]].name;
+    for (int k = 0; k < 5; ++k) {
+      for (const char* side : {"l_", "r_"}) {
+        if (name == side + kLegSuffixes[k]) slot[d] = k;
+      }
+    }
+    if (slot[d] < 0) throw InputError(model.source_path + ": joint '" + name + "' is not a DRACO leg joint");
+  }
+  return slot;
+}
+
+int dof_of_joint(Config& c, const physics::RobotModel& model, const std::string& key, const std::string& name) {
+  for (int d = 0; d < model.num_dofs; ++d) {
+    if (model.joints[model.dof_joints[d]].name == name) return d;
+  }
+  c.fail(key, "an actuated joint of " + model.source_path + " (no joint '" + name + "')");
+}
+
+// Maps "dyn.qdd_weight: expected ..." from WbcParams::validate to the experiment key.
+[[noreturn]] void fail_wbc(Config& c, const std::string& controller, const std::string& what) {
+  const size_t colon = what.find(": ");
+  const std::string field = colon == std::string::npos ? std::string() : what.substr(0, colon);
+  std::string rest = colon == std::string::npos ? what : what.substr(colon + 2);
+  if (rest.rfind("expected ", 0) == 0) rest = rest.substr(9);
+  static const std::map<std::string, std::string> keys{
+      {"dyn.qdd_weight", "wbc.qdd_weight"},
+      {"dyn.tangential_force_weight", "wbc.tangential_force_weight"},
+      {"dyn.normal_force_weight", "wbc.normal_force_weight"},
+      {"dyn.contact_acceleration_weight", "wbc.contact_acceleration_weight"},
+      {"dyn.friction_coefficient", "wbc.friction_coefficient"},
+      {"dyn.normal_force_max_N", "wbc.normal_force_max_N"},
+      {"dyn.torque_min_Nm", "wbc.torque_min_Nm"},
+      {"dyn.torque_max_Nm", "wbc.torque_max_Nm"},
+      {"kin.singular_value_threshold", "wbc.singular_value_threshold"},
+      {"output_torque_limit_Nm", "wbc.output_torque_limit_Nm"},
+  };
+  auto it = keys.find(field);
+  if (it != keys.end()) c.fail(it->second, rest);
+  c.fail("controller." + controller, "valid whole-body controller parameters (" + what + ")");
+}
+
+}  // namespace
+
+DracoSpec read_draco_spec(Config& c) {
+  DracoSpec s;
+  s.dt_s = c.get_double_in("sim.dt_s", 1e-3, 1e-4, 5e-3);
+  s.duration_s = c.get_double_in("sim.duration_s", 30.0, 1e-2, 3600.0);
+  s.gravity_mps2 = c.get_double_in("sim.gravity_mps2", 9.81, 0.0, 100.0);
+  s.ground_friction = c.get_double_in("sim.ground_friction", 0.7, 0.0, 10.0);
+  s.solver_iterations = static_cast<int>(c.get_int("sim.solver_iterations", 10));
+  if (s.solver_iterations < 1 || s.solver_iterations > 1000) c.fail("sim.solver_iterations", "an integer in [1, 1000]");
+
+  s.urdf_path = resolve_data_path(c, "robot.urdf", c.get_string("robot.urdf", std::string(physics::draco::kUrdfPath)));
+  s.payload_link = c.get_string("robot.payload_link", std::string("torso"));
+  s.knee_rad = c.get_double_in("robot.knee_rad", physics::draco::kNominalKnee_rad, 0.2, 2.1);
+  s.payloads_kg = c.get_doubles("robot.payloads_kg", std::vector<double>{0.0});
+  if (s.payloads_kg.empty()) c.fail("robot.payloads_kg", "at least one payload (kg, 0: nominal)");
+  for (double m : s.payloads_kg) {
+    if (!(m >= 0.0 && m <= 200.0)) c.fail("robot.payloads_kg", "payloads in [0, 200] kg (extra mass on robot.payload_link)");
+  }
+  const auto model = physics::draco::load(s.urdf_path, false);
+  if (model->link_index(s.payload_link) < 0) {
+    c.fail("robot.payload_link", "a link of " + s.urdf_path + " (no link '" + s.payload_link + "')");
+  }
+
+  // [wbc]: weights and limits of the QP, KinWBC, task gains. Weights are checked by WbcParams::validate.
+  ctrl::WbcParams& w = s.wbc_base;
+  w.dyn.qdd_weight = c.get_double("wbc.qdd_weight", 100.0);
+  w.dyn.tangential_force_weight = c.get_double("wbc.tangential_force_weight", 1.0);
+  w.dyn.normal_force_weight = c.get_double("wbc.normal_force_weight", 0.01);
+  w.dyn.contact_acceleration_weight = c.get_double("wbc.contact_acceleration_weight", 1000.0);
+  w.dyn.friction_coefficient = c.get_double("wbc.friction_coefficient", 0.5);
+  w.dyn.normal_force_max_N = c.get_double("wbc.normal_force_max_N", 500.0);
+  w.dyn.torque_min_Nm = c.get_double("wbc.torque_min_Nm", -100.0);
+  w.dyn.torque_max_Nm = c.get_double("wbc.torque_max_Nm", 100.0);
+  w.kin.singular_value_threshold = c.get_double("wbc.singular_value_threshold", 1e-4);
+  const std::string integ = c.get_choice("wbc.q_des_integration", {"from_current", "from_previous"}, std::string("from_current"));
+  w.q_des_integration = integ == "from_current" ? ctrl::QdesIntegration::FromCurrent : ctrl::QdesIntegration::FromPrevious;
+  w.output_torque_limit_Nm = c.get_double_in("wbc.output_torque_limit_Nm", 150.0, 1e-3, 1e4);
+  w.com_gains.kp_per_s2 = c.get_double_in("wbc.com_kp_per_s2", 0.0, 0.0, 1e6);
+  w.com_gains.kd_per_s = c.get_double_in("wbc.com_kd_per_s", 0.0, 0.0, 1e4);
+  w.torso_gains.kp_per_s2 = c.get_double_in("wbc.torso_kp_per_s2", 0.0, 0.0, 1e6);
+  w.torso_gains.kd_per_s = c.get_double_in("wbc.torso_kd_per_s", 0.0, 0.0, 1e4);
+  w.torso_frame = "torso";
+
+  s.disturbance = c.get_choice("disturbance.type", {"none", "sine_push", "torso_pitch_impulse"}, std::string("none"));
+  if (s.disturbance == "sine_push") {
+    s.push_amplitude_N = c.get_double_in("disturbance.amplitude_N", 40.0, 0.0, 1e4);
+    s.push_frequency_hz = c.get_double_in("disturbance.frequency_hz", 1.0, 0.01, 0.1 / s.dt_s);
+    s.push_start_s = c.get_double_in("disturbance.start_s", 1.0, 0.0, s.duration_s);
+    s.push_skip_cycles = static_cast<int>(c.get_int("disturbance.skip_cycles", 2));
+    if (s.push_skip_cycles < 0) c.fail("disturbance.skip_cycles", "an integer >= 0");
+  } else if (s.disturbance == "torso_pitch_impulse") {
+    s.impulse_rad_s = c.get_double_in("disturbance.impulse_rad_s", 0.005, -1.0, 1.0);
+    s.impulse_time_s = c.get_double_in("disturbance.time_s", 1.0, 0.0, s.duration_s);
+    s.impulse_width_s = c.get_double_in("disturbance.width_s", 0.05, s.dt_s, s.duration_s);
+  }
+
+  s.fall_height_drop_m = c.get_double_in("fall.height_drop_m", 0.15, 1e-3, 1.0);
+  s.fall_tilt_deg = c.get_double_in("fall.torso_tilt_deg", 30.0, 0.1, 90.0);
+  s.fall_foot_tilt_deg = c.get_double_in("fall.foot_tilt_deg", 15.0, 0.1, 90.0);
+  s.fall_foot_lift_m = c.get_double_in("fall.foot_lift_m", 0.03, 1e-3, 1.0);
+  s.fall_foot_time_s = c.get_double_in("fall.foot_time_s", 0.2, 0.0, 10.0);
+  s.balance_height_m = c.get_double_in("balance.height_m", 0.03, 0.0, 1.0);
+  s.balance_slip_m = c.get_double_in("balance.slip_m", 0.01, 0.0, 1.0);
+  s.balance_tilt_deg = c.get_double_in("balance.foot_tilt_deg", 2.0, 0.0, 90.0);
+  s.contact_height_m = c.get_double_in("balance.contact_height_m", 0.005, 1e-4, 0.1);
+  s.write_timeseries = c.get_bool("output.timeseries", true);
+  s.decimate = static_cast<int>(c.get_int("output.decimate", 10));
+  if (s.decimate < 1) c.fail("output.decimate", "an integer >= 1");
+
+  // Controllers; PD dampings synced to a PHD controller (see the header).
+  std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
+  if (names.empty()) c.fail("cases.controllers", "at least one controller");
+  for (const std::string& n : names) {
+    for (const auto& o : s.controllers) {
+      if (o.name == n) c.fail("cases.controllers", "distinct names ('" + n + "' twice)");
+    }
+    s.controllers.push_back(read_controller(c, n));
+  }
+  physics::DartRobotModel dart(model, physics::draco::dart_model_options(*model));
+  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad);
+  ctrl::FloatingBaseState st;
+  dart.set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
+  dart.update(st);
+  const std::vector<int> slot = leg_slot_of_dof(*model);
+  LegValues m_jj(5, 0.0);
+  for (int d = 0; d < model->num_dofs; ++d) m_jj[slot[d]] = st.M(6 + d, 6 + d);  // legs are symmetric
+  for (DracoController& k : s.controllers) {
+    if (k.match_to.empty()) continue;
+    const DracoController* t = nullptr;
+    for (const auto& o : s.controllers) {
+      if (o.name == k.match_to) t = &o;
+    }
+    const std::string key = "controller." + k.name + ".match_to";
+    if (t == nullptr) c.fail(key, "the name of a controller listed in cases.controllers");
+    if (k.acceleration == "pd") {
+      if (t->acceleration != "phd") c.fail(key, "a controller with acceleration = \"phd\" (its beta gives PD's kd)");
+      k.acc_b_per_s.resize(5);
+      for (int j = 0; j < 5; ++j) k.acc_b_per_s[j] = 2.0 * (t->acc_beta[j] / M_PI) * std::sqrt(k.acc_k_per_s2[j]);
+    }
+    if (k.low_level == "pd") {
+      if (t->low_level != "phd") c.fail(key, "a controller with low_level = \"phd\" (its beta gives PD's b)");
+      k.ll_b_Nms_per_rad.resize(5);
+      for (int j = 0; j < 5; ++j) {
+        k.ll_b_Nms_per_rad[j] = 2.0 * (t->ll_beta[j] / M_PI) * std::sqrt(k.ll_k_Nm_per_rad[j] * m_jj[j]);
+      }
+    }
+  }
+
+  // Cases: controllers x payloads, complete WbcParams each (validated here: bad weights are input errors).
+  const int n = model->num_dofs;
+  for (const DracoController& k : s.controllers) {
+    ctrl::WbcParams p = s.wbc_base;
+    p.acceleration_law = ctrl::JointLawParams{};
+    p.torque_law = ctrl::JointLawParams{};
+    if (k.acceleration == "pd") {
+      p.acceleration_law.type = ctrl::JointLawType::Pd;
+      for (int d = 0; d < n; ++d) p.acceleration_law.pd.push_back({k.acc_k_per_s2[slot[d]], k.acc_b_per_s[slot[d]]});
+    } else {
+      p.acceleration_law.type = ctrl::JointLawType::Phd;
+      for (int d = 0; d < n; ++d) {
+        const int j = slot[d];
+        p.acceleration_law.phd.push_back({k.acc_k_per_s2[j], k.acc_beta[j], k.acc_n_radps2[j], k.acc_d_radps[j]});
+      }
+    }
+    if (k.low_level == "pd") {
+      p.torque_law.type = ctrl::JointLawType::Pd;
+      for (int d = 0; d < n; ++d) p.torque_law.pd.push_back({k.ll_k_Nm_per_rad[slot[d]], k.ll_b_Nms_per_rad[slot[d]]});
+    } else if (k.low_level == "phd") {
+      p.torque_law.type = ctrl::JointLawType::Phd;
+      for (int d = 0; d < n; ++d) {
+        const int j = slot[d];
+        p.torque_law.phd.push_back({k.ll_k_Nm_per_rad[j], k.ll_beta[j], k.ll_n_Nm[j], k.ll_d_radps[j]});
+      }
+    } else {
+      p.torque_law.type = ctrl::JointLawType::MassDependentDamping;
+      p.torque_law.mdd_zeta = k.ll_zeta;
+      for (int d = 0; d < n; ++d) p.torque_law.pd.push_back({k.ll_k_Nm_per_rad[slot[d]], 0.0});
+    }
+    try {
+      p.validate(n);
+    } catch (const std::invalid_argument& e) {
+      fail_wbc(c, k.name, e.what());
+    }
+    for (double m : s.payloads_kg) {
+      DracoCase dc;
+      dc.controller = k.name;
+      dc.name = k.name + "_p" + mass_label(m) + "kg";
+      dc.payload_kg = m;
+      dc.wbc = p;
+      s.cases.push_back(std::move(dc));
+    }
+  }
+  return s;
+}
+
+namespace {
+
+// Analysis joints, read after the spec (they need the model).
+struct AnalysisJoints {
+  std::vector<std::string> loop_names;
+  std::vector<int> loop_dofs;
+  std::string hip_name, knee_name;
+  int hip_dof = -1, knee_dof = -1;
+};
+
+AnalysisJoints read_analysis(Config& c, const physics::RobotModel& model) {
+  AnalysisJoints a;
+  a.loop_names = c.get_strings("analysis.loop_joints",
+                               std::vector<std::string>{"l_ankle", "r_ankle", "l_knee", "r_knee", "l_hip_pitch",
+                                                        "r_hip_pitch", "l_hip_roll", "r_hip_roll"});
+  for (const std::string& j : a.loop_names) a.loop_dofs.push_back(dof_of_joint(c, model, "analysis.loop_joints", j));
+  a.hip_name = c.get_string("analysis.hip_pitch_joint", std::string("l_hip_pitch"));
+  a.hip_dof = dof_of_joint(c, model, "analysis.hip_pitch_joint", a.hip_name);
+  a.knee_name = c.get_string("analysis.knee_joint", std::string("l_knee"));
+  a.knee_dof = dof_of_joint(c, model, "analysis.knee_joint", a.knee_name);
+  return a;
+}
+
+struct CaseResult {
+  bool fell = false;
+  double fall_time_s = 0.0;
+  std::string fall_reason;
+  double simulated_s = 0.0;
+  int steps = 0;
+  // Full-rate signals for the analysis: [dof][steps].
+  std::vector<std::vector<double>> q, dq, tau_ll;
+  // CSV columns (decimated rows).
+  std::vector<std::string> col_names;
+  std::vector<std::vector<double>> cols;
+  // Balance.
+  double max_torso_height_error_m = 0.0, max_com_error_m = 0.0, max_foot_slip_m = 0.0, max_foot_tilt_deg = 0.0,
+         max_torso_tilt_deg = 0.0, max_abs_tau_Nm = 0.0;
+  long qp_failures = 0;
+  long damping_failures = 0;
+  std::vector<double> solve_time_us;  // wall-clock, diagnostics only
+  double torso_z0 = 0.0, com_z_target = 0.0;
+};
+
+double tilt_deg(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg; }
+
+CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
+                         std::shared_ptr<const physics::RobotModel> nominal, Progress& progress, double progress_lo,
+                         double progress_hi, bool record_csv) {
+  const int n = nominal->num_dofs;
+  const int steps = static_cast<int>(std::lround(spec.duration_s / spec.dt_s));
+  physics::WorldOptions wo;
+  wo.dt_s = spec.dt_s;
+  wo.gravity_mps2 = Eigen::Vector3d(0.0, 0.0, -spec.gravity_mps2);
+  wo.solver_iterations = spec.solver_iterations;
+  wo.ground_plane = true;
+  wo.ground_friction = spec.ground_friction;
+  physics::World world(wo);
+  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*nominal, spec.knee_rad);
+  const Eigen::Isometry3d root0 = physics::draco::standing_root_pose(*nominal, q0);
+  const int body = world.add_body(plant, physics::draco::body_options(*plant, root0));
+  world.set_joint_state(body, q0, Eigen::VectorXd::Zero(n));
+  const int torso_link = plant->link_index("torso");
+  const int lfoot = plant->link_index("l_foot"), rfoot = plant->link_index("r_foot");
+
+  physics::DartModelOptions mo = physics::draco::dart_model_options(*nominal);
+  mo.gravity_mps2 = wo.gravity_mps2;
+  physics::DartRobotModel dart(nominal, mo);  // nominal: the controller does not know the payload
+  ctrl::WholeBodyController wbc(dc.wbc, n);
+  ctrl::FloatingBaseState st;
+  dart.set_state_from_world(world, body);
+  dart.update(st);
+
+  int torso_frame = -1, lf_frame = -1, rf_frame = -1;
+  for (size_t f = 0; f < st.frames.size(); ++f) {
+    if (st.frames[f].name == "torso") torso_frame = static_cast<int>(f);
+    if (st.frames[f].name == "left_foot") lf_frame = static_cast<int>(f);
+    if (st.frames[f].name == "right_foot") rf_frame = static_cast<int>(f);
+  }
+  const int k_contacts = static_cast<int>(st.contacts.size());
+  ctrl::WbcReferences refs;
+  refs.com_position_m = st.com_world_m;
+  const Eigen::Quaterniond torso_q0(st.frames[torso_frame].world_from_frame.linear());
+  refs.torso_orientation = torso_q0;
+  refs.posture_rad = q0;
+
+  CaseResult r;
+  r.torso_z0 = st.frames[torso_frame].world_from_frame.translation().z();
+  r.com_z_target = refs.com_position_m.z();
+  r.q.assign(n, std::vector<double>(steps));
+  r.dq.assign(n, std::vector<double>(steps));
+  r.tau_ll.assign(n, std::vector<double>(steps));
+  r.solve_time_us.reserve(steps);
+
+  // CSV columns.
+  auto col = [&](const std::string& name) {
+    r.col_names.push_back(name);
+    return static_cast<int>(r.col_names.size()) - 1;
+  };
+  const int c_t = col("t_s");
+  const int c_base = col("base_x_m");
+  col("base_y_m"); col("base_z_m"); col("base_qw"); col("base_qx"); col("base_qy"); col("base_qz");
+  const int c_com = col("com_x_m");
+  col("com_y_m"); col("com_z_m");
+  const int c_pitch_ref = col("torso_pitch_ref_rad");
+  const int c_push = col("push_force_z_N");
+  const int c_joint = static_cast<int>(r.col_names.size());
+  for (int d = 0; d < n; ++d) {
+    const std::string& jn = nominal->joints[nominal->dof_joints[d]].name;
+    for (const char* what : {"q_rad", "q_des_rad", "tau_act_Nm", "tau_ll_Nm", "tau_wbc_Nm"}) col(jn + "_" + what);
+  }
+  const int c_force = static_cast<int>(r.col_names.size());
+  for (int p = 0; p < k_contacts; ++p) {
+    for (const char* a : {"fx_N", "fy_N", "fz_N"}) col("qp_" + st.contacts[p].name + "_" + a);
+  }
+  const int c_bullet = col("sim_left_foot_fz_N");
+  col("sim_right_foot_fz_N");
+  const int c_qp = col("qp_status");
+  col("qp_iterations"); col("qp_failures_total");
+  const int c_slip = col("foot_slip_m");
+  col("left_foot_tilt_deg"); col("right_foot_tilt_deg");
+  const int rows = record_csv ? (steps + spec.decimate - 1) / spec.decimate : 0;
+  r.cols.assign(r.col_names.size(), std::vector<double>());
+  for (auto& v : r.cols) v.reserve(rows);
+
+  std::vector<Eigen::Vector2d> anchor(k_contacts);
+  std::vector<bool> anchored(k_contacts, false);
+  double foot_fault_s[2] = {0.0, 0.0};
+  Eigen::VectorXd tau(n), qd(n);
+  const double period_s = 1.0 / spec.push_frequency_hz;
+  const std::string where = "case '" + dc.name + "'";
+
+  int i = 0;
+  for (; i < steps; ++i) {
+    const double t = i * spec.dt_s;
+    try {
+      world.check_state(body);
+    } catch (const SimulationError& e) {
+      throw SimulationError(where + ": " + e.what());
+    }
+    dart.set_state_from_world(world, body);
+    dart.set_time(t);
+    dart.update(st);
+
+    // Disturbances.
+    double pitch_ref = 0.0, push = 0.0;
+    if (spec.disturbance == "torso_pitch_impulse" && t >= spec.impulse_time_s &&
+        t < spec.impulse_time_s + spec.impulse_width_s) {
+      pitch_ref = spec.impulse_rad_s / spec.impulse_width_s;
+    }
+    refs.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0;
+    if (spec.disturbance == "sine_push" && t >= spec.push_start_s) {
+      push = spec.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec.push_start_s) / period_s);
+    }
+
+    const ctrl::WbcOutput& out = wbc.update(st, refs);
+    for (int d = 0; d < n; ++d) {
+      if (!std::isfinite(out.tau_act_Nm[d])) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "%s: controller torque not finite at t = %.3f s, joint '%s'", where.c_str(), t,
+                      nominal->joints[nominal->dof_joints[d]].name.c_str());
+        throw SimulationError(buf);
+      }
+    }
+    tau = out.tau_act_Nm;
+    r.max_abs_tau_Nm = std::max(r.max_abs_tau_Nm, tau.cwiseAbs().maxCoeff());
+    r.qp_failures = out.qp_failures_total;
+    if (out.damping_failed) ++r.damping_failures;
+    r.solve_time_us.push_back(out.qp_solve_time_s * 1e6);
+
+    // Balance metrics.
+    const Eigen::Isometry3d& Xt = st.frames[torso_frame].world_from_frame;
+    const double torso_err = std::abs(Xt.translation().z() - r.torso_z0);
+    r.max_torso_height_error_m = std::max(r.max_torso_height_error_m, torso_err);
+    r.max_com_error_m = std::max(r.max_com_error_m, (st.com_world_m - refs.com_position_m).norm());
+    const double torso_tilt = tilt_deg(Xt.linear());
+    r.max_torso_tilt_deg = std::max(r.max_torso_tilt_deg, torso_tilt);
+    double slip_now = 0.0;
+    double foot_low[2] = {kInf, kInf};
+    for (int p = 0; p < k_contacts; ++p) {
+      const Eigen::Vector3d& x = st.contacts[p].position_world_m;
+      const int foot = st.contacts[p].name.rfind("left", 0) == 0 ? 0 : 1;
+      foot_low[foot] = std::min(foot_low[foot], x.z());
+      if (x.z() < spec.contact_height_m) {
+        if (!anchored[p]) {
+          anchor[p] = x.head<2>();
+          anchored[p] = true;
+        }
+        slip_now = std::max(slip_now, (x.head<2>() - anchor[p]).norm());
+      } else {
+        anchored[p] = false;
+      }
+    }
+    r.max_foot_slip_m = std::max(r.max_foot_slip_m, slip_now);
+    const double ftilt[2] = {tilt_deg(st.frames[lf_frame].world_from_frame.linear()),
+                             tilt_deg(st.frames[rf_frame].world_from_frame.linear())};
+    r.max_foot_tilt_deg = std::max({r.max_foot_tilt_deg, ftilt[0], ftilt[1]});
+
+    // Recording.
+    for (int d = 0; d < n; ++d) {
+      r.q[d][i] = st.q_joints[d];
+      r.dq[d][i] = out.q_des_rad[d] - st.q_joints[d];
+      r.tau_ll[d][i] = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
+    }
+    if (record_csv && i % spec.decimate == 0) {
+      std::vector<double> lf(2, 0.0);
+      for (const physics::ContactInfo& ci : world.contacts(body)) {
+        if (ci.link == lfoot) lf[0] += ci.force_world_N.z();
+        if (ci.link == rfoot) lf[1] += ci.force_world_N.z();
+      }
+      r.cols[c_t].push_back(t);
+      const Eigen::Quaterniond bq(st.world_from_base.linear());
+      const double base[7] = {st.world_from_base.translation().x(), st.world_from_base.translation().y(),
+                              st.world_from_base.translation().z(), bq.w(), bq.x(), bq.y(), bq.z()};
+      for (int k = 0; k < 7; ++k) r.cols[c_base + k].push_back(base[k]);
+      for (int k = 0; k < 3; ++k) r.cols[c_com + k].push_back(st.com_world_m[k]);
+      r.cols[c_pitch_ref].push_back(pitch_ref);
+      r.cols[c_push].push_back(push);
+      for (int d = 0; d < n; ++d) {
+        r.cols[c_joint + 5 * d + 0].push_back(st.q_joints[d]);
+        r.cols[c_joint + 5 * d + 1].push_back(out.q_des_rad[d]);
+        r.cols[c_joint + 5 * d + 2].push_back(out.tau_act_Nm[d]);
+        r.cols[c_joint + 5 * d + 3].push_back(r.tau_ll[d][i]);
+        r.cols[c_joint + 5 * d + 4].push_back(out.tau_wbc_Nm[d]);
+      }
+      for (int p = 0; p < 3 * k_contacts; ++p) r.cols[c_force + p].push_back(out.contact_forces_N[p]);
+      r.cols[c_bullet].push_back(lf[0]);
+      r.cols[c_bullet + 1].push_back(lf[1]);
+      r.cols[c_qp].push_back(static_cast<double>(static_cast<int>(out.qp_status)));
+      r.cols[c_qp + 1].push_back(out.qp_iterations);
+      r.cols[c_qp + 2].push_back(static_cast<double>(out.qp_failures_total));
+      r.cols[c_slip].push_back(slip_now);
+      r.cols[c_slip + 1].push_back(ftilt[0]);
+      r.cols[c_slip + 2].push_back(ftilt[1]);
+    }
+
+    // Fall detection: stop the case, report it.
+    std::string reason;
+    if (Xt.translation().z() < r.torso_z0 - spec.fall_height_drop_m) {
+      reason = "torso height dropped by more than fall.height_drop_m";
+    } else if (torso_tilt > spec.fall_tilt_deg) {
+      reason = "torso tilt beyond fall.torso_tilt_deg";
+    }
+    for (int f = 0; f < 2 && reason.empty(); ++f) {
+      const bool fault = ftilt[f] > spec.fall_foot_tilt_deg || foot_low[f] > spec.fall_foot_lift_m;
+      foot_fault_s[f] = fault ? foot_fault_s[f] + spec.dt_s : 0.0;
+      if (foot_fault_s[f] > spec.fall_foot_time_s) {
+        reason = std::string(f == 0 ? "left" : "right") + " foot lifted or tilted beyond fall limits for longer than fall.foot_time_s";
+      }
+    }
+    if (!reason.empty()) {
+      r.fell = true;
+      r.fall_time_s = t;
+      r.fall_reason = reason;
+      ++i;
+      break;
+    }
+
+    world.set_joint_torques(body, tau);
+    if (push != 0.0) {
+      const Eigen::Vector3d com = world.center_of_mass(body);  // the true (plant) COM
+      world.add_external_force(body, torso_link, Eigen::Vector3d(0.0, 0.0, push),
+                               Eigen::Vector3d(com.x(), com.y(), Xt.translation().z()));
+    }
+    world.step();
+    if ((i & 1023) == 0) {
+      throw_if_interrupted();
+      progress.update(progress_lo + (progress_hi - progress_lo) * i / steps, "case " + dc.name);
+    }
+  }
+  r.steps = i;
+  r.simulated_s = i * spec.dt_s;
+  for (auto& v : r.q) v.resize(i);
+  for (auto& v : r.dq) v.resize(i);
+  for (auto& v : r.tau_ll) v.resize(i);
+  return r;
+}
+
+// Energy of one closed window [b, e) of tau over x (trapezoid, stored spring energy removed), as
+// LoopCycle (the formula of analysis.cc's cycles).
+LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& tau, double k, int b, int e, double f) {
+  LoopCycle c;
+  c.begin = b;
+  c.end = e;
+  c.f_hz = f;
+  double en = 0.0, sum = 0.0, sum2 = 0.0;
+  for (int i = b; i + 1 < e; ++i) {
+    en += 0.5 * (tau[i] + tau[i + 1]) * (x[i + 1] - x[i]);
+    sum += x[i];
+    sum2 += x[i] * x[i];
+  }
+  en -= 0.5 * k * (x[e - 1] * x[e - 1] - x[b] * x[b]);
+  c.energy_J = en;
+  const double count = e - 1 - b, mean = sum / count;
+  c.amplitude_rad = std::sqrt(2.0 * std::max(0.0, sum2 / count - mean * mean));
+  c.zeta = c.amplitude_rad > 0.0 ? en / (2.0 * M_PI * k * c.amplitude_rad * c.amplitude_rad) : 0.0;
+  return c;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+double json_number(double v) { return std::isfinite(v) ? v : 0.0; }
+
+nlohmann::json leg_json(const LegValues& v) { return v.empty() ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
+nlohmann::json controller_json(const DracoController& k) {
+  nlohmann::json j;
+  j["per_leg_joint"] = kLegSuffixes;
+  j["acceleration"] = {{"type", k.acceleration}, {"k_per_s2", leg_json(k.acc_k_per_s2)}};
+  if (k.acceleration == "pd") {
+    j["acceleration"]["kd_per_s"] = leg_json(k.acc_b_per_s);
+  } else {
+    j["acceleration"]["beta"] = leg_json(k.acc_beta);
+    j["acceleration"]["n_radps2"] = leg_json(k.acc_n_radps2);
+    j["acceleration"]["d_radps"] = leg_json(k.acc_d_radps);
+  }
+  j["low_level"] = {{"type", k.low_level}, {"k_Nm_per_rad", leg_json(k.ll_k_Nm_per_rad)}};
+  if (k.low_level == "pd") {
+    j["low_level"]["b_Nms_per_rad"] = leg_json(k.ll_b_Nms_per_rad);
+  } else if (k.low_level == "phd") {
+    j["low_level"]["beta"] = leg_json(k.ll_beta);
+    j["low_level"]["n_Nm"] = leg_json(k.ll_n_Nm);
+    j["low_level"]["d_radps"] = leg_json(k.ll_d_radps);
+  } else {
+    j["low_level"]["zeta"] = k.ll_zeta;
+  }
+  if (!k.match_to.empty()) j["pd_damping_matched_to"] = k.match_to;
+  return j;
+}
+
+}  // namespace
+
+void run_draco_experiment(RunContext& ctx) {
+  Config& config = ctx.config;
+  DracoSpec spec = read_draco_spec(config);
+  const auto nominal = physics::draco::load(spec.urdf_path, false);
+  const AnalysisJoints aj = read_analysis(config, *nominal);
+  config.check_unknown_keys();
+
+  std::map<double, std::shared_ptr<const physics::RobotModel>> plants;
+  for (double m : spec.payloads_kg) {
+    if (plants.count(m)) continue;
+    if (m == 0.0) {
+      plants[m] = nominal;
+      continue;
+    }
+    physics::UrdfLoadOptions opt;
+    opt.load_meshes = false;
+    const int li = nominal->link_index(spec.payload_link);
+    opt.link_mass_kg[spec.payload_link] = nominal->links[li].inertial.mass_kg + m;
+    plants[m] = std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
+  }
+
+  const bool record_csv = ctx.out != nullptr && spec.write_timeseries;
+  nlohmann::json cases = nlohmann::json::array();
+  const int nc = static_cast<int>(spec.cases.size());
+  for (int ci = 0; ci < nc; ++ci) {
+    const DracoCase& dc = spec.cases[ci];
+    const DracoController* ctrl_spec = nullptr;
+    for (const auto& k : spec.controllers) {
+      if (k.name == dc.controller) ctrl_spec = &k;
+    }
+    CaseResult r = simulate_case(spec, dc, plants[dc.payload_kg], nominal, ctx.progress,
+                                 static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+    nlohmann::json j;
+    j["name"] = dc.name;
+    j["controller"] = dc.controller;
+    j["acceleration_law"] = ctrl_spec->acceleration;
+    j["low_level_law"] = ctrl_spec->low_level;
+    j["law"] = controller_json(*ctrl_spec);
+    j["payload_kg"] = dc.payload_kg;
+    j["payload_link"] = spec.payload_link;
+    j["payload_known_to_controller"] = false;
+    j["fell"] = r.fell;
+    j["fall_time_s"] = r.fell ? nlohmann::json(r.fall_time_s) : nlohmann::json(nullptr);
+    j["fall_reason"] = r.fall_reason;
+    j["simulated_s"] = r.simulated_s;
+
+    // Balance.
+    const bool ok = !r.fell && r.max_torso_height_error_m <= spec.balance_height_m &&
+                    r.max_foot_slip_m <= spec.balance_slip_m && r.max_foot_tilt_deg <= spec.balance_tilt_deg &&
+                    r.qp_failures == 0;
+    j["balance"] = {{"max_torso_height_error_m", r.max_torso_height_error_m},
+                    {"max_com_error_m", r.max_com_error_m},
+                    {"max_foot_slip_m", r.max_foot_slip_m},
+                    {"max_foot_tilt_deg", r.max_foot_tilt_deg},
+                    {"max_torso_tilt_deg", r.max_torso_tilt_deg},
+                    {"max_abs_torque_Nm", r.max_abs_tau_Nm},
+                    {"qp_failures", r.qp_failures},
+                    {"damping_matrix_failures", r.damping_failures},
+                    {"torso_height_target_m", r.torso_z0},
+                    {"com_height_target_m", r.com_z_target},
+                    {"criteria", {{"height_m", spec.balance_height_m},
+                                  {"slip_m", spec.balance_slip_m},
+                                  {"foot_tilt_deg", spec.balance_tilt_deg}}},
+                    {"ok", ok}};
+    j["qp"] = {{"failures", r.qp_failures},
+               {"solve_time_wall_clock_us", {{"median", median(r.solve_time_us)},
+                                             {"max", r.solve_time_us.empty() ? 0.0 : *std::max_element(
+                                                                                       r.solve_time_us.begin(),
+                                                                                       r.solve_time_us.end())}}},
+               {"note", "solve times are wall-clock diagnostics: they differ from run to run"}};
+
+    // Impulse (Fig. 7).
+    j["overshoot_hip_pitch"] = nullptr;
+    j["overshoot_knee"] = nullptr;
+    if (spec.disturbance == "torso_pitch_impulse") {
+      const int i0 = std::min(r.steps - 1, static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s)));
+      nlohmann::json imp = nlohmann::json::object();
+      for (const auto& [name, d] : {std::pair{aj.hip_name, aj.hip_dof}, std::pair{aj.knee_name, aj.knee_dof}}) {
+        if (i0 < 0) break;
+        const ImpulseMetrics m = impulse_metrics(r.q[d], spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
+        imp[name] = {{"baseline_rad", r.q[d][i0]},
+                     {"peak_rad", m.peak},
+                     {"peak_time_s", m.peak_time_s},
+                     {"overshoot", m.overshoot},
+                     {"settling_time_s", m.settling_time_s}};
+      }
+      j["impulse"] = imp;
+      if (i0 >= 0) {
+        j["overshoot_hip_pitch"] = imp[aj.hip_name]["overshoot"];
+        j["overshoot_knee"] = imp[aj.knee_name]["overshoot"];
+      }
+    }
+
+    // Loops of the low level (Fig. 8): one window per push period after the skipped cycles.
+    nlohmann::json loops = nlohmann::json::object();
+    if (spec.disturbance == "sine_push") {
+      const int per = static_cast<int>(std::lround(1.0 / (spec.push_frequency_hz * spec.dt_s)));
+      const int first = static_cast<int>(std::lround(spec.push_start_s / spec.dt_s)) + spec.push_skip_cycles * per;
+      std::vector<double> lt, ldof;
+      std::vector<std::vector<double>> ldq(aj.loop_dofs.size()), ltau(aj.loop_dofs.size());
+      for (size_t a = 0; a < aj.loop_dofs.size(); ++a) {
+        const int d = aj.loop_dofs[a];
+        const int slot = leg_slot_of_dof(*nominal)[d];
+        const double k = ctrl_spec->ll_k_Nm_per_rad[slot];
+        double e_sum = 0.0, amp_sum = 0.0, z_sum = 0.0, bias_sum = 0.0;
+        int cycles = 0;
+        for (int b = first; b + per <= r.steps; b += per) {
+          const LoopCycle cy = window_cycle(r.dq[d], r.tau_ll[d], k, b, b + per + 1 <= r.steps ? b + per + 1 : b + per,
+                                            spec.push_frequency_hz);
+          e_sum += cy.energy_J;
+          amp_sum += cy.amplitude_rad;
+          z_sum += cy.zeta;
+          double bias = 0.0;
+          for (int i = b; i < b + per; ++i) bias += r.tau_ll[d][i];
+          bias_sum += bias / per;
+          ++cycles;
+        }
+        loops[aj.loop_names[a]] = {{"cycles", cycles},
+                                   {"energy_per_cycle_J", cycles ? e_sum / cycles : 0.0},
+                                   {"amplitude_rad", cycles ? amp_sum / cycles : 0.0},
+                                   {"zeta_loop", cycles ? json_number(z_sum / cycles) : 0.0},
+                                   {"mean_torque_Nm", cycles ? bias_sum / cycles : 0.0}};
+        // The last full cycle of each joint, for the Fig. 8 plot.
+        const int last_b = r.steps >= first + per ? first + ((r.steps - first) / per - 1) * per : -1;
+        if (last_b >= 0) {
+          for (int i = last_b; i < last_b + per; ++i) {
+            if (a == 0) lt.push_back(i * spec.dt_s);
+            ldq[a].push_back(r.dq[d][i]);
+            ltau[a].push_back(r.tau_ll[d][i]);
+          }
+        }
+      }
+      if (ctx.out && !lt.empty()) {
+        CsvTable csv;
+        csv.add("t_s", lt);
+        for (size_t a = 0; a < aj.loop_dofs.size(); ++a) {
+          csv.add(aj.loop_names[a] + "_dq_rad", ldq[a]);
+          csv.add(aj.loop_names[a] + "_tau_ll_Nm", ltau[a]);
+        }
+        ctx.out->write_csv(dc.name + "/loops.csv", csv);
+      }
+    }
+    j["loops"] = loops;
+    nlohmann::json energy = nlohmann::json::object();
+    for (auto it = loops.begin(); it != loops.end(); ++it) energy[it.key()] = it.value()["energy_per_cycle_J"];
+    j["loop_energy_J"] = energy;
+    cases.push_back(j);
+
+    if (record_csv) {
+      CsvTable csv;
+      for (size_t k = 0; k < r.cols.size(); ++k) csv.add(r.col_names[k], r.cols[k]);
+      ctx.out->write_csv(dc.name + "/timeseries.csv", csv);
+    }
+  }
+  ctx.summary["cases"] = cases;
+  ctx.summary["disturbance"] = spec.disturbance;
+
+  // Fig. 7 comparison: overshoot of each controller relative to the first one, per payload.
+  if (spec.disturbance == "torso_pitch_impulse" && spec.controllers.size() >= 2) {
+    nlohmann::json cmp = nlohmann::json::array();
+    for (double m : spec.payloads_kg) {
+      nlohmann::json row = {{"payload_kg", m}};
+      for (const auto& c : cases) {
+        if (c["payload_kg"].get<double>() != m) continue;
+        row[c["controller"].get<std::string>()] = {{"overshoot_hip_pitch", c["overshoot_hip_pitch"]},
+                                                   {"overshoot_knee", c["overshoot_knee"]},
+                                                   {"fell", c["fell"]}};
+      }
+      cmp.push_back(row);
+    }
+    ctx.summary["overshoot_by_payload"] = cmp;
+  }
+}
+
+}  // namespace phd::exp

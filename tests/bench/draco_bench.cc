@@ -1,0 +1,96 @@
+// DRACO whole-body control: cost of one controller tick (DartRobotModel::set_state_from_world + update,
+// then WholeBodyController::update: KinWBC, eq. 21/23, the QP of eq. 15-22, the low level of eq. 25)
+// and the real-time factor of the shipped draco_stand experiment (Bullet + model + controller at 1 kHz).
+//   build/bin/phdlab_bench --benchmark_filter=DracoWbc
+// The tick is timed at the standing state (the robot settled for 0.5 s under the same controller), so
+// the QP's active set is the one it has while balancing.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <memory>
+
+#include "controllers/whole_body_controller.h"
+#include "experiments/config.h"
+#include "experiments/draco_experiment.h"
+#include "experiments/experiment.h"
+#include "physics/dart_model.h"
+#include "physics/draco_robot.h"
+#include "physics/world.h"
+
+namespace phd::exp {
+namespace {
+
+// WbcParams of a shipped draco_stand controller, as the experiment builds them.
+ctrl::WbcParams stand_params(const std::string& controller) {
+  Config c = Config::load_file(resolve_experiment("draco_stand"));
+  c.get_string("name");
+  const DracoSpec spec = read_draco_spec(c);
+  for (const DracoCase& dc : spec.cases) {
+    if (dc.controller == controller) return dc.wbc;
+  }
+  throw std::runtime_error("no controller " + controller);
+}
+
+void BM_DracoWbcTick(benchmark::State& state, const std::string& controller) {
+  namespace dr = physics::draco;
+  auto model = dr::load(std::string(PHDLAB_SOURCE_DATA_DIR) + "/" + dr::kUrdfPath, false);
+  const Eigen::VectorXd q0 = dr::nominal_joint_positions(*model);
+  physics::World world({.dt_s = 1e-3, .solver_iterations = 10, .ground_plane = true, .ground_friction = 0.7});
+  const int body = world.add_body(model, dr::body_options(*model, dr::standing_root_pose(*model, q0)));
+  world.set_joint_state(body, q0, Eigen::VectorXd::Zero(model->num_dofs));
+  physics::DartRobotModel dart(model, dr::dart_model_options(*model));
+  ctrl::WholeBodyController wbc(stand_params(controller), model->num_dofs);
+  ctrl::FloatingBaseState st;
+  dart.set_state_from_world(world, body);
+  dart.update(st);
+  ctrl::WbcReferences refs;
+  refs.com_position_m = st.com_world_m;
+  refs.torso_orientation = Eigen::Quaterniond(st.frames[0].world_from_frame.linear());
+  refs.posture_rad = q0;
+  for (int i = 0; i < 500; ++i) {  // settle
+    dart.set_state_from_world(world, body);
+    dart.update(st);
+    world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
+    world.step();
+  }
+  double qp_s = 0.0;
+  for (auto _ : state) {
+    dart.set_state_from_world(world, body);
+    dart.update(st);
+    const ctrl::WbcOutput& out = wbc.update(st, refs);
+    qp_s += out.qp_solve_time_s;
+    benchmark::DoNotOptimize(out.tau_act_Nm.data());
+  }
+  state.counters["qp_us"] = benchmark::Counter(qp_s * 1e6 / state.iterations());
+  state.counters["qp_failures"] = static_cast<double>(wbc.output().qp_failures_total);
+}
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd, std::string("pd_pd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd, std::string("phd_phd"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd, std::string("pd_mdd"))->Unit(benchmark::kMicrosecond);
+
+// Real-time factor of draco_stand (one controller, 5 s of simulated time, no outputs written).
+void BM_DracoWbcStandRealTime(benchmark::State& state, const std::string& controller) {
+  RunOptions opt;
+  opt.progress = false;
+  opt.write_outputs = false;
+  const double sim_s = 5.0;
+  opt.overrides = {"sim.duration_s=" + std::to_string(sim_s), "cases.controllers=[\"" + controller + "\"]"};
+  double wall = 0.0;
+  int runs = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    RunOutcome r = run_experiment("draco_stand", opt);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    runs += static_cast<int>(r.summary["cases"].size());
+    benchmark::DoNotOptimize(r.summary);
+  }
+  state.counters["real_time_factor"] = runs * sim_s / wall;
+  state.counters["us_per_tick"] = wall / (runs * sim_s / 1e-3) * 1e6;
+}
+BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, phd_phd, std::string("phd_phd"))
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, pd_mdd, std::string("pd_mdd"))
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+}  // namespace phd::exp
