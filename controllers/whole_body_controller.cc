@@ -209,6 +209,12 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
   out_.qdd_wbc = out_.qdd_des;
   out_.qdd_wbc.tail(n_) += spring_;
   out_.qdd_wbc.tail(n_) += damping_;
+  if (params_.contact_consistent_base_feedback && k > 0) {
+    fb_ = spring_ + damping_;
+    rhs_.noalias() = -Jc_.rightCols(n_) * fb_;
+    base_qr_.compute(Jc_.leftCols<6>());
+    out_.qdd_wbc.head<6>() += base_qr_.solve(rhs_);
+  }
 
   // 3. DynWBC.
   const DynWbcResult& d = dyn_.solve(s, out_.qdd_wbc);

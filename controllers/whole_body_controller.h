@@ -52,6 +52,11 @@ struct WbcParams {
   std::string torso_frame;  // name in FloatingBaseState::frames; empty: the floating base itself
   TaskGains com_gains, torso_gains, posture_gains;
   QdesIntegration q_des_integration = QdesIntegration::FromCurrent;
+  // Give the floating-base rows of qdd_WBC the base acceleration that keeps the contact points still
+  // under the joint feedback (least squares: J_c,base a_b = -J_c,joints (spring + damping)), so that the
+  // QP does not have to relax the joint feedback against the contact-acceleration cost. Off: the base
+  // rows are KinWBC's qdd_des unchanged (the default).
+  bool contact_consistent_base_feedback = false;
   DynWbcParams dyn;
   JointLawParams acceleration_law;  // eq. 21 (pd) or 23 (phd), acceleration units
   JointLawParams torque_law;        // eq. 25: pd, phd or mass_dependent_damping, torque units
@@ -119,7 +124,8 @@ class WholeBodyController {
   KinWbcResult kin_out_;
   WbcOutput out_;
   Eigen::MatrixXd Jc_, Je_, K_;
-  Eigen::VectorXd Jc_dot_qdot_, dq0_, dq_, dqd_, spring_, damping_;
+  Eigen::VectorXd Jc_dot_qdot_, dq0_, dq_, dqd_, spring_, damping_, fb_, rhs_;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> base_qr_;
   Eigen::Isometry3d base_target_ = Eigen::Isometry3d::Identity();  // world_from_base target (FromPrevious)
   bool have_prev_ = false;
 };

@@ -159,9 +159,11 @@ DracoSpec read_draco_spec(Config& c) {
   w.dyn.normal_force_max_N = c.get_double("wbc.normal_force_max_N", 500.0);
   w.dyn.torque_min_Nm = c.get_double("wbc.torque_min_Nm", -100.0);
   w.dyn.torque_max_Nm = c.get_double("wbc.torque_max_Nm", 100.0);
+  w.dyn.eliminate_contact_accelerations = c.get_bool("wbc.eliminate_contact_accelerations", true);
   w.kin.singular_value_threshold = c.get_double("wbc.singular_value_threshold", 1e-4);
   const std::string integ = c.get_choice("wbc.q_des_integration", {"from_current", "from_previous"}, std::string("from_current"));
   w.q_des_integration = integ == "from_current" ? ctrl::QdesIntegration::FromCurrent : ctrl::QdesIntegration::FromPrevious;
+  w.contact_consistent_base_feedback = c.get_bool("wbc.contact_consistent_base_feedback", true);
   w.output_torque_limit_Nm = c.get_double_in("wbc.output_torque_limit_Nm", 150.0, 1e-3, 1e4);
   w.com_gains.kp_per_s2 = c.get_double_in("wbc.com_kp_per_s2", 0.0, 0.0, 1e6);
   w.com_gains.kd_per_s = c.get_double_in("wbc.com_kd_per_s", 0.0, 0.0, 1e4);
@@ -198,12 +200,18 @@ DracoSpec read_draco_spec(Config& c) {
   // Controllers; PD dampings synced to a PHD controller (see the header).
   std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
   if (names.empty()) c.fail("cases.controllers", "at least one controller");
-  for (const std::string& n : names) {
-    for (const auto& o : s.controllers) {
-      if (o.name == n) c.fail("cases.controllers", "distinct names ('" + n + "' twice)");
+  for (size_t a = 0; a < names.size(); ++a) {
+    for (size_t b = 0; b < a; ++b) {
+      if (names[a] == names[b]) c.fail("cases.controllers", "distinct names ('" + names[a] + "' twice)");
     }
-    s.controllers.push_back(read_controller(c, n));
   }
+  // Every [controller.*] table is read (a subset can be selected with cases.controllers, and match_to
+  // may name a controller that is not run); the listed ones first, in their order.
+  std::vector<std::string> all = names;
+  for (const std::string& n : c.table_keys("controller")) {
+    if (std::find(all.begin(), all.end(), n) == all.end()) all.push_back(n);
+  }
+  for (const std::string& n : all) s.controllers.push_back(read_controller(c, n));
   physics::DartRobotModel dart(model, physics::draco::dart_model_options(*model));
   const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad);
   ctrl::FloatingBaseState st;
@@ -237,6 +245,7 @@ DracoSpec read_draco_spec(Config& c) {
   // Cases: controllers x payloads, complete WbcParams each (validated here: bad weights are input errors).
   const int n = model->num_dofs;
   for (const DracoController& k : s.controllers) {
+    if (std::find(names.begin(), names.end(), k.name) == names.end()) continue;
     ctrl::WbcParams p = s.wbc_base;
     p.acceleration_law = ctrl::JointLawParams{};
     p.torque_law = ctrl::JointLawParams{};
