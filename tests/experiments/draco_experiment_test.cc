@@ -38,6 +38,11 @@ TEST(DracoExperiment, ShortStandBalancesEveryFlavour) {
   expect_balanced(run_experiment("draco_stand", quiet({"sim.duration_s=4"})).summary);
 }
 
+// The shipped 30 s stand, once.
+TEST(DracoExperiment, DefaultThirtySecondStandBalancesEveryFlavour) {
+  expect_balanced(run_experiment("draco_stand", quiet()).summary);
+}
+
 TEST(DracoExperiment, ShortPushAtTheDefaultAmplitudeBalancesEveryFlavour) {
   const nlohmann::json s = run_experiment("draco_sine_push", quiet({"sim.duration_s=5"})).summary;
   expect_balanced(s);
@@ -65,7 +70,7 @@ TEST(DracoExperiment, AHardPushMakesTheRobotFallAndTheRunReportsIt) {
 
 void expect_input_error(const std::string& experiment, const std::string& override_kv, const std::string& key) {
   try {
-    run_experiment(experiment, quiet({override_kv, "sim.duration_s=0.1"}));
+    run_experiment(experiment, quiet({override_kv}));
     ADD_FAILURE() << "no InputError for " << override_kv;
   } catch (const InputError& e) {
     const std::string msg = e.what();
