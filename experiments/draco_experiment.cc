@@ -67,6 +67,7 @@ DracoController read_controller(Config& c, const std::string& name) {
   }
   if (c.has(p + ".match_to")) {
     s.match_to = c.get_string(p + ".match_to");
+    s.match_by = c.get_choice(p + ".match_by", {"inertia", "impulse_overshoot"}, std::string("inertia"));
     if (s.acceleration != "pd" && s.low_level != "pd") {
       c.fail(p + ".match_to", "no match_to: it syncs PD dampings and this controller has no PD level");
     }
@@ -182,6 +183,7 @@ DracoSpec read_draco_spec(Config& c) {
     s.impulse_rad_s = c.get_double_in("disturbance.impulse_rad_s", 0.005, -1.0, 1.0);
     s.impulse_time_s = c.get_double_in("disturbance.time_s", 1.0, 0.0, s.duration_s);
     s.impulse_width_s = c.get_double_in("disturbance.width_s", 0.05, s.dt_s, s.duration_s);
+    s.impulse_detrend_s = c.get_double_in("disturbance.detrend_s", 0.5, 0.0, s.impulse_time_s);
   }
 
   s.fall_height_drop_m = c.get_double_in("fall.height_drop_m", 0.15, 1e-3, 1.0);
@@ -228,6 +230,14 @@ DracoSpec read_draco_spec(Config& c) {
     }
     const std::string key = "controller." + k.name + ".match_to";
     if (t == nullptr) c.fail(key, "the name of a controller listed in cases.controllers");
+    if (k.match_by == "impulse_overshoot") {
+      if (s.disturbance != "torso_pitch_impulse") {
+        c.fail("controller." + k.name + ".match_by", "\"inertia\" (\"impulse_overshoot\" needs disturbance.type = \"torso_pitch_impulse\")");
+      }
+      if (std::find(names.begin(), names.end(), k.match_to) == names.end()) {
+        c.fail(key, "a controller listed in cases.controllers (match_by = \"impulse_overshoot\" runs it first)");
+      }
+    }
     if (k.acceleration == "pd") {
       if (t->acceleration != "phd") c.fail(key, "a controller with acceleration = \"phd\" (its beta gives PD's kd)");
       k.acc_b_per_s.resize(5);
@@ -588,6 +598,43 @@ LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& 
   return c;
 }
 
+// impulse_metrics of joint d about a baseline that continues the drift fitted (least squares line) over
+// [t_impulse - detrend_s, t_impulse]: the creep of an unknown payload's slow sag is not the response.
+ImpulseMetrics impulse_of(const DracoSpec& spec, const CaseResult& r, int d, double* slope_out = nullptr) {
+  const int i0 = static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s));
+  if (i0 >= r.steps) return {};
+  const int w = static_cast<int>(std::lround(spec.impulse_detrend_s / spec.dt_s));
+  double slope = 0.0;
+  if (w >= 2) {
+    double st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+    for (int i = i0 - w; i <= i0; ++i) {
+      const double t = (i - i0) * spec.dt_s, y = r.q[d][i];
+      st += t;
+      sy += y;
+      stt += t * t;
+      sty += t * y;
+    }
+    const double n = w + 1;
+    slope = (n * sty - st * sy) / (n * stt - st * st);
+  }
+  std::vector<double> y(r.q[d].begin(), r.q[d].end());
+  for (int i = i0; i < r.steps; ++i) y[i] -= slope * (i - i0) * spec.dt_s;
+  if (slope_out) *slope_out = slope;
+  return impulse_metrics(y, spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
+}
+
+// The case with its PD dampings (acceleration kd and low-level b) multiplied by s.
+DracoCase with_damping_scale(const DracoCase& dc, double s) {
+  DracoCase out = dc;
+  if (out.wbc.acceleration_law.type == ctrl::JointLawType::Pd) {
+    for (auto& p : out.wbc.acceleration_law.pd) p.b_Nms_per_rad *= s;
+  }
+  if (out.wbc.torque_law.type == ctrl::JointLawType::Pd) {
+    for (auto& p : out.wbc.torque_law.pd) p.b_Nms_per_rad *= s;
+  }
+  return out;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const size_t m = v.size() / 2;
@@ -620,7 +667,11 @@ nlohmann::json controller_json(const DracoController& k) {
   } else {
     j["low_level"]["zeta"] = k.ll_zeta;
   }
-  if (!k.match_to.empty()) j["pd_damping_matched_to"] = k.match_to;
+  if (!k.match_to.empty()) {
+    j["pd_damping_matched_to"] = k.match_to;
+    j["pd_damping_match_by"] = k.match_by;
+    j["pd_damping_scale"] = k.damping_scale;  // the dampings listed are the inertia match; times this scale
+  }
   return j;
 }
 
@@ -648,16 +699,57 @@ void run_draco_experiment(RunContext& ctx) {
   }
 
   const bool record_csv = ctx.out != nullptr && spec.write_timeseries;
-  nlohmann::json cases = nlohmann::json::array();
   const int nc = static_cast<int>(spec.cases.size());
+  auto controller_of = [&](const DracoCase& dc) -> DracoController& {
+    for (auto& k : spec.controllers) {
+      if (k.name == dc.controller) return k;
+    }
+    throw std::logic_error("draco: case without controller");
+  };
+  // Fixed laws first; PD "impulse_overshoot" matches then search their damping scale on the first payload.
+  std::vector<CaseResult> results(nc);
+  for (int ci = 0; ci < nc; ++ci) {
+    if (controller_of(spec.cases[ci]).match_by == "impulse_overshoot") continue;
+    results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+  }
+  for (int ci = 0; ci < nc; ++ci) {
+    DracoController& k = controller_of(spec.cases[ci]);
+    if (k.match_by != "impulse_overshoot") continue;
+    if (spec.cases[ci].payload_kg == spec.payloads_kg.front()) {
+      int target = -1;
+      for (int cj = 0; cj < nc; ++cj) {
+        if (spec.cases[cj].controller == k.match_to && spec.cases[cj].payload_kg == spec.payloads_kg.front()) target = cj;
+      }
+      if (target < 0) throw std::logic_error("draco: match target missing");
+      const double want = impulse_of(spec, results[target], aj.hip_dof).overshoot;
+      DracoSpec short_spec = spec;  // the search only needs the response to the impulse
+      short_spec.duration_s = std::min(spec.duration_s, spec.impulse_time_s + 2.0);
+      double lo = std::log(0.02), hi = std::log(5.0);  // overshoot falls as the damping scale grows
+      for (int it = 0; it < 12; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        const CaseResult tr = simulate_case(short_spec, with_damping_scale(spec.cases[ci], std::exp(mid)),
+                                            plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
+                                            static_cast<double>(ci) / nc, static_cast<double>(ci) / nc, false);
+        const double got = tr.fell ? kInf : impulse_of(short_spec, tr, aj.hip_dof).overshoot;
+        (got > want ? lo : hi) = mid;
+      }
+      k.damping_scale = std::exp(0.5 * (lo + hi));
+    }
+  }
+  for (int ci = 0; ci < nc; ++ci) {
+    const DracoController& k = controller_of(spec.cases[ci]);
+    if (k.match_by != "impulse_overshoot") continue;
+    spec.cases[ci] = with_damping_scale(spec.cases[ci], k.damping_scale);
+    results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+  }
+
+  nlohmann::json cases = nlohmann::json::array();
   for (int ci = 0; ci < nc; ++ci) {
     const DracoCase& dc = spec.cases[ci];
-    const DracoController* ctrl_spec = nullptr;
-    for (const auto& k : spec.controllers) {
-      if (k.name == dc.controller) ctrl_spec = &k;
-    }
-    CaseResult r = simulate_case(spec, dc, plants[dc.payload_kg], nominal, ctx.progress,
-                                 static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+    const DracoController* ctrl_spec = &controller_of(dc);
+    CaseResult& r = results[ci];
     nlohmann::json j;
     j["name"] = dc.name;
     j["controller"] = dc.controller;
@@ -701,19 +793,21 @@ void run_draco_experiment(RunContext& ctx) {
     j["overshoot_hip_pitch"] = nullptr;
     j["overshoot_knee"] = nullptr;
     if (spec.disturbance == "torso_pitch_impulse") {
-      const int i0 = std::min(r.steps - 1, static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s)));
+      const int i0 = static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s));
       nlohmann::json imp = nlohmann::json::object();
       for (const auto& [name, d] : {std::pair{aj.hip_name, aj.hip_dof}, std::pair{aj.knee_name, aj.knee_dof}}) {
-        if (i0 < 0) break;
-        const ImpulseMetrics m = impulse_metrics(r.q[d], spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
+        if (i0 >= r.steps) break;
+        double slope = 0.0;
+        const ImpulseMetrics m = impulse_of(spec, r, d, &slope);
         imp[name] = {{"baseline_rad", r.q[d][i0]},
+                     {"baseline_drift_radps", slope},
                      {"peak_rad", m.peak},
                      {"peak_time_s", m.peak_time_s},
                      {"overshoot", m.overshoot},
                      {"settling_time_s", m.settling_time_s}};
       }
       j["impulse"] = imp;
-      if (i0 >= 0) {
+      if (i0 < r.steps) {
         j["overshoot_hip_pitch"] = imp[aj.hip_name]["overshoot"];
         j["overshoot_knee"] = imp[aj.knee_name]["overshoot"];
       }

@@ -49,6 +49,11 @@ struct DracoController {
   LegValues ll_beta, ll_n_Nm, ll_d_radps;
   double ll_zeta = 0.2;                  // mass_dependent: damping ratio of eq. 6
   std::string match_to;                  // PD dampings synced to this PHD controller (empty: as given)
+  // "inertia": zeta = beta/pi at M_jj(q0) (see top); "impulse_overshoot": those dampings times one common
+  // scale s, found by bisection so that this PD's hip-pitch impulse overshoot at the first payload equals
+  // the match_to controller's (the "equivalent overshoot" of Fig. 7 a-b), torso_pitch_impulse only.
+  std::string match_by = "inertia";
+  double damping_scale = 1.0;            // s (1 for "inertia")
 };
 
 struct DracoCase {
@@ -77,6 +82,7 @@ struct DracoSpec {
   double push_amplitude_N = 0.0, push_frequency_hz = 1.0, push_start_s = 1.0;
   int push_skip_cycles = 2;           // cycles left out of the loop energy (transient)
   double impulse_rad_s = 0.0, impulse_time_s = 1.0, impulse_width_s = 0.05;
+  double impulse_detrend_s = 0.5;     // the baseline's drift is fitted over this window before the impulse
   // [fall]
   double fall_height_drop_m = 0.15;   // torso origin below its initial height by this much
   double fall_tilt_deg = 30.0;        // torso tilt from the vertical
