@@ -183,7 +183,8 @@ DracoSpec read_draco_spec(Config& c) {
     s.impulse_rad_s = c.get_double_in("disturbance.impulse_rad_s", 0.005, -1.0, 1.0);
     s.impulse_time_s = c.get_double_in("disturbance.time_s", 1.0, 0.0, s.duration_s);
     s.impulse_width_s = c.get_double_in("disturbance.width_s", 0.05, s.dt_s, s.duration_s);
-    s.impulse_detrend_s = c.get_double_in("disturbance.detrend_s", 0.5, 0.0, s.impulse_time_s);
+    s.impulse_detrend_s = c.get_double_in("disturbance.detrend_s", 0.5, 0.0, 3600.0);  // clipped to time_s
+    s.impulse_reference = c.get_bool("disturbance.reference_run", true);
   }
 
   s.fall_height_drop_m = c.get_double_in("fall.height_drop_m", 0.15, 1e-3, 1.0);
@@ -223,7 +224,7 @@ DracoSpec read_draco_spec(Config& c) {
   LegValues m_jj(5, 0.0);
   for (int d = 0; d < model->num_dofs; ++d) m_jj[slot[d]] = st.M(6 + d, 6 + d);  // legs are symmetric
   for (DracoController& k : s.controllers) {
-    if (k.match_to.empty()) continue;
+    if (k.match_to.empty() || std::find(names.begin(), names.end(), k.name) == names.end()) continue;
     const DracoController* t = nullptr;
     for (const auto& o : s.controllers) {
       if (o.name == k.match_to) t = &o;
@@ -600,10 +601,21 @@ LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& 
 
 // impulse_metrics of joint d about a baseline that continues the drift fitted (least squares line) over
 // [t_impulse - detrend_s, t_impulse]: the creep of an unknown payload's slow sag is not the response.
-ImpulseMetrics impulse_of(const DracoSpec& spec, const CaseResult& r, int d, double* slope_out = nullptr) {
+// With a reference run (the same case without the impulse; deterministic, so identical up to the impulse),
+// the response is q - q_ref (+ q(t0)) instead: what the impulse changed, whatever the robot did anyway.
+ImpulseMetrics impulse_of(const DracoSpec& spec, const CaseResult& r, int d, double* slope_out = nullptr,
+                          const CaseResult* ref = nullptr) {
   const int i0 = static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s));
   if (i0 >= r.steps) return {};
-  const int w = static_cast<int>(std::lround(spec.impulse_detrend_s / spec.dt_s));
+  if (ref != nullptr) {
+    std::vector<double> y(r.q[d].begin(), r.q[d].end());
+    const int m = std::min(r.steps, ref->steps);
+    y.resize(m);
+    for (int i = i0; i < m; ++i) y[i] = r.q[d][i] - ref->q[d][i] + r.q[d][i0];
+    if (slope_out) *slope_out = 0.0;
+    return impulse_metrics(y, spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
+  }
+  const int w = std::min(i0, static_cast<int>(std::lround(spec.impulse_detrend_s / spec.dt_s)));
   double slope = 0.0;
   if (w >= 2) {
     double st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
@@ -726,7 +738,7 @@ void run_draco_experiment(RunContext& ctx) {
       DracoSpec short_spec = spec;  // the search only needs the response to the impulse
       short_spec.duration_s = std::min(spec.duration_s, spec.impulse_time_s + 2.0);
       double lo = std::log(0.02), hi = std::log(5.0);  // overshoot falls as the damping scale grows
-      for (int it = 0; it < 12; ++it) {
+      for (int it = 0; it < 9; ++it) {
         const double mid = 0.5 * (lo + hi);
         const CaseResult tr = simulate_case(short_spec, with_damping_scale(spec.cases[ci], std::exp(mid)),
                                             plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
@@ -743,6 +755,17 @@ void run_draco_experiment(RunContext& ctx) {
     spec.cases[ci] = with_damping_scale(spec.cases[ci], k.damping_scale);
     results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
                                 static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+  }
+
+  // Reference runs without the impulse (see impulse_of).
+  std::vector<CaseResult> refs(spec.impulse_reference ? nc : 0);
+  if (spec.disturbance == "torso_pitch_impulse" && spec.impulse_reference) {
+    DracoSpec ref_spec = spec;
+    ref_spec.impulse_rad_s = 0.0;
+    for (int ci = 0; ci < nc; ++ci) {
+      refs[ci] = simulate_case(ref_spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
+                               static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, false);
+    }
   }
 
   nlohmann::json cases = nlohmann::json::array();
@@ -798,8 +821,9 @@ void run_draco_experiment(RunContext& ctx) {
       for (const auto& [name, d] : {std::pair{aj.hip_name, aj.hip_dof}, std::pair{aj.knee_name, aj.knee_dof}}) {
         if (i0 >= r.steps) break;
         double slope = 0.0;
-        const ImpulseMetrics m = impulse_of(spec, r, d, &slope);
+        const ImpulseMetrics m = impulse_of(spec, r, d, &slope, refs.empty() ? nullptr : &refs[ci]);
         imp[name] = {{"baseline_rad", r.q[d][i0]},
+                     {"baseline", refs.empty() ? "q(t0) + drift fitted before the impulse" : "run without the impulse"},
                      {"baseline_drift_radps", slope},
                      {"peak_rad", m.peak},
                      {"peak_time_s", m.peak_time_s},

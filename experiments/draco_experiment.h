@@ -83,6 +83,7 @@ struct DracoSpec {
   int push_skip_cycles = 2;           // cycles left out of the loop energy (transient)
   double impulse_rad_s = 0.0, impulse_time_s = 1.0, impulse_width_s = 0.05;
   double impulse_detrend_s = 0.5;     // the baseline's drift is fitted over this window before the impulse
+  bool impulse_reference = true;      // response = run - the same run without the impulse (overrides detrend)
   // [fall]
   double fall_height_drop_m = 0.15;   // torso origin below its initial height by this much
   double fall_tilt_deg = 30.0;        // torso tilt from the vertical

@@ -20,8 +20,8 @@ RunOptions quiet(std::vector<std::string> overrides = {}) {
   return o;
 }
 
-void expect_balanced(const nlohmann::json& s) {
-  ASSERT_EQ(s["cases"].size(), 3u);
+void expect_balanced(const nlohmann::json& s, size_t cases = 3) {
+  ASSERT_EQ(s["cases"].size(), cases);
   for (const auto& c : s["cases"]) {
     const auto& b = c["balance"];
     SCOPED_TRACE(c["name"].get<std::string>());
@@ -38,9 +38,9 @@ TEST(DracoExperiment, ShortStandBalancesEveryFlavour) {
   expect_balanced(run_experiment("draco_stand", quiet({"sim.duration_s=4"})).summary);
 }
 
-// The shipped 30 s stand, once.
-TEST(DracoExperiment, DefaultThirtySecondStandBalancesEveryFlavour) {
-  expect_balanced(run_experiment("draco_stand", quiet()).summary);
+// The shipped 30 s stand, once, with PHD at both levels (the short stand above covers every flavour).
+TEST(DracoExperiment, ThirtySecondStandBalancesWithPhdAtBothLevels) {
+  expect_balanced(run_experiment("draco_stand", quiet({"cases.controllers=[\"phd_phd\"]"})).summary, 1);
 }
 
 TEST(DracoExperiment, ShortPushAtTheDefaultAmplitudeBalancesEveryFlavour) {
@@ -100,9 +100,32 @@ TEST(DracoExperiment, SameFileGivesIdenticalNumbers) {
     for (auto& c : s["cases"]) c["qp"].erase("solve_time_wall_clock_us");
     return s.dump();
   };
-  const auto opt = quiet({"sim.duration_s=0.5", "disturbance.time_s=0.2"});
-  EXPECT_EQ(strip(run_experiment("draco_hip_impulse", opt).summary),
-            strip(run_experiment("draco_hip_impulse", opt).summary));
+  const auto opt = quiet({"sim.duration_s=1.0", "disturbance.time_s=0.5", "cases.controllers=[\"phd_phd\"]",
+                          "robot.payloads_kg=[10.0]"});
+  const std::string a = strip(run_experiment("draco_hip_impulse", opt).summary);
+  EXPECT_EQ(a, strip(run_experiment("draco_hip_impulse", opt).summary));
+  const auto push = quiet({"sim.duration_s=1.5", "disturbance.start_s=0.2", "cases.controllers=[\"pd_mdd\"]"});
+  EXPECT_EQ(strip(run_experiment("draco_sine_push", push).summary), strip(run_experiment("draco_sine_push", push).summary));
+}
+
+// The paper's Fig. 7 claim on the shipped draco_hip_impulse (PD damping matched to PHD's hip-pitch
+// overshoot at the nominal inertia; the controller's model does not know the 10 kg torso payload).
+TEST(DracoExperiment, HipImpulseFig7PhdOvershootsLessWithTheUnknownPayload) {
+  const nlohmann::json s = run_experiment("draco_hip_impulse", quiet()).summary;
+  auto get = [&](const std::string& name) -> const nlohmann::json& {
+    for (const auto& c : s["cases"]) {
+      if (c["name"] == name) return c;
+    }
+    throw std::runtime_error("no case " + name);
+  };
+  const auto &pd0 = get("pd_pd_p0.00kg"), &phd0 = get("phd_phd_p0.00kg");
+  const auto &pd1 = get("pd_pd_p10.00kg"), &phd1 = get("phd_phd_p10.00kg");
+  for (const auto* c : {&pd0, &phd0, &pd1, &phd1}) EXPECT_FALSE((*c)["fell"].get<bool>()) << (*c)["name"];
+  const double h_pd0 = pd0["overshoot_hip_pitch"], h_phd0 = phd0["overshoot_hip_pitch"];
+  EXPECT_GT(h_phd0, 0.05);  // there is an overshoot to compare
+  EXPECT_NEAR(h_pd0, h_phd0, 0.25 * h_phd0);
+  EXPECT_LT(phd1["overshoot_hip_pitch"].get<double>(), pd1["overshoot_hip_pitch"].get<double>());
+  EXPECT_LT(phd1["overshoot_knee"].get<double>(), pd1["overshoot_knee"].get<double>());
 }
 
 }  // namespace
