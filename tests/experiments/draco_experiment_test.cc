@@ -130,3 +130,23 @@ TEST(DracoExperiment, HipImpulseFig7PhdOvershootsLessWithTheUnknownPayload) {
 
 }  // namespace
 }  // namespace phd::exp
+
+namespace phd::exp {
+namespace {
+
+// A stiff low level at a 5 ms step blows up: a SimulationError naming the case, the time and a joint.
+TEST(DracoExperiment, DivergenceIsASimulationErrorNamingTimeAndJoint) {
+  try {
+    run_experiment("draco_stand", quiet({"sim.duration_s=2", "sim.dt_s=0.005", "cases.controllers=[\"pd_mdd\"]",
+                                         "controller.pd_mdd.ll_k_Nm_per_rad=[1e5]", "wbc.output_torque_limit_Nm=1e4"}));
+    ADD_FAILURE() << "no SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("case 'pd_mdd_p0.00kg'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("t = "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("joint '"), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace phd::exp
