@@ -31,7 +31,7 @@ ctrl::WbcParams stand_params(const std::string& controller) {
   throw std::runtime_error("no controller " + controller);
 }
 
-void BM_DracoWbcTick(benchmark::State& state, const std::string& controller) {
+void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, bool step) {
   namespace dr = physics::draco;
   auto model = dr::load(std::string(PHDLAB_SOURCE_DATA_DIR) + "/" + dr::kUrdfPath, false);
   const Eigen::VectorXd q0 = dr::nominal_joint_positions(*model);
@@ -60,13 +60,22 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller) {
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     qp_s += out.qp_solve_time_s;
     benchmark::DoNotOptimize(out.tau_act_Nm.data());
+    if (step) {  // the whole closed-loop tick: the state changes every iteration, as in the experiment
+      world.set_joint_torques(body, out.tau_act_Nm);
+      world.step();
+    }
   }
   state.counters["qp_us"] = benchmark::Counter(qp_s * 1e6 / state.iterations());
   state.counters["qp_failures"] = static_cast<double>(wbc.output().qp_failures_total);
 }
-BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd, std::string("pd_pd"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd, std::string("phd_phd"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd, std::string("pd_mdd"))->Unit(benchmark::kMicrosecond);
+// Controller tick alone (model update + WBC) at a fixed standing state.
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd, std::string("pd_pd"), false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd, std::string("phd_phd"), false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd, std::string("pd_mdd"), false)->Unit(benchmark::kMicrosecond);
+// Closed loop: model update + WBC + Bullet step (compare with BM_DracoBulletStep for the step alone).
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd_with_bullet_step, std::string("pd_pd"), true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd_with_bullet_step, std::string("phd_phd"), true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd_with_bullet_step, std::string("pd_mdd"), true)->Unit(benchmark::kMicrosecond);
 
 // Real-time factor of draco_stand (one controller, 5 s of simulated time, no outputs written).
 void BM_DracoWbcStandRealTime(benchmark::State& state, const std::string& controller) {
