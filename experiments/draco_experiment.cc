@@ -109,6 +109,8 @@ int dof_of_joint(Config& c, const physics::RobotModel& model, const std::string&
   const std::string field = colon == std::string::npos ? std::string() : what.substr(0, colon);
   std::string rest = colon == std::string::npos ? what : what.substr(colon + 2);
   if (rest.rfind("expected ", 0) == 0) rest = rest.substr(9);
+  const size_t got = rest.rfind(", got ");
+  if (got != std::string::npos) rest = rest.substr(0, got);  // Config::fail adds the value read
   static const std::map<std::string, std::string> keys{
       {"dyn.qdd_weight", "wbc.qdd_weight"},
       {"dyn.tangential_force_weight", "wbc.tangential_force_weight"},

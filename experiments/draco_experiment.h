@@ -23,7 +23,19 @@
 // PD "match_to": the PD levels of a controller take the damping ratio of a PHD controller, zeta = beta/pi
 // (inertia independent, impedance.h): acceleration level kd_j = 2 zeta_j sqrt(kp_j) (unit inertia: the QP
 // multiplies by M), low level b_j = 2 zeta_j sqrt(k_j M_jj(q0)) with M_jj the nominal joint inertia
-// (diagonal of the model's mass matrix at the nominal stance, armature included).
+// (diagonal of the model's mass matrix at the nominal stance, armature included). Same stiffness as the
+// PHD. With match_by = "impulse_overshoot" both PD dampings are then scaled by one factor s, bisected (9
+// runs, log scale in [0.02, 5]) so that the PD's hip-pitch impulse overshoot at the first payload equals
+// the PHD's: M_jj overestimates the inertia of the coupled torso-pitch mode, so the M_jj match alone gives
+// a PD far more damped than the PHD there (overshoot 0.005 vs 0.49); s ~ 0.25 makes them equivalent
+// (Fig. 7 a-b), and the payload cases then show what each law does with an inertia it was not tuned for.
+// Impulse metrics: impulse_metrics on q - q_ref, q_ref the same case run without the impulse
+// (disturbance.reference_run, default on): the unknown payload makes the robot sag, and PD ring, for
+// seconds, which is not the impulse response. Without it: a baseline continuing the pre-impulse drift.
+// Balance metrics per case: max |z_torso - z_torso(0)|, max COM error, max horizontal displacement of a
+// toe/heel point while it stays below contact_height_m (re-anchored at each touchdown), max foot and
+// torso tilt from the vertical, QP failures; fall: torso drop, torso tilt, or a foot tilted/lifted for
+// longer than fall.foot_time_s -> the case stops and reports fell = true.
 #pragma once
 
 #include <nlohmann/json.hpp>
