@@ -1,6 +1,8 @@
 // WholeBodyController: one tick over a random consistent model, checked against its parts by hand.
 #include <gtest/gtest.h>
 
+#include "random_matrices.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
@@ -13,13 +15,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-MatrixXd gauss(std::mt19937_64& rng, int r, int c) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = g(rng);
-  return m;
-}
+using test::gauss;
 
 // Random standing-like model (see wbc_dyn_test.cc): h balanced by 80 N per point at qdd = 0.
 FloatingBaseState random_state(std::mt19937_64& rng, int n, int k) {

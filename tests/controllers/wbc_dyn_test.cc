@@ -1,6 +1,8 @@
 // DynWBC (QP of eq. 15-22) on random but consistent floating-base "models": M SPD, h, J_c.
 #include <gtest/gtest.h>
 
+#include "random_matrices.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
@@ -13,13 +15,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-MatrixXd gauss(std::mt19937_64& rng, int r, int c) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = g(rng);
-  return m;
-}
+using test::gauss;
 
 // A random model of n joints and k contact points whose bias h is balanced by the contact forces
 // F0 at qdd = 0 (h = J_c' F0 + noise): standing-like, so the optimum has forces near F0.

@@ -1,6 +1,8 @@
 // KinWBC (prioritised inverse kinematics) and the truncated pseudo-inverse, on random Jacobians.
 #include <gtest/gtest.h>
 
+#include "random_matrices.h"
+
 #include <Eigen/Dense>
 #include <random>
 #include <vector>
@@ -14,13 +16,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-MatrixXd gauss(std::mt19937_64& rng, int r, int c) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = g(rng);
-  return m;
-}
+using test::gauss;
 
 KinTask random_task(std::mt19937_64& rng, const std::string& name, int m, int nv) {
   return {name, gauss(rng, m, nv), gauss(rng, m, 1), gauss(rng, m, 1), gauss(rng, m, 1), gauss(rng, m, 1)};

@@ -1,6 +1,8 @@
 // Joint laws of the WBC (eq. 21, 23, 25) and the mass-dependent damping matrix (eq. 3-6).
 #include <gtest/gtest.h>
 
+#include "random_matrices.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
@@ -14,13 +16,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-MatrixXd gauss(std::mt19937_64& rng, int r, int c) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = g(rng);
-  return m;
-}
+using test::gauss;
 
 TEST(WbcLaws, PhdAccelerationLawMatchesEq23ByHand) {
   JointLawParams law;
