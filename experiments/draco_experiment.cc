@@ -10,6 +10,7 @@
 
 #include "experiments/analysis.h"
 #include "experiments/output.h"
+#include "experiments/parallel.h"
 #include "physics/dart_model.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
@@ -721,12 +722,17 @@ void run_draco_experiment(RunContext& ctx) {
     throw std::logic_error("draco: case without controller");
   };
   // Fixed laws first; PD "impulse_overshoot" matches then search their damping scale on the first payload.
+  // Every case owns its World, DART model and controller, so independent cases run on several threads
+  // (--jobs) with results identical to a serial run.
   std::vector<CaseResult> results(nc);
+  std::vector<size_t> fixed;
   for (int ci = 0; ci < nc; ++ci) {
-    if (controller_of(spec.cases[ci]).match_by == "impulse_overshoot") continue;
-    results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
-                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+    if (controller_of(spec.cases[ci]).match_by != "impulse_overshoot") fixed.push_back(ci);
   }
+  parallel_for(fixed, ctx.options.jobs, [&](size_t ci) {
+    results[ci] = simulate_case(spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+  });
   for (int ci = 0; ci < nc; ++ci) {
     DracoController& k = controller_of(spec.cases[ci]);
     if (k.match_by != "impulse_overshoot") continue;
@@ -764,10 +770,12 @@ void run_draco_experiment(RunContext& ctx) {
   if (spec.disturbance == "torso_pitch_impulse" && spec.impulse_reference) {
     DracoSpec ref_spec = spec;
     ref_spec.impulse_rad_s = 0.0;
-    for (int ci = 0; ci < nc; ++ci) {
-      refs[ci] = simulate_case(ref_spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
+    std::vector<size_t> all(nc);
+    for (int ci = 0; ci < nc; ++ci) all[ci] = ci;
+    parallel_for(all, ctx.options.jobs, [&](size_t ci) {
+      refs[ci] = simulate_case(ref_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, false);
-    }
+    });
   }
 
   nlohmann::json cases = nlohmann::json::array();
