@@ -61,11 +61,13 @@ void BM_DracoBulletStep(benchmark::State& state) {
 }
 BENCHMARK(BM_DracoBulletStep)->Unit(benchmark::kMicrosecond);
 
-void BM_DracoDartStep(benchmark::State& state) {
+// The same robot under the same joint PD in a peer engine's own world (DART, MuJoCo).
+template <class PeerWorld>
+void BM_DracoPeerStep(benchmark::State& state) {
   auto model = draco::load(kUrdf, false);
   Pd pd(*model);
   const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
-  DartWorld world(model, {.dt_s = 1e-3, .ground_friction = 0.7, .armature_kgm2 = draco::armature_kgm2(*model)});
+  PeerWorld world(model, {.dt_s = 1e-3, .ground_friction = 0.7, .armature_kgm2 = draco::armature_kgm2(*model)});
   int k = 0;
   for (auto _ : state) {
     if (k++ % kResetEvery == 0) world.set_state(root, pd.q0);
@@ -76,24 +78,8 @@ void BM_DracoDartStep(benchmark::State& state) {
   }
   state.counters["contacts"] = world.num_contacts();
 }
-BENCHMARK(BM_DracoDartStep)->Unit(benchmark::kMicrosecond);
-
-void BM_DracoMujocoStep(benchmark::State& state) {
-  auto model = draco::load(kUrdf, false);
-  Pd pd(*model);
-  const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
-  MujocoWorld world(model, {.dt_s = 1e-3, .ground_friction = 0.7, .armature_kgm2 = draco::armature_kgm2(*model)});
-  int k = 0;
-  for (auto _ : state) {
-    if (k++ % kResetEvery == 0) world.set_state(root, pd.q0);
-    world.joint_positions(pd.q);
-    world.joint_velocities(pd.qd);
-    world.set_joint_torques(pd.torques());
-    world.step();
-  }
-  state.counters["contacts"] = world.num_contacts();
-}
-BENCHMARK(BM_DracoMujocoStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DracoPeerStep, DartWorld)->Name("BM_DracoDartStep")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DracoPeerStep, MujocoWorld)->Name("BM_DracoMujocoStep")->Unit(benchmark::kMicrosecond);
 
 // The WBC's model update: read the Bullet state, then M, h, COM, 3 task frames, 4 contact points.
 void BM_DracoModelUpdate(benchmark::State& state) {
