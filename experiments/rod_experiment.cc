@@ -110,13 +110,13 @@ RodSpec read_rod_spec(Config& c) {
 
   s.reference = c.get_choice("reference.type", {"constant", "step"}, std::string("constant"));
   s.q_des_rad = c.get_double_in("reference.q_des_rad", 0.0, -M_PI, M_PI);
-  if (s.reference == "step") {
-    s.step_rad = c.get_double_in("reference.step_rad", 0.1, -1.0, 1.0);
-    s.step_time_s = c.get_double_in("reference.step_time_s", 0.5, 0.0, s.duration_s);
-  }
+  // Keys of the variants not chosen are still read (and checked), so that switching a type with --set
+  // keeps the file valid; they simply have no effect.
+  s.step_rad = c.get_double_in("reference.step_rad", 0.1, -1.0, 1.0);
+  s.step_time_s = c.get_double_in("reference.step_time_s", 0.5, 0.0, s.duration_s);
 
   s.excitation = c.get_choice("excitation.type", {"chirp", "impulse", "none"}, std::string("chirp"));
-  if (s.excitation == "chirp") {
+  {
     s.chirp.f0_hz = c.get_double_in("excitation.f0_hz", 0.05, 1e-4, kInf);
     s.chirp.f1_hz = c.get_double_in("excitation.f1_hz", 5.0, 1e-4, 0.5 / s.dt_s);
     if (!(s.chirp.f1_hz > s.chirp.f0_hz)) c.fail("excitation.f1_hz", "a frequency above excitation.f0_hz");
@@ -124,27 +124,28 @@ RodSpec read_rod_spec(Config& c) {
     s.chirp.start_s = c.get_double_in("excitation.start_s", 0.0, 0.0, s.duration_s);
     s.chirp.duration_s =
         c.get_double_in("excitation.duration_s", s.duration_s - s.chirp.start_s, 1e-3, s.duration_s - s.chirp.start_s);
-  } else if (s.excitation == "impulse") {
+  }
+  {
     s.pulse.impulse = c.get_double("excitation.impulse_Nms", 0.05);
     s.pulse.start_s = c.get_double_in("excitation.time_s", 0.5, 0.0, s.duration_s);
     s.pulse.width_s = c.get_double_in("excitation.width_s", 0.01, s.dt_s, s.duration_s);
   }
 
   s.gravity_compensation = c.get_bool("gravity_compensation.enabled", true);
-  if (s.gravity_compensation) s.gcomp_mass_error = c.get_double_in("gravity_compensation.mass_error", 0.0, -1.0, 10.0);
+  s.gcomp_mass_error = c.get_double_in("gravity_compensation.mass_error", 0.0, -1.0, 10.0);
 
   s.q_sensor.noise_std = c.get_double_in("sensor.q_noise_rad", 0.0, 0.0, kInf);
   s.q_sensor.quantum = c.get_double_in("sensor.q_quantum_rad", 0.0, 0.0, kInf);
   s.qd_sensor.noise_std = c.get_double_in("sensor.qd_noise_rad_s", 0.0, 0.0, kInf);
   s.filter_velocity = c.get_bool("filter.velocity", false);
   s.filter_torque = c.get_bool("filter.torque", false);
-  if (s.filter_velocity || s.filter_torque) {
+  {
     s.filter.cutoff_rad_s = c.get_double_in("filter.cutoff_rad_s", 120.0, 1e-3, M_PI / s.dt_s * 0.999);
     s.filter.damping = c.get_double_in("filter.damping", 0.7071067811865476, 1e-3, 10.0);
   }
   s.torque_limit_Nm = c.get_double_in("actuator.torque_limit_Nm", 0.0, 0.0, kInf);
 
-  if (s.excitation == "chirp") {
+  {
     const std::vector<double> band = c.get_doubles("analysis.fit_band_hz", std::vector<double>{0.1, 4.0});
     if (band.size() != 2 || !(band[0] > 0.0 && band[1] > band[0])) {
       c.fail("analysis.fit_band_hz", "[f_lo, f_hi] with 0 < f_lo < f_hi (Hz)");
@@ -161,23 +162,29 @@ RodSpec read_rod_spec(Config& c) {
   // Controllers and cases.
   std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
   if (names.empty()) c.fail("cases.controllers", "at least one controller");
+  // Every controller table is read and checked; the cases use the listed ones.
   std::map<std::string, ControllerSpec> specs;
-  for (const std::string& n : names) {
-    if (specs.count(n)) c.fail("cases.controllers", "distinct names ('" + n + "' twice)");
-    specs[n] = read_controller(c, n);
+  for (const std::string& n : c.table_keys("controller")) specs[n] = read_controller(c, n);
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (!specs.count(names[i])) specs[names[i]] = read_controller(c, names[i]);  // fails: no such table
+    for (size_t j = 0; j < i; ++j) {
+      if (names[i] == names[j]) c.fail("cases.controllers", "distinct names ('" + names[i] + "' twice)");
+    }
   }
   for (auto& [n, sp] : specs) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) continue;
     if (sp.matched_stiffness) {
       auto it = specs.find(sp.matched_to);
       if (it == specs.end() || it->second.law.type != ctrl::ImpedanceType::Pd) {
-        c.fail("controller." + n + ".matched_to", "the name of a PD controller listed in cases.controllers");
+        c.fail("controller." + n + ".matched_to", "the name of a PD controller of this file");
       }
       sp.law.phd.k_Nm_per_rad = ctrl::matched_phd_stiffness(it->second.law.pd.k_Nm_per_rad, sp.law.phd.beta);
     }
     if (sp.match) {
       if (s.excitation != "chirp") c.fail("controller." + n + ".b", "a number: \"match\" needs excitation.type = \"chirp\"");
       auto it = specs.find(sp.match_to);
-      if (it == specs.end() || it->second.match) {
+      const bool listed = std::find(names.begin(), names.end(), sp.match_to) != names.end();
+      if (it == specs.end() || it->second.match || !listed) {
         c.fail("controller." + n + ".match_to", "a controller listed in cases.controllers with a fixed law");
       }
     }
