@@ -80,6 +80,15 @@ TEST(RodExperiment, BadValuesAreInputErrors) {
   }
 }
 
+// Switching a variant with --set keeps the shipped file valid; what cannot work is still refused.
+TEST(RodExperiment, SwitchingTypesWithSetKeepsTheFileValid) {
+  EXPECT_NO_THROW(run_experiment("rod_chirp", quiet_no_outputs({"excitation.type=\"none\"", "sim.duration_s=1",
+                                                                "cases.controllers=[\"phd\"]"})));
+  EXPECT_NO_THROW(run_experiment("rod_step", quiet_no_outputs({"reference.type=\"constant\"", "sim.duration_s=1"})));
+  EXPECT_THROW(run_experiment("rod_chirp", quiet_no_outputs({"cases.controllers=[\"pd\"]"})), InputError);
+  EXPECT_THROW(run_experiment("rod_chirp", quiet_no_outputs({"excitation.type=\"none\""})), InputError);
+}
+
 TEST(RodExperiment, DivergenceIsASimulationErrorNamingTimeAndJoint) {
   try {
     run_experiment("rod_chirp", quiet_no_outputs({"controller.phd.k=1e8", "sim.duration_s=5"}));
