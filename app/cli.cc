@@ -38,7 +38,8 @@ int run_cli(int argc, char** argv) {
       ->required();
   run->add_option("--out", options.out_dir, "Output directory (default runs/<experiment>-<timestamp>)");
   run->add_option("--set", options.overrides, "Override a key of the experiment file: --set controller.phd.beta=0.3")
-      ->type_name("KEY=VALUE");
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);  // one value per --set, so `run --set a=1 rod_chirp` works
   CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (sensor noise); overrides the file's seed");
   run->add_flag("--quiet", quiet, "No progress line on stderr");
   run->add_option("--jobs", options.jobs, "Cases run on this many threads (default: one per core); same results")
@@ -55,7 +56,9 @@ int run_cli(int argc, char** argv) {
   snap->add_option("EXPERIMENT", snap_experiment, "Shipped experiment name or path to a TOML file")->required();
   snap->add_option("--time", snap_time, "Simulation time of the frame [s]")->required();
   snap->add_option("--out", snap_options.snapshot_path, "PNG file to write")->required();
-  snap->add_option("--set", snap_options.overrides, "Override a key of the experiment file")->type_name("KEY=VALUE");
+  snap->add_option("--set", snap_options.overrides, "Override a key of the experiment file")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
   CLI::Option* snap_seed_opt = snap->add_option("--seed", snap_seed, "Random seed; overrides the file's seed");
 
   try {

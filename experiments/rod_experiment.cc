@@ -152,6 +152,16 @@ RodSpec read_rod_spec(Config& c) {
     }
     s.fit_f_lo_hz = band[0];
     s.fit_f_hi_hz = band[1];
+    // The FRF resolution is 1 / duration: the eq. 13 fit needs a handful of bins inside its band.
+    const double bins = (std::min(band[1], s.chirp.f1_hz) - std::max(band[0], s.chirp.f0_hz)) * s.duration_s;
+    if (s.excitation == "chirp" && bins < 8.0) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "at least 8 FRF bins in the band (a %g s record resolves %g Hz: %.1f bins; widen the band or "
+                    "lengthen sim.duration_s)",
+                    s.duration_s, 1.0 / s.duration_s, bins);
+      c.fail("analysis.fit_band_hz", why);
+    }
     s.loop_band = c.get_double_in("analysis.loop_band", 0.15, 0.01, 0.9);
     s.loop_frequencies_hz = c.get_doubles("analysis.loop_frequencies_hz", s.loop_frequencies_hz);
   }

@@ -111,7 +111,7 @@ TEST(Cli, BadUrdfAndMeshes) {
 
 TEST(Cli, SimulationFailureExitsThreeAndWritesNothing) {
   const fs::path out = scratch("diverge") / "out";
-  const Result r = phdlab("run rod_chirp --quiet --set controller.phd.k=1e8 --set sim.duration_s=2 --out " + out.string());
+  const Result r = phdlab("run rod_chirp --quiet --set controller.phd.k=1e8 --set sim.duration_s=3 --out " + out.string());
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("rod_joint"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));

@@ -87,6 +87,8 @@ TEST(RodExperiment, SwitchingTypesWithSetKeepsTheFileValid) {
   EXPECT_NO_THROW(run_experiment("rod_step", quiet_no_outputs({"reference.type=\"constant\"", "sim.duration_s=1"})));
   EXPECT_THROW(run_experiment("rod_chirp", quiet_no_outputs({"cases.controllers=[\"pd\"]"})), InputError);
   EXPECT_THROW(run_experiment("rod_chirp", quiet_no_outputs({"excitation.type=\"none\""})), InputError);
+  // A chirp run too short for its FRF band is bad input, not an internal error.
+  EXPECT_THROW(run_experiment("rod_chirp", quiet_no_outputs({"sim.duration_s=1"})), InputError);
 }
 
 TEST(RodExperiment, DivergenceIsASimulationErrorNamingTimeAndJoint) {
