@@ -1,5 +1,6 @@
 #include "experiments/config.h"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -38,11 +39,9 @@ std::string describe(const toml::node& n) {
   return s.str();
 }
 
-std::string format_double(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
+std::string format_double(double v) {  // shortest form that reads back as v: 1e-06, 0.01, 3138.45...
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
 // Inserts value at a dotted path, creating tables on the way. Returns false if a non-table is in the way.

@@ -51,10 +51,10 @@ ControllerSpec read_controller(Config& c, const std::string& name) {
     s.law.type = ctrl::ImpedanceType::Pd;
     s.law.pd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
     const auto b = c.get_double_or_string(p + ".b", std::string("match"));
+    s.match_to = c.get_string(p + ".match_to", std::string("phd"));  // used when b = "match"
     if (std::holds_alternative<std::string>(b)) {
       if (std::get<std::string>(b) != "match") c.fail(p + ".b", "a number >= 0 (N m s/rad) or \"match\"");
       s.match = true;
-      s.match_to = c.get_string(p + ".match_to", std::string("phd"));
     } else {
       s.law.pd.b_Nms_per_rad = std::get<double>(b);
       if (s.law.pd.b_Nms_per_rad < 0.0) c.fail(p + ".b", "a number >= 0 (N m s/rad) or \"match\"");
@@ -164,6 +164,9 @@ RodSpec read_rod_spec(Config& c) {
     }
     s.loop_band = c.get_double_in("analysis.loop_band", 0.15, 0.01, 0.9);
     s.loop_frequencies_hz = c.get_doubles("analysis.loop_frequencies_hz", s.loop_frequencies_hz);
+    for (double f : s.loop_frequencies_hz) {
+      if (!(f > 0.0)) c.fail("analysis.loop_frequencies_hz", "frequencies > 0 Hz");
+    }
   }
   s.write_timeseries = c.get_bool("output.timeseries", true);
   s.decimate = static_cast<int>(c.get_int("output.decimate", 1));
