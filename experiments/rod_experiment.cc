@@ -102,6 +102,16 @@ RodSpec read_rod_spec(Config& c) {
 
   s.urdf_path = resolve_data_path(c, "robot.urdf", c.get_string("robot.urdf", std::string("assets/rod/rod.urdf")));
   s.tip_link = c.get_string("robot.tip_link", std::string("tip"));
+  {
+    physics::UrdfLoadOptions probe_options;
+    probe_options.load_meshes = false;
+    const physics::RobotModel probe = physics::load_urdf(s.urdf_path, probe_options);
+    if (probe.link_index(s.tip_link) < 0) {
+      std::string names;
+      for (const auto& l : probe.links) names += (names.empty() ? "" : ", ") + l.name;
+      c.fail("robot.tip_link", "a link of " + s.urdf_path + " (it has " + names + ")");
+    }
+  }
   const std::vector<double> masses = c.get_doubles("robot.tip_masses_kg", std::vector<double>{0.66, 4.56});
   if (masses.empty()) c.fail("robot.tip_masses_kg", "at least one mass");
   for (double m : masses) {
