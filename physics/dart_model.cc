@@ -229,6 +229,13 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
   out.com_velocity_mps.noalias() = out.J_com * out.qdot;
   out.Jdot_qdot_com = acc_sum / s.total_mass_kg;
 
+  // World-frame linear velocity Jacobian [3 x nv] of a point fixed in link l (offset in the link frame),
+  // from the link's [angular; linear] Jacobian: v_p = v_l + w x r = v_l - [r]x w.
+  // Written into dst (a [3 x nv] matrix or block) so that the tick allocates nothing.
+  auto point_jacobian = [&](int l, const Eigen::Vector3d& offset, auto&& dst) {
+    const Eigen::Vector3d r = s.bodies[l]->getWorldTransform().linear() * offset;
+    dst = s.body_J[l].bottomRows<3>() - skew(r) * s.body_J[l].topRows<3>();
+  };
   out.frames.resize(options_.frames.size());
   for (size_t f = 0; f < options_.frames.size(); ++f) {
     const auto& spec = options_.frames[f];
@@ -239,11 +246,9 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     fr.link = l;
     fr.world_from_frame = bn->getWorldTransform() * spec.link_from_frame;
     const Eigen::Vector3d offset = spec.link_from_frame.translation();
-    const Eigen::Vector3d r = bn->getWorldTransform().linear() * offset;
-    const Eigen::MatrixXd& J = s.body_J[l];
     fr.J.resize(6, n);
-    fr.J.topRows<3>() = J.topRows<3>();
-    fr.J.bottomRows<3>() = J.bottomRows<3>() - skew(r) * J.topRows<3>();
+    fr.J.topRows<3>() = s.body_J[l].topRows<3>();
+    point_jacobian(l, offset, fr.J.bottomRows<3>());
     fr.Jdot_qdot.head<3>() = bn->getAngularAcceleration(world, world);
     fr.Jdot_qdot.tail<3>() = bn->getLinearAcceleration(offset, world, world);
   }
@@ -256,10 +261,8 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     pc.name = spec.name;
     pc.link = l;
     pc.position_world_m = bn->getWorldTransform() * spec.position_link_m;
-    const Eigen::Vector3d r = bn->getWorldTransform().linear() * spec.position_link_m;
-    const Eigen::MatrixXd& J = s.body_J[l];
     pc.J.resize(3, n);
-    pc.J = J.bottomRows<3>() - skew(r) * J.topRows<3>();
+    point_jacobian(l, spec.position_link_m, pc.J);
     pc.Jdot_qdot = bn->getLinearAcceleration(spec.position_link_m, world, world);
   }
 }

@@ -57,6 +57,19 @@ struct State {
   Eigen::VectorXd q, qdot;
 };
 
+// s moved by h along generalised velocity i: the base along a unit body twist (i < 6), else joint i - 6.
+State perturbed(const State& s, int i, double h) {
+  State out = s;
+  if (i < 6) {
+    Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+    e[i] = 1.0;
+    out.T = integrate_base(s.T, e, h);
+  } else {
+    out.q[i - 6] += h;
+  }
+  return out;
+}
+
 State random_state(std::mt19937& rng, int n_dofs, double speed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   State s;
@@ -314,16 +327,7 @@ TEST_F(DracoModel, ArmatureModelsDifferByTheParentCouplingOnly) {
       Eigen::RowVectorXd g(m_child.nv());
       const double eps = 1e-6;
       for (int i = 0; i < m_child.nv(); ++i) {
-        State p = s, m = s;
-        if (i < 6) {
-          Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
-          e[i] = 1.0;
-          p.T = integrate_base(s.T, e, eps);
-          m.T = integrate_base(s.T, e, -eps);
-        } else {
-          p.q[i - 6] += eps;
-          m.q[i - 6] -= eps;
-        }
+        const State p = perturbed(s, i, eps), m = perturbed(s, i, -eps);
         std::vector<Eigen::Isometry3d> pp, pm;
         forward_kinematics(*model, p.T, p.q, pp);
         forward_kinematics(*model, m.T, m.q, pm);
@@ -371,16 +375,7 @@ TEST_F(DracoModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinemat
     dart.update(st);
     EXPECT_LT((st.com_velocity_mps - st.J_com * s.qdot).norm(), 1e-12);
     for (int i = 0; i < dart.nv(); ++i) {
-      State p = s, m = s;
-      if (i < 6) {
-        Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
-        e[i] = 1.0;
-        p.T = integrate_base(s.T, e, eps);
-        m.T = integrate_base(s.T, e, -eps);
-      } else {
-        p.q[i - 6] += eps;
-        m.q[i - 6] -= eps;
-      }
+      const State p = perturbed(s, i, eps), m = perturbed(s, i, -eps);
       std::vector<Eigen::Isometry3d> bp, bm, fp, fm;
       set_world_state(world, body, p);
       world.link_poses(body, bp);
