@@ -75,15 +75,6 @@ struct DofMap {
   void to_ours(const Vec& dart, Eigen::VectorXd& ours) const {
     for (size_t i = 0; i < dart_of.size(); ++i) ours[i] = dart[dart_of[i]];
   }
-  void matrix_to_ours(const Eigen::MatrixXd& dart, Eigen::MatrixXd& ours) const {
-    if (identity) {
-      ours = dart;
-      return;
-    }
-    const int n = static_cast<int>(dart_of.size());
-    for (int c = 0; c < n; ++c)
-      for (int r = 0; r < n; ++r) ours(r, c) = dart(dart_of[r], dart_of[c]);
-  }
 };
 
 struct DartRobotModel::Impl {
@@ -95,6 +86,11 @@ struct DartRobotModel::Impl {
   std::vector<int> frame_link, contact_link;
   Eigen::VectorXd dart_q, dart_dq, scratch_q, scratch_qd;
   std::vector<Eigen::MatrixXd> body_J;             // [links] 6 x nv, origin of the link, world, our order
+  // Per-link scratch for the mass matrix, k = the link's dependent DoFs (<= nv): fixed capacity, no
+  // allocation in update().
+  static constexpr int kMaxDofs = 64;
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDofs> compact_Jv, compact_IJw;   // [3 x k]
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDofs, kMaxDofs> compact_M;  // [k x k]
 };
 
 DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const DartModelOptions& options)
@@ -113,6 +109,10 @@ DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const Da
   if (static_cast<int>(s.skel->getNumDofs()) != 6 + m.num_dofs) {
     throw InputError(m.source_path + ": DART skeleton has " + std::to_string(s.skel->getNumDofs()) +
                      " DoFs, expected 6 + " + std::to_string(m.num_dofs));
+  }
+  if (6 + m.num_dofs > Impl::kMaxDofs) {
+    throw InputError(m.source_path + ": the control model supports at most " + std::to_string(Impl::kMaxDofs - 6) +
+                     " joint DoFs, the URDF has " + std::to_string(m.num_dofs));
   }
   s.skel->setGravity(options_.gravity_mps2);
   s.map.build(m, *s.skel);
@@ -201,7 +201,7 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
   out.qdot.resize(n);
   s.map.to_ours(s.dart_dq, out.qdot);
   out.M.resize(n, n);
-  s.map.matrix_to_ours(skel.getMassMatrix(), out.M);
+  out.M.setZero();
   out.h.resize(n);
   s.map.to_ours(skel.getCoriolisAndGravityForces(), out.h);
   if (!options_.armature_kgm2.empty() && options_.armature_model == ArmatureModel::Diagonal) {
@@ -211,6 +211,11 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
   // Link-origin Jacobians (world, [angular; linear]) in our column order, from DART's compact ones.
   Eigen::Vector3d com_sum = Eigen::Vector3d::Zero(), acc_sum = Eigen::Vector3d::Zero();
   out.J_com.setZero(3, n);
+  // Mass matrix as the sum over links of their kinetic-energy metrics (composite-inertia identity),
+  //   M = sum_l  m_l Jv_l' Jv_l + Jw_l' (R_l I_l R_l') Jw_l,
+  // Jv_l: world velocity Jacobian of the link's centre of mass, Jw_l: its angular one, I_l: DART's
+  // moment of inertia about the centre of mass in the link frame (armature included). Computed on the
+  // compact (dependent-DoF) Jacobians: DART's own getMassMatrix() allocates and costs ~4x more.
   for (size_t l = 0; l < s.bodies.size(); ++l) {
     const auto* bn = s.bodies[l];
     const auto& Jc = bn->getWorldJacobian();
@@ -220,6 +225,23 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     for (size_t k = 0; k < deps.size(); ++k) J.col(s.map.ours_of[deps[k]]) = Jc.col(k);
     const Eigen::Vector3d p_com = bn->getCOM(world);
     const Eigen::Vector3d r = p_com - bn->getWorldTransform().translation();
+    const int k = static_cast<int>(deps.size());
+    auto& Jv = s.compact_Jv;
+    auto& Iw = s.compact_IJw;
+    Jv.resize(3, k);
+    Iw.resize(3, k);
+    Jv.noalias() = Jc.bottomRows<3>() - skew(r) * Jc.topRows<3>();
+    const Eigen::Matrix3d& R = bn->getWorldTransform().linear();
+    const Eigen::Matrix3d I_world = R * bn->getInertia().getMoment() * R.transpose();
+    Iw.noalias() = I_world * Jc.topRows<3>();
+    auto& Ml = s.compact_M;
+    Ml.resize(k, k);
+    Ml.noalias() = s.mass_kg[l] * Jv.transpose() * Jv;
+    Ml.noalias() += Jc.topRows<3>().transpose() * Iw;
+    for (int b = 0; b < k; ++b) {
+      const int ob = s.map.ours_of[deps[b]];
+      for (int a = 0; a < k; ++a) out.M(s.map.ours_of[deps[a]], ob) += Ml(a, b);
+    }
     out.J_com.noalias() += s.mass_kg[l] * (J.bottomRows<3>() - skew(r) * J.topRows<3>());
     com_sum += s.mass_kg[l] * p_com;
     acc_sum += s.mass_kg[l] * bn->getCOMLinearAcceleration(world, world);  // qddot = 0: Jdot qdot

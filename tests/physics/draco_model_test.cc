@@ -268,6 +268,32 @@ TEST_F(DracoModel, MassMatrixInverseMatchesBulletUnitTorqueResponse) {
   }
 }
 
+// Our mass matrix (summed from link Jacobians and inertias) against DART's own articulated-body forward
+// dynamics, an independent algorithm: M (qdd(S' e_i) - qdd(0)) = S' e_i, and M is symmetric.
+TEST_F(DracoModel, MassMatrixMatchesDartArticulatedBodyForwardDynamics) {
+  DartRobotModel dart(model, draco::dart_model_options(*model));
+  std::mt19937 rng(17);
+  double worst = 0.0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const State s = random_state(rng, model->num_dofs, 1.5);
+    dart.set_state(s.T, s.q, s.qdot);
+    ctrl::FloatingBaseState st;
+    dart.update(st);
+    EXPECT_LT((st.M - st.M.transpose()).norm(), 1e-12 * st.M.norm()) << "trial " << trial;
+    const Eigen::VectorXd qdd0 = dart.forward_dynamics(Eigen::VectorXd::Zero(model->num_dofs));
+    for (int i = 0; i < model->num_dofs; ++i) {
+      Eigen::VectorXd tau = Eigen::VectorXd::Zero(model->num_dofs), expected = Eigen::VectorXd::Zero(dart.nv());
+      tau[i] = 1.0;
+      expected[6 + i] = 1.0;
+      const Eigen::VectorXd got = st.M * (dart.forward_dynamics(tau) - qdd0);
+      const double err = (got - expected).norm();
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-9) << "trial " << trial << " torque on DoF " << i;
+    }
+  }
+  std::printf("M (ABA response to S' e_i) vs S' e_i: worst error %.2e\n", worst);
+}
+
 // h (Coriolis, centrifugal, gravity): -M^-1 h against Bullet's zero-torque acceleration at random states.
 TEST_F(DracoModel, GravityAndCoriolisMatchBulletZeroTorqueAcceleration) {
   World world({.dt_s = 1e-6});
