@@ -10,6 +10,7 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
   const Eigen::Index n = J.cols();
   J_pinv.resize(n, m);
   smallest_kept_ = 0.0;
+  fast_ = false;
   if (m == 0 || n == 0) return 0;
   const bool wide = m <= n;
   const Eigen::Index k = wide ? m : n;
@@ -19,8 +20,30 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
   } else {
     gram_.noalias() = J.transpose() * J;
   }
-  eig_.compute(gram_, Eigen::ComputeEigenvectors);
   const double t2 = threshold * threshold;
+  // s_max^2 <= trace(G) = |J|_F^2: nothing clears the threshold (e.g. a task with no null space left).
+  if (gram_.trace() < t2) {
+    J_pinv.setZero();
+    return 0;
+  }
+  llt_.compute(gram_);
+  if (llt_.info() == Eigen::Success) {
+    inner_.setIdentity(k, k);
+    llt_.solveInPlace(inner_);  // G^-1
+    const double lambda_min_bound = 1.0 / inner_.trace();
+    // lambda_max <= trace(G): the bound also clears the eigen path's relative 1e-13 cut on s.
+    if (std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound >= t2 &&
+        lambda_min_bound > 1e-26 * gram_.trace()) {
+      fast_ = true;
+      if (wide) {
+        J_pinv.noalias() = J.transpose() * inner_;
+      } else {
+        J_pinv.noalias() = inner_ * J.transpose();
+      }
+      return static_cast<int>(k);
+    }
+  }
+  eig_.compute(gram_, Eigen::ComputeEigenvectors);
   scaled_.resize(k, k);
   int rank = 0;
   for (Eigen::Index i = 0; i < k; ++i) {
@@ -42,6 +65,12 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
     J_pinv.noalias() = inner_ * J.transpose();
   }
   return rank;
+}
+
+double PseudoInverse::smallest_kept_singular_value() const {
+  if (!fast_) return smallest_kept_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> values(gram_, Eigen::EigenvaluesOnly);
+  return std::sqrt(values.eigenvalues()(0));
 }
 
 }  // namespace phd::ctrl

@@ -48,6 +48,45 @@ TEST(WbcPseudoInverse, MatchesSvdForWideTallAndRankDeficient) {
   }
 }
 
+// Full-rank, well-conditioned matrices take the Cholesky path and give the SVD's pseudo-inverse; one
+// whose smallest singular value is just above the threshold keeps full rank through the eigen path.
+TEST(WbcPseudoInverse, FullRankFastPathMatchesSvd) {
+  std::mt19937_64 rng(5);
+  PseudoInverse p;
+  MatrixXd out;
+  for (auto [r, c] : {std::pair{3, 16}, std::pair{10, 16}, std::pair{16, 10}, std::pair{6, 6}}) {
+    const MatrixXd J = gauss(rng, r, c);
+    EXPECT_EQ(p.compute(J, 1e-6, out), std::min(r, c));
+    EXPECT_TRUE(p.last_was_fast_path()) << r << "x" << c;
+    const MatrixXd ref = svd_pinv(J, 1e-6);
+    EXPECT_LT((out - ref).norm(), 1e-10 * ref.norm()) << r << "x" << c;
+    const Eigen::JacobiSVD<MatrixXd> svd(J);
+    EXPECT_NEAR(p.smallest_kept_singular_value(), svd.singularValues()(std::min(r, c) - 1), 1e-10);
+  }
+  // Three singular values of 1e-3, threshold 0.9e-3: the bound lambda_min / 3 = 3.3e-7 is below
+  // threshold^2 = 8.1e-7, so the eigen path decides, and keeps all three.
+  MatrixXd J = MatrixXd::Zero(3, 5);
+  J(0, 0) = 1e-3;
+  J(1, 1) = 1e-3;
+  J(2, 2) = 1e-3;
+  EXPECT_EQ(p.compute(J, 0.9e-3, out), 3);
+  EXPECT_FALSE(p.last_was_fast_path());
+  EXPECT_NEAR(out(0, 0), 1e3, 1e-9);
+  EXPECT_NEAR(p.smallest_kept_singular_value(), 1e-3, 1e-15);
+}
+
+TEST(WbcPseudoInverse, AllBelowThresholdGivesRankZero) {
+  std::mt19937_64 rng(6);
+  const MatrixXd J = 1e-7 * gauss(rng, 10, 16);  // |J|_F ~ 1.3e-6 < threshold
+  PseudoInverse p;
+  MatrixXd out;
+  EXPECT_EQ(p.compute(J, 1e-4, out), 0);
+  EXPECT_EQ(out.rows(), 16);
+  EXPECT_EQ(out.cols(), 10);
+  EXPECT_EQ(out.norm(), 0.0);
+  EXPECT_EQ(p.smallest_kept_singular_value(), 0.0);
+}
+
 TEST(WbcPseudoInverse, DropsSmallSingularValues) {
   MatrixXd J = MatrixXd::Zero(2, 3);
   J(0, 0) = 2.0;
