@@ -53,9 +53,31 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
     world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
     world.step();
   }
+  // Without stepping, the tick replays 1 s of recorded closed-loop states: DART skips its recursions when
+  // a state is set twice, so a fixed state would time a cache hit.
+  struct Sample {
+    Eigen::Isometry3d T;
+    Eigen::VectorXd q, qdot;
+  };
+  std::vector<Sample> recorded;
+  if (!step) {
+    for (int i = 0; i < 1000; ++i) {
+      dart.set_state_from_world(world, body);
+      dart.update(st);
+      recorded.push_back({st.world_from_base, st.q_joints, st.qdot});
+      world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
+      world.step();
+    }
+  }
   double qp_s = 0.0;
+  std::size_t k = 0;
   for (auto _ : state) {
-    dart.set_state_from_world(world, body);
+    if (step) {
+      dart.set_state_from_world(world, body);
+    } else {
+      const Sample& s = recorded[k++ % recorded.size()];
+      dart.set_state(s.T, s.q, s.qdot);
+    }
     dart.update(st);
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     qp_s += out.qp_solve_time_s;
@@ -68,7 +90,7 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   state.counters["qp_us"] = benchmark::Counter(qp_s * 1e6 / state.iterations());
   state.counters["qp_failures"] = static_cast<double>(wbc.output().qp_failures_total);
 }
-// Controller tick alone (model update + WBC) at a fixed standing state.
+// Controller tick alone (model update + WBC) over recorded standing states.
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd, std::string("pd_pd"), false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd, std::string("phd_phd"), false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd, std::string("pd_mdd"), false)->Unit(benchmark::kMicrosecond);

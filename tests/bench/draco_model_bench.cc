@@ -81,24 +81,36 @@ void BM_DracoPeerStep(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_DracoPeerStep, DartWorld)->Name("BM_DracoDartStep")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_DracoPeerStep, MujocoWorld)->Name("BM_DracoMujocoStep")->Unit(benchmark::kMicrosecond);
 
-// The WBC's model update: read the Bullet state, then M, h, COM, 3 task frames, 4 contact points.
+// The WBC's model update: set a state, then M, h, COM, 3 task frames, 4 contact points. The states are a
+// recorded closed-loop trajectory replayed in turn: DART skips its recursions when a state is set twice,
+// so a fixed state would time a cache hit.
 void BM_DracoModelUpdate(benchmark::State& state) {
   auto model = draco::load(kUrdf, false);
   Pd pd(*model);
   World world({.dt_s = 1e-3, .ground_plane = true, .ground_friction = 0.7});
   const int body = world.add_body(model, draco::body_options(*model, draco::standing_root_pose(*model, pd.q0)));
-  for (int i = 0; i < 50; ++i) {  // a state with some motion
+  DartRobotModel dart(model, draco::dart_model_options(*model));
+  struct Sample {
+    Eigen::Isometry3d T;
+    Eigen::VectorXd q, qdot;
+  };
+  std::vector<Sample> states;
+  for (int i = 0; i < 256; ++i) {  // states with some motion
     world.joint_positions(body, pd.q);
     world.joint_velocities(body, pd.qd);
     world.set_joint_torques(body, pd.torques());
     world.step();
-  }
-  DartRobotModel dart(model, draco::dart_model_options(*model));
-  ctrl::FloatingBaseState st;
-  dart.set_state_from_world(world, body);
-  dart.update(st);
-  for (auto _ : state) {
     dart.set_state_from_world(world, body);
+    ctrl::FloatingBaseState tmp;
+    dart.update(tmp);
+    states.push_back({tmp.world_from_base, tmp.q_joints, tmp.qdot});
+  }
+  ctrl::FloatingBaseState st;
+  dart.update(st);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Sample& s = states[k++ % states.size()];
+    dart.set_state(s.T, s.q, s.qdot);
     dart.update(st);
     benchmark::DoNotOptimize(st.M.data());
   }
