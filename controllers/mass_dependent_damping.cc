@@ -7,17 +7,33 @@
 namespace phd::ctrl {
 namespace {
 
-// f(A) = V f(D) V' of a symmetric matrix, f applied to the eigenvalues; tmp is workspace.
+// f(A) = V f(D) V' from a computed eigendecomposition A = V D V', f applied to the eigenvalues;
+// tmp is workspace.
 template <class F>
-void symmetric_function(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig, const Eigen::MatrixXd& A, F f,
-                        Eigen::MatrixXd& tmp, Eigen::MatrixXd& out) {
-  eig.compute(A, Eigen::ComputeEigenvectors);
-  const Eigen::Index m = A.rows();
+void apply_function(const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig, F f, Eigen::MatrixXd& tmp,
+                    Eigen::MatrixXd& out) {
+  const Eigen::Index m = eig.eigenvalues().size();
   const double lmax = eig.eigenvalues().cwiseAbs().maxCoeff();
   tmp.resize(m, m);
   for (Eigen::Index i = 0; i < m; ++i) tmp.col(i) = eig.eigenvectors().col(i) * f(eig.eigenvalues()(i), lmax);
   out.resize(m, m);
   out.noalias() = tmp * eig.eigenvectors().transpose();
+}
+
+// The same, decomposing the symmetric matrix A first.
+template <class F>
+void symmetric_function(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& eig, const Eigen::MatrixXd& A, F f,
+                        Eigen::MatrixXd& tmp, Eigen::MatrixXd& out) {
+  eig.compute(A, Eigen::ComputeEigenvectors);
+  apply_function(eig, f, tmp, out);
+}
+
+// Whether every off-diagonal entry is exactly zero (a joint-space stiffness usually is diagonal).
+bool is_diagonal(const Eigen::MatrixXd& A) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i)
+      if (i != j && A(i, j) != 0.0) return false;
+  return true;
 }
 
 // A <- (A + A')/2 without a temporary.
@@ -81,10 +97,10 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
   P_.resize(m, m);
   P_.noalias() = JeL_ * J_e.transpose();
   symmetrize(P_);
-  eig_.compute(P_, Eigen::EigenvaluesOnly);
+  eig_.compute(P_, Eigen::ComputeEigenvectors);
   const double pmax = eig_.eigenvalues().maxCoeff();
   mc_definite_ = pmax > 0.0 && eig_.eigenvalues().minCoeff() > rel * pmax;
-  symmetric_function(eig_, P_, pinv_f, tmp_, Mc_);
+  apply_function(eig_, pinv_f, tmp_, Mc_);
   if (mc_definite_) {
     // Eq. 4-6 literally: L = chol(M_c), W^2 = L^-1 K L^-T, B = 2 zeta L W L'.
     llt_Mc_.compute(Mc_);
@@ -108,12 +124,20 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
     }
   }
   // Singular M_c: B = 2 zeta K^1/2 (K^-1/2 M_c K^-1/2)^1/2 K^1/2 (same value as eq. 4-6 when defined).
-  Ksym_ = K;
-  symmetrize(Ksym_);
-  eig_.compute(Ksym_, Eigen::EigenvaluesOnly);
-  if (!(eig_.eigenvalues().minCoeff() > 0.0)) return false;
-  symmetric_function(eig_, Ksym_, sqrt_f, tmp_, ks_);
-  symmetric_function(eig_, Ksym_, isqrt_f, tmp_, ksi_);
+  if (is_diagonal(K)) {
+    if (!(K.diagonal().minCoeff() > 0.0)) return false;
+    ks_.setZero(m, m);
+    ksi_.setZero(m, m);
+    ks_.diagonal() = K.diagonal().cwiseSqrt();
+    ksi_.diagonal() = ks_.diagonal().cwiseInverse();
+  } else {
+    Ksym_ = K;
+    symmetrize(Ksym_);
+    eig_.compute(Ksym_, Eigen::ComputeEigenvectors);
+    if (!(eig_.eigenvalues().minCoeff() > 0.0)) return false;
+    apply_function(eig_, sqrt_f, tmp_, ks_);
+    apply_function(eig_, isqrt_f, tmp_, ksi_);
+  }
   tmp2_.resize(m, m);
   tmp2_.noalias() = ksi_ * Mc_;
   W2_.resize(m, m);

@@ -136,25 +136,31 @@ TEST(WbcMassDependentDamping, RankDeficientLineFeetContacts) {
   ASSERT_EQ(Eigen::FullPivLU<MatrixXd>(Jc).rank(), 10);
   MatrixXd Je = MatrixXd::Zero(n, nv);
   Je.rightCols(n).setIdentity();
-  const MatrixXd K = 100.0 * MatrixXd::Identity(n, n);
-  MassDependentDamping mdd;
-  MatrixXd B;
-  ASSERT_TRUE(mdd.compute(M, Jc, Je, K, B));
-  EXPECT_FALSE(mdd.task_inertia_was_definite());
-  EXPECT_TRUE(B.allFinite());
-  EXPECT_LT((B - B.transpose()).norm(), 1e-10 * B.norm());
-  const VectorXd ev = Eigen::SelfAdjointEigenSolver<MatrixXd>(B).eigenvalues();
-  EXPECT_GT(ev.minCoeff(), -1e-9 * ev.maxCoeff());  // semi-definite
-  // Constrained Lambda^-1: no contact velocity is reachable, J_c Lambda^-1 = 0.
-  EXPECT_LT((Jc * mdd.constrained_inverse_inertia()).norm(), 1e-9);
-  // Geometric-mean identity of eq. 4-6, valid for singular M_c: B K^-1 B = (2 zeta)^2 M_c.
-  const double z = mdd.params().zeta;
-  EXPECT_LT((B * K.inverse() * B - 4.0 * z * z * mdd.task_inertia()).norm(), 1e-8 * mdd.task_inertia().norm());
-  // B vanishes along joint motions the contacts forbid (null space of J_e Lambda^-1 J_e').
-  const MatrixXd P = Je * mdd.constrained_inverse_inertia() * Je.transpose();
-  Eigen::SelfAdjointEigenSolver<MatrixXd> pe(P);
-  EXPECT_LT(pe.eigenvalues()(0), 1e-9 * pe.eigenvalues()(n - 1));
-  EXPECT_LT((B * pe.eigenvectors().col(0)).norm(), 1e-6 * B.norm());
+  // A diagonal stiffness (the controller's, square roots taken entry by entry) and a full one.
+  const MatrixXd Q = Eigen::HouseholderQR<MatrixXd>(gauss(rng, n, n)).householderQ();
+  const VectorXd k_diag = VectorXd::LinSpaced(n, 50.0, 300.0);
+  for (const MatrixXd& K :
+       {MatrixXd(100.0 * MatrixXd::Identity(n, n)), MatrixXd(Q * k_diag.asDiagonal() * Q.transpose())}) {
+    SCOPED_TRACE(K.isDiagonal() ? "diagonal K" : "full K");
+    MassDependentDamping mdd;
+    MatrixXd B;
+    ASSERT_TRUE(mdd.compute(M, Jc, Je, K, B));
+    EXPECT_FALSE(mdd.task_inertia_was_definite());
+    EXPECT_TRUE(B.allFinite());
+    EXPECT_LT((B - B.transpose()).norm(), 1e-10 * B.norm());
+    const VectorXd ev = Eigen::SelfAdjointEigenSolver<MatrixXd>(B).eigenvalues();
+    EXPECT_GT(ev.minCoeff(), -1e-9 * ev.maxCoeff());  // semi-definite
+    // Constrained Lambda^-1: no contact velocity is reachable, J_c Lambda^-1 = 0.
+    EXPECT_LT((Jc * mdd.constrained_inverse_inertia()).norm(), 1e-9);
+    // Geometric-mean identity of eq. 4-6, valid for singular M_c: B K^-1 B = (2 zeta)^2 M_c.
+    const double z = mdd.params().zeta;
+    EXPECT_LT((B * K.inverse() * B - 4.0 * z * z * mdd.task_inertia()).norm(), 1e-8 * mdd.task_inertia().norm());
+    // B vanishes along joint motions the contacts forbid (null space of J_e Lambda^-1 J_e').
+    const MatrixXd P = Je * mdd.constrained_inverse_inertia() * Je.transpose();
+    Eigen::SelfAdjointEigenSolver<MatrixXd> pe(P);
+    EXPECT_LT(pe.eigenvalues()(0), 1e-9 * pe.eigenvalues()(n - 1));
+    EXPECT_LT((B * pe.eigenvectors().col(0)).norm(), 1e-6 * B.norm());
+  }
 }
 
 TEST(WbcMassDependentDamping, RejectsBadInput) {
