@@ -84,8 +84,9 @@ struct DartRobotModel::Impl {
   std::vector<double> mass_kg;                     // [links]
   double total_mass_kg = 0.0;
   std::vector<int> frame_link, contact_link;
-  Eigen::VectorXd dart_q, dart_dq, scratch_q, scratch_qd;
+  Eigen::VectorXd dart_q, dart_dq, scratch_q, scratch_qd, scratch_qdot, zero_nv;
   std::vector<Eigen::MatrixXd> body_J;             // [links] 6 x nv, origin of the link, world, our order
+  std::vector<bool> needs_body_J;                  // [links] a task frame or contact point is on it
   // Per-link scratch for the mass matrix, k = the link's dependent DoFs (<= nv): fixed capacity, no
   // allocation in update().
   static constexpr int kMaxDofs = 64;
@@ -143,7 +144,11 @@ DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const Da
   for (const auto& c : options_.contacts) s.contact_link.push_back(m.link_index(c.link));
   s.dart_q = Eigen::VectorXd::Zero(nv());
   s.dart_dq = Eigen::VectorXd::Zero(nv());
+  s.zero_nv = Eigen::VectorXd::Zero(nv());
   s.body_J.assign(n_links, Eigen::MatrixXd::Zero(6, nv()));
+  s.needs_body_J.assign(n_links, false);
+  for (int l : s.frame_link) s.needs_body_J[l] = true;
+  for (int l : s.contact_link) s.needs_body_J[l] = true;
   s.skel->setPositions(s.dart_q);
   s.skel->setVelocities(s.dart_dq);
   s.skel->setAccelerations(Eigen::VectorXd::Zero(nv()));
@@ -173,7 +178,7 @@ void DartRobotModel::set_state(const Eigen::Isometry3d& world_from_base, const E
   s.map.to_dart(qdot, s.dart_dq);
   s.skel->setPositions(s.dart_q);
   s.skel->setVelocities(s.dart_dq);
-  s.skel->setAccelerations(Eigen::VectorXd::Zero(nv()));
+  s.skel->setAccelerations(s.zero_nv);
 }
 
 void DartRobotModel::set_state_from_world(const World& world, int body) {
@@ -181,10 +186,10 @@ void DartRobotModel::set_state_from_world(const World& world, int body) {
   const Eigen::Isometry3d t = world.root_pose(body);
   world.joint_positions(body, s.scratch_q);
   world.joint_velocities(body, s.scratch_qd);
-  Eigen::VectorXd qdot(nv());
-  qdot.head<6>() = base_twist_from_world(t, world.root_angular_velocity(body), world.root_linear_velocity(body));
-  qdot.tail(num_dofs()) = s.scratch_qd;
-  set_state(t, s.scratch_q, qdot);
+  s.scratch_qdot.resize(nv());
+  s.scratch_qdot.head<6>() = base_twist_from_world(t, world.root_angular_velocity(body), world.root_linear_velocity(body));
+  s.scratch_qdot.tail(num_dofs()) = s.scratch_qd;
+  set_state(t, s.scratch_q, s.scratch_qdot);
   time_s_ = world.time_s();
 }
 
@@ -208,7 +213,8 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     for (int d = 0; d < num_dofs(); ++d) out.M(6 + d, 6 + d) += options_.armature_kgm2[d];
   }
 
-  // Link-origin Jacobians (world, [angular; linear]) in our column order, from DART's compact ones.
+  // Per link: the mass matrix and COM Jacobian terms from DART's compact world Jacobians, and the
+  // link-origin Jacobians (world, [angular; linear], our column order) where frames or contacts need them.
   Eigen::Vector3d com_sum = Eigen::Vector3d::Zero(), acc_sum = Eigen::Vector3d::Zero();
   out.J_com.setZero(3, n);
   // Mass matrix as the sum over links of their kinetic-energy metrics (composite-inertia identity),
@@ -220,9 +226,11 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     const auto* bn = s.bodies[l];
     const auto& Jc = bn->getWorldJacobian();
     const auto& deps = bn->getDependentGenCoordIndices();
-    Eigen::MatrixXd& J = s.body_J[l];
-    J.setZero();
-    for (size_t k = 0; k < deps.size(); ++k) J.col(s.map.ours_of[deps[k]]) = Jc.col(k);
+    if (s.needs_body_J[l]) {  // full-width Jacobians only for links carrying task frames or contacts
+      Eigen::MatrixXd& J = s.body_J[l];
+      J.setZero();
+      for (size_t k = 0; k < deps.size(); ++k) J.col(s.map.ours_of[deps[k]]) = Jc.col(k);
+    }
     const Eigen::Vector3d p_com = bn->getCOM(world);
     const Eigen::Vector3d r = p_com - bn->getWorldTransform().translation();
     const int k = static_cast<int>(deps.size());
@@ -241,8 +249,8 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     for (int b = 0; b < k; ++b) {
       const int ob = s.map.ours_of[deps[b]];
       for (int a = 0; a < k; ++a) out.M(s.map.ours_of[deps[a]], ob) += Ml(a, b);
+      out.J_com.col(ob) += s.mass_kg[l] * Jv.col(b);
     }
-    out.J_com.noalias() += s.mass_kg[l] * (J.bottomRows<3>() - skew(r) * J.topRows<3>());
     com_sum += s.mass_kg[l] * p_com;
     acc_sum += s.mass_kg[l] * bn->getCOMLinearAcceleration(world, world);  // qddot = 0: Jdot qdot
   }
