@@ -34,8 +34,6 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
   out.qdd.resize(nv);
   out.task_rank.resize(tasks.size());
   N_.resize(nv, nv);
-  Ntmp_.resize(nv, nv);
-  P_.resize(nv, nv);
 
   // Contact level.
   if (J_c.rows() > 0) {
@@ -68,13 +66,10 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
     r_ = t.xdd_cmd - t.Jdot_qdot;
     r_.noalias() -= t.J * out.qdd;
     out.qdd.noalias() += Jpinv_ * r_;
-    // Null space of this and all higher levels.
-    if (i + 1 < tasks.size()) {
-      P_.setIdentity();
-      P_.noalias() -= Jpinv_ * Jpre_;
-      Ntmp_.noalias() = N_ * P_;
-      N_.swap(Ntmp_);
-    }
+    // Null space of this and all higher levels: N <- N (I - Jpre^+ Jpre) = N - Jpre^+ Jpre, because
+    // N is an orthogonal projector and the columns of Jpre^+ = (J N)^+ lie in its range (N Jpre^+ =
+    // Jpre^+). N stays an orthogonal projector (truncated pseudo-inverses included).
+    if (i + 1 < tasks.size() && out.task_rank[i] > 0) N_.noalias() -= Jpinv_ * Jpre_;
   }
 }
 

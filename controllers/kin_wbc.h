@@ -9,7 +9,7 @@
 //     dq_i  = dq_{i-1}  + J_i|pre^+ (e_i       - J_i dq_{i-1})
 //     qd_i  = qd_{i-1}  + J_i|pre^+ (xd_i^des  - J_i qd_{i-1})
 //     qdd_i = qdd_{i-1} + J_i|pre^+ (xdd_i^cmd - Jdot_i qdot - J_i qdd_{i-1})
-//     N_i   = N_{i-1} (I - J_i|pre^+ J_i|pre)
+//     N_i   = N_{i-1} (I - J_i|pre^+ J_i|pre) = N_{i-1} - J_i|pre^+ J_i|pre   (N_{i-1} J_i|pre^+ = J_i|pre^+)
 //   q_des = q + dq_T (joint rows),  qd_des = qd_T,  qdd_des = qdd_T.
 //
 // (.)^+ is the truncated pseudo-inverse (singular values < singular_value_threshold dropped,
@@ -66,7 +66,7 @@ class KinWbc {
  private:
   KinWbcParams params_;
   PseudoInverse pinv_;
-  Eigen::MatrixXd N_, Jpre_, Jpinv_, P_, Ntmp_;
+  Eigen::MatrixXd N_, Jpre_, Jpinv_;  // [nv x nv] null-space projector, [m x nv] J N, [nv x m] (J N)^+
   Eigen::VectorXd r_;
 };
 
