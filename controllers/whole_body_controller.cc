@@ -107,12 +107,55 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
   const Eigen::VectorXd& qdot = s.qdot;
   const auto qd_j = qdot.tail(n_);
 
-  // Contact constraint.
-  Jc_.resize(3 * k, nv);
-  Jc_dot_qdot_.resize(3 * k);
-  for (int c = 0; c < k; ++c) {
-    Jc_.middleRows(3 * c, 3) = s.contacts[c].J;
-    Jc_dot_qdot_.segment<3>(3 * c) = s.contacts[c].Jdot_qdot;
+  // Contact constraint rows (see the header: a link's point pair is rotated into 5 rows, the
+  // identically zero 6th dropped).
+  // A pair qualifies when its two points are distinct and e'(J_a - J_b) vanishes (to 1e-9 of |J_a| +
+  // |J_b|), i.e. the link is rigid in the model given; anything else keeps its 3 rows per point.
+  pair_of_.assign(k, -1);
+  int rows = 3 * k;
+  for (int a = 0; a < k; ++a) {
+    const PointJacobian& pa = s.contacts[a];
+    int same = 0, other = -1;
+    for (int b = 0; b < k; ++b) {
+      if (b != a && pa.link >= 0 && s.contacts[b].link == pa.link) {
+        ++same;
+        other = b;
+      }
+    }
+    if (same != 1) continue;
+    const PointJacobian& pb = s.contacts[other];
+    const Eigen::Vector3d d = pa.position_world_m - pb.position_world_m;
+    if (!(d.norm() > 1e-9)) continue;
+    const double along = (d.normalized().transpose() * (pa.J - pb.J)).norm();
+    if (!(along <= 1e-9 * (pa.J.norm() + pb.J.norm()))) continue;
+    pair_of_[a] = other;
+    if (a < other) --rows;
+  }
+  Jc_.resize(rows, nv);
+  Jc_dot_qdot_.resize(rows);
+  {
+    const double h = std::sqrt(0.5);
+    int r = 0;
+    for (int a = 0; a < k; ++a) {
+      const PointJacobian& pa = s.contacts[a];
+      const int b = pair_of_[a];
+      if (b < 0) {
+        Jc_.middleRows(r, 3) = pa.J;
+        Jc_dot_qdot_.segment<3>(r) = pa.Jdot_qdot;
+        r += 3;
+      } else if (a < b) {
+        const PointJacobian& pb = s.contacts[b];
+        const Eigen::Vector3d e = (pa.position_world_m - pb.position_world_m).normalized();
+        const Eigen::Vector3d u1 = e.unitOrthogonal(), u2 = e.cross(u1);
+        Jc_.middleRows(r, 3) = h * (pa.J + pb.J);
+        Jc_dot_qdot_.segment<3>(r) = h * (pa.Jdot_qdot + pb.Jdot_qdot);
+        Jc_.row(r + 3) = h * (u1.transpose() * (pa.J - pb.J));
+        Jc_.row(r + 4) = h * (u2.transpose() * (pa.J - pb.J));
+        Jc_dot_qdot_[r + 3] = h * u1.dot(pa.Jdot_qdot - pb.Jdot_qdot);
+        Jc_dot_qdot_[r + 4] = h * u2.dot(pa.Jdot_qdot - pb.Jdot_qdot);
+        r += 5;
+      }
+    }
   }
 
   // 1. Tasks.

@@ -15,6 +15,12 @@
 //     mass-dependent damping of eq. 3-6 in joint space (J_e = [0 I], mass_dependent_damping.h);
 //     optionally clipped to +-output_torque_limit_Nm.
 // Every contact point of the state is treated as an active contact (double support).
+// Contact rows: two points on one rigid link (a line foot's toe and heel, a and b) give 6 rows of rank 5,
+// since e'(v_a - v_b) = 0 for e along the line. Their rows are rotated orthogonally into (v_a + v_b)/sqrt2
+// and the two components of (v_a - v_b)/sqrt2 across the line, and the identically zero row is dropped.
+// Row space, least-squares solutions and pseudo-inverses are those of the 6 rows (an orthogonal map of
+// the rows, less a zero row); the constraint is then full rank, so the pseudo-inverses of KinWBC and the
+// mass-dependent damping skip their eigensolver. DynWBC still sees every point's force.
 #pragma once
 
 #include <Eigen/Dense>
@@ -123,7 +129,8 @@ class WholeBodyController {
   std::vector<KinTask> tasks_;
   KinWbcResult kin_out_;
   WbcOutput out_;
-  Eigen::MatrixXd Jc_, Je_, K_;
+  Eigen::MatrixXd Jc_, Je_, K_;  // Jc_: [rows x nv] contact rows (point pairs reduced), Je_ = [0 I], K_ low-level stiffness
+  std::vector<int> pair_of_;     // [k] the other point of a contact on the same link, or -1
   Eigen::VectorXd Jc_dot_qdot_, dq0_, dq_, dqd_, spring_, damping_, fb_, rhs_;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> base_qr_;
   Eigen::Isometry3d base_target_ = Eigen::Isometry3d::Identity();  // world_from_base target (FromPrevious)

@@ -110,6 +110,51 @@ TEST(WbcController, TickMatchesItsPartsPdAndPhd) {
   }
 }
 
+// Line feet: toe and heel of one rigid link. The controller reduces each pair's 6 rows to 5 (the sixth
+// is identically zero); every output must equal the unreduced computation, forced here by giving the
+// points of each pair different link ids.
+TEST(WbcController, LineFootContactPairsGiveTheSameTick) {
+  const int n = 10, nv = 16;
+  std::mt19937_64 rng(21);
+  FloatingBaseState s = random_state(rng, n, 4);
+  for (int foot = 0; foot < 2; ++foot) {
+    const MatrixXd Jb = gauss(rng, 6, nv);  // the foot's twist [w; v] at its origin
+    const Eigen::Vector3d origin(0.0, foot == 0 ? 0.1 : -0.1, 0.07);
+    for (int pt = 0; pt < 2; ++pt) {
+      PointJacobian& c = s.contacts[2 * foot + pt];
+      const Eigen::Vector3d r = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()) *
+                                Eigen::Vector3d(pt == 0 ? 0.10 : -0.06, 0.0, -0.07);
+      Eigen::Matrix3d rx;
+      rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+      c.link = 3 + 4 * foot;
+      c.position_world_m = origin + r;
+      c.J = Jb.bottomRows(3) - rx * Jb.topRows(3);  // v + w x r
+    }
+  }
+  for (int variant = 0; variant < 3; ++variant) {
+    WbcParams p = WbcParams::defaults(n);
+    p.torso_frame = "torso";
+    p.contact_consistent_base_feedback = variant != 1;
+    if (variant == 1) p.acceleration_law = JointLawParams::uniform_phd(n, PhdParams{120.0, 0.3, 0.1, 0.05});
+    if (variant == 2) p.torque_law.type = JointLawType::MassDependentDamping;
+    FloatingBaseState unpaired = s;
+    for (int c = 0; c < 4; ++c) unpaired.contacts[c].link = 100 + c;
+    WholeBodyController paired_wbc(p, n), unpaired_wbc(p, n);
+    const WbcOutput a = paired_wbc.update(s, refs_for(s));
+    const WbcOutput b = unpaired_wbc.update(unpaired, refs_for(unpaired));
+    ASSERT_EQ(a.qp_status, QpStatus::Optimal) << variant;
+    ASSERT_EQ(b.qp_status, QpStatus::Optimal) << variant;
+    EXPECT_EQ(a.task_rank, b.task_rank) << variant;
+    EXPECT_LT((a.q_des_rad - b.q_des_rad).norm(), 1e-9) << variant;
+    EXPECT_LT((a.qdd_des - b.qdd_des).norm(), 1e-8 * (1.0 + b.qdd_des.norm())) << variant;
+    EXPECT_LT((a.qdd_wbc - b.qdd_wbc).norm(), 1e-8 * (1.0 + b.qdd_wbc.norm())) << variant;
+    EXPECT_LT((a.tau_act_Nm - b.tau_act_Nm).norm(), 1e-7 * (1.0 + b.tau_act_Nm.norm())) << variant;
+    if (variant == 2) {
+      EXPECT_LT((a.damping_matrix - b.damping_matrix).norm(), 1e-8 * b.damping_matrix.norm());
+    }
+  }
+}
+
 TEST(WbcController, MassDependentDampingAtTheLowLevel) {
   const int n = 10;
   std::mt19937_64 rng(9);
