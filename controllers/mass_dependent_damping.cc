@@ -72,7 +72,9 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
   const double rel = params_.singular_value_threshold;
   // Eigenvalue functions: pseudo-inverse (relative cut), positive square roots (negatives -> 0).
   auto pinv_f = [rel](double l, double lmax) { return (l > rel * lmax && l > 0.0) ? 1.0 / l : 0.0; };
-  auto sqrt_f = [](double l, double) { return l > 0.0 ? std::sqrt(l) : 0.0; };
+  // Square roots of a PSD matrix; eigenvalues below 1e-12 lambda_max are the rounding noise of a
+  // singular one (sqrt would turn 1e-16 noise into 1e-8 of the result), set to 0.
+  auto sqrt_f = [](double l, double lmax) { return l > 1e-12 * lmax ? std::sqrt(l) : 0.0; };
   auto isqrt_f = [](double l, double) { return 1.0 / std::sqrt(l); };
 
   // (3) Lambda^-1 = M^-1 - M^-1 J_c' (J_c M^-1 J_c')^+ J_c M^-1
@@ -86,7 +88,17 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
     MinvJcT_.noalias() = Minv_ * J_c.transpose();
     G_.resize(J_c.rows(), J_c.rows());
     G_.noalias() = J_c * MinvJcT_;
-    symmetric_function(eig_, G_, pinv_f, tmp_, Gpinv_);
+    // G^+ = G^-1 when a Cholesky factor exists and lambda_min >= 1/trace(G^-1) clears the relative cut
+    // (lambda_max <= trace(G)): every eigenvalue is kept, no eigensolver needed. Else the eigen path.
+    llt_G_.compute(G_);
+    bool inverted = false;
+    if (llt_G_.info() == Eigen::Success) {
+      Gpinv_.setIdentity(G_.rows(), G_.rows());
+      llt_G_.solveInPlace(Gpinv_);
+      const double lambda_min_bound = 1.0 / Gpinv_.trace();
+      inverted = std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound > rel * G_.trace();
+    }
+    if (!inverted) symmetric_function(eig_, G_, pinv_f, tmp_, Gpinv_);
     tmp2_.resize(nv, J_c.rows());
     tmp2_.noalias() = MinvJcT_ * Gpinv_;
     Lambda_inv_.noalias() -= tmp2_ * MinvJcT_.transpose();

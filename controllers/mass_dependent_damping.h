@@ -47,7 +47,7 @@ class MassDependentDamping {
  private:
   MassDependentDampingParams params_;
   PseudoInverse pinv_;
-  Eigen::LLT<Eigen::MatrixXd> llt_M_, llt_Mc_;
+  Eigen::LLT<Eigen::MatrixXd> llt_M_, llt_G_, llt_Mc_;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, Lambda_inv_, JeL_, P_, Mc_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
   bool mc_definite_ = false;
