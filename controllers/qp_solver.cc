@@ -142,6 +142,7 @@ const char* to_string(QpStatus status) {
 struct QpSolver::Workspace {
   int n = -1, m_eq = -1, m_in = -1;
   Eigen::MatrixXd U;      // [n x n] Cholesky factor, upper triangle: H = U'U (U = L')
+  Eigen::VectorXi first;  // [n] envelope: U(0:first[j], j) = 0
   Eigen::MatrixXd J;      // [n x n] J = L^-T Q = U^-1 Q
   Eigen::MatrixXd R;      // [n x n] upper triangular; blocks R11 (equalities), R22 in use
   Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)
@@ -164,7 +165,7 @@ struct QpSolver::Workspace {
   void resize(int n_, int m_eq_, int m_in_) {
     if (n_ == n && m_eq_ == m_eq && m_in_ == m_in) return;
     n = n_; m_eq = m_eq_; m_in = m_in_;
-    U.resize(n, n); J.resize(n, n); R.resize(n, n);
+    U.resize(n, n); J.resize(n, n); R.resize(n, n); first.resize(n);
     At_eq.resize(n, m_eq); At_in.resize(n, m_in);
     x.resize(n); d.resize(n); r.resize(n); u.resize(n + 1); g.resize(n);
     s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
@@ -265,12 +266,22 @@ struct QpSolver::Workspace {
   // Returns the first column whose pivot is <= pivot_floor (or NaN), else -1; `pivot_min` is the
   // smallest pivot seen. Only H's upper triangle is read. (Hand-written rather than Eigen's LLT:
   // at n ~ 34 the blocked LLT and triangular solves cost several times more.)
+  //
+  // Envelope: column j of U is zero above first[j], the first nonzero row of H's column j (Cholesky
+  // fills nothing above it), so the dots run over [max(first[i], first[j]), i) only. Exact; it makes a
+  // block-diagonal H (DynWBC's: a dense acceleration block, diagonal force weights) cost its blocks.
   int cholesky(const Eigen::MatrixXd& H, double pivot_floor, double& pivot_min) {
     pivot_min = kInf;
     for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < j; ++i)
-        U(i, j) = (H(i, j) - U.col(i).head(i).dot(U.col(j).head(i))) / U(i, i);
-      const double pivot = H(j, j) - U.col(j).head(j).squaredNorm();
+      int f = 0;
+      while (f < j && H(f, j) == 0.0) ++f;
+      first[j] = f;
+      U.col(j).head(f).setZero();
+      for (int i = f; i < j; ++i) {
+        const int k0 = std::max(first[i], f);
+        U(i, j) = (H(i, j) - U.col(i).segment(k0, i - k0).dot(U.col(j).segment(k0, i - k0))) / U(i, i);
+      }
+      const double pivot = H(j, j) - U.col(j).segment(f, j - f).squaredNorm();
       pivot_min = std::min(pivot_min, pivot);
       if (!(pivot > pivot_floor)) return j;  // also catches NaN
       U(j, j) = std::sqrt(pivot);
@@ -279,7 +290,7 @@ struct QpSolver::Workspace {
   }
 
   // J = U^-1 (upper triangular). Column j solves U x = e_j bottom-up in axpy form:
-  //   x_k /= U(k, k);  x(0:k) -= x_k U(0:k, k)   for k = j .. 0.
+  //   x_k /= U(k, k);  x(first_k:k) -= x_k U(first_k:k, k)   for k = j .. 0  (U's envelope).
   void invert_factor() {
     J.setZero();
     for (int j = 0; j < n; ++j) {
@@ -287,7 +298,7 @@ struct QpSolver::Workspace {
       x[j] = 1.0;
       for (int k = j; k >= 0; --k) {
         x[k] /= U(k, k);
-        if (k > 0) x.head(k) -= x[k] * U.col(k).head(k);
+        if (k > first[k] && x[k] != 0.0) x.segment(first[k], k - first[k]) -= x[k] * U.col(k).segment(first[k], k - first[k]);
       }
     }
   }

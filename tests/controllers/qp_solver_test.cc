@@ -63,6 +63,7 @@ using Eigen::VectorXd;
 // Sizes of a random problem.
 struct Dims {
   int n, m_eq, m_in;
+  bool sparse_H = false;  // H with zero entries (block-diagonal, maybe permuted)
 };
 
 // Random strictly convex problem, feasible by construction: a point x0 satisfies
@@ -80,6 +81,23 @@ QpProblem random_feasible(std::mt19937_64& rng, const Dims& dims) {
   QpProblem p;
   const MatrixXd M = gauss(n, n);
   p.H = M * M.transpose() / n + 0.1 * MatrixXd::Identity(n, n);  // eigenvalues in ~[0.1, 4.1]
+  if (dims.sparse_H) {
+    // Block-diagonal (random block sizes 1-8, like DynWBC's dense acceleration block and diagonal
+    // force weights), symmetrically permuted half of the time: columns with varied leading zeros.
+    p.H.setZero();
+    for (int b0 = 0; b0 < n;) {
+      const int size = std::min(n - b0, std::uniform_int_distribution<int>(1, 8)(rng));
+      const MatrixXd B = gauss(size, size);
+      p.H.block(b0, b0, size, size) = B * B.transpose() / size + 0.1 * MatrixXd::Identity(size, size);
+      b0 += size;
+    }
+    if (uni(rng) < 0.5) {
+      Eigen::PermutationMatrix<Eigen::Dynamic> perm(n);
+      perm.setIdentity();
+      std::shuffle(perm.indices().data(), perm.indices().data() + n, rng);
+      p.H = perm * p.H * perm.transpose();
+    }
+  }
   p.f = 3.0 * gauss(n, 1);
   const VectorXd x0 = gauss(n, 1);
   p.A_eq = gauss(dims.m_eq, n);
@@ -356,6 +374,7 @@ TEST(QpSolverTest, RandomFeasibleMatchesAlglib) {
       dims = {n, std::uniform_int_distribution<int>(0, std::min(28, n - 2))(rng),
               std::uniform_int_distribution<int>(40, 60)(rng)};
     }
+    dims.sparse_H = trial % 4 >= 2;  // half the problems: an H with an envelope (Cholesky skips zeros)
     const QpProblem p = random_feasible(rng, dims);
     const std::string what = "trial " + std::to_string(trial) + " n=" + std::to_string(dims.n) +
                              " m_eq=" + std::to_string(dims.m_eq) + " m_in=" + std::to_string(dims.m_in);
@@ -377,10 +396,15 @@ TEST(QpSolverTest, RandomFeasibleMatchesAlglib) {
     const double dx = (r.x - ref.x).lpNorm<Eigen::Infinity>() / scale;
     worst_dx = std::max(worst_dx, dx);
     EXPECT_LE(dx, 1e-6) << what;
-    // Ours is the exact optimum: ALGLIB's (feasible to its tolerance) objective cannot be lower.
+    // Ours is the exact optimum: ALGLIB's objective cannot be lower, except by what its constraint
+    // violation v (feasible only to its tolerance) buys: by duality f(x_ref) >= f* - |lambda|_1 max(v).
     const double f_ref = objective(p, ref.x);
-    EXPECT_LE(r.objective, f_ref + 1e-9 * (1.0 + std::abs(f_ref))) << what;
-    EXPECT_NEAR(r.objective, f_ref, 1e-8 * (1.0 + std::abs(f_ref))) << what;
+    double violation = 0.0;
+    if (p.A_eq.rows() > 0) violation = (p.A_eq * ref.x - p.b_eq).lpNorm<Eigen::Infinity>();
+    if (p.A_in.rows() > 0) violation = std::max(violation, (p.b_in - p.A_in * ref.x).cwiseMax(0.0).maxCoeff());
+    const double bought = (r.lambda_eq.lpNorm<1>() + r.lambda_in.lpNorm<1>()) * violation;
+    EXPECT_LE(r.objective, f_ref + 1e-9 * (1.0 + std::abs(f_ref)) + bought) << what;
+    EXPECT_NEAR(r.objective, f_ref, 1e-8 * (1.0 + std::abs(f_ref)) + bought) << what;
   }
   EXPECT_EQ(alglib_failures, 0);
   EXPECT_EQ(compared, kProblems);
