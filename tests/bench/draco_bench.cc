@@ -99,12 +99,14 @@ BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd_with_bullet_step, std::string("pd_pd"),
 BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd_with_bullet_step, std::string("phd_phd"), true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd_with_bullet_step, std::string("pd_mdd"), true)->Unit(benchmark::kMicrosecond);
 
-// Real-time factor of draco_stand (one controller, 5 s of simulated time, no outputs written).
+// Real-time factor of draco_stand as shipped (one controller, its 30 s of simulated time, set-up
+// included, no outputs written), on one thread.
 void BM_DracoWbcStandRealTime(benchmark::State& state, const std::string& controller) {
   RunOptions opt;
   opt.progress = false;
   opt.write_outputs = false;
-  const double sim_s = 5.0;
+  opt.jobs = 1;
+  const double sim_s = 30.0;
   opt.overrides = {"sim.duration_s=" + std::to_string(sim_s), "cases.controllers=[\"" + controller + "\"]"};
   double wall = 0.0;
   int runs = 0;
@@ -119,9 +121,11 @@ void BM_DracoWbcStandRealTime(benchmark::State& state, const std::string& contro
   state.counters["us_per_tick"] = wall / (runs * sim_s / 1e-3) * 1e6;
 }
 BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, phd_phd, std::string("phd_phd"))
-    ->Unit(benchmark::kMillisecond)->Iterations(2);
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, pd_pd, std::string("pd_pd"))
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, pd_mdd, std::string("pd_mdd"))
-    ->Unit(benchmark::kMillisecond)->Iterations(2);
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace phd::exp
