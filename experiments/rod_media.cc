@@ -224,10 +224,23 @@ RodMediaSpec read_rod_media_spec(Config& c) {
   const std::int64_t fps = c.get_int("render.fps", 30);
   if (fps < 1 || fps > 240) c.fail("render.fps", "frames per second in 1..240");
   m.video.fps = static_cast<int>(fps);
-  const std::int64_t msaa = c.get_int("render.msaa_samples", 4);
-  if (msaa < 1 || msaa > 16) c.fail("render.msaa_samples", "1 (off) to 16");
-  m.msaa_samples = static_cast<int>(msaa);
+  // Anti-aliasing: FXAA by default (on llvmpipe 4x MSAA costs several times more for the video); an
+  // msaa_samples key alone keeps its old meaning (multisampling, 1 = none).
+  const bool has_aa = c.has("render.antialiasing"), has_msaa = c.has("render.msaa_samples");
+  const std::string aa = c.get_choice("render.antialiasing", {"fxaa", "msaa", "none"},
+                                      std::string(has_msaa && !has_aa ? "msaa" : "fxaa"));
+  m.fxaa = aa == "fxaa";
+  m.msaa_samples = 1;
+  if (aa == "msaa") {
+    const std::int64_t msaa = c.get_int("render.msaa_samples", 4);
+    if (msaa < 1 || msaa > 16) c.fail("render.msaa_samples", "1 (off) to 16");
+    m.msaa_samples = static_cast<int>(msaa);
+  } else if (has_msaa) {
+    c.fail("render.msaa_samples", "no value with render.antialiasing = \"" + aa + "\" (it applies only to \"msaa\")");
+  }
   m.shadows = c.get_bool("render.shadows", true);
+  std::vector<std::string> presets(std::begin(render::VideoWriter::kH264Presets), std::end(render::VideoWriter::kH264Presets));
+  m.video.preset = c.get_choice("render.video_preset", presets, std::string("veryfast"));
   m.font_path = c.get_string("render.font", std::string(render::kDefaultFontPath));
   std::error_code ec;
   if (!std::filesystem::is_regular_file(m.font_path, ec)) {
@@ -364,6 +377,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& m
   RodSceneBuilder builder(spec, media, models);
   render::RenderSettings rs;
   rs.msaa_samples = media.msaa_samples;
+  rs.fxaa = media.fxaa;
   rs.shadows = media.shadows;
   render::SceneRenderer renderer(*gl, rs);
   render::Scene scene;

@@ -2,7 +2,10 @@
 //
 // Experiment-file keys (all optional), read before the unknown-key check:
 //   [render]        width = 1280, height = 720 (video and snapshot size, px, even), fps = 30,
-//                   msaa_samples = 4, shadows = true, font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+//                   antialiasing = "fxaa" | "msaa" | "none" (FXAA post-process on a 1-sample frame, or
+//                   multisampling), msaa_samples = 4 (only with "msaa"; given alone it implies "msaa", 1 = none),
+//                   shadows = true, video_preset = "veryfast" (x264 speed preset, ultrafast .. placebo),
+//                   font = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
 //                   torque_arrow_m_per_Nm = 0.5 (arrow length of the chirp torque, drawn as the
 //                   equivalent force at the tip), rig_spacing_m = 0.8 (cases stand side by side along x),
 //                   figure_width = 1100, figure_height = 800 (px)
@@ -26,7 +29,8 @@ namespace phd::exp {
 
 struct RodMediaSpec {
   render::VideoSettings video;              // [render] width, height, fps
-  int msaa_samples = 4;
+  int msaa_samples = 1;                     // [render] antialiasing / msaa_samples
+  bool fxaa = true;
   bool shadows = true;
   std::string font_path;
   double torque_arrow_m_per_Nm = 0.5;

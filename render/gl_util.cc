@@ -50,42 +50,67 @@ RenderTarget::RenderTarget(const GlApi& gl, int width, int height, int samples)
   GLint max_samples = 1;
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (samples_ > max_samples) samples_ = max_samples;
-  gl.GenFramebuffers(1, &fbo_);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  gl.GenRenderbuffers(1, &color_);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, color_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width, height);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
-  gl.GenRenderbuffers(1, &depth_);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, depth_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24, width, height);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
-  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw std::runtime_error("GL: multisampled framebuffer incomplete");
-  }
+  if (samples_ < 1) samples_ = 1;
+  // Single-sample colour texture: the resolve destination, or the drawing surface at 1 sample.
   gl.GenFramebuffers(1, &resolve_fbo_);
   gl.BindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
-  gl.GenRenderbuffers(1, &resolve_color_);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
-  gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+  gl.GenTextures(1, &resolve_color_);
+  gl.BindTexture(GL_TEXTURE_2D, resolve_color_);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl.BindTexture(GL_TEXTURE_2D, 0);
+  gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, resolve_color_, 0);
+  if (samples_ == 1) {
+    gl.GenRenderbuffers(1, &depth_);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, depth_);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  }
   if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     throw std::runtime_error("GL: resolve framebuffer incomplete");
+  }
+  if (samples_ == 1) {
+    fbo_ = resolve_fbo_;
+  } else {
+    gl.GenFramebuffers(1, &fbo_);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    gl.GenRenderbuffers(1, &color_);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, color_);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+    gl.GenRenderbuffers(1, &depth_);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, depth_);
+    gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width, height);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("GL: multisampled framebuffer incomplete");
+    }
   }
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 RenderTarget::~RenderTarget() {
-  gl_.DeleteFramebuffers(1, &fbo_);
+  if (fbo_ != resolve_fbo_) gl_.DeleteFramebuffers(1, &fbo_);
   gl_.DeleteFramebuffers(1, &resolve_fbo_);
-  gl_.DeleteRenderbuffers(1, &color_);
+  if (color_) gl_.DeleteRenderbuffers(1, &color_);
   gl_.DeleteRenderbuffers(1, &depth_);
-  gl_.DeleteRenderbuffers(1, &resolve_color_);
+  gl_.DeleteTextures(1, &resolve_color_);
 }
 
 void RenderTarget::bind() {
   gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
   gl_.Viewport(0, 0, width_, height_);
+}
+
+void RenderTarget::resolve() {
+  if (fbo_ == resolve_fbo_) return;
+  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+  gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
+  gl_.BlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 void RenderTarget::resolve_to(GLuint target_fbo) {
@@ -95,23 +120,28 @@ void RenderTarget::resolve_to(GLuint target_fbo) {
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-void RenderTarget::read(Image& out) {
-  resolve_to(resolve_fbo_);
-  gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
-  if (out.width != width_ || out.height != height_) out = Image(width_, height_);
-  gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  gl_.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba.data());
-  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool bottom_up, Image& out) {
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+  if (out.width != width || out.height != height) out = Image(width, height);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba.data());
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (!bottom_up) return;
   // GL rows go bottom to top; Image rows top to bottom.
-  const size_t row = static_cast<size_t>(width_) * 4;
+  const size_t row = static_cast<size_t>(width) * 4;
   std::vector<std::uint8_t> tmp(row);
-  for (int y = 0; y < height_ / 2; ++y) {
+  for (int y = 0; y < height / 2; ++y) {
     std::uint8_t* a = out.rgba.data() + y * row;
-    std::uint8_t* b = out.rgba.data() + (height_ - 1 - y) * row;
+    std::uint8_t* b = out.rgba.data() + (height - 1 - y) * row;
     std::memcpy(tmp.data(), a, row);
     std::memcpy(a, b, row);
     std::memcpy(b, tmp.data(), row);
   }
+}
+
+void RenderTarget::read(Image& out) {
+  resolve();
+  read_framebuffer(gl_, resolve_fbo_, width_, height_, true, out);
 }
 
 }  // namespace phd::render

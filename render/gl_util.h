@@ -1,5 +1,5 @@
 // Small GL helpers shared by the scene and figure renderers: shader programs and an offscreen,
-// multisampled render target with a resolve step.
+// multisampled render target with a resolve step into a single-sample colour texture.
 #pragma once
 
 #include <string>
@@ -12,8 +12,15 @@ namespace phd::render {
 // Compiles and links a program; throws std::runtime_error with the GL log on failure.
 GLuint make_program(const GlApi& gl, const char* vertex_src, const char* fragment_src);
 
-// A multisampled colour + depth framebuffer of a fixed size, resolved (blit) into a single-sample
-// framebuffer for reading, or into any target framebuffer (0: a window's default framebuffer).
+// Reads the colour of framebuffer `fbo` (width x height) into out (resized if needed). bottom_up: the
+// framebuffer holds GL's bottom-to-top rows and they are flipped; false when a pass already drew the
+// image upside down (top row at y = 0), which saves the copy.
+void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool bottom_up, Image& out);
+
+// A colour + depth framebuffer of a fixed size. With samples > 1 it is multisampled and resolved (blit)
+// into a single-sample colour texture; with 1 sample the scene is drawn straight into that texture (no
+// copy). The resolved colour can be read back, sampled by a post-process pass (color_texture()), or
+// blitted into any target framebuffer (0: a window's default framebuffer).
 class RenderTarget {
  public:
   RenderTarget(const GlApi& gl, int width, int height, int samples);
@@ -24,7 +31,10 @@ class RenderTarget {
   int width() const { return width_; }
   int height() const { return height_; }
   int samples() const { return samples_; }
-  void bind();                         // binds the multisampled framebuffer and sets the viewport
+  void bind();                         // binds the framebuffer to draw into and sets the viewport
+  void resolve();                      // multisampled colour -> colour texture (nothing at 1 sample)
+  GLuint color_texture() const { return resolve_color_; }  // valid after resolve()
+  GLuint resolved_framebuffer() const { return resolve_fbo_; }  // holds color_texture()
   void resolve_to(GLuint target_fbo);  // blits the colour into target_fbo (same size)
   // Resolves and reads the pixels, top row first. out is resized if needed.
   void read(Image& out);

@@ -29,7 +29,10 @@ void main() {
 }
 )";
 
-const char* kFragment = R"(#version 330 core
+// Compiled in variants (see lit_fragment_source): GROUND (the z = 0 plane with its grid and distance fade)
+// or items; SHADOWS on or off. llvmpipe runs both sides of every branch, uniform ones included, so a
+// runtime switch would pay for the grid on every item and for the shadow lookup with shadows off.
+const char* kFragmentBody = R"(
 in vec3 v_world;
 in vec3 v_normal;
 in vec4 v_light;
@@ -37,47 +40,53 @@ uniform vec4 u_color;
 uniform vec3 u_to_light;
 uniform vec3 u_eye;
 uniform sampler2DShadow u_shadow;
-uniform int u_shadows;
-uniform int u_grid;
 uniform float u_grid_spacing;
-uniform float u_texel;
 uniform float u_fade_radius;
 uniform vec3 u_background;
 out vec4 frag;
 void main() {
+  vec3 base = u_color.rgb;
+#if GROUND
+  vec3 n = vec3(0.0, 0.0, 1.0);
+  vec2 c = v_world.xy / u_grid_spacing;
+  vec2 w = fwidth(c);
+  vec2 g = abs(fract(c - 0.5) - 0.5) / max(w, vec2(1e-6));
+  float line = 1.0 - min(min(g.x, g.y), 1.0);
+  base = mix(base, vec3(0.45, 0.47, 0.50), 0.55 * line);
+  float specular_weight = 0.05;
+#else
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
-  vec3 base = u_color.rgb;
   float specular_weight = 0.25;
-  if (u_grid == 1) {
-    n = vec3(0.0, 0.0, 1.0);
-    vec2 c = v_world.xy / u_grid_spacing;
-    vec2 w = fwidth(c);
-    vec2 g = abs(fract(c - 0.5) - 0.5) / max(w, vec2(1e-6));
-    float line = 1.0 - min(min(g.x, g.y), 1.0);
-    base = mix(base, vec3(0.45, 0.47, 0.50), 0.55 * line);
-    specular_weight = 0.05;
-  }
-  vec3 l = normalize(u_to_light);
+#endif
+  vec3 l = u_to_light;  // unit length (normalised once per frame)
   float diffuse = max(dot(n, l), 0.0);
   float lit = 1.0;
-  if (u_shadows == 1 && diffuse > 0.0) {
+#if SHADOWS
+  if (diffuse > 0.0) {
     vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
     if (p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0 && p.z < 1.0) {
       lit = texture(u_shadow, p);  // linear filtering: 2x2 percentage-closer filtering in hardware
     }
   }
+#endif
   vec3 h = normalize(l + normalize(u_eye - v_world));
-  float spec = specular_weight * pow(max(dot(n, h), 0.0), 32.0) * step(0.0, dot(n, l));
+  float s1 = max(dot(n, h), 0.0), s2 = s1 * s1, s4 = s2 * s2, s8 = s4 * s4, s16 = s8 * s8;
+  float spec = specular_weight * (s16 * s16) * step(0.0, dot(n, l));  // s1^32 by squaring: pow() is slow here
   vec3 ambient = base * (0.30 + 0.12 * n.z);
   vec3 color = ambient + base * 0.70 * diffuse * lit + vec3(spec * lit);
-  if (u_grid == 1) {
-    float fade = clamp(length(v_world.xy) / u_fade_radius, 0.0, 1.0);
-    color = mix(color, u_background, fade * fade);
-  }
+#if GROUND
+  float fade = clamp(length(v_world.xy) / u_fade_radius, 0.0, 1.0);
+  color = mix(color, u_background, fade * fade);
+#endif
   frag = vec4(color, u_color.a);
 }
 )";
+
+std::string lit_fragment_source(bool ground, bool shadows) {
+  return std::string("#version 330 core\n#define GROUND ") + (ground ? "1" : "0") + "\n#define SHADOWS " +
+         (shadows ? "1" : "0") + "\n" + kFragmentBody;
+}
 
 const char* kShadowVertex = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
@@ -86,6 +95,65 @@ void main() { gl_Position = u_mvp * vec4(a_pos, 1.0); }
 )";
 const char* kShadowFragment = R"(#version 330 core
 void main() {}
+)";
+
+// Full-screen triangle from gl_VertexID (no vertex buffer).
+const char* kPostVertex = R"(#version 330 core
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+
+// FXAA after Lottes (FXAA 2 / "FXAA PC" low quality), restricted to the 3x3 neighbourhood so it needs 9
+// texel fetches and no filtered texture reads (on llvmpipe a bilinear fetch costs about five texel fetches):
+// the luma of the 4 diagonal neighbours gives the edge tangent; two blends along it are taken, at +-1/6 and
+// +-1/2 of the tangent step (at most 2 px, so every sample stays inside the neighbourhood, bilinear weights
+// computed here), the wider one unless it leaves the local luma range. Flat regions (local contrast below
+// the threshold) keep their colour. u_flip = 1 writes the image upside down (top row at y = 0), so the
+// read-back rows are already top-first.
+const char* kFxaaFragment = R"(#version 330 core
+uniform sampler2D u_src;
+uniform float u_height;
+uniform int u_flip;
+out vec4 frag;
+const vec3 kLuma = vec3(0.299, 0.587, 0.114);
+vec3 c[9];  // c[3 * (y + 1) + (x + 1)], x, y in -1..1
+// Sum of the bilinear samples at +o and -o (|o.x|, |o.y| <= 1 px) around the centre, from the fetched
+// neighbourhood: texel (x, y) weighs wx[x] wy[y] + wx[-x] wy[-y].
+vec3 pair(vec2 o) {
+  vec3 wx = vec3(max(-o.x, 0.0), 1.0 - abs(o.x), max(o.x, 0.0));
+  vec3 wy = vec3(max(-o.y, 0.0), 1.0 - abs(o.y), max(o.y, 0.0));
+  float d0 = wx.x * wy.x + wx.z * wy.z, d1 = wx.z * wy.x + wx.x * wy.z;  // (-1,-1)&(1,1), (1,-1)&(-1,1)
+  float ex = wx.x * wy.y + wx.z * wy.y, ey = wx.y * wy.x + wx.y * wy.z;  // (-+1, 0), (0, -+1)
+  return d0 * (c[0] + c[8]) + d1 * (c[2] + c[6]) + ex * (c[3] + c[5]) + ey * (c[1] + c[7]) +
+         (2.0 * wx.y * wy.y) * c[4];
+}
+void main() {
+  vec2 px = gl_FragCoord.xy;
+  if (u_flip == 1) px.y = u_height - px.y;
+  ivec2 ip = ivec2(px);
+  ivec2 lim = textureSize(u_src, 0) - 1;
+  vec4 m = texelFetch(u_src, ip, 0);
+  for (int y = -1; y <= 1; ++y) {
+    for (int x = -1; x <= 1; ++x) {
+      c[3 * (y + 1) + (x + 1)] = texelFetch(u_src, clamp(ip + ivec2(x, y), ivec2(0), lim), 0).rgb;
+    }
+  }
+  float l_nw = dot(c[0], kLuma), l_ne = dot(c[2], kLuma), l_sw = dot(c[6], kLuma), l_se = dot(c[8], kLuma);
+  float l_m = dot(m.rgb, kLuma);
+  float l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
+  float l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
+  vec2 dir = vec2(-((l_nw + l_ne) - (l_sw + l_se)), (l_nw + l_sw) - (l_ne + l_se));
+  float reduce = max((l_nw + l_ne + l_sw + l_se) * (0.25 / 8.0), 1.0 / 128.0);
+  float rcp_min = 1.0 / (min(abs(dir.x), abs(dir.y)) + reduce);
+  dir = clamp(dir * rcp_min, vec2(-2.0), vec2(2.0));
+  vec3 a = 0.5 * pair(dir * (1.0 / 6.0));
+  vec3 b = a * 0.5 + 0.25 * pair(dir * 0.5);
+  float l_b = dot(b, kLuma);
+  vec3 aa = (l_b < l_min || l_b > l_max) ? a : b;
+  frag = vec4((l_max - l_min < max(0.0312, l_max * 0.125)) ? m.rgb : aa, m.a);
+}
 )";
 
 struct Vertex {
@@ -173,6 +241,49 @@ Eigen::Matrix3d rotation_from_z(const Eigen::Vector3d& d) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
 }
 
+// Pixel rectangle (GL convention: origin bottom-left, half-open) that holds every item of the scene and
+// the shadows they cast on the ground z = 0, padded by `pad` px; the whole image when that cannot be told
+// (a point behind the camera). Empty (x1 <= x0) when there is nothing to draw.
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad) {
+  Eigen::AlignedBox3d box = scene_bounds(scene);
+  for (const Arrow& a : scene.arrows) {
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(a.shaft_radius_m * 2.2);
+    box.extend(a.tail_m + r);
+    box.extend(a.tail_m - r);
+    box.extend(a.tail_m + a.vector_m + r);
+    box.extend(a.tail_m + a.vector_m - r);
+  }
+  if (box.isEmpty()) return {};
+  const Eigen::Matrix4d vp = projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera);
+  double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
+  auto add = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector4d clip = vp * p.homogeneous();
+    if (clip.w() < 1e-6) return false;
+    const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
+    x_min = std::min(x_min, x);
+    x_max = std::max(x_max, x);
+    y_min = std::min(y_min, y);
+    y_max = std::max(y_max, y);
+    return true;
+  };
+  const PixelRect all{0, 0, width, height};
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+    if (!add(p)) return all;
+    if (light_dir.z() < -1e-6 && p.z() > 0.0 && !add(p + light_dir * (-p.z() / light_dir.z()))) return all;
+  }
+  PixelRect r;
+  r.x0 = std::max(0, static_cast<int>(std::floor(std::max(x_min, -1e9))) - pad);
+  r.y0 = std::max(0, static_cast<int>(std::floor(std::max(y_min, -1e9))) - pad);
+  r.x1 = std::min(width, static_cast<int>(std::ceil(std::min(x_max, 1e9))) + pad);
+  r.y1 = std::min(height, static_cast<int>(std::ceil(std::min(y_max, 1e9))) + pad);
+  if (r.x1 <= r.x0 || r.y1 <= r.y0) return {};
+  return r;
+}
+
 }  // namespace
 
 void RenderSettings::validate() const {
@@ -182,19 +293,37 @@ void RenderSettings::validate() const {
   }
 }
 
+std::string RenderSettings::describe() const {
+  std::string aa;
+  if (msaa_samples > 1) aa = std::to_string(msaa_samples) + "x MSAA";
+  if (fxaa) aa += aa.empty() ? "FXAA" : " + FXAA";
+  if (aa.empty()) aa = "no AA";
+  return aa + ", shadows " + (shadows ? "on" : "off");
+}
+
 struct SceneRenderer::Impl {
   GlContext& ctx;
   const GlApi& gl;
   RenderSettings settings;
-  GLuint program = 0, shadow_program = 0;
+  // The lit colour pass: one program for items, one for the ground (same vertex shader and uniforms).
+  struct LitProgram {
+    GLuint id = 0;
+    GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_grid_spacing,
+        u_fade_radius, u_background;
+  };
+  LitProgram items_prog, ground_prog;
+  GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0;
   Range cube, cylinder, sphere, cone, ground;
   GLuint shadow_fbo = 0, shadow_tex = 0;
+  GLuint fxaa_program = 0, post_vao = 0;
+  GLuint post_fbo = 0, post_rb = 0;  // FXAA output for read-back
+  int post_w = 0, post_h = 0;
+  GLint u_fxaa_src = -1, u_fxaa_height = -1, u_fxaa_flip = -1;
   std::unordered_map<const physics::MeshData*, GpuMesh> meshes;
   std::unique_ptr<RenderTarget> target;
   // uniform locations
-  GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_shadows, u_grid,
-      u_grid_spacing, u_texel, u_fade_radius, u_background, u_mvp;
+  GLint u_mvp;
 
   struct Draw {
     Eigen::Matrix4f model;
@@ -206,24 +335,31 @@ struct SceneRenderer::Impl {
   std::vector<Draw> draws;  // reused every frame
 
   Impl(GlContext& c, RenderSettings s) : ctx(c), gl(c.gl()), settings(s) {
-    program = make_program(gl, kVertex, kFragment);
-    shadow_program = make_program(gl, kShadowVertex, kShadowFragment);
     auto loc = [&](GLuint p, const char* n) { return gl.GetUniformLocation(p, n); };
-    u_model = loc(program, "u_model");
-    u_normal = loc(program, "u_normal");
-    u_viewproj = loc(program, "u_viewproj");
-    u_light_vp = loc(program, "u_light_vp");
-    u_color = loc(program, "u_color");
-    u_to_light = loc(program, "u_to_light");
-    u_eye = loc(program, "u_eye");
-    u_shadow = loc(program, "u_shadow");
-    u_shadows = loc(program, "u_shadows");
-    u_grid = loc(program, "u_grid");
-    u_grid_spacing = loc(program, "u_grid_spacing");
-    u_texel = loc(program, "u_texel");
-    u_fade_radius = loc(program, "u_fade_radius");
-    u_background = loc(program, "u_background");
+    for (bool ground : {false, true}) {
+      LitProgram& lp = ground ? ground_prog : items_prog;
+      lp.id = make_program(gl, kVertex, lit_fragment_source(ground, settings.shadows).c_str());
+      lp.u_model = loc(lp.id, "u_model");
+      lp.u_normal = loc(lp.id, "u_normal");
+      lp.u_viewproj = loc(lp.id, "u_viewproj");
+      lp.u_light_vp = loc(lp.id, "u_light_vp");
+      lp.u_color = loc(lp.id, "u_color");
+      lp.u_to_light = loc(lp.id, "u_to_light");
+      lp.u_eye = loc(lp.id, "u_eye");
+      lp.u_shadow = loc(lp.id, "u_shadow");
+      lp.u_grid_spacing = loc(lp.id, "u_grid_spacing");
+      lp.u_fade_radius = loc(lp.id, "u_fade_radius");
+      lp.u_background = loc(lp.id, "u_background");
+    }
+    shadow_program = make_program(gl, kShadowVertex, kShadowFragment);
     u_mvp = loc(shadow_program, "u_mvp");
+    if (settings.fxaa) {
+      fxaa_program = make_program(gl, kPostVertex, kFxaaFragment);
+      u_fxaa_src = loc(fxaa_program, "u_src");
+      u_fxaa_height = loc(fxaa_program, "u_height");
+      u_fxaa_flip = loc(fxaa_program, "u_flip");
+      gl.GenVertexArrays(1, &post_vao);
+    }
 
     std::vector<Vertex> v;
     auto add = [&](Range& r, auto&& make) {
@@ -283,11 +419,16 @@ struct SceneRenderer::Impl {
       }
     }
     target.reset();
+    if (post_fbo) gl.DeleteFramebuffers(1, &post_fbo);
+    if (post_rb) gl.DeleteRenderbuffers(1, &post_rb);
+    if (post_vao) gl.DeleteVertexArrays(1, &post_vao);
+    if (fxaa_program) gl.DeleteProgram(fxaa_program);
     gl.DeleteVertexArrays(1, &prim_vao);
     gl.DeleteBuffers(1, &prim_vbo);
     if (shadow_fbo) gl.DeleteFramebuffers(1, &shadow_fbo);
     if (shadow_tex) gl.DeleteTextures(1, &shadow_tex);
-    gl.DeleteProgram(program);
+    gl.DeleteProgram(items_prog.id);
+    gl.DeleteProgram(ground_prog.id);
     gl.DeleteProgram(shadow_program);
   }
 
@@ -433,28 +574,28 @@ struct SceneRenderer::Impl {
     const Eigen::Vector4d& bg = scene.background_rgba;
     gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    gl.UseProgram(program);
     const Eigen::Matrix4f viewproj =
         (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
-    gl.UniformMatrix4fv(u_viewproj, 1, GL_FALSE, viewproj.data());
-    gl.UniformMatrix4fv(u_light_vp, 1, GL_FALSE, light_vp.data());
-    const Eigen::Vector3f to_light = (-light_dir).cast<float>();
-    gl.Uniform3f(u_to_light, to_light.x(), to_light.y(), to_light.z());
-    gl.Uniform3f(u_eye, float(scene.camera.eye_m.x()), float(scene.camera.eye_m.y()), float(scene.camera.eye_m.z()));
-    gl.Uniform3f(u_background, float(bg[0]), float(bg[1]), float(bg[2]));
-    gl.Uniform1i(u_shadows, settings.shadows ? 1 : 0);
-    gl.Uniform1f(u_texel, 1.0f / float(settings.shadow_map_size));
-    gl.Uniform1f(u_grid_spacing, float(scene.grid_spacing_m));
-    gl.Uniform1f(u_fade_radius, float(scene.ground_half_size_m));
-    gl.Uniform1i(u_shadow, 0);
+    const Eigen::Vector3f to_light = (-light_dir).cast<float>().normalized();
     gl.ActiveTexture(GL_TEXTURE0);
     gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
-    auto draw_lit = [&](const Draw& d) {
-      gl.UniformMatrix4fv(u_model, 1, GL_FALSE, d.model.data());
+    auto use = [&](const LitProgram& lp) {
+      gl.UseProgram(lp.id);
+      gl.UniformMatrix4fv(lp.u_viewproj, 1, GL_FALSE, viewproj.data());
+      gl.UniformMatrix4fv(lp.u_light_vp, 1, GL_FALSE, light_vp.data());
+      gl.Uniform3f(lp.u_to_light, to_light.x(), to_light.y(), to_light.z());
+      gl.Uniform3f(lp.u_eye, float(scene.camera.eye_m.x()), float(scene.camera.eye_m.y()),
+                   float(scene.camera.eye_m.z()));
+      gl.Uniform3f(lp.u_background, float(bg[0]), float(bg[1]), float(bg[2]));
+      gl.Uniform1f(lp.u_grid_spacing, float(scene.grid_spacing_m));
+      gl.Uniform1f(lp.u_fade_radius, float(scene.ground_half_size_m));
+      gl.Uniform1i(lp.u_shadow, 0);
+    };
+    auto draw_lit = [&](const LitProgram& lp, const Draw& d) {
+      gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, d.model.data());
       const Eigen::Matrix3f nm = d.model.topLeftCorner<3, 3>().inverse().transpose();
-      gl.UniformMatrix3fv(u_normal, 1, GL_FALSE, nm.data());
-      gl.Uniform4f(u_color, d.rgba[0], d.rgba[1], d.rgba[2], d.rgba[3]);
-      gl.Uniform1i(u_grid, d.grid ? 1 : 0);
+      gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, nm.data());
+      gl.Uniform4f(lp.u_color, d.rgba[0], d.rgba[1], d.rgba[2], d.rgba[3]);
       draw_one(d);
     };
     if (scene.ground) {
@@ -464,11 +605,69 @@ struct SceneRenderer::Impl {
       g.rgba = Eigen::Vector4f(0.80f, 0.81f, 0.83f, 1.0f);
       g.range = &ground;
       g.grid = true;
-      draw_lit(g);
+      use(ground_prog);
+      draw_lit(ground_prog, g);
     }
-    for (const Draw& d : draws) draw_lit(d);
+    use(items_prog);
+    for (const Draw& d : draws) draw_lit(items_prog, d);
     gl.BindVertexArray(0);
-    if (target_fbo != kNoResolve) target->resolve_to(target_fbo);
+    if (settings.fxaa) {
+      fxaa_pass(width, height, target_fbo, items_rect(scene, light_dir, width, height, 3));
+    } else if (target_fbo != kNoResolve) {
+      target->resolve_to(target_fbo);
+    }
+  }
+
+  // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) upside down into post_fbo for read-back.
+  // The image is copied as it is, then FXAA runs only over the pixels of the items and their shadows
+  // (`rect`): elsewhere there is only the ground, whose grid the lit shader already anti-aliases, and
+  // the background. On llvmpipe this makes the pass several times cheaper than over the whole frame.
+  void fxaa_pass(int width, int height, GLuint target_fbo, const PixelRect& rect) {
+    target->resolve();
+    const bool readback = target_fbo == kNoResolve;
+    GLuint out_fbo = target_fbo;
+    if (readback) {
+      if (post_w != width || post_h != height) {
+        if (!post_fbo) {
+          gl.GenFramebuffers(1, &post_fbo);
+          gl.GenRenderbuffers(1, &post_rb);
+        }
+        gl.BindRenderbuffer(GL_RENDERBUFFER, post_rb);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+        gl.BindFramebuffer(GL_FRAMEBUFFER, post_fbo);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, post_rb);
+        if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+          throw std::runtime_error("GL: post-process framebuffer incomplete");
+        }
+        post_w = width;
+        post_h = height;
+      }
+      out_fbo = post_fbo;
+    }
+    // The unfiltered frame (flipped for read-back), then FXAA over `rect` on top.
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, target->resolved_framebuffer());
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, out_fbo);
+    gl.BlitFramebuffer(0, 0, width, height, 0, readback ? height : 0, width, readback ? 0 : height,
+                       GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
+    if (rect.x1 > rect.x0 && rect.y1 > rect.y0) {
+      gl.Viewport(0, 0, width, height);
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(rect.x0, readback ? height - rect.y1 : rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
+      gl.Disable(GL_DEPTH_TEST);
+      gl.UseProgram(fxaa_program);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, target->color_texture());
+      gl.Uniform1i(u_fxaa_src, 0);
+      gl.Uniform1f(u_fxaa_height, float(height));
+      gl.Uniform1i(u_fxaa_flip, readback ? 1 : 0);
+      gl.BindVertexArray(post_vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      gl.BindVertexArray(0);
+      gl.Disable(GL_SCISSOR_TEST);
+      gl.Enable(GL_DEPTH_TEST);
+    }
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
   }
 
   static constexpr GLuint kNoResolve = 0xFFFFFFFFu;
@@ -488,7 +687,11 @@ void SceneRenderer::draw(const Scene& scene, int width, int height, unsigned tar
 
 void SceneRenderer::render(const Scene& scene, int width, int height, Image& out) {
   impl_->draw(scene, width, height, Impl::kNoResolve);
-  impl_->target->read(out);
+  if (impl_->settings.fxaa) {
+    read_framebuffer(impl_->gl, impl_->post_fbo, width, height, /*bottom_up=*/false, out);
+  } else {
+    impl_->target->read(out);
+  }
 }
 
 Image SceneRenderer::render(const Scene& scene, int width, int height) {

@@ -9,9 +9,16 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "physics/errors.h"
 
@@ -26,6 +33,9 @@ std::string av_error(int code) {
 
 }  // namespace
 
+const char* const VideoWriter::kH264Presets[10] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                   "medium",    "slow",      "slower",   "veryslow", "placebo"};
+
 void VideoSettings::validate() const {
   if (width <= 0 || height <= 0) {
     throw InputError("video size " + std::to_string(width) + "x" + std::to_string(height) + ": expected a positive size");
@@ -36,6 +46,12 @@ void VideoSettings::validate() const {
   }
   if (fps < 1 || fps > 240) throw InputError("video fps " + std::to_string(fps) + ": expected 1..240");
   if (crf < 0 || crf > 51) throw InputError("video crf " + std::to_string(crf) + ": expected 0..51");
+  bool known = false;
+  for (const char* p : VideoWriter::kH264Presets) known = known || preset == p;
+  if (!known) throw InputError("video preset '" + preset + "': expected ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow or placebo");
+  if (queue_frames < 0 || queue_frames > 16) {
+    throw InputError("video queue_frames " + std::to_string(queue_frames) + ": expected 0..16");
+  }
 }
 
 struct VideoWriter::Impl {
@@ -51,7 +67,19 @@ struct VideoWriter::Impl {
   bool h264 = false, header = false, finished = false, opened_file = false;
   long n = 0;
 
+  // Encoder thread (queue_frames > 0): `queued` frames wait in order; `free_slots` are reusable buffers.
+  std::thread worker;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<Image*> queued;
+  std::vector<Image*> free_slots;
+  std::vector<std::unique_ptr<Image>> slots;
+  bool closing = false;        // no more frames: the worker drains the queue and exits
+  bool abandon = false;        // destroyed before finish(): the worker drops what is queued
+  std::exception_ptr error;    // first failure on the worker
+
   ~Impl() {
+    stop_worker(/*drop=*/true);
     if (sws) sws_freeContext(sws);
     if (frame) av_frame_free(&frame);
     if (pkt) av_packet_free(&pkt);
@@ -61,6 +89,68 @@ struct VideoWriter::Impl {
       avformat_free_context(fmt);
     }
     if (!finished) std::remove(partial.c_str());
+  }
+
+  // Converts one RGBA frame to YUV 4:2:0 and hands it to the encoder (pts = frame index).
+  void encode(const Image& image, long pts) {
+    if (av_frame_make_writable(frame) < 0) throw std::runtime_error("video: frame not writable");
+    const uint8_t* src[1] = {image.rgba.data()};
+    const int stride[1] = {image.width * 4};
+    sws_scale(sws, src, stride, 0, image.height, frame->data, frame->linesize);
+    frame->pts = pts;
+    if (int r = avcodec_send_frame(enc, frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
+    drain(false);
+  }
+
+  void start_worker() {
+    for (int i = 0; i <= s.queue_frames; ++i) {
+      slots.push_back(std::make_unique<Image>(s.width, s.height));
+      free_slots.push_back(slots.back().get());
+    }
+    worker = std::thread([this] { run_worker(); });
+  }
+
+  void run_worker() {
+    long pts = 0;
+    for (;;) {
+      Image* img = nullptr;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return !queued.empty() || closing || abandon; });
+        if (abandon || queued.empty()) return;  // closing with nothing left
+        img = queued.front();
+      }
+      try {
+        encode(*img, pts++);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        error = std::current_exception();
+        queued.clear();
+        cv.notify_all();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      queued.pop_front();
+      free_slots.push_back(img);
+      cv.notify_all();
+    }
+  }
+
+  // Waits for the worker: after the queued frames are encoded, or (drop) at once, dropping them.
+  void stop_worker(bool drop) {
+    if (!worker.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      closing = true;
+      abandon = abandon || drop;
+    }
+    cv.notify_all();
+    worker.join();
+  }
+
+  void rethrow_worker_error() {
+    std::lock_guard<std::mutex> lock(mu);
+    if (error) std::rethrow_exception(error);
   }
 
   void drain(bool flush) {
@@ -131,6 +221,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.sws = sws_getContext(settings.width, settings.height, AV_PIX_FMT_RGBA, settings.width, settings.height,
                          AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr);
   if (!m.sws) throw std::runtime_error("video: cannot create the colour converter");
+  if (settings.queue_frames > 0) m.start_worker();
 }
 
 VideoWriter::~VideoWriter() = default;
@@ -141,18 +232,32 @@ void VideoWriter::add_frame(const Image& image) {
   if (image.width != m.s.width || image.height != m.s.height) {
     throw std::invalid_argument("VideoWriter: frame size differs from the video size");
   }
-  if (av_frame_make_writable(m.frame) < 0) throw std::runtime_error("video: frame not writable");
-  const uint8_t* src[1] = {image.rgba.data()};
-  const int stride[1] = {image.width * 4};
-  sws_scale(m.sws, src, stride, 0, image.height, m.frame->data, m.frame->linesize);
-  m.frame->pts = m.n++;
-  if (int r = avcodec_send_frame(m.enc, m.frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
-  m.drain(false);
+  if (!m.worker.joinable()) {
+    m.encode(image, m.n++);
+    return;
+  }
+  Image* slot = nullptr;
+  {
+    std::unique_lock<std::mutex> lock(m.mu);
+    m.cv.wait(lock, [&] { return !m.free_slots.empty() || m.error; });
+    if (m.error) std::rethrow_exception(m.error);
+    slot = m.free_slots.back();
+    m.free_slots.pop_back();
+  }
+  std::memcpy(slot->rgba.data(), image.rgba.data(), image.rgba.size());
+  {
+    std::lock_guard<std::mutex> lock(m.mu);
+    m.queued.push_back(slot);
+  }
+  m.cv.notify_all();
+  ++m.n;
 }
 
 void VideoWriter::finish() {
   Impl& m = *impl_;
   if (m.finished) return;
+  m.stop_worker(/*drop=*/false);
+  m.rethrow_worker_error();
   m.drain(true);
   if (int r = av_write_trailer(m.fmt); r < 0) throw InputError(m.path + ": cannot write video trailer: " + av_error(r));
   avio_closep(&m.fmt->pb);

@@ -3,6 +3,12 @@
 // converted to YUV 4:2:0 with libswscale. The file is written to "<path>.partial" and renamed onto
 // <path> by finish(); a writer destroyed before finish() (error, interrupt) removes the partial file,
 // so an interrupted video never leaves a truncated file behind.
+//
+// Pipelining (VideoSettings::queue_frames > 0): add_frame() copies the frame into one of queue_frames + 1
+// preallocated buffers and returns; a worker thread converts and encodes the frames in the order they
+// were added while the caller renders the next one. add_frame() blocks while the queue is full. The file
+// is byte-for-byte the one the serial writer (queue_frames = 0) makes. An error on the worker is thrown
+// by the next add_frame() or by finish().
 #pragma once
 
 #include <memory>
@@ -16,7 +22,8 @@ struct VideoSettings {
   int width = 1280, height = 720;   // px, even (YUV 4:2:0)
   int fps = 30;
   int crf = 20;                     // H.264 quality (lower is better); MPEG-4 uses a bit rate instead
-  std::string preset = "veryfast";  // H.264 encoder speed preset
+  std::string preset = "veryfast";  // H.264 encoder speed preset (x264: ultrafast .. placebo)
+  int queue_frames = 2;             // frames buffered for the encoder thread; 0: encode in add_frame()
   void validate() const;            // throws phd::InputError naming the field
 };
 
@@ -29,13 +36,17 @@ class VideoWriter {
   VideoWriter& operator=(const VideoWriter&) = delete;
 
   // Appends a frame (frame index n is shown at n / fps seconds). The image must have the video's size.
+  // The image may be reused by the caller as soon as this returns.
   void add_frame(const Image& frame);
   // Flushes the encoder, writes the trailer and renames the partial file onto the path.
   void finish();
 
   const std::string& codec_name() const;   // "libx264" or "mpeg4"
   bool is_h264() const;
-  long frames() const;
+  long frames() const;    // frames added so far
+
+  // The x264 speed presets, fastest first.
+  static const char* const kH264Presets[10];
 
  private:
   struct Impl;

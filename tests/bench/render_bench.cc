@@ -3,12 +3,16 @@
 //
 //   LP_NUM_THREADS=2 build/bin/phdlab_bench --benchmark_filter=Render
 //
-// Counters: fps (frames per wall second); wall_s_per_video_s (below 0.5 is "2x faster than real time").
+// Counters: fps (frames per wall second); wall_s_per_video_s (below 0.5 is "2x faster than real time");
+// cpu_ms_per_frame / cpu_s_per_video_s: CPU time of the whole process (all llvmpipe and encoder threads),
+// which is less disturbed than wall time when other work shares the machine.
 #include <benchmark/benchmark.h>
 
 #include <GL/osmesa.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <filesystem>
 
 #include "experiments/rod_media.h"
@@ -26,6 +30,13 @@
 namespace {
 
 using namespace phd;
+
+// CPU seconds used by all threads of this process so far.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 // One rod rig on its pedestal, q = 0.3 rad, COM ball and disturbance arrow (the golden-test scene).
 render::Scene single_rod_scene() {
@@ -45,27 +56,38 @@ render::Scene single_rod_scene() {
   return s;
 }
 
+// Anti-aliasing argument of the benchmarks: -1 the RenderSettings default, 0 none, 1 FXAA, n >= 2 n x MSAA.
+render::RenderSettings settings_for(std::int64_t aa, std::int64_t shadows) {
+  render::RenderSettings rs;
+  if (aa >= 0) {
+    rs.fxaa = aa == 1;
+    rs.msaa_samples = aa >= 2 ? static_cast<int>(aa) : 1;
+  }
+  if (shadows >= 0) rs.shadows = shadows != 0;
+  return rs;
+}
+
 void BM_RenderRodScene(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   auto ctx = render::create_osmesa_context();
-  render::RenderSettings rs;  // defaults: 4x MSAA, shadow map
-  if (state.range(2) >= 0) rs.msaa_samples = static_cast<int>(state.range(2));
-  if (state.range(3) >= 0) rs.shadows = state.range(3) != 0;
+  const render::RenderSettings rs = settings_for(state.range(2), state.range(3));
   render::SceneRenderer renderer(*ctx, rs);
   const render::Scene scene = single_rod_scene();
   render::Image img;
   renderer.render(scene, w, h, img);  // warm-up: shader JIT
+  const double cpu0 = process_cpu_s();
   for (auto _ : state) {
     renderer.render(scene, w, h, img);
     benchmark::DoNotOptimize(img.rgba.data());
   }
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(std::to_string(rs.msaa_samples) + "x MSAA, shadows " + (rs.shadows ? "on" : "off") +
-                 ", readback; " + ctx->description());
+  state.counters["cpu_ms_per_frame"] = 1e3 * (process_cpu_s() - cpu0) / double(state.iterations());
+  state.SetLabel(rs.describe() + ", readback; " + ctx->description());
 }
-// Args: width, height, msaa samples (-1: default 4), shadows (-1: default on).
-BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1})->Args({1280, 720, -1, -1})->Args({640, 480, 1, 0})
-    ->Args({640, 480, 1, 1})->Args({640, 480, 4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: width, height, anti-aliasing (-1 default, 0 none, 1 FXAA, n >= 2 MSAA), shadows (-1 default, 0, 1).
+BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1})->Args({1280, 720, -1, -1})->Args({640, 480, 4, 1})
+    ->Args({640, 480, 2, 1})->Args({640, 480, 1, 1})->Args({640, 480, 0, 1})->Args({640, 480, 0, 0})
+    ->Args({640, 480, 4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = 1 s of 30 fps video.
 void BM_RenderRodVideo(benchmark::State& state) {
@@ -97,29 +119,48 @@ void BM_RenderRodVideo(benchmark::State& state) {
   std::vector<const exp::RodTrace*> tp;
   for (auto& t : traces) tp.push_back(&t);
   auto ctx = render::create_osmesa_context();
-  render::SceneRenderer renderer(*ctx);
+  const render::RenderSettings rs = settings_for(state.range(2), state.range(3));
+  render::SceneRenderer renderer(*ctx, rs);
+  const bool encode = state.range(4) != 0;
+  media.video.queue_frames = state.range(4) == 1 ? 0 : media.video.queue_frames;
+  if (const char* preset = std::getenv("PHDLAB_BENCH_PRESET")) media.video.preset = preset;
   render::Font font;
   render::Scene scene;
   render::Image frame;
   const std::string path = (std::filesystem::temp_directory_path() / "phdlab_bench_video.mp4").string();
   std::string codec;
+  renderer.render(scene, w, h, frame);  // warm-up: shader JIT
+  const double cpu0 = process_cpu_s();
   for (auto _ : state) {
-    render::VideoWriter writer(path, media.video);
-    codec = writer.codec_name();
+    std::unique_ptr<render::VideoWriter> writer;
+    if (encode) writer = std::make_unique<render::VideoWriter>(path, media.video);
     for (int n = 0; n < 30; ++n) {
       builder.build(tp, n / 30.0, scene);
       renderer.render(scene, w, h, frame);
       render::draw_text(frame, font, "t = 0.00 s", 20, 40, h / 30, {0, 0, 0, 1});
-      writer.add_frame(frame);
+      if (writer) writer->add_frame(frame);
     }
-    writer.finish();
+    if (writer) {
+      writer->finish();
+      codec = writer->codec_name() + " " + media.video.preset +
+              (media.video.queue_frames > 0 ? ", encoder thread (" + std::to_string(media.video.queue_frames) +
+                                                  " frames queued)"
+                                            : ", encoded in line");
+    }
   }
   std::filesystem::remove(path);
   state.counters["wall_s_per_video_s"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.SetLabel("4 rigs, 4x MSAA + shadows, " + codec);
+  state.counters["cpu_s_per_video_s"] = (process_cpu_s() - cpu0) / double(state.iterations());
+  state.SetLabel("4 rigs, " + rs.describe() + ", " + (encode ? codec : std::string("render only, no encode")));
 }
-BENCHMARK(BM_RenderRodVideo)->Args({1280, 720})->Args({640, 480})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+// Args: width, height, anti-aliasing and shadows as BM_RenderRodScene, encode (0: render only, 1: encode
+// on the rendering thread, 2: VideoSettings default, an encoder thread). PHDLAB_BENCH_PRESET=ultrafast
+// etc. overrides the x264 preset.
+BENCHMARK(BM_RenderRodVideo)->Args({1280, 720, -1, -1, 2})->Args({640, 480, -1, -1, 2})
+    ->Args({1280, 720, 4, 1, 1})->Args({1280, 720, 4, 1, 2})->Args({1280, 720, 1, 1, 1})->Args({1280, 720, 1, 1, 2})
+    ->Args({1280, 720, 1, 1, 0})->Args({1280, 720, 4, 1, 0})->Args({1280, 720, 0, 1, 0})->Args({1280, 720, 0, 0, 0})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 #ifdef PHDLAB_HAVE_MUJOCO
 // MuJoCo 2.2's renderer on a comparable scene: a rod on a pedestal over a ground plane, through an

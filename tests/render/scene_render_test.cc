@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
+
 #include "physics/errors.h"
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
@@ -14,7 +17,10 @@ class SceneRenderTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ctx_ = create_osmesa_context().release();
-    renderer_ = new SceneRenderer(*ctx_);
+    RenderSettings msaa4;  // the golden rod_scene.png: 4x MSAA and shadows
+    msaa4.msaa_samples = 4;
+    msaa4.fxaa = false;
+    renderer_ = new SceneRenderer(*ctx_, msaa4);
   }
   static void TearDownTestSuite() {
     delete renderer_;
@@ -39,6 +45,16 @@ TEST_F(SceneRenderTest, RodSceneMatchesGolden) {
   const auto r = make_rod_scene();
   const Image img = renderer_->render(r.scene, 320, 240);
   rtest::expect_matches_golden(img, "rod_scene");
+}
+
+// The default settings (FXAA on a 1-sample frame, shadows): golden rod_scene_fxaa.png.
+TEST_F(SceneRenderTest, RodSceneWithDefaultSettingsMatchesGolden) {
+  const auto r = make_rod_scene();
+  SceneRenderer fxaa(*ctx_);
+  ASSERT_TRUE(fxaa.settings().fxaa);
+  const Image img = fxaa.render(r.scene, 320, 240);
+  rtest::expect_matches_golden(img, "rod_scene_fxaa");
+  EXPECT_TRUE(fxaa.render(r.scene, 320, 240).rgba == img.rgba) << "FXAA frames are not deterministic";
 }
 
 TEST_F(SceneRenderTest, SameRenderTwiceGivesIdenticalPixels) {
@@ -95,7 +111,7 @@ TEST_F(SceneRenderTest, WrongCameraIsCaught) {
 TEST_F(SceneRenderTest, ShadowDarkensGroundUnderTheRod) {
   auto r = make_rod_scene();
   r.scene.light_direction = Eigen::Vector3d(0, 0, -1);  // straight down: shadow right below the rod
-  RenderSettings no_shadow;
+  RenderSettings no_shadow = renderer_->settings();
   no_shadow.shadows = false;
   SceneRenderer flat(*ctx_, no_shadow);
   const Eigen::Vector3d below = r.poses[1] * Eigen::Vector3d(0.3, 0, 0);
@@ -110,10 +126,80 @@ TEST_F(SceneRenderTest, AntiAliasingSmoothsEdges) {
   const auto r = make_rod_scene();
   RenderSettings aliased;
   aliased.msaa_samples = 1;
+  aliased.fxaa = false;
   SceneRenderer plain(*ctx_, aliased);
   const int aa = image_stats(renderer_->render(r.scene, 320, 240)).distinct_colors;
   const int no_aa = image_stats(plain.render(r.scene, 320, 240)).distinct_colors;
   EXPECT_GT(aa, no_aa);  // edge pixels blend colours
+}
+
+// Post-process anti-aliasing: measured against the most-multisampled render of the same scene the context
+// gives (16 asked for; llvmpipe gives 4), FXAA on a 1-sample frame must come clearly closer than the aliased frame, and it must
+// leave flat regions as they are. 640x480: the edges are a few pixels long, as in the videos.
+TEST_F(SceneRenderTest, FxaaSmoothsEdgesTowardsTheSupersampledImage) {
+  const auto r = make_rod_scene();
+  auto render_with = [&](int msaa, bool fxaa) {
+    RenderSettings s;
+    s.msaa_samples = msaa;
+    s.fxaa = fxaa;
+    SceneRenderer sr(*ctx_, s);
+    return sr.render(r.scene, 640, 480);
+  };
+  const Image reference = render_with(16, false), aliased = render_with(1, false), fxaa = render_with(1, true);
+  const Image msaa4 = render_with(4, false);
+  write_png(::testing::TempDir() + "rod_fxaa.png", fxaa);
+  write_png(::testing::TempDir() + "rod_aliased.png", aliased);
+  write_png(::testing::TempDir() + "rod_msaa4.png", msaa4);
+  const double psnr_aliased = compare_images(aliased, reference).psnr_db;
+  const double psnr_fxaa = compare_images(fxaa, reference).psnr_db;
+  const double psnr_msaa4 = compare_images(msaa4, reference).psnr_db;
+  std::printf("PSNR vs the multisampled image: no AA %.2f dB, FXAA %.2f dB, 4x MSAA %.2f dB\n", psnr_aliased, psnr_fxaa, psnr_msaa4);
+  EXPECT_GT(psnr_fxaa, psnr_aliased + 1.5) << "FXAA does not bring the edges closer to the supersampled image";
+  EXPECT_GT(image_stats(fxaa).distinct_colors, image_stats(aliased).distinct_colors);
+  // Same pixels as the aliased frame away from edges: most of the image is untouched.
+  EXPECT_LT(compare_images(fxaa, aliased, 2).bad_fraction, 0.1);
+  // A flat frame (no items, no ground) stays exactly flat.
+  Scene empty;
+  empty.ground = false;
+  RenderSettings s;
+  s.msaa_samples = 1;
+  s.fxaa = true;
+  SceneRenderer sr(*ctx_, s);
+  const ImageStats e = image_stats(sr.render(empty, 64, 48));
+  EXPECT_LE(e.distinct_colors, 1);
+}
+
+// render() with FXAA reads the post-process output upside down on purpose (no CPU flip): the image must
+// have the same orientation as without FXAA (the ground, darker than the sky, at the bottom).
+TEST_F(SceneRenderTest, FxaaImageIsUpright) {
+  const auto r = make_rod_scene();
+  RenderSettings s;
+  s.msaa_samples = 1;
+  s.fxaa = true;
+  SceneRenderer sr(*ctx_, s);
+  RenderSettings plain_settings;
+  plain_settings.msaa_samples = 1;
+  plain_settings.fxaa = false;
+  SceneRenderer plain(*ctx_, plain_settings);
+  const Image a = sr.render(r.scene, 320, 240), b = plain.render(r.scene, 320, 240);
+  EXPECT_GT(compare_images(a, b).psnr_db, 30.0);
+  Image flipped = b;
+  for (int y = 0; y < b.height; ++y) {
+    std::memcpy(flipped.pixel(0, y), b.pixel(0, b.height - 1 - y), size_t(b.width) * 4);
+  }
+  EXPECT_LT(compare_images(a, flipped).psnr_db, 20.0);
+}
+
+TEST_F(SceneRenderTest, SettingsDescribeTheirAntiAliasing) {
+  RenderSettings s;
+  EXPECT_EQ(s.describe(), "FXAA, shadows on");
+  s.shadows = false;
+  s.fxaa = false;
+  EXPECT_EQ(s.describe(), "no AA, shadows off");
+  s.msaa_samples = 4;
+  EXPECT_EQ(s.describe(), "4x MSAA, shadows off");
+  s.fxaa = true;
+  EXPECT_EQ(s.describe(), "4x MSAA + FXAA, shadows off");
 }
 
 TEST_F(SceneRenderTest, ColladaMeshDrawsWithItsMaterialColour) {
