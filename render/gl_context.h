@@ -24,7 +24,7 @@ using PhdGlTexSubImage2D = void(APIENTRYP)(GLenum, GLint, GLint, GLint, GLsizei,
 
 // The GL 3.3 core functions used by phd_render. X(type, name) lists them once.
 #define PHD_GL_FUNCTIONS(X)                                                                                      \
-  X(PFNGLGETSTRINGPROC, GetString) X(PFNGLGETINTEGERVPROC, GetIntegerv) X(PFNGLGETERRORPROC, GetError)           \
+  X(PFNGLGETSTRINGPROC, GetString) X(PFNGLGETSTRINGIPROC, GetStringi) X(PFNGLGETINTEGERVPROC, GetIntegerv) X(PFNGLGETERRORPROC, GetError)           \
   X(PFNGLENABLEPROC, Enable) X(PFNGLDISABLEPROC, Disable) X(PFNGLVIEWPORTPROC, Viewport)                         \
   X(PFNGLSCISSORPROC, Scissor) X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear)                       \
   X(PFNGLCLEARDEPTHPROC, ClearDepth) X(PFNGLDEPTHFUNCPROC, DepthFunc) X(PFNGLDEPTHMASKPROC, DepthMask)            \

@@ -51,6 +51,7 @@ RenderTarget::RenderTarget(const GlApi& gl, int width, int height, int samples)
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (samples_ > max_samples) samples_ = max_samples;
   if (samples_ < 1) samples_ = 1;
+  pack_invert_ = has_gl_extension(gl, "GL_MESA_pack_invert");
   // Single-sample colour texture: the resolve destination, or the drawing surface at 1 sample.
   gl.GenFramebuffers(1, &resolve_fbo_);
   gl.BindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
@@ -120,13 +121,26 @@ void RenderTarget::resolve_to(GLuint target_fbo) {
   gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool bottom_up, Image& out) {
+bool has_gl_extension(const GlApi& gl, const char* name) {
+  GLint n = 0;
+  gl.GetIntegerv(GL_NUM_EXTENSIONS, &n);
+  for (GLint i = 0; i < n; ++i) {
+    const GLubyte* e = gl.GetStringi(GL_EXTENSIONS, static_cast<GLuint>(i));
+    if (e && std::strcmp(reinterpret_cast<const char*>(e), name) == 0) return true;
+  }
+  return false;
+}
+
+void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool pack_invert, Image& out) {
+  constexpr GLenum kPackInvertMesa = 0x8758;  // GL_MESA_pack_invert
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   if (out.width != width || out.height != height) out = Image(width, height);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (pack_invert) gl.PixelStorei(kPackInvertMesa, GL_TRUE);
   gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba.data());
+  if (pack_invert) gl.PixelStorei(kPackInvertMesa, GL_FALSE);
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (!bottom_up) return;
+  if (pack_invert) return;
   // GL rows go bottom to top; Image rows top to bottom.
   const size_t row = static_cast<size_t>(width) * 4;
   std::vector<std::uint8_t> tmp(row);
@@ -141,7 +155,7 @@ void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool b
 
 void RenderTarget::read(Image& out) {
   resolve();
-  read_framebuffer(gl_, resolve_fbo_, width_, height_, true, out);
+  read_framebuffer(gl_, resolve_fbo_, width_, height_, pack_invert_, out);
 }
 
 }  // namespace phd::render

@@ -12,10 +12,13 @@ namespace phd::render {
 // Compiles and links a program; throws std::runtime_error with the GL log on failure.
 GLuint make_program(const GlApi& gl, const char* vertex_src, const char* fragment_src);
 
-// Reads the colour of framebuffer `fbo` (width x height) into out (resized if needed). bottom_up: the
-// framebuffer holds GL's bottom-to-top rows and they are flipped; false when a pass already drew the
-// image upside down (top row at y = 0), which saves the copy.
-void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool bottom_up, Image& out);
+// True when the context has the extension (e.g. "GL_MESA_pack_invert").
+bool has_gl_extension(const GlApi& gl, const char* name);
+
+// Reads the colour of framebuffer `fbo` (width x height) into out (resized if needed), top row first:
+// GL keeps rows bottom to top, so they are flipped, by ReadPixels itself when pack_invert (the context
+// has GL_MESA_pack_invert, as Mesa's do), else by a copy.
+void read_framebuffer(const GlApi& gl, GLuint fbo, int width, int height, bool pack_invert, Image& out);
 
 // A colour + depth framebuffer of a fixed size. With samples > 1 it is multisampled and resolved (blit)
 // into a single-sample colour texture; with 1 sample the scene is drawn straight into that texture (no
@@ -42,6 +45,7 @@ class RenderTarget {
  private:
   const GlApi& gl_;
   int width_, height_, samples_;
+  bool pack_invert_ = false;
   GLuint fbo_ = 0, color_ = 0, depth_ = 0;
   GLuint resolve_fbo_ = 0, resolve_color_ = 0;
 };

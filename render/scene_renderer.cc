@@ -76,8 +76,9 @@ void main() {
   vec3 ambient = base * (0.30 + 0.12 * n.z);
   vec3 color = ambient + base * 0.70 * diffuse * lit + vec3(spec * lit);
 #if GROUND
-  float fade = clamp(length(v_world.xy) / u_fade_radius, 0.0, 1.0);
-  color = mix(color, u_background, fade * fade);
+  // fade^2 with fade = clamp(|xy| / radius, 0, 1), without the square root
+  float fade2 = min(dot(v_world.xy, v_world.xy) / (u_fade_radius * u_fade_radius), 1.0);
+  color = mix(color, u_background, fade2);
 #endif
   frag = vec4(color, u_color.a);
 }
@@ -110,12 +111,9 @@ void main() {
 // the luma of the 4 diagonal neighbours gives the edge tangent; two blends along it are taken, at +-1/6 and
 // +-1/2 of the tangent step (at most 2 px, so every sample stays inside the neighbourhood, bilinear weights
 // computed here), the wider one unless it leaves the local luma range. Flat regions (local contrast below
-// the threshold) keep their colour. u_flip = 1 writes the image upside down (top row at y = 0), so the
-// read-back rows are already top-first.
+// the threshold) keep their colour.
 const char* kFxaaFragment = R"(#version 330 core
 uniform sampler2D u_src;
-uniform float u_height;
-uniform int u_flip;
 out vec4 frag;
 const vec3 kLuma = vec3(0.299, 0.587, 0.114);
 vec3 c[9];  // c[3 * (y + 1) + (x + 1)], x, y in -1..1
@@ -130,9 +128,7 @@ vec3 pair(vec2 o) {
          (2.0 * wx.y * wy.y) * c[4];
 }
 void main() {
-  vec2 px = gl_FragCoord.xy;
-  if (u_flip == 1) px.y = u_height - px.y;
-  ivec2 ip = ivec2(px);
+  ivec2 ip = ivec2(gl_FragCoord.xy);
   ivec2 lim = textureSize(u_src, 0) - 1;
   vec4 m = texelFetch(u_src, ip, 0);
   for (int y = -1; y <= 1; ++y) {
@@ -319,7 +315,8 @@ struct SceneRenderer::Impl {
   GLuint fxaa_program = 0, post_vao = 0;
   GLuint post_fbo = 0, post_rb = 0;  // FXAA output for read-back
   int post_w = 0, post_h = 0;
-  GLint u_fxaa_src = -1, u_fxaa_height = -1, u_fxaa_flip = -1;
+  GLint u_fxaa_src = -1;
+  bool pack_invert = false;  // GL_MESA_pack_invert: ReadPixels flips the rows
   std::unordered_map<const physics::MeshData*, GpuMesh> meshes;
   std::unique_ptr<RenderTarget> target;
   // uniform locations
@@ -335,6 +332,7 @@ struct SceneRenderer::Impl {
   std::vector<Draw> draws;  // reused every frame
 
   Impl(GlContext& c, RenderSettings s) : ctx(c), gl(c.gl()), settings(s) {
+    pack_invert = has_gl_extension(gl, "GL_MESA_pack_invert");
     auto loc = [&](GLuint p, const char* n) { return gl.GetUniformLocation(p, n); };
     for (bool ground : {false, true}) {
       LitProgram& lp = ground ? ground_prog : items_prog;
@@ -356,8 +354,6 @@ struct SceneRenderer::Impl {
     if (settings.fxaa) {
       fxaa_program = make_program(gl, kPostVertex, kFxaaFragment);
       u_fxaa_src = loc(fxaa_program, "u_src");
-      u_fxaa_height = loc(fxaa_program, "u_height");
-      u_fxaa_flip = loc(fxaa_program, "u_flip");
       gl.GenVertexArrays(1, &post_vao);
     }
 
@@ -618,7 +614,7 @@ struct SceneRenderer::Impl {
     }
   }
 
-  // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) upside down into post_fbo for read-back.
+  // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) into post_fbo for read-back.
   // The image is copied as it is, then FXAA runs only over the pixels of the items and their shadows
   // (`rect`): elsewhere there is only the ground, whose grid the lit shader already anti-aliases, and
   // the background. On llvmpipe this makes the pass several times cheaper than over the whole frame.
@@ -644,23 +640,21 @@ struct SceneRenderer::Impl {
       }
       out_fbo = post_fbo;
     }
-    // The unfiltered frame (flipped for read-back), then FXAA over `rect` on top.
+    // The unfiltered frame (a 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so
+    // read-back flips in ReadPixels instead), then FXAA over `rect` on top.
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, target->resolved_framebuffer());
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, out_fbo);
-    gl.BlitFramebuffer(0, 0, width, height, 0, readback ? height : 0, width, readback ? 0 : height,
-                       GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
     if (rect.x1 > rect.x0 && rect.y1 > rect.y0) {
       gl.Viewport(0, 0, width, height);
       gl.Enable(GL_SCISSOR_TEST);
-      gl.Scissor(rect.x0, readback ? height - rect.y1 : rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
+      gl.Scissor(rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
       gl.Disable(GL_DEPTH_TEST);
       gl.UseProgram(fxaa_program);
       gl.ActiveTexture(GL_TEXTURE0);
       gl.BindTexture(GL_TEXTURE_2D, target->color_texture());
       gl.Uniform1i(u_fxaa_src, 0);
-      gl.Uniform1f(u_fxaa_height, float(height));
-      gl.Uniform1i(u_fxaa_flip, readback ? 1 : 0);
       gl.BindVertexArray(post_vao);
       gl.DrawArrays(GL_TRIANGLES, 0, 3);
       gl.BindVertexArray(0);
@@ -688,7 +682,7 @@ void SceneRenderer::draw(const Scene& scene, int width, int height, unsigned tar
 void SceneRenderer::render(const Scene& scene, int width, int height, Image& out) {
   impl_->draw(scene, width, height, Impl::kNoResolve);
   if (impl_->settings.fxaa) {
-    read_framebuffer(impl_->gl, impl_->post_fbo, width, height, /*bottom_up=*/false, out);
+    read_framebuffer(impl_->gl, impl_->post_fbo, width, height, impl_->pack_invert, out);
   } else {
     impl_->target->read(out);
   }

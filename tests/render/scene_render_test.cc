@@ -5,6 +5,7 @@
 
 #include "physics/errors.h"
 #include "render/gl_context.h"
+#include "render/gl_util.h"
 #include "render/scene_renderer.h"
 #include "render_test_util.h"
 
@@ -188,6 +189,31 @@ TEST_F(SceneRenderTest, FxaaImageIsUpright) {
     std::memcpy(flipped.pixel(0, y), b.pixel(0, b.height - 1 - y), size_t(b.width) * 4);
   }
   EXPECT_LT(compare_images(a, flipped).psnr_db, 20.0);
+}
+
+// Read-back flips GL's bottom-up rows either in ReadPixels (GL_MESA_pack_invert) or by a copy: same image.
+TEST_F(SceneRenderTest, ReadBackIsTopRowFirstWithAndWithoutPackInvert) {
+  const GlApi& gl = ctx_->gl();
+  RenderTarget t(gl, 8, 6, 1);
+  t.bind();
+  gl.ClearColor(0.0f, 0.0f, 1.0f, 1.0f);
+  gl.Clear(GL_COLOR_BUFFER_BIT);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.Scissor(0, 5, 8, 1);  // GL's top row (y = 5): red
+  gl.ClearColor(1.0f, 0.0f, 0.0f, 1.0f);
+  gl.Clear(GL_COLOR_BUFFER_BIT);
+  gl.Disable(GL_SCISSOR_TEST);
+  Image inverted, copied;
+  if (has_gl_extension(gl, "GL_MESA_pack_invert")) {
+    read_framebuffer(gl, t.resolved_framebuffer(), 8, 6, true, inverted);
+  }
+  read_framebuffer(gl, t.resolved_framebuffer(), 8, 6, false, copied);
+  EXPECT_EQ(copied.pixel(3, 0)[0], 255);
+  EXPECT_EQ(copied.pixel(3, 0)[2], 0);
+  EXPECT_EQ(copied.pixel(3, 1)[2], 255);
+  if (inverted.width > 0) {
+    EXPECT_TRUE(inverted.rgba == copied.rgba);
+  }
 }
 
 TEST_F(SceneRenderTest, SettingsDescribeTheirAntiAliasing) {
