@@ -190,11 +190,16 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.enc->framerate = AVRational{settings.fps, 1};
   m.enc->pix_fmt = AV_PIX_FMT_YUV420P;
   m.enc->gop_size = settings.fps * 2;
-  m.enc->thread_count = 0;  // FFmpeg picks
+  // One encoder thread: with queue_frames > 0 it runs beside the renderer, and on 2 cores x264's own frame
+  // threads (FFmpeg's default) only added CPU time (measured: 1.75 vs 1.5-1.65 CPU s per video s).
+  m.enc->thread_count = 1;
   if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if (m.h264) {
     av_opt_set(m.enc->priv_data, "preset", settings.preset.c_str(), 0);
     av_opt_set(m.enc->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);
+    // x264's AVX-512 routines make the bitstream differ from run to run on this kind of machine (same
+    // frames, one thread; measured: file sizes vary), its AVX2 ones do not: stay at AVX2 there.
+    if (__builtin_cpu_supports("avx512f")) av_opt_set(m.enc->priv_data, "x264-params", "asm=AVX2", 0);
   } else {
     m.enc->bit_rate = static_cast<int64_t>(settings.width) * settings.height * settings.fps / 6;  // ~0.17 bit/px
     m.enc->max_b_frames = 0;

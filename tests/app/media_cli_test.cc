@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "render/image.h"
@@ -78,6 +80,14 @@ TEST(MediaCli, BadInputIsOneLineAndExitTwo) {
       {"run " + short_rod() + " --out " + out + " --set render.font=/nonexistent/Font.ttf", "render.font"},
       {"run " + short_rod() + " --out " + out + " --set render.width=0", "render.width"},
       {"run " + short_rod() + " --out " + out + " --set render.height=0", "render.height"},
+      {"run " + short_rod() + " --out " + out + " --set render.antialiasing=smaa", "render.antialiasing"},
+      {"run " + short_rod() + " --out " + out + " --set render.antialiasing=4", "render.antialiasing"},
+      {"run " + short_rod() + " --out " + out + " --set render.antialiasing=fxaa --set render.msaa_samples=4",
+       "render.msaa_samples"},
+      {"run " + short_rod() + " --out " + out + " --set render.antialiasing=msaa --set render.msaa_samples=0",
+       "render.msaa_samples"},
+      {"run " + short_rod() + " --out " + out + " --set render.video_preset=turbo", "render.video_preset"},
+      {"run " + short_rod() + " --out " + out + " --set render.video_preset=true", "render.video_preset"},
       {"run " + short_rod() + " --out " + out + " --set robot.urdf=" + bad_mesh, "not_a_mesh.xyz"},
       {"snapshot " + short_rod() + " --time 1 --out /nonexistent_dir/x.png", "/nonexistent_dir/x.png"},
       {"run " + short_rod() + " --out " + file + "/run", file},
@@ -90,6 +100,33 @@ TEST(MediaCli, BadInputIsOneLineAndExitTwo) {
     EXPECT_NE(r.output.find(what), std::string::npos) << args << "\n" << r.output;
   }
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Every anti-aliasing choice renders, and the resolved experiment file records the one used.
+TEST(MediaCli, AntiAliasingChoicesRenderAndAreRecorded) {
+  const std::string png = tmp("phd_snapshot_aa.png");
+  for (const std::string set : {"render.antialiasing=fxaa", "render.antialiasing=none", "render.antialiasing=msaa",
+                                "render.msaa_samples=2"}) {
+    fs::remove(png);
+    const Result r = run("snapshot " + short_rod() + " --time 1.5 --out " + png + " --set " + set);
+    ASSERT_EQ(r.status, 0) << set << "\n" << r.output;
+    EXPECT_GT(phd::render::image_stats(phd::render::read_png(png)).luma_stddev, 10.0) << set;
+  }
+  const std::string out = tmp("phd_media_aa_run");
+  fs::remove_all(out);
+  const Result r = run("run " + short_rod() + " --out " + out + " --quiet --no-figures --set render.video_preset=ultrafast");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string resolved;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() == ".toml") {
+      std::ifstream f(e.path());
+      resolved.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+  }
+  EXPECT_NE(resolved.find("antialiasing = 'fxaa'"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("video_preset = 'ultrafast'"), std::string::npos) << resolved;
+  EXPECT_EQ(resolved.find("msaa_samples"), std::string::npos) << "msaa_samples is not used with FXAA";
+  fs::remove_all(out);
 }
 
 TEST(MediaCli, InterruptedVideoLeavesNothing) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "physics/errors.h"
 #include "render/image.h"
@@ -102,6 +103,79 @@ TEST(Video, InterruptedVideoLeavesNoFile) {
   }
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// The encoder thread writes exactly the file the serial writer writes (same frames, same order), with any
+// queue length, and the caller may reuse its image right after add_frame().
+TEST(Video, EncoderThreadWritesTheSameFileAsSerial) {
+  auto write = [](const std::string& path, int queue_frames) {
+    fs::remove(path);
+    VideoSettings s;
+    s.width = 96;
+    s.height = 64;
+    s.queue_frames = queue_frames;
+    VideoWriter w(path, s);
+    Image frame(96, 64);
+    for (int i = 0; i < 40; ++i) {
+      frame = gradient(96, 64, i * 5);  // the same Image object, overwritten every frame
+      for (int x = 0; x < 8; ++x) frame.pixel((i * 2 + x) % 96, 32)[1] = 255;  // a moving mark
+      w.add_frame(frame);
+    }
+    EXPECT_EQ(w.frames(), 40);
+    w.finish();
+    return file_bytes(path);
+  };
+  const std::string dir = ::testing::TempDir();
+  const std::string serial = write(dir + "phd_video_serial.mp4", 0);
+  ASSERT_GT(serial.size(), 1000u);
+  EXPECT_EQ(write(dir + "phd_video_serial2.mp4", 0), serial) << "the serial writer itself is not deterministic";
+  EXPECT_EQ(write(dir + "phd_video_q1.mp4", 1), serial);
+  EXPECT_EQ(write(dir + "phd_video_q2.mp4", 2), serial);
+  EXPECT_EQ(write(dir + "phd_video_q8.mp4", 8), serial);
+  for (const char* f : {"phd_video_serial.mp4", "phd_video_serial2.mp4", "phd_video_q1.mp4", "phd_video_q2.mp4",
+                        "phd_video_q8.mp4"}) {
+    fs::remove(dir + f);
+  }
+}
+
+// Destroyed before finish() with frames still queued for the encoder thread: no file, no partial file.
+TEST(Video, InterruptedPipelinedVideoLeavesNoFile) {
+  for (int queue : {0, 2, 8}) {
+    const std::string path = ::testing::TempDir() + "phd_video_interrupted_q.mp4";
+    fs::remove(path);
+    VideoSettings s;
+    s.width = 320;
+    s.height = 240;
+    s.queue_frames = queue;
+    {
+      VideoWriter w(path, s);
+      for (int i = 0; i < 12; ++i) w.add_frame(gradient(320, 240, i));
+    }
+    EXPECT_FALSE(fs::exists(path)) << queue;
+    EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
+  }
+}
+
+TEST(Video, BadPresetAndQueueAreInputErrors) {
+  VideoSettings s;
+  s.preset = "turbo";
+  try {
+    s.validate();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("turbo"), std::string::npos) << e.what();
+  }
+  s.preset = "ultrafast";
+  EXPECT_NO_THROW(s.validate());
+  s.queue_frames = -1;
+  EXPECT_THROW(s.validate(), InputError);
+  s.queue_frames = 17;
+  EXPECT_THROW(s.validate(), InputError);
 }
 
 TEST(Video, BadSizeAndPathAreInputErrors) {
