@@ -1,5 +1,6 @@
 #include "render/scene_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -307,10 +308,14 @@ struct SceneRenderer::Impl {
     GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_grid_spacing,
         u_fade_radius, u_background;
   };
-  LitProgram items_prog, ground_prog;
+  // ground_unshadowed_prog: the ground outside the shadow map's footprint (only with shadows), where the
+  // shadowed program would find no shadow anyway: same pixels without the shadow lookup.
+  LitProgram items_prog, ground_prog, ground_unshadowed_prog;
+  GLuint ground_vao = 0, ground_vbo = 0;  // the ground's cells, rebuilt per frame (<= 9 quads)
+  std::vector<Vertex> ground_cells;
   GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0;
-  Range cube, cylinder, sphere, cone, ground;
+  Range cube, cylinder, sphere, cone;
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint fxaa_program = 0, post_vao = 0;
   GLuint post_fbo = 0, post_rb = 0;  // FXAA output for read-back
@@ -327,16 +332,17 @@ struct SceneRenderer::Impl {
     Eigen::Vector4f rgba;
     const Range* range = nullptr;     // primitive
     const GpuMeshPart* part = nullptr;  // or mesh part
-    bool grid = false;
   };
   std::vector<Draw> draws;  // reused every frame
 
   Impl(GlContext& c, RenderSettings s) : ctx(c), gl(c.gl()), settings(s) {
     pack_invert = has_gl_extension(gl, "GL_MESA_pack_invert");
     auto loc = [&](GLuint p, const char* n) { return gl.GetUniformLocation(p, n); };
-    for (bool ground : {false, true}) {
-      LitProgram& lp = ground ? ground_prog : items_prog;
-      lp.id = make_program(gl, kVertex, lit_fragment_source(ground, settings.shadows).c_str());
+    for (int k = 0; k < 3; ++k) {
+      const bool ground = k > 0, shadows = settings.shadows && k < 2;
+      if (k == 2 && !settings.shadows) break;
+      LitProgram& lp = k == 0 ? items_prog : k == 1 ? ground_prog : ground_unshadowed_prog;
+      lp.id = make_program(gl, kVertex, lit_fragment_source(ground, shadows).c_str());
       lp.u_model = loc(lp.id, "u_model");
       lp.u_normal = loc(lp.id, "u_normal");
       lp.u_viewproj = loc(lp.id, "u_viewproj");
@@ -367,16 +373,21 @@ struct SceneRenderer::Impl {
     add(cylinder, [&] { make_cylinder(v, 40); });
     add(sphere, [&] { make_sphere(v, 32, 16); });
     add(cone, [&] { make_cone(v, 32); });
-    add(ground, [&] {
-      const Eigen::Vector3f n = Eigen::Vector3f::UnitZ();
-      const Eigen::Vector3f q[4] = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
-      for (int i : {0, 1, 2, 0, 2, 3}) push(v, q[i], n);
-    });
     gl.GenVertexArrays(1, &prim_vao);
     gl.BindVertexArray(prim_vao);
     gl.GenBuffers(1, &prim_vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, prim_vbo);
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(0));
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(3 * sizeof(float)));
+    gl.BindVertexArray(0);
+    gl.GenVertexArrays(1, &ground_vao);
+    gl.BindVertexArray(ground_vao);
+    gl.GenBuffers(1, &ground_vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(54 * sizeof(Vertex)), nullptr, GL_DYNAMIC_DRAW);
     gl.EnableVertexAttribArray(0);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(0));
     gl.EnableVertexAttribArray(1);
@@ -425,6 +436,9 @@ struct SceneRenderer::Impl {
     if (shadow_tex) gl.DeleteTextures(1, &shadow_tex);
     gl.DeleteProgram(items_prog.id);
     gl.DeleteProgram(ground_prog.id);
+    if (ground_unshadowed_prog.id) gl.DeleteProgram(ground_unshadowed_prog.id);
+    gl.DeleteVertexArrays(1, &ground_vao);
+    gl.DeleteBuffers(1, &ground_vbo);
     gl.DeleteProgram(shadow_program);
   }
 
@@ -472,14 +486,14 @@ struct SceneRenderer::Impl {
       const Eigen::Matrix4f model = affine(it.world_from_shape, it.scale);
       const Eigen::Vector4f rgba = it.rgba.cast<float>();
       switch (it.kind) {
-        case physics::Geometry::Kind::Box: draws.push_back({model, rgba, &cube, nullptr, false}); break;
-        case physics::Geometry::Kind::Cylinder: draws.push_back({model, rgba, &cylinder, nullptr, false}); break;
-        case physics::Geometry::Kind::Sphere: draws.push_back({model, rgba, &sphere, nullptr, false}); break;
+        case physics::Geometry::Kind::Box: draws.push_back({model, rgba, &cube, nullptr}); break;
+        case physics::Geometry::Kind::Cylinder: draws.push_back({model, rgba, &cylinder, nullptr}); break;
+        case physics::Geometry::Kind::Sphere: draws.push_back({model, rgba, &sphere, nullptr}); break;
         case physics::Geometry::Kind::Mesh: {
           if (!it.mesh) throw std::invalid_argument("SceneRenderer: mesh item without mesh data");
           const GpuMesh& g = upload(it.mesh);
           for (const GpuMeshPart& p : g.parts) {
-            draws.push_back({model, it.use_mesh_colors && p.has_color ? p.rgba : rgba, nullptr, &p, false});
+            draws.push_back({model, it.use_mesh_colors && p.has_color ? p.rgba : rgba, nullptr, &p});
           }
           break;
         }
@@ -488,7 +502,7 @@ struct SceneRenderer::Impl {
     for (const Marker& m : scene.markers) {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = m.position_m;
-      draws.push_back({affine(pose, Eigen::Vector3d::Constant(m.radius_m)), m.rgba.cast<float>(), &sphere, nullptr, false});
+      draws.push_back({affine(pose, Eigen::Vector3d::Constant(m.radius_m)), m.rgba.cast<float>(), &sphere, nullptr});
     }
     for (const Arrow& a : scene.arrows) {
       const double len = a.vector_m.norm();
@@ -502,11 +516,11 @@ struct SceneRenderer::Impl {
       if (shaft_len > 0.0) {
         pose.translation() = a.tail_m + d * (shaft_len * 0.5);
         draws.push_back({affine(pose, Eigen::Vector3d(a.shaft_radius_m, a.shaft_radius_m, shaft_len)), rgba, &cylinder,
-                         nullptr, false});
+                         nullptr});
       }
       pose.translation() = a.tail_m + d * shaft_len;
       const double head_r = a.shaft_radius_m * 2.2;
-      draws.push_back({affine(pose, Eigen::Vector3d(head_r, head_r, head_len)), rgba, &cone, nullptr, false});
+      draws.push_back({affine(pose, Eigen::Vector3d(head_r, head_r, head_len)), rgba, &cone, nullptr});
     }
   }
 
@@ -595,14 +609,67 @@ struct SceneRenderer::Impl {
       draw_one(d);
     };
     if (scene.ground) {
-      Draw g;
-      g.model = Eigen::Matrix4f::Identity();
-      g.model(0, 0) = g.model(1, 1) = float(scene.ground_half_size_m);
-      g.rgba = Eigen::Vector4f(0.80f, 0.81f, 0.83f, 1.0f);
-      g.range = &ground;
-      g.grid = true;
-      use(ground_prog);
-      draw_lit(ground_prog, g);
+      // The square ground in up to 3 x 3 cells: the middle one holds the shadow map's footprint on z = 0
+      // and is drawn with shadows, the others without (no lookup: the shadow program gives them lit = 1).
+      const float R = float(scene.ground_half_size_m);
+      float xs[4] = {-R, -R, R, R}, ys[4] = {-R, -R, R, R};
+      bool split = false;
+      if (settings.shadows) {
+        const Eigen::Isometry3d world_from_light(view_matrix(light_cam).inverse());
+        const Eigen::Vector3d axis = world_from_light.linear().col(2);
+        if (std::abs(axis.z()) > 1e-3) {
+          Eigen::AlignedBox2d foot;
+          for (double a : {-radius, radius}) {
+            for (double b : {-radius, radius}) {
+              const Eigen::Vector3d p0 = world_from_light * Eigen::Vector3d(a, b, 0.0);
+              foot.extend((p0 - axis * (p0.z() / axis.z())).head<2>());
+            }
+          }
+          const double margin = 0.02 * radius + 1e-3;  // the footprint's texels reach its very edge
+          xs[1] = float(std::clamp(foot.min().x() - margin, -double(R), double(R)));
+          xs[2] = float(std::clamp(foot.max().x() + margin, -double(R), double(R)));
+          ys[1] = float(std::clamp(foot.min().y() - margin, -double(R), double(R)));
+          ys[2] = float(std::clamp(foot.max().y() + margin, -double(R), double(R)));
+          split = true;
+        }
+      }
+      ground_cells.clear();
+      int middle_first = 0, middle_count = 0;
+      const Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) {
+          if (xs[i + 1] <= xs[i] || ys[j + 1] <= ys[j]) continue;
+          if (i == 1 && j == 1) middle_first = static_cast<int>(ground_cells.size());
+          const Eigen::Vector3f q[4] = {{xs[i], ys[j], 0}, {xs[i + 1], ys[j], 0}, {xs[i + 1], ys[j + 1], 0},
+                                        {xs[i], ys[j + 1], 0}};
+          for (int k : {0, 1, 2, 0, 2, 3}) push(ground_cells, q[k], up);
+          if (i == 1 && j == 1) middle_count = 6;
+        }
+      }
+      gl.BindVertexArray(ground_vao);
+      gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
+      gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(ground_cells.size() * sizeof(Vertex)),
+                       ground_cells.data());
+      const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+      const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
+      auto draw_cells = [&](const LitProgram& lp, int first, int count) {
+        if (count <= 0) return;
+        use(lp);
+        gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, identity.data());
+        gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, identity3.data());
+        gl.Uniform4f(lp.u_color, 0.80f, 0.81f, 0.83f, 1.0f);
+        gl.BindVertexArray(ground_vao);
+        gl.DrawArrays(GL_TRIANGLES, first, count);
+      };
+      const int n = static_cast<int>(ground_cells.size());
+      if (split) {
+        draw_cells(ground_prog, middle_first, middle_count);
+        draw_cells(ground_unshadowed_prog, 0, middle_first);
+        draw_cells(ground_unshadowed_prog, middle_first + middle_count, n - middle_first - middle_count);
+      } else {
+        draw_cells(ground_prog, 0, n);
+      }
+      gl.BindVertexArray(0);
     }
     use(items_prog);
     for (const Draw& d : draws) draw_lit(items_prog, d);
