@@ -422,7 +422,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& m
       builder.build(traces, t, scene);
       renderer.render(scene, w, h, frame);
       caption(t);
-      writer.add_frame(frame);
+      writer.add_frame_swap(frame);  // no copy: the encoder thread takes these pixels, `frame` gets a free buffer
       if ((n & 7) == 0) {
         throw_if_interrupted();
         progress.update(double(n) / frames, progress_bar(double(n) / frames) + " frame " + std::to_string(n) + "/" +

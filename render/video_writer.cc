@@ -148,6 +148,26 @@ struct VideoWriter::Impl {
     worker.join();
   }
 
+  // Waits for a free buffer (or the worker's error), fills it (fill(Image&)), queues it for the worker.
+  template <class Fill>
+  void queue(Fill&& fill) {
+    Image* slot = nullptr;
+    {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return !free_slots.empty() || error; });
+      if (error) std::rethrow_exception(error);
+      slot = free_slots.back();
+      free_slots.pop_back();
+    }
+    fill(*slot);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      queued.push_back(slot);
+    }
+    cv.notify_all();
+    ++n;
+  }
+
   void rethrow_worker_error() {
     std::lock_guard<std::mutex> lock(mu);
     if (error) std::rethrow_exception(error);
@@ -231,31 +251,34 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
 
 VideoWriter::~VideoWriter() = default;
 
-void VideoWriter::add_frame(const Image& image) {
-  Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("VideoWriter: add_frame after finish");
-  if (image.width != m.s.width || image.height != m.s.height) {
+namespace {
+void check_frame(bool finished, const Image& image, const VideoSettings& s) {
+  if (finished) throw std::logic_error("VideoWriter: add_frame after finish");
+  if (image.width != s.width || image.height != s.height) {
     throw std::invalid_argument("VideoWriter: frame size differs from the video size");
   }
+}
+}  // namespace
+
+// Waits for a free buffer (or the worker's error), fills it with `fill`, queues it.
+void VideoWriter::add_frame(const Image& image) {
+  Impl& m = *impl_;
+  check_frame(m.finished, image, m.s);
   if (!m.worker.joinable()) {
     m.encode(image, m.n++);
     return;
   }
-  Image* slot = nullptr;
-  {
-    std::unique_lock<std::mutex> lock(m.mu);
-    m.cv.wait(lock, [&] { return !m.free_slots.empty() || m.error; });
-    if (m.error) std::rethrow_exception(m.error);
-    slot = m.free_slots.back();
-    m.free_slots.pop_back();
+  m.queue([&](Image& slot) { std::memcpy(slot.rgba.data(), image.rgba.data(), image.rgba.size()); });
+}
+
+void VideoWriter::add_frame_swap(Image& frame) {
+  Impl& m = *impl_;
+  check_frame(m.finished, frame, m.s);
+  if (!m.worker.joinable()) {
+    m.encode(frame, m.n++);
+    return;
   }
-  std::memcpy(slot->rgba.data(), image.rgba.data(), image.rgba.size());
-  {
-    std::lock_guard<std::mutex> lock(m.mu);
-    m.queued.push_back(slot);
-  }
-  m.cv.notify_all();
-  ++m.n;
+  m.queue([&](Image& slot) { std::swap(slot, frame); });
 }
 
 void VideoWriter::finish() {

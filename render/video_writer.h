@@ -38,6 +38,9 @@ class VideoWriter {
   // Appends a frame (frame index n is shown at n / fps seconds). The image must have the video's size.
   // The image may be reused by the caller as soon as this returns.
   void add_frame(const Image& frame);
+  // The same, without copying the pixels: with the encoder thread `frame` is swapped with a free buffer
+  // and afterwards holds other pixels (of the video's size, so a renderer can draw into it again).
+  void add_frame_swap(Image& frame);
   // Flushes the encoder, writes the trailer and renames the partial file onto the path.
   void finish();
 

@@ -138,7 +138,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
       builder.build(tp, n / 30.0, scene);
       renderer.render(scene, w, h, frame);
       render::draw_text(frame, font, "t = 0.00 s", 20, 40, h / 30, {0, 0, 0, 1});
-      if (writer) writer->add_frame(frame);
+      if (writer) writer->add_frame_swap(frame);
     }
     if (writer) {
       writer->finish();

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -137,6 +138,26 @@ TEST(Video, EncoderThreadWritesTheSameFileAsSerial) {
   EXPECT_EQ(write(dir + "phd_video_q1.mp4", 1), serial);
   EXPECT_EQ(write(dir + "phd_video_q2.mp4", 2), serial);
   EXPECT_EQ(write(dir + "phd_video_q8.mp4", 8), serial);
+  // add_frame_swap: the writer takes the pixels and hands back a buffer of the same size.
+  {
+    const std::string path = dir + "phd_video_swap.mp4";
+    VideoSettings s;
+    s.width = 96;
+    s.height = 64;
+    VideoWriter w(path, s);
+    Image frame(96, 64);
+    for (int i = 0; i < 40; ++i) {
+      ASSERT_EQ(frame.width, 96);
+      ASSERT_EQ(frame.rgba.size(), 96u * 64u * 4u);
+      const Image g = gradient(96, 64, i * 5);
+      std::memcpy(frame.rgba.data(), g.rgba.data(), g.rgba.size());  // drawn into the buffer it holds now
+      for (int x = 0; x < 8; ++x) frame.pixel((i * 2 + x) % 96, 32)[1] = 255;
+      w.add_frame_swap(frame);
+    }
+    w.finish();
+    EXPECT_EQ(file_bytes(path), serial);
+    fs::remove(path);
+  }
   for (const char* f : {"phd_video_serial.mp4", "phd_video_serial2.mp4", "phd_video_q1.mp4", "phd_video_q2.mp4",
                         "phd_video_q8.mp4"}) {
     fs::remove(dir + f);
