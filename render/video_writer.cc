@@ -6,7 +6,6 @@ extern "C" {
 #include <libavutil/imgutils.h>
 #include <libavutil/log.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
 
 #include <condition_variable>
@@ -32,6 +31,32 @@ std::string av_error(int code) {
 }
 
 }  // namespace
+
+// Integer arithmetic in simple loops the compiler vectorises (swscale took about 4.5 ms per 720p frame).
+void rgba_to_yuv420p(const Image& img, std::uint8_t* const planes[3], const int linesize[3]) {
+  const int w = img.width, h = img.height;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = img.rgba.data() + static_cast<size_t>(y) * w * 4;
+    std::uint8_t* dst = planes[0] + static_cast<size_t>(y) * linesize[0];
+    for (int x = 0; x < w; ++x) {
+      const int r = src[4 * x], g = src[4 * x + 1], b = src[4 * x + 2];
+      dst[x] = static_cast<std::uint8_t>(((66 * r + 129 * g + 25 * b + 128) >> 8) + 16);
+    }
+  }
+  for (int y = 0; y < h / 2; ++y) {
+    const std::uint8_t* a = img.rgba.data() + static_cast<size_t>(2 * y) * w * 4;
+    const std::uint8_t* c = a + static_cast<size_t>(w) * 4;
+    std::uint8_t* u = planes[1] + static_cast<size_t>(y) * linesize[1];
+    std::uint8_t* v = planes[2] + static_cast<size_t>(y) * linesize[2];
+    for (int x = 0; x < w / 2; ++x) {
+      const int r = (a[8 * x] + a[8 * x + 4] + c[8 * x] + c[8 * x + 4] + 2) >> 2;
+      const int g = (a[8 * x + 1] + a[8 * x + 5] + c[8 * x + 1] + c[8 * x + 5] + 2) >> 2;
+      const int b = (a[8 * x + 2] + a[8 * x + 6] + c[8 * x + 2] + c[8 * x + 6] + 2) >> 2;
+      u[x] = static_cast<std::uint8_t>(((-38 * r - 74 * g + 112 * b + 128) >> 8) + 128);
+      v[x] = static_cast<std::uint8_t>(((112 * r - 94 * g - 18 * b + 128) >> 8) + 128);
+    }
+  }
+}
 
 const char* const VideoWriter::kH264Presets[10] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
                                                    "medium",    "slow",      "slower",   "veryslow", "placebo"};
@@ -62,7 +87,6 @@ struct VideoWriter::Impl {
   AVStream* stream = nullptr;
   AVFrame* frame = nullptr;
   AVPacket* pkt = nullptr;
-  SwsContext* sws = nullptr;
   std::string codec;
   bool h264 = false, header = false, finished = false, opened_file = false;
   long n = 0;
@@ -80,7 +104,6 @@ struct VideoWriter::Impl {
 
   ~Impl() {
     stop_worker(/*drop=*/true);
-    if (sws) sws_freeContext(sws);
     if (frame) av_frame_free(&frame);
     if (pkt) av_packet_free(&pkt);
     if (enc) avcodec_free_context(&enc);
@@ -94,9 +117,7 @@ struct VideoWriter::Impl {
   // Converts one RGBA frame to YUV 4:2:0 and hands it to the encoder (pts = frame index).
   void encode(const Image& image, long pts) {
     if (av_frame_make_writable(frame) < 0) throw std::runtime_error("video: frame not writable");
-    const uint8_t* src[1] = {image.rgba.data()};
-    const int stride[1] = {image.width * 4};
-    sws_scale(sws, src, stride, 0, image.height, frame->data, frame->linesize);
+    rgba_to_yuv420p(image, frame->data, frame->linesize);
     frame->pts = pts;
     if (int r = avcodec_send_frame(enc, frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
     drain(false);
@@ -243,9 +264,6 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.frame->height = settings.height;
   if (av_frame_get_buffer(m.frame, 0) < 0) throw std::runtime_error("video: cannot allocate a frame");
   m.pkt = av_packet_alloc();
-  m.sws = sws_getContext(settings.width, settings.height, AV_PIX_FMT_RGBA, settings.width, settings.height,
-                         AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr);
-  if (!m.sws) throw std::runtime_error("video: cannot create the colour converter");
   if (settings.queue_frames > 0) m.start_worker();
 }
 

@@ -1,6 +1,7 @@
 // MP4 video through FFmpeg's libraries: H.264 when this FFmpeg has an encoder for it (libx264 on
 // Debian), else MPEG-4 part 2 (the choice is reported by codec_name()). Frames are RGBA Images,
-// converted to YUV 4:2:0 with libswscale. The file is written to "<path>.partial" and renamed onto
+// converted to YUV 4:2:0 (BT.601 limited range, as swscale would, in a plain vectorised loop). The
+// file is written to "<path>.partial" and renamed onto
 // <path> by finish(); a writer destroyed before finish() (error, interrupt) removes the partial file,
 // so an interrupted video never leaves a truncated file behind.
 //
@@ -11,12 +12,18 @@
 // by the next add_frame() or by finish().
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "render/image.h"
 
 namespace phd::render {
+
+// RGBA -> YUV 4:2:0 planes (Y: width x height, U and V: half size each way), ITU-R BT.601 limited range
+// (swscale's default, and what players assume for untagged H.264); chroma from the mean of each 2x2 block.
+// Width and height even.
+void rgba_to_yuv420p(const Image& rgba, std::uint8_t* const planes[3], const int linesize[3]);
 
 struct VideoSettings {
   int width = 1280, height = 720;   // px, even (YUV 4:2:0)

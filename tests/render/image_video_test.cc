@@ -182,6 +182,35 @@ TEST(Video, InterruptedPipelinedVideoLeavesNoFile) {
   }
 }
 
+// BT.601 limited range: black 16, white 235; red (Y, Cb, Cr) = (82, 90, 240), blue Y 41; chroma is the
+// mean over each 2x2 block.
+TEST(Video, RgbaToYuv420pIsBt601LimitedRange) {
+  Image img(4, 2);
+  auto set = [&](int x, int y, int r, int g, int b) {
+    std::uint8_t* p = img.pixel(x, y);
+    p[0] = std::uint8_t(r), p[1] = std::uint8_t(g), p[2] = std::uint8_t(b), p[3] = 255;
+  };
+  for (int y = 0; y < 2; ++y) {
+    set(0, y, 255, 0, 0);
+    set(1, y, 255, 0, 0);
+    set(2, y, y ? 255 : 0, y ? 255 : 0, y ? 255 : 0);  // black over white
+    set(3, y, 0, 0, 255);
+  }
+  std::uint8_t Y[8], U[2], V[2];
+  std::uint8_t* planes[3] = {Y, U, V};
+  const int linesize[3] = {4, 2, 2};
+  rgba_to_yuv420p(img, planes, linesize);
+  EXPECT_EQ(Y[0], 82);
+  EXPECT_EQ(Y[2], 16);
+  EXPECT_EQ(Y[6], 235);
+  EXPECT_EQ(Y[3], 41);
+  EXPECT_EQ(U[0], 90);
+  EXPECT_EQ(V[0], 240);
+  // right block: mean of black, white and two blues = (64, 64, 191)
+  EXPECT_EQ(U[1], ((-38 * 64 - 74 * 64 + 112 * 191 + 128) >> 8) + 128);
+  EXPECT_EQ(V[1], ((112 * 64 - 94 * 64 - 18 * 191 + 128) >> 8) + 128);
+}
+
 TEST(Video, BadPresetAndQueueAreInputErrors) {
   VideoSettings s;
   s.preset = "turbo";
