@@ -3,15 +3,19 @@
 // Passes per frame:
 //   1. shadow map: depth of every item from the light (directional, orthographic, fitted to the scene
 //      bounds and the ground under them), shadow_map_size^2, polygon offset against acne;
-//   2. colour pass into a multisampled framebuffer (msaa_samples): Blinn-Phong with a hemispherical
-//      ambient term; shadows looked up with 2x2 hardware PCF (sampler2DShadow, linear filtering), lit faces only;
-//      the ground z = 0 is a quad with an anti-aliased grid (fwidth) that fades with distance;
+//   2. colour pass into a framebuffer with msaa_samples (1: the readable colour texture itself):
+//      Blinn-Phong with a hemispherical ambient term; shadows looked up with 2x2 hardware PCF
+//      (sampler2DShadow, linear filtering), lit faces only; the ground z = 0 with an anti-aliased grid
+//      (fwidth) that fades with distance, drawn in cells so that only the cell under the shadow map's
+//      footprint pays for the shadow lookup. Items and ground, shadows on and off, are separately
+//      compiled shader variants: llvmpipe executes both sides of every branch, uniform ones included;
 //   3. resolve (blit) into the caller's framebuffer (0 = window) or into a readable one (render());
-//   4. with fxaa: a post-process pass (FXAA, after Lottes' FXAA 2) over the resolved colour, written into
-//      the caller's framebuffer, or, for render(), upside down into a readable one so the read-back rows
-//      are already top-first (no CPU flip).
-// Anti-aliasing on llvmpipe: 4x MSAA runs depth test and colour writes per sample and costs about twice a
-// 1-sample frame; FXAA smooths geometric edges in one full-screen pass over a 1-sample frame.
+//   4. with fxaa: the resolved colour is copied to the caller's (or the readable) framebuffer and a
+//      post-process pass (FXAA after Lottes' FXAA 2, on the 3x3 neighbourhood) redraws the rectangle
+//      holding the items and their shadows; the ground's grid is already anti-aliased analytically.
+// Anti-aliasing cost on llvmpipe (1280x720, 4 rigs, CPU per frame): 4x MSAA about +40 ms, FXAA about
+// +8 ms over a 1-sample frame of about 33 ms; the default is FXAA on a 1-sample frame.
+// Read-back flips the rows in ReadPixels (GL_MESA_pack_invert) when the context can, else on the CPU.
 // GPU copies of meshes are cached by MeshData address (the cache holds a reference to each mesh).
 #pragma once
 
