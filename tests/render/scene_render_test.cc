@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 
 #include "physics/errors.h"
 #include "render/gl_context.h"
@@ -213,6 +214,27 @@ TEST_F(SceneRenderTest, ReadBackIsTopRowFirstWithAndWithoutPackInvert) {
   EXPECT_EQ(copied.pixel(3, 1)[2], 255);
   if (inverted.width > 0) {
     EXPECT_TRUE(inverted.rgba == copied.rgba);
+  }
+}
+
+// draw() into a caller's framebuffer (as a window would be) gives the pixels render() reads back, for the
+// FXAA default and for 4x MSAA.
+TEST_F(SceneRenderTest, DrawIntoCallersFramebufferMatchesRender) {
+  const auto r = make_rod_scene();
+  const GlApi& gl = ctx_->gl();
+  for (SceneRenderer* sr : {static_cast<SceneRenderer*>(nullptr), renderer_}) {
+    std::unique_ptr<SceneRenderer> fxaa;
+    if (!sr) {
+      fxaa = std::make_unique<SceneRenderer>(*ctx_);
+      sr = fxaa.get();
+    }
+    const Image expected = sr->render(r.scene, 320, 240);
+    RenderTarget window(gl, 320, 240, 1);
+    sr->draw(r.scene, 320, 240, window.resolved_framebuffer());
+    Image got;
+    window.read(got);
+    EXPECT_TRUE(got.rgba == expected.rgba) << sr->settings().describe() << ": PSNR "
+                                           << compare_images(got, expected).psnr_db;
   }
 }
 
