@@ -6,12 +6,18 @@ extern "C" {
 #include <libavutil/imgutils.h>
 #include <libavutil/log.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
 
+#include <condition_variable>
 #include <cstdio>
+#include <cstring>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 #include "physics/errors.h"
 
@@ -26,6 +32,35 @@ std::string av_error(int code) {
 
 }  // namespace
 
+// Integer arithmetic in simple loops the compiler vectorises (swscale took about 4.5 ms per 720p frame).
+void rgba_to_yuv420p(const Image& img, std::uint8_t* const planes[3], const int linesize[3]) {
+  const int w = img.width, h = img.height;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* src = img.rgba.data() + static_cast<size_t>(y) * w * 4;
+    std::uint8_t* dst = planes[0] + static_cast<size_t>(y) * linesize[0];
+    for (int x = 0; x < w; ++x) {
+      const int r = src[4 * x], g = src[4 * x + 1], b = src[4 * x + 2];
+      dst[x] = static_cast<std::uint8_t>(((66 * r + 129 * g + 25 * b + 128) >> 8) + 16);
+    }
+  }
+  for (int y = 0; y < h / 2; ++y) {
+    const std::uint8_t* a = img.rgba.data() + static_cast<size_t>(2 * y) * w * 4;
+    const std::uint8_t* c = a + static_cast<size_t>(w) * 4;
+    std::uint8_t* u = planes[1] + static_cast<size_t>(y) * linesize[1];
+    std::uint8_t* v = planes[2] + static_cast<size_t>(y) * linesize[2];
+    for (int x = 0; x < w / 2; ++x) {
+      const int r = (a[8 * x] + a[8 * x + 4] + c[8 * x] + c[8 * x + 4] + 2) >> 2;
+      const int g = (a[8 * x + 1] + a[8 * x + 5] + c[8 * x + 1] + c[8 * x + 5] + 2) >> 2;
+      const int b = (a[8 * x + 2] + a[8 * x + 6] + c[8 * x + 2] + c[8 * x + 6] + 2) >> 2;
+      u[x] = static_cast<std::uint8_t>(((-38 * r - 74 * g + 112 * b + 128) >> 8) + 128);
+      v[x] = static_cast<std::uint8_t>(((112 * r - 94 * g - 18 * b + 128) >> 8) + 128);
+    }
+  }
+}
+
+const char* const VideoWriter::kH264Presets[10] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                   "medium",    "slow",      "slower",   "veryslow", "placebo"};
+
 void VideoSettings::validate() const {
   if (width <= 0 || height <= 0) {
     throw InputError("video size " + std::to_string(width) + "x" + std::to_string(height) + ": expected a positive size");
@@ -36,6 +71,12 @@ void VideoSettings::validate() const {
   }
   if (fps < 1 || fps > 240) throw InputError("video fps " + std::to_string(fps) + ": expected 1..240");
   if (crf < 0 || crf > 51) throw InputError("video crf " + std::to_string(crf) + ": expected 0..51");
+  bool known = false;
+  for (const char* p : VideoWriter::kH264Presets) known = known || preset == p;
+  if (!known) throw InputError("video preset '" + preset + "': expected ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow or placebo");
+  if (queue_frames < 0 || queue_frames > 16) {
+    throw InputError("video queue_frames " + std::to_string(queue_frames) + ": expected 0..16");
+  }
 }
 
 struct VideoWriter::Impl {
@@ -46,13 +87,23 @@ struct VideoWriter::Impl {
   AVStream* stream = nullptr;
   AVFrame* frame = nullptr;
   AVPacket* pkt = nullptr;
-  SwsContext* sws = nullptr;
   std::string codec;
   bool h264 = false, header = false, finished = false, opened_file = false;
   long n = 0;
 
+  // Encoder thread (queue_frames > 0): `queued` frames wait in order; `free_slots` are reusable buffers.
+  std::thread worker;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<Image*> queued;
+  std::vector<Image*> free_slots;
+  std::vector<std::unique_ptr<Image>> slots;
+  bool closing = false;        // no more frames: the worker drains the queue and exits
+  bool abandon = false;        // destroyed before finish(): the worker drops what is queued
+  std::exception_ptr error;    // first failure on the worker
+
   ~Impl() {
-    if (sws) sws_freeContext(sws);
+    stop_worker(/*drop=*/true);
     if (frame) av_frame_free(&frame);
     if (pkt) av_packet_free(&pkt);
     if (enc) avcodec_free_context(&enc);
@@ -61,6 +112,86 @@ struct VideoWriter::Impl {
       avformat_free_context(fmt);
     }
     if (!finished) std::remove(partial.c_str());
+  }
+
+  // Converts one RGBA frame to YUV 4:2:0 and hands it to the encoder (pts = frame index).
+  void encode(const Image& image, long pts) {
+    if (av_frame_make_writable(frame) < 0) throw std::runtime_error("video: frame not writable");
+    rgba_to_yuv420p(image, frame->data, frame->linesize);
+    frame->pts = pts;
+    if (int r = avcodec_send_frame(enc, frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
+    drain(false);
+  }
+
+  void start_worker() {
+    for (int i = 0; i <= s.queue_frames; ++i) {
+      slots.push_back(std::make_unique<Image>(s.width, s.height));
+      free_slots.push_back(slots.back().get());
+    }
+    worker = std::thread([this] { run_worker(); });
+  }
+
+  void run_worker() {
+    long pts = 0;
+    for (;;) {
+      Image* img = nullptr;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return !queued.empty() || closing || abandon; });
+        if (abandon || queued.empty()) return;  // closing with nothing left
+        img = queued.front();
+      }
+      try {
+        encode(*img, pts++);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        error = std::current_exception();
+        queued.clear();
+        cv.notify_all();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      queued.pop_front();
+      free_slots.push_back(img);
+      cv.notify_all();
+    }
+  }
+
+  // Waits for the worker: after the queued frames are encoded, or (drop) at once, dropping them.
+  void stop_worker(bool drop) {
+    if (!worker.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      closing = true;
+      abandon = abandon || drop;
+    }
+    cv.notify_all();
+    worker.join();
+  }
+
+  // Waits for a free buffer (or the worker's error), fills it (fill(Image&)), queues it for the worker.
+  template <class Fill>
+  void queue(Fill&& fill) {
+    Image* slot = nullptr;
+    {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return !free_slots.empty() || error; });
+      if (error) std::rethrow_exception(error);
+      slot = free_slots.back();
+      free_slots.pop_back();
+    }
+    fill(*slot);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      queued.push_back(slot);
+    }
+    cv.notify_all();
+    ++n;
+  }
+
+  void rethrow_worker_error() {
+    std::lock_guard<std::mutex> lock(mu);
+    if (error) std::rethrow_exception(error);
   }
 
   void drain(bool flush) {
@@ -100,11 +231,16 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.enc->framerate = AVRational{settings.fps, 1};
   m.enc->pix_fmt = AV_PIX_FMT_YUV420P;
   m.enc->gop_size = settings.fps * 2;
-  m.enc->thread_count = 0;  // FFmpeg picks
+  // One encoder thread: with queue_frames > 0 it runs beside the renderer, and on 2 cores x264's own frame
+  // threads (FFmpeg's default) only added CPU time (measured: 1.75 vs 1.5-1.65 CPU s per video s).
+  m.enc->thread_count = 1;
   if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if (m.h264) {
     av_opt_set(m.enc->priv_data, "preset", settings.preset.c_str(), 0);
     av_opt_set(m.enc->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);
+    // x264's AVX-512 routines make the bitstream differ from run to run on this kind of machine (same
+    // frames, one thread; measured: file sizes vary), its AVX2 ones do not: stay at AVX2 there.
+    if (__builtin_cpu_supports("avx512f")) av_opt_set(m.enc->priv_data, "x264-params", "asm=AVX2", 0);
   } else {
     m.enc->bit_rate = static_cast<int64_t>(settings.width) * settings.height * settings.fps / 6;  // ~0.17 bit/px
     m.enc->max_b_frames = 0;
@@ -128,31 +264,46 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.frame->height = settings.height;
   if (av_frame_get_buffer(m.frame, 0) < 0) throw std::runtime_error("video: cannot allocate a frame");
   m.pkt = av_packet_alloc();
-  m.sws = sws_getContext(settings.width, settings.height, AV_PIX_FMT_RGBA, settings.width, settings.height,
-                         AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr);
-  if (!m.sws) throw std::runtime_error("video: cannot create the colour converter");
+  if (settings.queue_frames > 0) m.start_worker();
 }
 
 VideoWriter::~VideoWriter() = default;
 
-void VideoWriter::add_frame(const Image& image) {
-  Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("VideoWriter: add_frame after finish");
-  if (image.width != m.s.width || image.height != m.s.height) {
+namespace {
+void check_frame(bool finished, const Image& image, const VideoSettings& s) {
+  if (finished) throw std::logic_error("VideoWriter: add_frame after finish");
+  if (image.width != s.width || image.height != s.height) {
     throw std::invalid_argument("VideoWriter: frame size differs from the video size");
   }
-  if (av_frame_make_writable(m.frame) < 0) throw std::runtime_error("video: frame not writable");
-  const uint8_t* src[1] = {image.rgba.data()};
-  const int stride[1] = {image.width * 4};
-  sws_scale(m.sws, src, stride, 0, image.height, m.frame->data, m.frame->linesize);
-  m.frame->pts = m.n++;
-  if (int r = avcodec_send_frame(m.enc, m.frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
-  m.drain(false);
+}
+}  // namespace
+
+// Waits for a free buffer (or the worker's error), fills it with `fill`, queues it.
+void VideoWriter::add_frame(const Image& image) {
+  Impl& m = *impl_;
+  check_frame(m.finished, image, m.s);
+  if (!m.worker.joinable()) {
+    m.encode(image, m.n++);
+    return;
+  }
+  m.queue([&](Image& slot) { std::memcpy(slot.rgba.data(), image.rgba.data(), image.rgba.size()); });
+}
+
+void VideoWriter::add_frame_swap(Image& frame) {
+  Impl& m = *impl_;
+  check_frame(m.finished, frame, m.s);
+  if (!m.worker.joinable()) {
+    m.encode(frame, m.n++);
+    return;
+  }
+  m.queue([&](Image& slot) { std::swap(slot, frame); });
 }
 
 void VideoWriter::finish() {
   Impl& m = *impl_;
   if (m.finished) return;
+  m.stop_worker(/*drop=*/false);
+  m.rethrow_worker_error();
   m.drain(true);
   if (int r = av_write_trailer(m.fmt); r < 0) throw InputError(m.path + ": cannot write video trailer: " + av_error(r));
   avio_closep(&m.fmt->pb);

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "physics/errors.h"
 #include "render/image.h"
@@ -102,6 +104,128 @@ TEST(Video, InterruptedVideoLeavesNoFile) {
   }
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// The encoder thread writes exactly the file the serial writer writes (same frames, same order), with any
+// queue length, and the caller may reuse its image right after add_frame().
+TEST(Video, EncoderThreadWritesTheSameFileAsSerial) {
+  auto write = [](const std::string& path, int queue_frames) {
+    fs::remove(path);
+    VideoSettings s;
+    s.width = 96;
+    s.height = 64;
+    s.queue_frames = queue_frames;
+    VideoWriter w(path, s);
+    Image frame(96, 64);
+    for (int i = 0; i < 40; ++i) {
+      frame = gradient(96, 64, i * 5);  // the same Image object, overwritten every frame
+      for (int x = 0; x < 8; ++x) frame.pixel((i * 2 + x) % 96, 32)[1] = 255;  // a moving mark
+      w.add_frame(frame);
+    }
+    EXPECT_EQ(w.frames(), 40);
+    w.finish();
+    return file_bytes(path);
+  };
+  const std::string dir = ::testing::TempDir();
+  const std::string serial = write(dir + "phd_video_serial.mp4", 0);
+  ASSERT_GT(serial.size(), 1000u);
+  EXPECT_EQ(write(dir + "phd_video_serial2.mp4", 0), serial) << "the serial writer itself is not deterministic";
+  EXPECT_EQ(write(dir + "phd_video_q1.mp4", 1), serial);
+  EXPECT_EQ(write(dir + "phd_video_q2.mp4", 2), serial);
+  EXPECT_EQ(write(dir + "phd_video_q8.mp4", 8), serial);
+  // add_frame_swap: the writer takes the pixels and hands back a buffer of the same size.
+  {
+    const std::string path = dir + "phd_video_swap.mp4";
+    VideoSettings s;
+    s.width = 96;
+    s.height = 64;
+    VideoWriter w(path, s);
+    Image frame(96, 64);
+    for (int i = 0; i < 40; ++i) {
+      ASSERT_EQ(frame.width, 96);
+      ASSERT_EQ(frame.rgba.size(), 96u * 64u * 4u);
+      const Image g = gradient(96, 64, i * 5);
+      std::memcpy(frame.rgba.data(), g.rgba.data(), g.rgba.size());  // drawn into the buffer it holds now
+      for (int x = 0; x < 8; ++x) frame.pixel((i * 2 + x) % 96, 32)[1] = 255;
+      w.add_frame_swap(frame);
+    }
+    w.finish();
+    EXPECT_EQ(file_bytes(path), serial);
+    fs::remove(path);
+  }
+  for (const char* f : {"phd_video_serial.mp4", "phd_video_serial2.mp4", "phd_video_q1.mp4", "phd_video_q2.mp4",
+                        "phd_video_q8.mp4"}) {
+    fs::remove(dir + f);
+  }
+}
+
+// Destroyed before finish() with frames still queued for the encoder thread: no file, no partial file.
+TEST(Video, InterruptedPipelinedVideoLeavesNoFile) {
+  for (int queue : {0, 2, 8}) {
+    const std::string path = ::testing::TempDir() + "phd_video_interrupted_q.mp4";
+    fs::remove(path);
+    VideoSettings s;
+    s.width = 320;
+    s.height = 240;
+    s.queue_frames = queue;
+    {
+      VideoWriter w(path, s);
+      for (int i = 0; i < 12; ++i) w.add_frame(gradient(320, 240, i));
+    }
+    EXPECT_FALSE(fs::exists(path)) << queue;
+    EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
+  }
+}
+
+// BT.601 limited range: black 16, white 235; red (Y, Cb, Cr) = (82, 90, 240), blue Y 41; chroma is the
+// mean over each 2x2 block.
+TEST(Video, RgbaToYuv420pIsBt601LimitedRange) {
+  Image img(4, 2);
+  auto set = [&](int x, int y, int r, int g, int b) {
+    std::uint8_t* p = img.pixel(x, y);
+    p[0] = std::uint8_t(r), p[1] = std::uint8_t(g), p[2] = std::uint8_t(b), p[3] = 255;
+  };
+  for (int y = 0; y < 2; ++y) {
+    set(0, y, 255, 0, 0);
+    set(1, y, 255, 0, 0);
+    set(2, y, y ? 255 : 0, y ? 255 : 0, y ? 255 : 0);  // black over white
+    set(3, y, 0, 0, 255);
+  }
+  std::uint8_t Y[8], U[2], V[2];
+  std::uint8_t* planes[3] = {Y, U, V};
+  const int linesize[3] = {4, 2, 2};
+  rgba_to_yuv420p(img, planes, linesize);
+  EXPECT_EQ(Y[0], 82);
+  EXPECT_EQ(Y[2], 16);
+  EXPECT_EQ(Y[6], 235);
+  EXPECT_EQ(Y[3], 41);
+  EXPECT_EQ(U[0], 90);
+  EXPECT_EQ(V[0], 240);
+  // right block: mean of black, white and two blues = (64, 64, 191)
+  EXPECT_EQ(U[1], ((-38 * 64 - 74 * 64 + 112 * 191 + 128) >> 8) + 128);
+  EXPECT_EQ(V[1], ((112 * 64 - 94 * 64 - 18 * 191 + 128) >> 8) + 128);
+}
+
+TEST(Video, BadPresetAndQueueAreInputErrors) {
+  VideoSettings s;
+  s.preset = "turbo";
+  try {
+    s.validate();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("turbo"), std::string::npos) << e.what();
+  }
+  s.preset = "ultrafast";
+  EXPECT_NO_THROW(s.validate());
+  s.queue_frames = -1;
+  EXPECT_THROW(s.validate(), InputError);
+  s.queue_frames = 17;
+  EXPECT_THROW(s.validate(), InputError);
 }
 
 TEST(Video, BadSizeAndPathAreInputErrors) {
