@@ -18,7 +18,7 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfftw3-dev
   libdart-dev libdart-utils-urdf-dev libdart-external-ikfast-dev libalglib-dev libmujoco-dev
   libosmesa6-dev libfreetype-dev fonts-dejavu-core libpng-dev
-  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+  libavcodec-dev libavformat-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
