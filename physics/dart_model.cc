@@ -244,8 +244,9 @@ void DartRobotModel::update(ctrl::FloatingBaseState& out) const {
     Iw.noalias() = I_world * Jc.topRows<3>();
     auto& Ml = s.compact_M;
     Ml.resize(k, k);
-    Ml.noalias() = s.mass_kg[l] * Jv.transpose() * Jv;
-    Ml.noalias() += Jc.topRows<3>().transpose() * Iw;
+    // Inner dimension 3: coefficient-based products (Eigen's blocked GEMM costs more at this size).
+    Ml.noalias() = s.mass_kg[l] * Jv.transpose().lazyProduct(Jv);
+    Ml.noalias() += Jc.topRows<3>().transpose().lazyProduct(Iw);
     for (int b = 0; b < k; ++b) {
       const int ob = s.map.ours_of[deps[b]];
       for (int a = 0; a < k; ++a) out.M(s.map.ours_of[deps[a]], ob) += Ml(a, b);
