@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "experiments/analysis.h"
+#include "experiments/draco_media.h"
 #include "experiments/output.h"
 #include "experiments/parallel.h"
 #include "physics/dart_model.h"
@@ -345,13 +346,14 @@ struct CaseResult {
   long damping_failures = 0;
   std::vector<double> solve_time_us;  // wall-clock, diagnostics only
   double torso_z0 = 0.0, com_z_target = 0.0;
+  DracoPoseTrace poses;  // every tick, for video and snapshots (empty unless asked for)
 };
 
 double tilt_deg(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg; }
 
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
                          std::shared_ptr<const physics::RobotModel> nominal, Progress& progress, double progress_lo,
-                         double progress_hi, bool record_csv) {
+                         double progress_hi, bool record_csv, bool record_poses = false) {
   const int n = nominal->num_dofs;
   const int steps = static_cast<int>(std::lround(spec.duration_s / spec.dt_s));
   physics::WorldOptions wo;
@@ -396,6 +398,8 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   r.dq.assign(n, std::vector<double>(steps));
   r.tau_ll.assign(n, std::vector<double>(steps));
   r.solve_time_us.reserve(steps);
+  r.poses.dt_s = spec.dt_s;
+  if (record_poses) r.poses.reserve(steps);
 
   // CSV columns.
   auto col = [&](const std::string& name) {
@@ -456,6 +460,13 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
     refs.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0;
     if (spec.disturbance == "sine_push" && t >= spec.push_start_s) {
       push = spec.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec.push_start_s) / period_s);
+    }
+
+    if (record_poses) {
+      r.poses.world_from_base.push_back(st.world_from_base);
+      r.poses.q_rad.push_back(st.q_joints);
+      r.poses.com_m.push_back(world.center_of_mass(body));  // the true (plant) COM
+      r.poses.push_N.push_back(push);
     }
 
     const ctrl::WbcOutput& out = wbc.update(st, refs);
@@ -697,7 +708,9 @@ void run_draco_experiment(RunContext& ctx) {
   DracoSpec spec = read_draco_spec(config);
   const auto nominal = physics::draco::load(spec.urdf_path, false);
   const AnalysisJoints aj = read_analysis(config, *nominal);
+  const MediaSpec media = read_media_spec(config, draco_media_defaults());
   config.check_unknown_keys();
+  const bool record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
 
   std::map<double, std::shared_ptr<const physics::RobotModel>> plants;
   for (double m : spec.payloads_kg) {
@@ -731,7 +744,7 @@ void run_draco_experiment(RunContext& ctx) {
   }
   parallel_for(fixed, ctx.options.jobs, [&](size_t ci) {
     results[ci] = simulate_case(spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
-                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv, record_poses);
   });
   for (int ci = 0; ci < nc; ++ci) {
     DracoController& k = controller_of(spec.cases[ci]);
@@ -762,7 +775,7 @@ void run_draco_experiment(RunContext& ctx) {
     if (k.match_by != "impulse_overshoot") continue;
     spec.cases[ci] = with_damping_scale(spec.cases[ci], k.damping_scale);
     results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
-                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv);
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv, record_poses);
   }
 
   // Reference runs without the impulse (see impulse_of).
@@ -925,6 +938,16 @@ void run_draco_experiment(RunContext& ctx) {
       cmp.push_back(row);
     }
     ctx.summary["overshoot_by_payload"] = cmp;
+  }
+
+  if (record_poses) {
+    std::vector<std::string> labels;
+    std::vector<const DracoPoseTrace*> traces;
+    for (int ci = 0; ci < nc; ++ci) {
+      labels.push_back(spec.cases[ci].name);
+      traces.push_back(&results[ci].poses);
+    }
+    write_draco_media(ctx, media, spec.duration_s, spec.urdf_path, labels, traces);
   }
 }
 

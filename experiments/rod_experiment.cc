@@ -471,7 +471,7 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
 
 void run_rod_experiment(RunContext& ctx) {
   RodSpec spec = read_rod_spec(ctx.config);
-  const RodMediaSpec media = read_rod_media_spec(ctx.config);
+  const MediaSpec media = read_media_spec(ctx.config);
   ctx.config.check_unknown_keys();
 
   std::map<double, std::shared_ptr<const physics::RobotModel>> models;

@@ -77,7 +77,7 @@ void unwrap_degrees(std::vector<double>& deg) {
   }
 }
 
-render::Figure bode_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+render::Figure bode_figure(const RodSpec& spec, const MediaSpec& media, const std::vector<RodCaseResult>& results) {
   render::Figure f;
   f.width_px = media.figure_width_px;
   f.height_px = media.figure_height_px;
@@ -123,7 +123,7 @@ render::Figure bode_figure(const RodSpec& spec, const RodMediaSpec& media, const
   return f;
 }
 
-render::Figure loops_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+render::Figure loops_figure(const RodSpec& spec, const MediaSpec& media, const std::vector<RodCaseResult>& results) {
   render::Figure f;
   f.width_px = media.figure_width_px * 3 / 2;
   f.height_px = media.figure_height_px * 5 / 8;
@@ -165,7 +165,7 @@ render::Figure loops_figure(const RodSpec& spec, const RodMediaSpec& media, cons
   return f;
 }
 
-render::Figure timeseries_figure(const RodSpec& spec, const RodMediaSpec& media, const std::vector<RodCaseResult>& results) {
+render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, const std::vector<RodCaseResult>& results) {
   render::Figure f;
   f.width_px = media.figure_width_px;
   f.height_px = media.figure_height_px;
@@ -204,15 +204,27 @@ render::Figure timeseries_figure(const RodSpec& spec, const RodMediaSpec& media,
   return f;
 }
 
-std::string progress_bar(double fraction) {
+}  // namespace
+
+std::string media_progress_bar(double fraction) {
   const int n = 24, full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
   return "[" + std::string(full, '#') + std::string(n - full, '.') + "]";
 }
 
-}  // namespace
+render::Camera media_camera(const MediaSpec& media, const render::Camera& default_camera, double t_s, int track_link,
+                            const std::vector<Eigen::Isometry3d>& tracked_link_poses,
+                            const Eigen::Vector3d& track_eye_offset_m, const Eigen::Vector3d& track_target_offset_m) {
+  const bool track = media.camera.mode == render::CameraRig::Mode::Track;
+  render::CameraRig rig = media.camera;
+  if (!rig.base.eye_m.allFinite()) rig.base.eye_m = track ? track_eye_offset_m : default_camera.eye_m;
+  if (!rig.base.target_m.allFinite()) rig.base.target_m = track ? track_target_offset_m : default_camera.target_m;
+  if (!track) return rig.at(t_s, {});
+  rig.track_link = track_link;
+  return rig.at(t_s, tracked_link_poses);
+}
 
-RodMediaSpec read_rod_media_spec(Config& c) {
-  RodMediaSpec m;
+MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
+  MediaSpec m;
   m.video.width = static_cast<int>(c.get_int("render.width", 1280));
   m.video.height = static_cast<int>(c.get_int("render.height", 720));
   if (m.video.width <= 0 || m.video.height <= 0 || m.video.width % 2 || m.video.height % 2 || m.video.width > 7680 ||
@@ -246,8 +258,8 @@ RodMediaSpec read_rod_media_spec(Config& c) {
   if (!std::filesystem::is_regular_file(m.font_path, ec)) {
     c.fail("render.font", "an existing TrueType font file (" + m.font_path + " not found; install fonts-dejavu-core)");
   }
-  m.torque_arrow_m_per_Nm = c.get_double_in("render.torque_arrow_m_per_Nm", 0.5, 0.0, 100.0);
-  m.rig_spacing_m = c.get_double_in("render.rig_spacing_m", 0.8, 0.0, 100.0);
+  m.arrow_scale = c.get_double_in(d.arrow_key, d.arrow_scale, 0.0, 100.0);
+  m.rig_spacing_m = c.get_double_in("render.rig_spacing_m", d.rig_spacing_m, 0.0, 100.0);
   m.figure_width_px = static_cast<int>(c.get_int("render.figure_width", 1100));
   m.figure_height_px = static_cast<int>(c.get_int("render.figure_height", 800));
   if (m.figure_width_px < 320 || m.figure_width_px > 4096) c.fail("render.figure_width", "pixels in 320..4096");
@@ -266,14 +278,14 @@ RodMediaSpec read_rod_media_spec(Config& c) {
     m.camera.orbit_period_s = c.get_double_in("render.camera.orbit_period_s", 20.0, 1e-3, kInf);
   }
   if (m.camera.mode == render::CameraRig::Mode::Track) {
-    m.camera_link = c.get_string("render.camera.link", std::string("tip"));
+    m.camera_link = c.get_string("render.camera.link", d.camera_link);
     m.camera_case = static_cast<int>(c.get_int("render.camera.case", 0));
     if (m.camera_case < 0) c.fail("render.camera.case", "a case index >= 0");
   }
   return m;
 }
 
-RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const RodMediaSpec& m,
+RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const MediaSpec& m,
                                  std::vector<std::shared_ptr<const physics::RobotModel>> mods)
     : spec(s), media(m), models(std::move(mods)) {
   rig_poses.resize(models.size());
@@ -315,35 +327,28 @@ void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t
     // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
     const int tip = model.link_index(spec.tip_link);
     const double tau = tr.tau_chirp_Nm.empty() ? 0.0 : tr.tau_chirp_Nm[k];
-    if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.torque_arrow_m_per_Nm > 0.0) {
+    if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.arrow_scale > 0.0) {
       const physics::Joint& j = model.joints[model.dof_joints[0]];
       const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
       const Eigen::Vector3d axis = world_from_joint.linear() * j.axis;
       const Eigen::Vector3d r = link_poses[i][tip].translation() - world_from_joint.translation();
       const Eigen::Vector3d tangent = axis.cross(r).normalized();
-      const Eigen::Vector3d v = tangent * (tau * media.torque_arrow_m_per_Nm);
+      const Eigen::Vector3d v = tangent * (tau * media.arrow_scale);
       const Eigen::Vector3d dir = v.normalized();
       scene.arrows.push_back({link_poses[i][tip].translation() - v - dir * 0.05, v, 0.007, {0.9, 0.1, 0.1, 1.0}});
     }
   }
-  render::Camera base = media.camera.base;
-  if (!base.eye_m.allFinite()) base.eye_m = default_camera.eye_m;
-  if (!base.target_m.allFinite()) {
-    base.target_m = media.camera.mode == render::CameraRig::Mode::Track ? Eigen::Vector3d::Zero() : default_camera.target_m;
-  }
-  render::CameraRig rig = media.camera;
-  rig.base = base;
-  if (rig.mode == render::CameraRig::Mode::Track) {
+  if (media.camera.mode == render::CameraRig::Mode::Track) {
     const size_t ci = std::min<size_t>(static_cast<size_t>(media.camera_case), models.size() - 1);
-    rig.track_link = models[ci]->require_link(media.camera_link, "render.camera.link");
-    if (!media.camera.base.eye_m.allFinite()) rig.base.eye_m = Eigen::Vector3d(0.2, -1.2, 0.45);
-    scene.camera = rig.at(t_s, link_poses[ci]);
+    const int link = models[ci]->require_link(media.camera_link, "render.camera.link");
+    scene.camera = media_camera(media, default_camera, t_s, link, link_poses[ci], Eigen::Vector3d(0.2, -1.2, 0.45),
+                                Eigen::Vector3d::Zero());
   } else {
-    scene.camera = rig.at(t_s, {});
+    scene.camera = media_camera(media, default_camera, t_s, -1, {}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   }
 }
 
-void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& media,
+void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& media,
                      const std::vector<RodCaseResult>& results) {
   const bool figures = ctx.out && ctx.options.figures;
   const bool video = ctx.out && ctx.options.video;
@@ -425,13 +430,13 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& m
       writer.add_frame_swap(frame);  // no copy: the encoder thread takes these pixels, `frame` gets a free buffer
       if ((n & 7) == 0) {
         throw_if_interrupted();
-        progress.update(double(n) / frames, progress_bar(double(n) / frames) + " frame " + std::to_string(n) + "/" +
+        progress.update(double(n) / frames, media_progress_bar(double(n) / frames) + " frame " + std::to_string(n) + "/" +
                                                 std::to_string(frames) + " (" + writer.codec_name() + ")");
       }
     }
     throw_if_interrupted();
     writer.finish();
-    progress.update(1.0, progress_bar(1.0) + " " + std::to_string(frames) + " frames");
+    progress.update(1.0, media_progress_bar(1.0) + " " + std::to_string(frames) + " frames");
   }
 }
 

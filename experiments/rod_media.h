@@ -27,13 +27,21 @@
 
 namespace phd::exp {
 
-struct RodMediaSpec {
+// The [render] keys are shared by the rod and DRACO experiments; what differs is given here.
+struct MediaDefaults {
+  std::string camera_link = "tip";                        // render.camera.link default (track mode)
+  double rig_spacing_m = 0.8;                             // render.rig_spacing_m default
+  std::string arrow_key = "render.torque_arrow_m_per_Nm"; // the disturbance arrow's scale key ...
+  double arrow_scale = 0.5;                               // ... and its default
+};
+
+struct MediaSpec {
   render::VideoSettings video;              // [render] width, height, fps
   int msaa_samples = 1;                     // [render] antialiasing / msaa_samples
   bool fxaa = true;
   bool shadows = true;
   std::string font_path;
-  double torque_arrow_m_per_Nm = 0.5;
+  double arrow_scale = 0.5;                 // disturbance arrow length: m per N m (rod torque), m per N (push)
   double rig_spacing_m = 0.8;
   int figure_width_px = 1100, figure_height_px = 800;
   render::CameraRig camera;                 // track_link resolved from camera_link when the model is known
@@ -42,23 +50,32 @@ struct RodMediaSpec {
 };
 
 // Reads the [render] keys; fails (InputError naming the key) on bad values or a missing font file.
-RodMediaSpec read_rod_media_spec(Config& config);
+MediaSpec read_media_spec(Config& config, const MediaDefaults& defaults = {});
+
+// Shared by the rod and DRACO media writers.
+std::string media_progress_bar(double fraction);  // "[#####.....]"
+// The camera of a scene at t_s: media.camera, with the eye and target the file leaves out taken from
+// default_camera, or in track mode from the offsets given (relative to link `track_link` of the tracked
+// rig, whose link poses are given).
+render::Camera media_camera(const MediaSpec& media, const render::Camera& default_camera, double t_s, int track_link,
+                            const std::vector<Eigen::Isometry3d>& tracked_link_poses,
+                            const Eigen::Vector3d& track_eye_offset_m, const Eigen::Vector3d& track_target_offset_m);
 
 // After the simulation: figures (when ctx.out and ctx.options.figures), video (ctx.options.video),
 // snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment.
-void write_rod_media(RunContext& ctx, const RodSpec& spec, const RodMediaSpec& media,
+void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& media,
                      const std::vector<RodCaseResult>& results);
 
 // The scene at sample index `tick` of every case: rigs side by side, centre-of-mass balls, torque arrows.
 // models[i]: the rod model of case i. Exposed for tests and benchmarks.
 struct RodSceneBuilder {
-  RodSceneBuilder(const RodSpec& spec, const RodMediaSpec& media,
+  RodSceneBuilder(const RodSpec& spec, const MediaSpec& media,
                   std::vector<std::shared_ptr<const physics::RobotModel>> models);
   // Fills `scene` (reusing its storage) for time t_s of the recorded traces.
   void build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene);
 
   const RodSpec& spec;
-  const RodMediaSpec& media;
+  const MediaSpec& media;
   std::vector<std::shared_ptr<const physics::RobotModel>> models;
   std::vector<Eigen::Isometry3d> rig_poses;      // world_from_root per case
   std::vector<std::vector<Eigen::Isometry3d>> link_poses;

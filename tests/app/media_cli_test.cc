@@ -70,6 +70,48 @@ TEST(MediaCli, SnapshotRendersOneFrame) {
   EXPECT_NE(late.output.find("--time"), std::string::npos) << late.output;
 }
 
+// DRACO: the cases side by side with their centre-of-mass balls and the push arrow (Fig. 9).
+TEST(MediaCli, DracoVideoAndSnapshot) {
+  const std::string small =
+      " --set sim.duration_s=0.4 --set render.width=320 --set render.height=240 --set render.fps=10";
+  const std::string out = tmp("phd_draco_media");
+  fs::remove_all(out);
+  const Result r = run("run draco_sine_push --out " + out + " --quiet --video --no-figures" + small +
+                       " --set disturbance.start_s=0.1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(fs::exists(out + "/video.mp4"));
+  EXPECT_GT(fs::file_size(out + "/video.mp4"), 1000u);
+  fs::remove_all(out);
+
+  const std::string png = tmp("phd_draco_snapshot.png");
+  fs::remove(png);
+  const Result s = run("snapshot draco_sine_push --time 0.3 --out " + png + small + " --set disturbance.start_s=0.1");
+  ASSERT_EQ(s.status, 0) << s.output;
+  const phd::render::Image img = phd::render::read_png(png);
+  EXPECT_EQ(img.width, 320);
+  EXPECT_EQ(img.height, 240);
+  // Robots in the frame: dark feet and joints among the light ground and sky.
+  int dark = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t* p = img.pixel(x, y);
+      if (0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2] < 60.0) ++dark;
+    }
+  EXPECT_GT(dark, 200);
+  EXPECT_GT(phd::render::image_stats(img).luma_stddev, 10.0);
+  // Tracking the torso (the DRACO default link) works; an unknown link or a late time is bad input.
+  const Result track = run("snapshot draco_stand --time 0.2 --out " + png + small +
+                           " --set render.camera.mode=\"track\"");
+  EXPECT_EQ(track.status, 0) << track.output;
+  const Result bad_link = run("snapshot draco_stand --time 0.2 --out " + png + small +
+                              " --set render.camera.mode=\"track\" --set render.camera.link=\"tip\"");
+  EXPECT_EQ(bad_link.status, 2) << bad_link.output;
+  EXPECT_NE(bad_link.output.find("render.camera.link"), std::string::npos) << bad_link.output;
+  const Result late = run("snapshot draco_stand --time 9 --out " + png + small);
+  EXPECT_EQ(late.status, 2) << late.output;
+  EXPECT_NE(late.output.find("--time"), std::string::npos) << late.output;
+}
+
 TEST(MediaCli, BadInputIsOneLineAndExitTwo) {
   const std::string out = tmp("phd_media_bad");
   const std::string bad_mesh = std::string(PHDLAB_TEST_DATA_DIR) + "/render/assets/bad_mesh.urdf";

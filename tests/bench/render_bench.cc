@@ -109,7 +109,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
       traces[i].tau_chirp_Nm.push_back(0.3 * std::sin(2 * M_PI * 1.5 * k * 1e-3));
     }
   }
-  exp::RodMediaSpec media;
+  exp::MediaSpec media;
   media.video.width = w;
   media.video.height = h;
   media.font_path = render::kDefaultFontPath;

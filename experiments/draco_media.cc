@@ -1,0 +1,189 @@
+#include "experiments/draco_media.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "experiments/output.h"
+#include "physics/draco_robot.h"
+#include "physics/errors.h"
+#include "physics/kinematics.h"
+#include "render/font.h"
+#include "render/gl_context.h"
+#include "render/image.h"
+#include "render/scene_renderer.h"
+#include "render/text_overlay.h"
+#include "render/video_writer.h"
+
+namespace phd::exp {
+namespace {
+
+const Eigen::Vector4d kCaseColors[] = {{0.10, 0.35, 0.80, 1.0}, {0.80, 0.30, 0.10, 1.0}, {0.15, 0.55, 0.25, 1.0},
+                                       {0.55, 0.20, 0.60, 1.0}, {0.45, 0.45, 0.45, 1.0}};
+
+const Eigen::Vector4d& case_color(std::size_t i) { return kCaseColors[i % std::size(kCaseColors)]; }
+
+// The recorded tick shown at t_s (the nearest one; the last one after the case ended).
+std::size_t tick_at(const DracoPoseTrace& t, double t_s) {
+  if (t.world_from_base.empty()) return 0;
+  const double k = std::round(t_s / t.dt_s);
+  return static_cast<std::size_t>(std::clamp(k, 0.0, double(t.world_from_base.size() - 1)));
+}
+
+}  // namespace
+
+void DracoPoseTrace::reserve(std::size_t ticks) {
+  world_from_base.reserve(ticks);
+  q_rad.reserve(ticks);
+  com_m.reserve(ticks);
+  push_N.reserve(ticks);
+}
+
+void DracoPoseTrace::clear() {
+  world_from_base.clear();
+  q_rad.clear();
+  com_m.clear();
+  push_N.clear();
+}
+
+MediaDefaults draco_media_defaults() {
+  MediaDefaults d;
+  d.camera_link = "torso";
+  d.rig_spacing_m = 1.0;
+  d.arrow_key = "render.push_arrow_m_per_N";
+  d.arrow_scale = 0.006;
+  return d;
+}
+
+DracoSceneBuilder::DracoSceneBuilder(const MediaSpec& m, std::shared_ptr<const physics::RobotModel> mod,
+                                     std::size_t cases)
+    : media(m), model(std::move(mod)), rig_offsets_m(cases), link_poses(cases) {
+  const double span = media.rig_spacing_m * (cases > 0 ? double(cases - 1) : 0.0);
+  for (std::size_t i = 0; i < cases; ++i) rig_offsets_m[i] = Eigen::Vector3d(media.rig_spacing_m * double(i) - 0.5 * span, 0.0, 0.0);
+  // From the robots' left side (-y), slightly above the torso, far enough to frame every case.
+  default_camera.fov_y_deg = media.camera.base.fov_y_deg;
+  const double half_height_m = 0.75;
+  const double half_width_m = 0.5 * span + 0.5;
+  const double tan_half = std::tan(default_camera.fov_y_deg * M_PI / 360.0);
+  const double aspect = double(media.video.width) / media.video.height;
+  const double dist = std::max(half_height_m / tan_half, half_width_m / (tan_half * aspect)) * 1.15;
+  default_camera.target_m = Eigen::Vector3d(0.0, 0.0, 0.55);
+  default_camera.eye_m = Eigen::Vector3d(0.25 * dist, -dist, 0.55 + 0.3 * dist);
+}
+
+void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, double t_s, render::Scene& scene) {
+  scene.items.clear();
+  scene.markers.clear();
+  scene.arrows.clear();
+  scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(traces.size());
+  for (std::size_t i = 0; i < traces.size() && i < link_poses.size(); ++i) {
+    const DracoPoseTrace& tr = *traces[i];
+    if (tr.world_from_base.empty()) continue;
+    const std::size_t k = tick_at(tr, t_s);
+    Eigen::Isometry3d root = tr.world_from_base[k];
+    root.translation() += rig_offsets_m[i];
+    physics::forward_kinematics(*model, root, tr.q_rad[k], link_poses[i]);
+    render::add_robot(scene, *model, link_poses[i]);
+    const Eigen::Vector3d com = tr.com_m[k] + rig_offsets_m[i];
+    scene.markers.push_back({com, 0.035, {0.15, 0.8, 0.25, 1.0}});  // Fig. 9's centre-of-mass ball
+    const double push = tr.push_N[k];
+    if (std::abs(push) > 1e-9 && media.arrow_scale > 0.0) {
+      // Along the vertical through the centre of mass, pointing the way the push acts, its tip
+      // just clear of the ball.
+      const Eigen::Vector3d v(0.0, 0.0, push * media.arrow_scale);
+      const Eigen::Vector3d dir = v.normalized();
+      scene.arrows.push_back({com - v - dir * 0.05, v, 0.01, {0.9, 0.1, 0.1, 1.0}});
+    }
+  }
+  const std::size_t ci = std::min<std::size_t>(static_cast<std::size_t>(media.camera_case), link_poses.size() - 1);
+  const bool track = media.camera.mode == render::CameraRig::Mode::Track;
+  const int link = track ? model->require_link(media.camera_link, "render.camera.link") : -1;
+  // Track: eye 2.6 m to the side, the view centred 0.35 m below the tracked link (the torso: mid-robot).
+  scene.camera = media_camera(media, default_camera, t_s, link, link_poses[ci], Eigen::Vector3d(0.5, -2.6, 0.2),
+                              Eigen::Vector3d(0.0, 0.0, -0.35));
+}
+
+void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,
+                       const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces) {
+  const bool video = ctx.out && ctx.options.video;
+  const bool snapshot = ctx.options.snapshot_time_s.has_value();
+  if (!video && !snapshot) return;
+  if (snapshot && !(*ctx.options.snapshot_time_s >= 0.0 && *ctx.options.snapshot_time_s <= duration_s)) {
+    throw InputError("--time " + std::to_string(*ctx.options.snapshot_time_s) + ": expected a time in [0, " +
+                     std::to_string(duration_s) + "] s (sim.duration_s)");
+  }
+  if (traces.empty()) return;
+  const auto model = physics::draco::load(urdf_path, /*load_meshes=*/true);
+  if (media.camera.mode == render::CameraRig::Mode::Track) {
+    model->require_link(media.camera_link, "render.camera.link");
+    if (media.camera_case >= static_cast<int>(traces.size())) {
+      throw InputError("render.camera.case: expected a case index below " + std::to_string(traces.size()));
+    }
+  }
+  render::Font font(media.font_path);
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
+  DracoSceneBuilder builder(media, model, traces.size());
+  render::RenderSettings rs;
+  rs.msaa_samples = media.msaa_samples;
+  rs.fxaa = media.fxaa;
+  rs.shadows = media.shadows;
+  render::SceneRenderer renderer(*gl, rs);
+  render::Scene scene;
+  render::Image frame;
+  const int w = media.video.width, h = media.video.height;
+
+  auto caption = [&](double t_s) {
+    const int fs = std::max(10, h / 30);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
+    render::draw_text(frame, font, buf, fs * 0.8, fs * 1.5, fs, {0.1, 0.1, 0.12, 1.0});
+    const double push = traces[0]->push_N.empty() ? 0.0 : traces[0]->push_N[tick_at(*traces[0], t_s)];
+    if (std::abs(push) > 1e-9) {
+      std::snprintf(buf, sizeof buf, "push %+6.1f N", push);
+      render::draw_text(frame, font, buf, fs * 0.8, fs * 2.9, fs, {0.75, 0.1, 0.1, 1.0});
+    }
+    if (media.camera.mode == render::CameraRig::Mode::Track) return;
+    for (std::size_t i = 0; i < traces.size(); ++i) {
+      const Eigen::Vector3d above = builder.rig_offsets_m[i] + Eigen::Vector3d(0.0, 0.0, 1.15);
+      const Eigen::Vector3d px = render::project_to_pixel(scene.camera, w, h, above);
+      if (px.z() < -1.0 || px.z() > 1.0) continue;
+      std::string label = i < labels.size() ? labels[i] : "case " + std::to_string(i);
+      const DracoPoseTrace& tr = *traces[i];
+      if (!tr.world_from_base.empty() && t_s > (tr.world_from_base.size() - 1) * tr.dt_s + 1e-9) label += " (fell)";
+      const int lfs = std::max(9, h / 40);
+      render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, case_color(i));
+    }
+  };
+
+  if (snapshot) {
+    const double t = *ctx.options.snapshot_time_s;
+    builder.build(traces, t, scene);
+    renderer.render(scene, w, h, frame);
+    caption(t);
+    render::write_png(ctx.options.snapshot_path, frame);
+  }
+  if (video) {
+    const std::string path = ctx.out->path("video.mp4");
+    render::VideoWriter writer(path, media.video);
+    if (!writer.is_h264()) std::fprintf(stderr, "phdlab: no H.264 encoder in this FFmpeg; video.mp4 is MPEG-4 part 2\n");
+    const long frames = static_cast<long>(std::floor(duration_s * media.video.fps + 1e-9));
+    Progress progress("video", ctx.options.progress);
+    for (long n = 0; n < frames; ++n) {
+      const double t = double(n) / media.video.fps;  // simulation time of the frame
+      builder.build(traces, t, scene);
+      renderer.render(scene, w, h, frame);
+      caption(t);
+      writer.add_frame_swap(frame);
+      if ((n & 7) == 0) {
+        throw_if_interrupted();
+        progress.update(double(n) / frames, media_progress_bar(double(n) / frames) + " frame " + std::to_string(n) +
+                                                "/" + std::to_string(frames) + " (" + writer.codec_name() + ")");
+      }
+    }
+    throw_if_interrupted();
+    writer.finish();
+    progress.update(1.0, media_progress_bar(1.0) + " " + std::to_string(frames) + " frames");
+  }
+}
+
+}  // namespace phd::exp

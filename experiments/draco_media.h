@@ -1,0 +1,56 @@
+// Video and snapshots of the DRACO experiments (phd_render, headless through OSMesa), as in Fig. 9:
+// the cases stand side by side, each with its centre of mass as a ball and the sinusoidal push as an
+// arrow along the vertical through the centre of mass.
+//
+// Experiment-file keys: the [render] keys of rod_media.h (size, fps, antialiasing, shadows, preset, font,
+// camera) with these DRACO defaults: rig_spacing_m = 1.0 (cases side by side along x),
+// push_arrow_m_per_N = 0.006 (arrow length per newton of push), camera.link = "torso" (track mode).
+// Frames are rendered at simulation time stamps k / fps from the recorded states (base pose and joint
+// angles at every tick, recorded only when a video or snapshot is asked for), so the video plays in
+// real time. A case that fell is shown up to its fall and then held, its label saying so.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "experiments/experiment.h"
+#include "experiments/rod_media.h"
+#include "physics/robot_model.h"
+#include "render/scene.h"
+
+namespace phd::exp {
+
+// The simulated robot's state at every tick of one case: what a frame needs.
+struct DracoPoseTrace {
+  double dt_s = 1e-3;
+  std::vector<Eigen::Isometry3d> world_from_base;  // [ticks]
+  std::vector<Eigen::VectorXd> q_rad;              // [ticks][n] joint angles, RobotModel DoF order
+  std::vector<Eigen::Vector3d> com_m;              // [ticks] centre of mass (world)
+  std::vector<double> push_N;                      // [ticks] vertical push on the torso (+z up)
+  void reserve(std::size_t ticks);
+  void clear();
+};
+
+MediaDefaults draco_media_defaults();
+
+// Fills `scene` with every case at simulation time t_s (the last recorded tick after a case ends).
+// model: DRACO with its meshes (visuals are the same for every payload).
+struct DracoSceneBuilder {
+  DracoSceneBuilder(const MediaSpec& media, std::shared_ptr<const physics::RobotModel> model, std::size_t cases);
+  void build(const std::vector<const DracoPoseTrace*>& traces, double t_s, render::Scene& scene);
+
+  const MediaSpec& media;
+  std::shared_ptr<const physics::RobotModel> model;
+  std::vector<Eigen::Vector3d> rig_offsets_m;           // [cases] world offset of each case's robot
+  std::vector<std::vector<Eigen::Isometry3d>> link_poses;  // [cases][links] of the last build
+  render::Camera default_camera;                        // frames all cases from the side
+};
+
+// After the simulation: video (ctx.options.video) and snapshot (ctx.options.snapshot_time_s, which must
+// lie in [0, duration_s]). labels[i] names case i in the frames.
+void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,
+                       const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces);
+
+}  // namespace phd::exp
