@@ -792,10 +792,17 @@ void run_draco_experiment(RunContext& ctx) {
   }
 
   nlohmann::json cases = nlohmann::json::array();
+  std::vector<DracoCurves> curves(nc);  // for the figures
   for (int ci = 0; ci < nc; ++ci) {
     const DracoCase& dc = spec.cases[ci];
     const DracoController* ctrl_spec = &controller_of(dc);
     CaseResult& r = results[ci];
+    DracoCurves& cv = curves[ci];
+    cv.label = dc.name;
+    cv.dashed = dc.payload_kg != spec.payloads_kg.front();
+    for (std::size_t k = 0; k < spec.controllers.size(); ++k) {
+      if (spec.controllers[k].name == dc.controller) cv.color = static_cast<int>(k);
+    }
     nlohmann::json j;
     j["name"] = dc.name;
     j["controller"] = dc.controller;
@@ -854,6 +861,15 @@ void run_draco_experiment(RunContext& ctx) {
                      {"settling_time_s", m.settling_time_s}};
       }
       j["impulse"] = imp;
+      // Fig. 7 curves: from 0.2 s before the impulse to 2 s after, q - q_ref (or q - q(t0)).
+      const CaseResult* ref = refs.empty() ? nullptr : &refs[ci];
+      const int b = std::max(0, i0 - static_cast<int>(std::lround(0.2 / spec.dt_s)));
+      const int e = std::min(ref ? std::min(r.steps, ref->steps) : r.steps, i0 + static_cast<int>(std::lround(2.0 / spec.dt_s)));
+      for (int i = b; i < e; ++i) {
+        cv.t_s.push_back((i - i0) * spec.dt_s);
+        cv.hip_rad.push_back(ref ? r.q[aj.hip_dof][i] - ref->q[aj.hip_dof][i] : r.q[aj.hip_dof][i] - r.q[aj.hip_dof][i0]);
+        cv.knee_rad.push_back(ref ? r.q[aj.knee_dof][i] - ref->q[aj.knee_dof][i] : r.q[aj.knee_dof][i] - r.q[aj.knee_dof][i0]);
+      }
       if (i0 < r.steps) {
         j["overshoot_hip_pitch"] = imp[aj.hip_name]["overshoot"];
         j["overshoot_knee"] = imp[aj.knee_name]["overshoot"];
@@ -899,6 +915,8 @@ void run_draco_experiment(RunContext& ctx) {
           }
         }
       }
+      cv.loop_dq_rad = ldq;
+      cv.loop_tau_Nm = ltau;
       if (ctx.out && !lt.empty()) {
         CsvTable csv;
         csv.add("t_s", lt);
@@ -940,6 +958,7 @@ void run_draco_experiment(RunContext& ctx) {
     ctx.summary["overshoot_by_payload"] = cmp;
   }
 
+  write_draco_figures(ctx, media, aj.hip_name, aj.knee_name, aj.loop_names, curves);
   if (record_poses) {
     std::vector<std::string> labels;
     std::vector<const DracoPoseTrace*> traces;

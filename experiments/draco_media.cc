@@ -8,6 +8,7 @@
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
 #include "physics/kinematics.h"
+#include "render/figure_renderer.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/image.h"
@@ -101,6 +102,69 @@ void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, 
   // Track: eye 2.6 m to the side, the view centred 0.35 m below the tracked link (the torso: mid-robot).
   scene.camera = media_camera(media, default_camera, t_s, link, link_poses[ci], Eigen::Vector3d(0.5, -2.6, 0.2),
                               Eigen::Vector3d(0.0, 0.0, -0.35));
+}
+
+void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::string& hip_name,
+                         const std::string& knee_name, const std::vector<std::string>& loop_names,
+                         const std::vector<DracoCurves>& curves) {
+  if (!ctx.out || !ctx.options.figures || curves.empty()) return;
+  const bool impulse = !curves[0].t_s.empty();
+  const bool loops = !curves[0].loop_dq_rad.empty() && !curves[0].loop_dq_rad[0].empty();
+  if (!impulse && !loops) return;
+  render::Font font(media.font_path);
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
+  render::FigureRenderer fr(*gl, font, 4);
+  const std::string dir = ctx.out->path("figures/x");  // creates figures/
+  const std::string stem = dir.substr(0, dir.size() - 1);
+  auto series = [&](const DracoCurves& c, const std::vector<double>& x, const std::vector<double>& y) {
+    render::Series s;
+    s.label = c.label;
+    s.rgba = case_color(static_cast<std::size_t>(c.color));
+    s.style = c.dashed ? render::Series::Style::Dashed : render::Series::Style::Solid;
+    s.width_px = 1.4;
+    s.x = x;
+    s.y = y;
+    return s;
+  };
+  if (impulse) {
+    render::Figure f;
+    f.width_px = media.figure_width_px;
+    f.height_px = media.figure_height_px;
+    f.title = "Impulse in the torso-pitch command (Fig. 7)";
+    f.rows = 2;
+    f.axes.resize(2);
+    f.axes[0].x = {"time after the impulse [s]", false, std::nullopt, std::nullopt};
+    f.axes[0].y = {hip_name + " response [rad]", false, std::nullopt, std::nullopt};
+    f.axes[1].x = f.axes[0].x;
+    f.axes[1].y = {knee_name + " response [rad]", false, std::nullopt, std::nullopt};
+    f.axes[1].legend = false;
+    for (const DracoCurves& c : curves) {
+      f.axes[0].series.push_back(series(c, c.t_s, c.hip_rad));
+      f.axes[1].series.push_back(series(c, c.t_s, c.knee_rad));
+    }
+    render::write_figure(fr, font, f, stem + "impulse");
+  }
+  if (loops) {
+    render::Figure f;
+    f.width_px = media.figure_width_px;
+    f.height_px = media.figure_height_px;
+    f.title = "Low-level torque over displacement, last push cycle (Fig. 8)";
+    const int n = static_cast<int>(loop_names.size());
+    f.cols = n % 2 == 0 ? 2 : 1;
+    f.rows = n / f.cols;
+    f.axes.resize(static_cast<std::size_t>(n));
+    for (int a = 0; a < n; ++a) {
+      render::Axes& ax = f.axes[a];
+      ax.title = loop_names[a];
+      ax.x = {"q_des - q [rad]", false, std::nullopt, std::nullopt};
+      ax.y = {"tau_LL [N m]", false, std::nullopt, std::nullopt};
+      ax.legend = a == 0;
+      for (const DracoCurves& c : curves) {
+        if (a < static_cast<int>(c.loop_dq_rad.size())) ax.series.push_back(series(c, c.loop_dq_rad[a], c.loop_tau_Nm[a]));
+      }
+    }
+    render::write_figure(fr, font, f, stem + "loops");
+  }
 }
 
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,

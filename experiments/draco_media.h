@@ -48,6 +48,23 @@ struct DracoSceneBuilder {
   render::Camera default_camera;                        // frames all cases from the side
 };
 
+// What the figures show of one case (filled by the DRACO runner).
+struct DracoCurves {
+  std::string label;
+  int color = 0;                           // colour index (one per controller)
+  bool dashed = false;                     // payload cases
+  std::vector<double> t_s;                 // impulse response time from the impulse [s]
+  std::vector<double> hip_rad, knee_rad;   // q - q_ref (the run without the impulse) [rad]
+  std::vector<std::vector<double>> loop_dq_rad, loop_tau_Nm;  // [loop joint][samples] last push cycle
+};
+
+// figures/impulse.{png,svg} (Fig. 7: hip pitch and knee response of every case) when t_s is filled, and
+// figures/loops.{png,svg} (Fig. 8: tau_LL over dq = q_des - q for each loop joint over the last push
+// cycle) when loops are. Written when ctx.out and ctx.options.figures.
+void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::string& hip_name,
+                         const std::string& knee_name, const std::vector<std::string>& loop_names,
+                         const std::vector<DracoCurves>& curves);
+
 // After the simulation: video (ctx.options.video) and snapshot (ctx.options.snapshot_time_s, which must
 // lie in [0, duration_s]). labels[i] names case i in the frames.
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,

@@ -82,6 +82,20 @@ TEST(MediaCli, DracoVideoAndSnapshot) {
   ASSERT_TRUE(fs::exists(out + "/video.mp4"));
   EXPECT_GT(fs::file_size(out + "/video.mp4"), 1000u);
   fs::remove_all(out);
+  // Figures by default: Fig. 8 loops for a push (one full cycle at 5 Hz), Fig. 7 responses for an impulse.
+  const Result loops = run("run draco_sine_push --out " + out + " --quiet" + small +
+                           " --set disturbance.start_s=0.1 --set disturbance.frequency_hz=5 --set disturbance.skip_cycles=0");
+  ASSERT_EQ(loops.status, 0) << loops.output;
+  EXPECT_TRUE(fs::exists(out + "/figures/loops.png"));
+  EXPECT_TRUE(fs::exists(out + "/figures/loops.svg"));
+  EXPECT_FALSE(fs::exists(out + "/figures/impulse.png"));
+  fs::remove_all(out);
+  const Result imp = run("run draco_hip_impulse --out " + out + " --quiet --set sim.duration_s=0.5 --set disturbance.time_s=0.2"
+                         " --set 'cases.controllers=[\"phd_phd\"]' --set robot.payloads_kg=[0.0]");
+  ASSERT_EQ(imp.status, 0) << imp.output;
+  EXPECT_TRUE(fs::exists(out + "/figures/impulse.png"));
+  EXPECT_TRUE(fs::exists(out + "/figures/impulse.svg"));
+  fs::remove_all(out);
 
   const std::string png = tmp("phd_draco_snapshot.png");
   fs::remove(png);
