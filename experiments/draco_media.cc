@@ -187,16 +187,8 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
   render::Font font(media.font_path);
   std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
   DracoSceneBuilder builder(media, model, traces.size());
-  render::RenderSettings rs;
-  rs.msaa_samples = media.msaa_samples;
-  rs.fxaa = media.fxaa;
-  rs.shadows = media.shadows;
-  render::SceneRenderer renderer(*gl, rs);
-  render::Scene scene;
-  render::Image frame;
   const int w = media.video.width, h = media.video.height;
-
-  auto caption = [&](double t_s) {
+  auto caption = [&](double t_s, const render::Scene& scene, render::Image& frame) {
     const int fs = std::max(10, h / 30);
     char buf[96];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
@@ -219,35 +211,8 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
     }
   };
 
-  if (snapshot) {
-    const double t = *ctx.options.snapshot_time_s;
-    builder.build(traces, t, scene);
-    renderer.render(scene, w, h, frame);
-    caption(t);
-    render::write_png(ctx.options.snapshot_path, frame);
-  }
-  if (video) {
-    const std::string path = ctx.out->path("video.mp4");
-    render::VideoWriter writer(path, media.video);
-    if (!writer.is_h264()) std::fprintf(stderr, "phdlab: no H.264 encoder in this FFmpeg; video.mp4 is MPEG-4 part 2\n");
-    const long frames = static_cast<long>(std::floor(duration_s * media.video.fps + 1e-9));
-    Progress progress("video", ctx.options.progress);
-    for (long n = 0; n < frames; ++n) {
-      const double t = double(n) / media.video.fps;  // simulation time of the frame
-      builder.build(traces, t, scene);
-      renderer.render(scene, w, h, frame);
-      caption(t);
-      writer.add_frame_swap(frame);
-      if ((n & 7) == 0) {
-        throw_if_interrupted();
-        progress.update(double(n) / frames, media_progress_bar(double(n) / frames) + " frame " + std::to_string(n) +
-                                                "/" + std::to_string(frames) + " (" + writer.codec_name() + ")");
-      }
-    }
-    throw_if_interrupted();
-    writer.finish();
-    progress.update(1.0, media_progress_bar(1.0) + " " + std::to_string(frames) + " frames");
-  }
+  render_media(ctx, media, duration_s, *gl, [&](double t, render::Scene& scene) { builder.build(traces, t, scene); },
+               caption);
 }
 
 }  // namespace phd::exp

@@ -380,15 +380,8 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
     traces.push_back(&results[i].trace);
   }
   RodSceneBuilder builder(spec, media, models);
-  render::RenderSettings rs;
-  rs.msaa_samples = media.msaa_samples;
-  rs.fxaa = media.fxaa;
-  rs.shadows = media.shadows;
-  render::SceneRenderer renderer(*gl, rs);
-  render::Scene scene;
-  render::Image frame;
   const int w = media.video.width, h = media.video.height;
-  auto caption = [&](double t_s) {
+  auto caption = [&](double t_s, const render::Scene& scene, render::Image& frame) {
     const int fs = std::max(10, h / 30);
     char buf[64];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
@@ -408,25 +401,39 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
                         case_color(spec, i));
     }
   };
+  render_media(ctx, media, spec.duration_s, *gl, [&](double t, render::Scene& scene) { builder.build(traces, t, scene); },
+               caption);
+}
 
-  if (snapshot) {
+void render_media(RunContext& ctx, const MediaSpec& media, double duration_s, render::GlContext& gl,
+                  const std::function<void(double, render::Scene&)>& build,
+                  const std::function<void(double, const render::Scene&, render::Image&)>& overlay) {
+  render::RenderSettings rs;
+  rs.msaa_samples = media.msaa_samples;
+  rs.fxaa = media.fxaa;
+  rs.shadows = media.shadows;
+  render::SceneRenderer renderer(gl, rs);
+  render::Scene scene;
+  render::Image frame;
+  const int w = media.video.width, h = media.video.height;
+  if (ctx.options.snapshot_time_s.has_value()) {
     const double t = *ctx.options.snapshot_time_s;
-    builder.build(traces, t, scene);
+    build(t, scene);
     renderer.render(scene, w, h, frame);
-    caption(t);
+    overlay(t, scene, frame);
     render::write_png(ctx.options.snapshot_path, frame);
   }
-  if (video) {
+  if (ctx.out && ctx.options.video) {
     const std::string path = ctx.out->path("video.mp4");
     render::VideoWriter writer(path, media.video);
     if (!writer.is_h264()) std::fprintf(stderr, "phdlab: no H.264 encoder in this FFmpeg; video.mp4 is MPEG-4 part 2\n");
-    const long frames = static_cast<long>(std::floor(spec.duration_s * media.video.fps + 1e-9));
+    const long frames = static_cast<long>(std::floor(duration_s * media.video.fps + 1e-9));
     Progress progress("video", ctx.options.progress);
     for (long n = 0; n < frames; ++n) {
       const double t = double(n) / media.video.fps;  // simulation time of the frame
-      builder.build(traces, t, scene);
+      build(t, scene);
       renderer.render(scene, w, h, frame);
-      caption(t);
+      overlay(t, scene, frame);
       writer.add_frame_swap(frame);  // no copy: the encoder thread takes these pixels, `frame` gets a free buffer
       if ((n & 7) == 0) {
         throw_if_interrupted();

@@ -17,11 +17,14 @@
 // k / fps from the recorded q (forward kinematics), so the video plays in real time.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "experiments/experiment.h"
 #include "experiments/rod_experiment.h"
+#include "render/gl_context.h"
+#include "render/image.h"
 #include "render/scene.h"
 #include "render/video_writer.h"
 
@@ -54,6 +57,12 @@ MediaSpec read_media_spec(Config& config, const MediaDefaults& defaults = {});
 
 // Shared by the rod and DRACO media writers.
 std::string media_progress_bar(double fraction);  // "[#####.....]"
+// The snapshot (ctx.options.snapshot_time_s, to snapshot_path) and, when ctx.out and ctx.options.video,
+// DIR/video.mp4 of frames at sim times k / fps over [0, duration_s]: build(t, scene) fills the scene,
+// overlay(t, scene, frame) draws captions on the rendered frame.
+void render_media(RunContext& ctx, const MediaSpec& media, double duration_s, render::GlContext& gl,
+                  const std::function<void(double, render::Scene&)>& build,
+                  const std::function<void(double, const render::Scene&, render::Image&)>& overlay);
 // The camera of a scene at t_s: media.camera, with the eye and target the file leaves out taken from
 // default_camera, or in track mode from the offsets given (relative to link `track_link` of the tracked
 // rig, whose link poses are given).
