@@ -51,6 +51,8 @@
 // and, before step 2's most-violated choice, each hinted row violated or binding at the current
 // x is made active by the usual dual steps (2a). Both only reorder which violated constraint
 // enters, so the optimum is unchanged; a warm solve that does not end Optimal is redone cold.
+// The equalities-alone bulk start makes the same check: if no inequality is violated at the
+// equality-constrained optimum, that is the optimum (all lambda_in = 0) and J is left as is.
 //
 // Updates of J and R (Givens rotations, O(n^2) each).
 //  add p:  rotate columns (j-1, j) of J for j = n-1 .. q+1 so that d = J'n_p gets zeros in
@@ -520,8 +522,13 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
         if (hints_done) res.iterations += qb;
       }
     }
-    if (!hints_done && eq_fits && w.bulk_start(p.b_eq, p.b_in, qb_eq, qb_eq, nullptr) > 0)
-      res.iterations += qb_eq;
+    // Equalities alone; when no inequality is violated at their optimum, that is the optimum (and J
+    // is not updated), the common case of a tick whose constraints are all inactive.
+    if (!hints_done && eq_fits) {
+      const int got = w.bulk_start(p.b_eq, p.b_in, qb_eq, qb_eq, &p.A_in);
+      if (got > 0) res.iterations += qb_eq;
+      bulk_optimal = got == 2;
+    }
   }
   for (int i = (w.q > 0 ? static_cast<int>(m_eq) : 0); i < m_eq; ++i) {
     if (w.norm_eq[i] == 0.0) continue;  // 0 = 0
@@ -617,7 +624,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   // at the current iterate (a strictly satisfied row cannot be added: its multiplier would have
   // to be negative). Any choice of violated candidate is a valid dual step, so this changes the
   // path, not the optimum; 2b then continues from wherever the hints left the iterate.
-  if (warm != nullptr && m_in > 0 && !hints_done) {
+  if (warm != nullptr && m_in > 0 && !hints_done && !bulk_optimal) {
     for (const int ip : warm->active_in) {
       if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
       const double s_p = w.At_in.col(ip).dot(w.x) - p.b_in[ip];
