@@ -59,6 +59,79 @@ MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& par
   params_.validate();
 }
 
+bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c,
+                                                   const Eigen::MatrixXd& J_e, const Eigen::MatrixXd& K,
+                                                   Eigen::MatrixXd& B) {
+  const Eigen::Index nv = M.rows(), m = J_e.rows(), c = J_c.rows();
+  if (c == 0 || m == 0) return false;
+  // Rank of J_c with a clear gap: |R_ii| above 1e-6 |R_00| (kept) or below 1e-12 |R_00| (zero).
+  JcT_ = J_c.transpose();
+  qr_.compute(JcT_);
+  const Eigen::Index k = std::min(nv, c);
+  const double r00 = std::abs(qr_.matrixQR()(0, 0));
+  if (!(r00 > 0.0)) return false;
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const double rii = std::abs(qr_.matrixQR()(i, i));
+    if (rii > 1e-6 * r00) {
+      if (r != i) return false;  // (pivoted: magnitudes do not increase, so this cannot happen)
+      ++r;
+    } else if (!(rii < 1e-12 * r00)) {
+      return false;
+    }
+  }
+  const Eigen::Index nz = nv - r;
+  if (nz <= 0 || nz >= m) return false;
+  Z_.setZero(nv, nz);                         // Q [0; I] = Q's last nz columns: an orthonormal
+  Z_.bottomRows(nz).setIdentity();            // basis of null(J_c), [nv x nz]
+  Z_.applyOnTheLeft(qr_.householderQ());
+  Q_.noalias() = M * Z_;                      // M Z
+  S_.noalias() = Z_.transpose() * Q_;         // Z' M Z
+  llt_S_.compute(S_);
+  if (llt_S_.info() != Eigen::Success) return false;
+  Ze_.noalias() = J_e * Z_;                   // [m x nz]
+  F_.noalias() = Ze_.transpose() * Ze_;
+  llt_Ze_.compute(F_);
+  if (llt_Ze_.info() != Eigen::Success) return false;
+  // E = Z_e (Z_e' Z_e)^-1 L_z, so that E E' = (J_e Lambda^-1 J_e')^+ = M_c.
+  E_ = llt_S_.matrixL();                      // dense L_z (upper part zero)
+  llt_Ze_.solveInPlace(E_);
+  KinvE_.noalias() = Ze_ * E_;
+  E_.swap(KinvE_);
+  // The general path's cuts: P's nonzero eigenvalues (those of (Z_e L_z^-T)'(Z_e L_z^-T)) above
+  // rel * max, W^2's (those of E' K^-1 E) above 1e-12 * max. Otherwise it runs instead.
+  C_ = Ze_.transpose();
+  llt_S_.matrixL().solveInPlace(C_);          // L_z^-1 Z_e' = (Z_e L_z^-T)'
+  F_.noalias() = C_ * C_.transpose();
+  eig_small_.compute(F_, Eigen::EigenvaluesOnly);
+  const double rel = params_.singular_value_threshold;
+  if (!(eig_small_.eigenvalues().minCoeff() > rel * eig_small_.eigenvalues().maxCoeff())) return false;
+  if (is_diagonal(K)) {
+    if (!(K.diagonal().minCoeff() > 0.0)) return false;
+    KinvE_ = K.diagonal().cwiseInverse().asDiagonal() * E_;
+  } else {
+    llt_K_.compute(K);
+    if (llt_K_.info() != Eigen::Success) return false;
+    KinvE_ = llt_K_.solve(E_);
+  }
+  F_.noalias() = E_.transpose() * KinvE_;     // E' K^-1 E = C'C
+  eig_small_.compute(F_, Eigen::ComputeEigenvectors);
+  const auto& ev = eig_small_.eigenvalues();
+  if (!(ev.minCoeff() > 1e-12 * ev.maxCoeff() && ev.minCoeff() > 0.0)) return false;
+  // B = 2 zeta E V diag(ev)^-1/2 V' E'.
+  C_ = E_ * eig_small_.eigenvectors();
+  for (Eigen::Index i = 0; i < nz; ++i) C_.col(i) /= std::sqrt(std::sqrt(ev[i]));
+  B.resize(m, m);
+  B.noalias() = (2.0 * params_.zeta) * C_ * C_.transpose();
+  symmetrize(B);
+  // Intermediate results, as the general path reports them.
+  Sinv_.setIdentity(nz, nz);
+  llt_S_.solveInPlace(Sinv_);
+  Lambda_inv_.noalias() = Z_ * Sinv_ * Z_.transpose();
+  Mc_.noalias() = E_ * E_.transpose();
+  return true;
+}
+
 bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                                    const Eigen::MatrixXd& K, Eigen::MatrixXd& B) {
   const Eigen::Index nv = M.rows();
@@ -69,6 +142,12 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
         "MassDependentDamping: expected M [nv x nv], J_c [c x nv], J_e [m x nv], K [m x m]");
   }
   if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !K.allFinite()) return false;
+  used_null_space_ = false;
+  if (params_.null_space_form && compute_null_space_form(M, J_c, J_e, K, B)) {
+    used_null_space_ = true;
+    mc_definite_ = false;
+    return true;
+  }
   const double rel = params_.singular_value_threshold;
   // Eigenvalue functions: pseudo-inverse (relative cut), positive square roots (negatives -> 0).
   auto pinv_f = [rel](double l, double lmax) { return (l > rel * lmax && l > 0.0) ? 1.0 / l : 0.0; };

@@ -15,6 +15,15 @@
 // needs no L^-1:  B = 2 zeta K^1/2 (K^-1/2 M_c K^-1/2)^1/2 K^1/2  (L W L' is the matrix geometric
 // mean of M_c and K for any factor L; identical to eq. 4-6 whenever M_c is positive definite).
 // B is symmetric positive semi-definite (definite when M_c is). 1-DoF check: B = 2 zeta sqrt(k m).
+//
+// Null-space form (null_space_form, default on), used when the contacts leave fewer free directions
+// n_z = nv - rank(J_c) than task rows m: with Z an orthonormal basis of null(J_c) (rank-revealing QR),
+//   Lambda^-1 = Z (Z' M Z)^-1 Z',   M_c = (J_e Lambda^-1 J_e')^+ = E E',  E = Z_e (Z_e' Z_e)^-1 L_z,
+//   Z_e = J_e Z,  Z' M Z = L_z L_z',   B = 2 zeta E (E' K^-1 E)^-1/2 E'
+// (the geometric mean above through an n_z x n_z eigenproblem instead of three m x m ones). Identical to
+// the general path in exact arithmetic; taken only when that is provable here (J_c's rank has a clear
+// gap, Z_e has full column rank, and every nonzero eigenvalue clears the cuts the general path
+// applies), else the general path runs.
 #pragma once
 
 #include <Eigen/Dense>
@@ -27,6 +36,7 @@ struct MassDependentDampingParams {
   double zeta = 0.7;                       // damping ratio, > 0
   double singular_value_threshold = 1e-6;  // pseudo-inverses of eq. 3 and 4 (relative to the largest
                                            // singular value), in [0, 1)
+  bool null_space_form = true;             // see the header comment (same B, faster)
   void validate() const;                   // std::invalid_argument naming the field
 };
 
@@ -42,6 +52,7 @@ class MassDependentDamping {
   const Eigen::MatrixXd& constrained_inverse_inertia() const { return Lambda_inv_; }  // [nv x nv]
   const Eigen::MatrixXd& task_inertia() const { return Mc_; }                         // M_c [m x m]
   bool task_inertia_was_definite() const { return mc_definite_; }  // eq. 4-6 literally (Cholesky)
+  bool used_null_space_form() const { return used_null_space_; }
   const MassDependentDampingParams& params() const { return params_; }
 
  private:
@@ -51,6 +62,14 @@ class MassDependentDamping {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, Lambda_inv_, JeL_, P_, Mc_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
   bool mc_definite_ = false;
+  bool used_null_space_ = false;
+  // Null-space form workspace.
+  bool compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
+                               const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
+  Eigen::LLT<Eigen::MatrixXd> llt_S_, llt_Ze_, llt_K_;
+  Eigen::MatrixXd JcT_, Q_, Z_, S_, Ze_, E_, F_, KinvE_, C_, Sinv_;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_small_;
 };
 
 }  // namespace phd::ctrl

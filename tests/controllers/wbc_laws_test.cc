@@ -163,6 +163,53 @@ TEST(WbcMassDependentDamping, RankDeficientLineFeetContacts) {
   }
 }
 
+// The null-space form (one small eigenproblem) against the general path of eq. 3-6, on line-foot
+// contacts (rank-deficient J_c), a full-rank J_c, diagonal and full stiffness, and J_e = [0 I] or random.
+TEST(WbcMassDependentDamping, NullSpaceFormMatchesTheGeneralPath) {
+  std::mt19937_64 rng(77);
+  const int nv = 16, n = 10;
+  int used = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const MatrixXd A = gauss(rng, nv, nv);
+    const MatrixXd M = A * A.transpose() / nv + MatrixXd::Identity(nv, nv);
+    MatrixXd Jc;
+    if (trial % 2 == 0) {
+      Jc.resize(12, nv);
+      for (int foot = 0; foot < 2; ++foot) {
+        const MatrixXd Jb = gauss(rng, 6, nv);
+        for (int pt = 0; pt < 2; ++pt) {
+          const Eigen::Vector3d r(pt == 0 ? 0.08 : -0.05, 0.01 * trial, -0.074);
+          Eigen::Matrix3d rx;
+          rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+          Jc.middleRows(6 * foot + 3 * pt, 3) = Jb.bottomRows(3) - rx * Jb.topRows(3);
+        }
+      }
+    } else {
+      Jc = gauss(rng, 8, nv);  // full row rank: 8 free directions < 10 task rows
+    }
+    MatrixXd Je = MatrixXd::Zero(n, nv);
+    Je.rightCols(n).setIdentity();
+    if (trial % 4 == 3) Je = gauss(rng, n, nv);
+    const MatrixXd Q = Eigen::HouseholderQR<MatrixXd>(gauss(rng, n, n)).householderQ();
+    const MatrixXd K = trial % 3 == 0 ? MatrixXd(Q * VectorXd::LinSpaced(n, 40.0, 300.0).asDiagonal() * Q.transpose())
+                                      : MatrixXd(VectorXd::LinSpaced(n, 20.0, 150.0).asDiagonal());
+    MassDependentDampingParams general_params;
+    general_params.null_space_form = false;
+    MassDependentDamping fast, general(general_params);
+    MatrixXd Bf, Bg;
+    ASSERT_TRUE(fast.compute(M, Jc, Je, K, Bf)) << trial;
+    ASSERT_TRUE(general.compute(M, Jc, Je, K, Bg)) << trial;
+    EXPECT_FALSE(general.used_null_space_form());
+    if (fast.used_null_space_form()) ++used;
+    EXPECT_LT((Bf - Bg).norm(), 1e-8 * Bg.norm()) << trial;
+    EXPECT_LT((fast.task_inertia() - general.task_inertia()).norm(), 1e-8 * general.task_inertia().norm()) << trial;
+    EXPECT_LT((fast.constrained_inverse_inertia() - general.constrained_inverse_inertia()).norm(),
+              1e-9 * general.constrained_inverse_inertia().norm())
+        << trial;
+  }
+  EXPECT_EQ(used, 12);
+}
+
 TEST(WbcMassDependentDamping, RejectsBadInput) {
   MassDependentDamping mdd;
   MatrixXd B = MatrixXd::Constant(1, 1, 7.0);
