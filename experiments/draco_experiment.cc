@@ -399,7 +399,7 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   r.tau_ll.assign(n, std::vector<double>(steps));
   r.solve_time_us.reserve(steps);
   r.poses.dt_s = spec.dt_s;
-  if (record_poses) r.poses.reserve(steps);
+  if (record_poses) r.poses.reserve(steps, n);
 
   // CSV columns.
   auto col = [&](const std::string& name) {
@@ -462,12 +462,7 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
       push = spec.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec.push_start_s) / period_s);
     }
 
-    if (record_poses) {
-      r.poses.world_from_base.push_back(st.world_from_base);
-      r.poses.q_rad.push_back(st.q_joints);
-      r.poses.com_m.push_back(world.center_of_mass(body));  // the true (plant) COM
-      r.poses.push_N.push_back(push);
-    }
+    if (record_poses) r.poses.push(st.world_from_base, st.q_joints, world.center_of_mass(body), push);  // true COM
 
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     for (int d = 0; d < n; ++d) {

@@ -33,11 +33,20 @@ std::size_t tick_at(const DracoPoseTrace& t, double t_s) {
 
 }  // namespace
 
-void DracoPoseTrace::reserve(std::size_t ticks) {
+void DracoPoseTrace::reserve(std::size_t ticks, int dofs) {
+  n_dofs = dofs;
   world_from_base.reserve(ticks);
-  q_rad.reserve(ticks);
+  q_rad.reserve(ticks * static_cast<std::size_t>(dofs));
   com_m.reserve(ticks);
   push_N.reserve(ticks);
+}
+
+void DracoPoseTrace::push(const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com,
+                          double push_N_now) {
+  world_from_base.push_back(base);
+  q_rad.insert(q_rad.end(), q.data(), q.data() + n_dofs);
+  com_m.push_back(com);
+  push_N.push_back(push_N_now);
 }
 
 void DracoPoseTrace::clear() {
@@ -83,7 +92,8 @@ void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, 
     const std::size_t k = tick_at(tr, t_s);
     Eigen::Isometry3d root = tr.world_from_base[k];
     root.translation() += rig_offsets_m[i];
-    physics::forward_kinematics(*model, root, tr.q_rad[k], link_poses[i]);
+    q_scratch = Eigen::Map<const Eigen::VectorXd>(tr.q_rad.data() + k * tr.n_dofs, tr.n_dofs);
+    physics::forward_kinematics(*model, root, q_scratch, link_poses[i]);
     render::add_robot(scene, *model, link_poses[i]);
     const Eigen::Vector3d com = tr.com_m[k] + rig_offsets_m[i];
     scene.markers.push_back({com, 0.035, {0.15, 0.8, 0.25, 1.0}});  // Fig. 9's centre-of-mass ball

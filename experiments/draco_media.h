@@ -26,10 +26,13 @@ namespace phd::exp {
 struct DracoPoseTrace {
   double dt_s = 1e-3;
   std::vector<Eigen::Isometry3d> world_from_base;  // [ticks]
-  std::vector<Eigen::VectorXd> q_rad;              // [ticks][n] joint angles, RobotModel DoF order
+  int n_dofs = 0;
+  std::vector<double> q_rad;                       // [ticks * n_dofs] joint angles, RobotModel DoF order
   std::vector<Eigen::Vector3d> com_m;              // [ticks] centre of mass (world)
   std::vector<double> push_N;                      // [ticks] vertical push on the torso (+z up)
-  void reserve(std::size_t ticks);
+  void reserve(std::size_t ticks, int dofs);  // sets n_dofs; no allocation while recording afterwards
+  void push(const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com, double push);
+  std::size_t ticks() const { return world_from_base.size(); }
   void clear();
 };
 
@@ -46,6 +49,7 @@ struct DracoSceneBuilder {
   std::vector<Eigen::Vector3d> rig_offsets_m;           // [cases] world offset of each case's robot
   std::vector<std::vector<Eigen::Isometry3d>> link_poses;  // [cases][links] of the last build
   render::Camera default_camera;                        // frames all cases from the side
+  Eigen::VectorXd q_scratch;                            // [n] one tick's joint angles
 };
 
 // What the figures show of one case (filled by the DRACO runner).
