@@ -706,6 +706,15 @@ void run_draco_experiment(RunContext& ctx) {
   const MediaSpec media = read_media_spec(config, draco_media_defaults());
   config.check_unknown_keys();
   const bool record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
+  if (ctx.options.snapshot_time_s.has_value()) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
+  // A snapshot alone (nothing written) needs the cases only up to its time; the frame is the one a full
+  // run shows at that time. Not when a PD's damping is matched on the whole impulse response.
+  DracoSpec run_spec = spec;
+  bool matched = false;
+  for (const DracoController& k : spec.controllers) matched = matched || k.match_by == "impulse_overshoot";
+  if (ctx.options.snapshot_time_s.has_value() && ctx.out == nullptr && !matched) {
+    run_spec.duration_s = std::min(spec.duration_s, *ctx.options.snapshot_time_s + 2.0 * spec.dt_s);
+  }
 
   std::map<double, std::shared_ptr<const physics::RobotModel>> plants;
   for (double m : spec.payloads_kg) {
@@ -738,7 +747,7 @@ void run_draco_experiment(RunContext& ctx) {
     if (controller_of(spec.cases[ci]).match_by != "impulse_overshoot") fixed.push_back(ci);
   }
   parallel_for(fixed, ctx.options.jobs, [&](size_t ci) {
-    results[ci] = simulate_case(spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
+    results[ci] = simulate_case(run_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
                                 static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv, record_poses);
   });
   for (int ci = 0; ci < nc; ++ci) {

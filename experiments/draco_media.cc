@@ -182,10 +182,7 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
   const bool video = ctx.out && ctx.options.video;
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
   if (!video && !snapshot) return;
-  if (snapshot && !(*ctx.options.snapshot_time_s >= 0.0 && *ctx.options.snapshot_time_s <= duration_s)) {
-    throw InputError("--time " + std::to_string(*ctx.options.snapshot_time_s) + ": expected a time in [0, " +
-                     std::to_string(duration_s) + "] s (sim.duration_s)");
-  }
+  if (snapshot) check_snapshot_time(*ctx.options.snapshot_time_s, duration_s);
   if (traces.empty()) return;
   const auto model = physics::draco::load(urdf_path, /*load_meshes=*/true);
   if (media.camera.mode == render::CameraRig::Mode::Track) {

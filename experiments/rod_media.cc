@@ -206,6 +206,13 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
 
 }  // namespace
 
+void check_snapshot_time(double t_s, double duration_s) {
+  if (!(t_s >= 0.0 && t_s <= duration_s)) {
+    throw InputError("--time " + std::to_string(t_s) + ": expected a time in [0, " + std::to_string(duration_s) +
+                     "] s (sim.duration_s)");
+  }
+}
+
 std::string media_progress_bar(double fraction) {
   const int n = 24, full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
   return "[" + std::string(full, '#') + std::string(n - full, '.') + "]";
@@ -354,10 +361,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   const bool video = ctx.out && ctx.options.video;
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
   if (!figures && !video && !snapshot) return;
-  if (snapshot && !(*ctx.options.snapshot_time_s >= 0.0 && *ctx.options.snapshot_time_s <= spec.duration_s)) {
-    throw InputError("--time " + std::to_string(*ctx.options.snapshot_time_s) + ": expected a time in [0, " +
-                     std::to_string(spec.duration_s) + "] s (sim.duration_s)");
-  }
+  if (snapshot) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
   render::Font font(media.font_path);
   std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
 

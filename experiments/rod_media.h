@@ -57,6 +57,8 @@ MediaSpec read_media_spec(Config& config, const MediaDefaults& defaults = {});
 
 // Shared by the rod and DRACO media writers.
 std::string media_progress_bar(double fraction);  // "[#####.....]"
+// InputError "--time T: expected a time in [0, duration] s" unless 0 <= t_s <= duration_s.
+void check_snapshot_time(double t_s, double duration_s);
 // The snapshot (ctx.options.snapshot_time_s, to snapshot_path) and, when ctx.out and ctx.options.video,
 // DIR/video.mp4 of frames at sim times k / fps over [0, duration_s]: build(t, scene) fills the scene,
 // overlay(t, scene, frame) draws captions on the rendered frame.

@@ -113,6 +113,12 @@ TEST(MediaCli, DracoVideoAndSnapshot) {
     }
   EXPECT_GT(dark, 200);
   EXPECT_GT(phd::render::image_stats(img).luma_stddev, 10.0);
+  // A snapshot simulates only up to its time: the frame of a longer run is the same, pixel for pixel.
+  const std::string png_long = tmp("phd_draco_snapshot_long.png");
+  const Result l = run("snapshot draco_sine_push --time 0.3 --out " + png_long + small +
+                       " --set disturbance.start_s=0.1 --set sim.duration_s=5");
+  ASSERT_EQ(l.status, 0) << l.output;
+  EXPECT_EQ(phd::render::read_png(png_long).rgba, img.rgba);
   // Tracking the torso (the DRACO default link) works; an unknown link or a late time is bad input.
   const Result track = run("snapshot draco_stand --time 0.2 --out " + png + small +
                            " --set render.camera.mode=\"track\"");
