@@ -85,8 +85,8 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   Z_.setZero(nv, nz);                         // Q [0; I] = Q's last nz columns: an orthonormal
   Z_.bottomRows(nz).setIdentity();            // basis of null(J_c), [nv x nz]
   Z_.applyOnTheLeft(qr_.householderQ());
-  Q_.noalias() = M * Z_;                      // M Z
-  S_.noalias() = Z_.transpose() * Q_;         // Z' M Z
+  MZ_.noalias() = M * Z_;
+  S_.noalias() = Z_.transpose() * MZ_;        // Z' M Z
   llt_S_.compute(S_);
   if (llt_S_.info() != Eigen::Success) return false;
   Ze_.noalias() = J_e * Z_;                   // [m x nz]

@@ -26,9 +26,9 @@ const Eigen::Vector4d& case_color(std::size_t i) { return kCaseColors[i % std::s
 
 // The recorded tick shown at t_s (the nearest one; the last one after the case ended).
 std::size_t tick_at(const DracoPoseTrace& t, double t_s) {
-  if (t.world_from_base.empty()) return 0;
+  if (t.ticks() == 0) return 0;
   const double k = std::round(t_s / t.dt_s);
-  return static_cast<std::size_t>(std::clamp(k, 0.0, double(t.world_from_base.size() - 1)));
+  return static_cast<std::size_t>(std::clamp(k, 0.0, double(t.ticks() - 1)));
 }
 
 }  // namespace
@@ -47,13 +47,6 @@ void DracoPoseTrace::push(const Eigen::Isometry3d& base, const Eigen::VectorXd& 
   q_rad.insert(q_rad.end(), q.data(), q.data() + n_dofs);
   com_m.push_back(com);
   push_N.push_back(push_N_now);
-}
-
-void DracoPoseTrace::clear() {
-  world_from_base.clear();
-  q_rad.clear();
-  com_m.clear();
-  push_N.clear();
 }
 
 MediaDefaults draco_media_defaults() {
@@ -79,6 +72,9 @@ DracoSceneBuilder::DracoSceneBuilder(const MediaSpec& m, std::shared_ptr<const p
   const double dist = std::max(half_height_m / tan_half, half_width_m / (tan_half * aspect)) * 1.15;
   default_camera.target_m = Eigen::Vector3d(0.0, 0.0, 0.55);
   default_camera.eye_m = Eigen::Vector3d(0.25 * dist, -dist, 0.55 + 0.3 * dist);
+  if (media.camera.mode == render::CameraRig::Mode::Track) {
+    track_link = model->require_link(media.camera_link, "render.camera.link");
+  }
 }
 
 void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, double t_s, render::Scene& scene) {
@@ -88,7 +84,7 @@ void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, 
   scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(traces.size());
   for (std::size_t i = 0; i < traces.size() && i < link_poses.size(); ++i) {
     const DracoPoseTrace& tr = *traces[i];
-    if (tr.world_from_base.empty()) continue;
+    if (tr.ticks() == 0) continue;
     const std::size_t k = tick_at(tr, t_s);
     Eigen::Isometry3d root = tr.world_from_base[k];
     root.translation() += rig_offsets_m[i];
@@ -107,10 +103,8 @@ void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, 
     }
   }
   const std::size_t ci = std::min<std::size_t>(static_cast<std::size_t>(media.camera_case), link_poses.size() - 1);
-  const bool track = media.camera.mode == render::CameraRig::Mode::Track;
-  const int link = track ? model->require_link(media.camera_link, "render.camera.link") : -1;
   // Track: eye 2.6 m to the side, the view centred 0.35 m below the tracked link (the torso: mid-robot).
-  scene.camera = media_camera(media, default_camera, t_s, link, link_poses[ci], Eigen::Vector3d(0.5, -2.6, 0.2),
+  scene.camera = media_camera(media, default_camera, t_s, track_link, link_poses[ci], Eigen::Vector3d(0.5, -2.6, 0.2),
                               Eigen::Vector3d(0.0, 0.0, -0.35));
 }
 
@@ -186,7 +180,6 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
   if (traces.empty()) return;
   const auto model = physics::draco::load(urdf_path, /*load_meshes=*/true);
   if (media.camera.mode == render::CameraRig::Mode::Track) {
-    model->require_link(media.camera_link, "render.camera.link");
     if (media.camera_case >= static_cast<int>(traces.size())) {
       throw InputError("render.camera.case: expected a case index below " + std::to_string(traces.size()));
     }
@@ -212,7 +205,7 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
       if (px.z() < -1.0 || px.z() > 1.0) continue;
       std::string label = i < labels.size() ? labels[i] : "case " + std::to_string(i);
       const DracoPoseTrace& tr = *traces[i];
-      if (!tr.world_from_base.empty() && t_s > (tr.world_from_base.size() - 1) * tr.dt_s + 1e-9) label += " (fell)";
+      if (tr.ticks() > 0 && t_s > (tr.ticks() - 1) * tr.dt_s + 1e-9) label += " (fell)";
       const int lfs = std::max(9, h / 40);
       render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, case_color(i));
     }

@@ -33,7 +33,6 @@ struct DracoPoseTrace {
   void reserve(std::size_t ticks, int dofs);  // sets n_dofs; no allocation while recording afterwards
   void push(const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com, double push);
   std::size_t ticks() const { return world_from_base.size(); }
-  void clear();
 };
 
 MediaDefaults draco_media_defaults();
@@ -49,6 +48,7 @@ struct DracoSceneBuilder {
   std::vector<Eigen::Vector3d> rig_offsets_m;           // [cases] world offset of each case's robot
   std::vector<std::vector<Eigen::Isometry3d>> link_poses;  // [cases][links] of the last build
   render::Camera default_camera;                        // frames all cases from the side
+  int track_link = -1;                                  // render.camera.link, resolved once (track mode)
   Eigen::VectorXd q_scratch;                            // [n] one tick's joint angles
 };
 
