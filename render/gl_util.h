@@ -35,6 +35,7 @@ class RenderTarget {
   int height() const { return height_; }
   int samples() const { return samples_; }
   void bind();                         // binds the framebuffer to draw into and sets the viewport
+  GLuint framebuffer() const { return fbo_; }  // the one drawn into (multisampled when samples > 1)
   void resolve();                      // multisampled colour -> colour texture (nothing at 1 sample)
   GLuint color_texture() const { return resolve_color_; }  // valid after resolve()
   GLuint resolved_framebuffer() const { return resolve_fbo_; }  // holds color_texture()

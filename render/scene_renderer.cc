@@ -33,6 +33,9 @@ void main() {
 // Compiled in variants (see lit_fragment_source): GROUND (the z = 0 plane with its grid and distance fade)
 // or items; SHADOWS on or off. llvmpipe runs both sides of every branch, uniform ones included, so a
 // runtime switch would pay for the grid on every item and for the shadow lookup with shadows off.
+// LIT_UNIFORM (the ground outside the shadow map's footprint): lit comes from u_lit = 1 instead of the
+// lookup, so the arithmetic after it is the shadowed variant's own (with a constant 1 the compiler may fold and
+// fuse the products differently): both give the same pixels where nothing is shadowed (tested).
 const char* kFragmentBody = R"(
 in vec3 v_world;
 in vec3 v_normal;
@@ -44,6 +47,7 @@ uniform sampler2DShadow u_shadow;
 uniform float u_grid_spacing;
 uniform float u_fade_radius;
 uniform vec3 u_background;
+uniform float u_lit;
 out vec4 frag;
 void main() {
   vec3 base = u_color.rgb;
@@ -63,7 +67,9 @@ void main() {
   vec3 l = u_to_light;  // unit length (normalised once per frame)
   float diffuse = max(dot(n, l), 0.0);
   float lit = 1.0;
-#if SHADOWS
+#if LIT_UNIFORM
+  lit = u_lit;
+#elif SHADOWS
   if (diffuse > 0.0) {
     vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
     if (p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0 && p.z < 1.0) {
@@ -85,9 +91,9 @@ void main() {
 }
 )";
 
-std::string lit_fragment_source(bool ground, bool shadows) {
+std::string lit_fragment_source(bool ground, bool shadows, bool lit_uniform) {
   return std::string("#version 330 core\n#define GROUND ") + (ground ? "1" : "0") + "\n#define SHADOWS " +
-         (shadows ? "1" : "0") + "\n" + kFragmentBody;
+         (shadows ? "1" : "0") + "\n#define LIT_UNIFORM " + (lit_uniform ? "1" : "0") + "\n" + kFragmentBody;
 }
 
 const char* kShadowVertex = R"(#version 330 core
@@ -239,12 +245,14 @@ Eigen::Matrix3d rotation_from_z(const Eigen::Vector3d& d) {
 }
 
 // Pixel rectangle (GL convention: origin bottom-left, half-open) that holds every item of the scene and
-// the shadows they cast on the ground z = 0, padded by `pad` px; the whole image when that cannot be told
-// (a point behind the camera). Empty (x1 <= x0) when there is nothing to draw.
+// the shadows they cast on the ground z = 0, the items' bounds grown by margin_m (the reach of the shadow
+// filter) and the rectangle padded by `pad` px; the whole image when that cannot be told (a point behind
+// the camera). Empty (x1 <= x0) when there is nothing to draw.
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
-PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad) {
+PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad,
+                     double margin_m) {
   Eigen::AlignedBox3d box = scene_bounds(scene);
   for (const Arrow& a : scene.arrows) {
     const Eigen::Vector3d r = Eigen::Vector3d::Constant(a.shaft_radius_m * 2.2);
@@ -254,6 +262,8 @@ PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int w
     box.extend(a.tail_m + a.vector_m - r);
   }
   if (box.isEmpty()) return {};
+  box.min().array() -= margin_m;
+  box.max().array() += margin_m;
   const Eigen::Matrix4d vp = projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera);
   double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
   auto add = [&](const Eigen::Vector3d& p) {
@@ -306,13 +316,46 @@ struct SceneRenderer::Impl {
   struct LitProgram {
     GLuint id = 0;
     GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_grid_spacing,
-        u_fade_radius, u_background;
+        u_fade_radius, u_background, u_lit;
   };
   // ground_unshadowed_prog: the ground outside the shadow map's footprint (only with shadows), where the
   // shadowed program would find no shadow anyway: same pixels without the shadow lookup.
   LitProgram items_prog, ground_prog, ground_unshadowed_prog;
-  GLuint ground_vao = 0, ground_vbo = 0;  // the ground's cells, rebuilt per frame (<= 9 quads)
-  std::vector<Vertex> ground_cells;
+  // The ground square in a fixed kGroundCells^2 grid of cells (row-major, 6 vertices each), rebuilt only
+  // when its size changes. Which cells take the shadow lookup changes per frame, the triangles never: a
+  // ground pixel's interpolated position, hence its colour, does not depend on the split.
+  static constexpr int kGroundCells = 16;
+  GLuint ground_vao = 0, ground_vbo = 0;
+  double ground_half_size_m = -1.0;        // of the cells in ground_vbo
+  std::vector<GLint> shadowed_first, plain_first;     // MultiDrawArrays ranges, reused per frame
+  std::vector<GLsizei> shadowed_count, plain_count;
+
+  // Background reuse (settings.reuse_background): the frame of the scene without its items (ground and
+  // clear colour), kept while the camera, size, ground and light stay as they were. A frame whose key
+  // repeats the previous frame's starts from it and redraws only the rectangle of the items and their
+  // shadows (items_rect): outside it the full frame would draw the same ground, unshadowed.
+  struct BackgroundKey {
+    int width = 0, height = 0;
+    Eigen::Vector3d eye, target, up, light;
+    double fov_y_deg = 0, near_m = 0, far_m = 0, ground_half_size_m = 0, grid_spacing_m = 0;
+    Eigen::Vector4d background;
+    bool ground = false;
+    bool operator==(const BackgroundKey& o) const {
+      return width == o.width && height == o.height && eye == o.eye && target == o.target && up == o.up &&
+             light == o.light && fov_y_deg == o.fov_y_deg && near_m == o.near_m && far_m == o.far_m &&
+             ground_half_size_m == o.ground_half_size_m && grid_spacing_m == o.grid_spacing_m &&
+             background == o.background && ground == o.ground;
+    }
+  };
+  static BackgroundKey background_key(const Scene& scene, int width, int height) {
+    const Camera& c = scene.camera;
+    return {width, height, c.eye_m, c.target_m, c.up, scene.light_direction, c.fov_y_deg, c.near_m, c.far_m,
+            scene.ground_half_size_m, scene.grid_spacing_m, scene.background_rgba, scene.ground};
+  }
+  bool have_last_key = false, background_valid = false;
+  BackgroundKey last_key, background_key_drawn;   // previous frame's; the one bg_tex holds
+  GLuint bg_fbo = 0, bg_tex = 0;
+  int bg_w = 0, bg_h = 0;
   GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0;
   Range cube, cylinder, sphere, cone;
@@ -342,7 +385,7 @@ struct SceneRenderer::Impl {
       const bool ground = k > 0, shadows = settings.shadows && k < 2;
       if (k == 2 && !settings.shadows) break;
       LitProgram& lp = k == 0 ? items_prog : k == 1 ? ground_prog : ground_unshadowed_prog;
-      lp.id = make_program(gl, kVertex, lit_fragment_source(ground, shadows).c_str());
+      lp.id = make_program(gl, kVertex, lit_fragment_source(ground, shadows, k == 2).c_str());
       lp.u_model = loc(lp.id, "u_model");
       lp.u_normal = loc(lp.id, "u_normal");
       lp.u_viewproj = loc(lp.id, "u_viewproj");
@@ -354,6 +397,7 @@ struct SceneRenderer::Impl {
       lp.u_grid_spacing = loc(lp.id, "u_grid_spacing");
       lp.u_fade_radius = loc(lp.id, "u_fade_radius");
       lp.u_background = loc(lp.id, "u_background");
+      lp.u_lit = loc(lp.id, "u_lit");
     }
     shadow_program = make_program(gl, kShadowVertex, kShadowFragment);
     u_mvp = loc(shadow_program, "u_mvp");
@@ -387,7 +431,8 @@ struct SceneRenderer::Impl {
     gl.BindVertexArray(ground_vao);
     gl.GenBuffers(1, &ground_vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(54 * sizeof(Vertex)), nullptr, GL_DYNAMIC_DRAW);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(kGroundCells * kGroundCells * 6 * sizeof(Vertex)),
+                  nullptr, GL_STATIC_DRAW);
     gl.EnableVertexAttribArray(0);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(0));
     gl.EnableVertexAttribArray(1);
@@ -426,6 +471,8 @@ struct SceneRenderer::Impl {
       }
     }
     target.reset();
+    if (bg_fbo) gl.DeleteFramebuffers(1, &bg_fbo);
+    if (bg_tex) gl.DeleteTextures(1, &bg_tex);
     if (post_fbo) gl.DeleteFramebuffers(1, &post_fbo);
     if (post_rb) gl.DeleteRenderbuffers(1, &post_rb);
     if (post_vao) gl.DeleteVertexArrays(1, &post_vao);
@@ -534,6 +581,193 @@ struct SceneRenderer::Impl {
     }
   }
 
+  // The light: orthographic along the light direction, fitted to the items and the ground below them.
+  struct Light {
+    Eigen::Vector3d dir;           // direction the light travels, unit
+    Camera cam;
+    double radius_m = 0;           // half width of the light's view
+    Eigen::Matrix4f viewproj;
+  };
+  static Light fit_light(const Scene& scene) {
+    Light L;
+    Eigen::AlignedBox3d box = scene_bounds(scene);
+    if (box.isEmpty()) box = Eigen::AlignedBox3d(Eigen::Vector3d(-0.5, -0.5, 0.0), Eigen::Vector3d(0.5, 0.5, 0.5));
+    box.extend(Eigen::Vector3d(box.min().x(), box.min().y(), 0.0));
+    const Eigen::Vector3d center = box.center();
+    L.radius_m = std::max(0.5 * box.diagonal().norm(), 0.05) * 1.3;
+    L.dir = scene.light_direction.normalized();
+    L.cam.target_m = center;
+    L.cam.eye_m = center - L.dir * (L.radius_m * 3.0);
+    L.cam.up = std::abs(L.dir.z()) > 0.95 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+    Eigen::Matrix4d proj = Eigen::Matrix4d::Identity();
+    const double l_near = L.radius_m * 3.0 - L.radius_m * 2.0, l_far = L.radius_m * 3.0 + L.radius_m * 2.5;
+    proj(0, 0) = 1.0 / L.radius_m;
+    proj(1, 1) = 1.0 / L.radius_m;
+    proj(2, 2) = -2.0 / (l_far - l_near);
+    proj(2, 3) = -(l_far + l_near) / (l_far - l_near);
+    L.viewproj = (proj * view_matrix(L.cam)).cast<float>();
+    return L;
+  }
+
+  // Rebuilds the ground's cells when its size changed.
+  void ensure_ground_cells(double half_size_m) {
+    if (half_size_m == ground_half_size_m) return;
+    std::vector<Vertex> cells;
+    cells.reserve(kGroundCells * kGroundCells * 6);
+    auto edge = [&](int i) { return float(-half_size_m + 2.0 * half_size_m * i / kGroundCells); };
+    const Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
+    for (int j = 0; j < kGroundCells; ++j) {
+      for (int i = 0; i < kGroundCells; ++i) {
+        const Eigen::Vector3f q[4] = {{edge(i), edge(j), 0}, {edge(i + 1), edge(j), 0}, {edge(i + 1), edge(j + 1), 0},
+                                      {edge(i), edge(j + 1), 0}};
+        for (int k : {0, 1, 2, 0, 2, 3}) push(cells, q[k], up);
+      }
+    }
+    gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
+    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(cells.size() * sizeof(Vertex)), cells.data());
+    ground_half_size_m = half_size_m;
+  }
+
+  // Splits the ground's cells into those under the shadow map's footprint on z = 0 (shadowed_*) and the
+  // rest (plain_*), as MultiDrawArrays ranges. Without shadows every cell is plain; with a light too
+  // flat to project, every cell is shadowed.
+  void split_ground(const Light& L) {
+    shadowed_first.clear();
+    shadowed_count.clear();
+    plain_first.clear();
+    plain_count.clear();
+    constexpr int N = kGroundCells;
+    auto add = [](std::vector<GLint>& f, std::vector<GLsizei>& c, int cell0, int cell1) {  // cells [cell0, cell1)
+      if (cell1 > cell0) {
+        f.push_back(cell0 * 6);
+        c.push_back((cell1 - cell0) * 6);
+      }
+    };
+    if (!settings.shadows) {
+      add(plain_first, plain_count, 0, N * N);
+      return;
+    }
+    const Eigen::Isometry3d world_from_light(view_matrix(L.cam).inverse());
+    const Eigen::Vector3d axis = world_from_light.linear().col(2);
+    if (std::abs(axis.z()) <= 1e-3) {
+      add(shadowed_first, shadowed_count, 0, N * N);
+      return;
+    }
+    Eigen::AlignedBox2d foot;
+    for (double a : {-L.radius_m, L.radius_m}) {
+      for (double b : {-L.radius_m, L.radius_m}) {
+        const Eigen::Vector3d p0 = world_from_light * Eigen::Vector3d(a, b, 0.0);
+        foot.extend((p0 - axis * (p0.z() / axis.z())).head<2>());
+      }
+    }
+    const double R = ground_half_size_m, margin = 0.02 * L.radius_m + 1e-3;  // texels reach the very edge
+    auto cell = [&](double x) { return std::clamp(static_cast<int>(std::floor((x + R) / (2.0 * R) * N)), 0, N - 1); };
+    const int i0 = cell(foot.min().x() - margin), i1 = cell(foot.max().x() + margin);
+    const int j0 = cell(foot.min().y() - margin), j1 = cell(foot.max().y() + margin);
+    if (foot.max().x() + margin < -R || foot.min().x() - margin > R || foot.max().y() + margin < -R ||
+        foot.min().y() - margin > R) {
+      add(plain_first, plain_count, 0, N * N);
+      return;
+    }
+    add(plain_first, plain_count, 0, j0 * N);
+    for (int j = j0; j <= j1; ++j) {
+      add(plain_first, plain_count, j * N, j * N + i0);
+      add(shadowed_first, shadowed_count, j * N + i0, j * N + i1 + 1);
+      add(plain_first, plain_count, j * N + i1 + 1, (j + 1) * N);
+    }
+    add(plain_first, plain_count, (j1 + 1) * N, N * N);
+  }
+
+  // Clears and draws the colour pass into the bound framebuffer: the ground (all of it plain when
+  // `background`), then the items unless `background`.
+  void colour_pass(const Scene& scene, int width, int height, const Light& L, bool background) {
+    const Eigen::Vector4d& bg = scene.background_rgba;
+    gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    const Eigen::Matrix4f viewproj =
+        (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
+    const Eigen::Vector3f to_light = (-L.dir).cast<float>().normalized();
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
+    auto use = [&](const LitProgram& lp) {
+      gl.UseProgram(lp.id);
+      gl.UniformMatrix4fv(lp.u_viewproj, 1, GL_FALSE, viewproj.data());
+      gl.UniformMatrix4fv(lp.u_light_vp, 1, GL_FALSE, L.viewproj.data());
+      gl.Uniform3f(lp.u_to_light, to_light.x(), to_light.y(), to_light.z());
+      gl.Uniform3f(lp.u_eye, float(scene.camera.eye_m.x()), float(scene.camera.eye_m.y()),
+                   float(scene.camera.eye_m.z()));
+      gl.Uniform3f(lp.u_background, float(bg[0]), float(bg[1]), float(bg[2]));
+      gl.Uniform1f(lp.u_grid_spacing, float(scene.grid_spacing_m));
+      gl.Uniform1f(lp.u_fade_radius, float(scene.ground_half_size_m));
+      gl.Uniform1i(lp.u_shadow, 0);
+      gl.Uniform1f(lp.u_lit, 1.0f);
+    };
+    if (scene.ground) {
+      const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
+      const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
+      auto draw_cells = [&](const LitProgram& lp, const std::vector<GLint>& first, const std::vector<GLsizei>& count) {
+        if (first.empty()) return;
+        use(lp);
+        gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, identity.data());
+        gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, identity3.data());
+        gl.Uniform4f(lp.u_color, 0.80f, 0.81f, 0.83f, 1.0f);
+        gl.BindVertexArray(ground_vao);
+        gl.MultiDrawArrays(GL_TRIANGLES, first.data(), count.data(), static_cast<GLsizei>(first.size()));
+      };
+      const LitProgram& plain = settings.shadows ? ground_unshadowed_prog : ground_prog;
+      if (background) {
+        const std::vector<GLint> all_first{0};
+        const std::vector<GLsizei> all_count{kGroundCells * kGroundCells * 6};
+        draw_cells(plain, all_first, all_count);
+      } else {
+        draw_cells(ground_prog, shadowed_first, shadowed_count);
+        draw_cells(plain, plain_first, plain_count);
+      }
+      gl.BindVertexArray(0);
+    }
+    if (background) return;
+    use(items_prog);
+    for (const Draw& d : draws) {
+      gl.UniformMatrix4fv(items_prog.u_model, 1, GL_FALSE, d.model.data());
+      const Eigen::Matrix3f nm = d.model.topLeftCorner<3, 3>().inverse().transpose();
+      gl.UniformMatrix3fv(items_prog.u_normal, 1, GL_FALSE, nm.data());
+      gl.Uniform4f(items_prog.u_color, d.rgba[0], d.rgba[1], d.rgba[2], d.rgba[3]);
+      draw_one(d);
+    }
+    gl.BindVertexArray(0);
+  }
+
+  // Draws the scene without its items and keeps the (resolved) frame in bg_tex.
+  void draw_background(const Scene& scene, int width, int height, const Light& L) {
+    if (bg_w != width || bg_h != height) {
+      if (!bg_fbo) {
+        gl.GenFramebuffers(1, &bg_fbo);
+        gl.GenTextures(1, &bg_tex);
+      }
+      gl.BindTexture(GL_TEXTURE_2D, bg_tex);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, bg_fbo);
+      gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, bg_tex, 0);
+      if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        throw std::runtime_error("GL: background framebuffer incomplete");
+      }
+      bg_w = width;
+      bg_h = height;
+    }
+    target->bind();
+    colour_pass(scene, width, height, L, true);
+    target->resolve();
+    blit(target->resolved_framebuffer(), bg_fbo, {0, 0, width, height});
+  }
+
+  void blit(GLuint from, GLuint to, const PixelRect& r) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, from);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, to);
+    gl.BlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+
   void draw(const Scene& scene, int width, int height, GLuint target_fbo) {
     if (width <= 0 || height <= 0) throw std::invalid_argument("SceneRenderer: image size must be positive");
     if (!target || target->width() != width || target->height() != height) {
@@ -541,30 +775,34 @@ struct SceneRenderer::Impl {
       target = std::make_unique<RenderTarget>(gl, width, height, settings.msaa_samples);
     }
     collect(scene);
-
-    // Light: orthographic along the light direction, fitted to the items and the ground below them.
-    Eigen::AlignedBox3d box = scene_bounds(scene);
-    if (box.isEmpty()) box = Eigen::AlignedBox3d(Eigen::Vector3d(-0.5, -0.5, 0.0), Eigen::Vector3d(0.5, 0.5, 0.5));
-    box.extend(Eigen::Vector3d(box.min().x(), box.min().y(), 0.0));
-    const Eigen::Vector3d center = box.center();
-    const double radius = std::max(0.5 * box.diagonal().norm(), 0.05) * 1.3;
-    const Eigen::Vector3d light_dir = scene.light_direction.normalized();
-    Camera light_cam;
-    light_cam.target_m = center;
-    light_cam.eye_m = center - light_dir * (radius * 3.0);
-    light_cam.up = std::abs(light_dir.z()) > 0.95 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
-    Eigen::Matrix4d light_proj = Eigen::Matrix4d::Identity();
-    const double l_near = radius * 3.0 - radius * 2.0, l_far = radius * 3.0 + radius * 2.5;
-    light_proj(0, 0) = 1.0 / radius;
-    light_proj(1, 1) = 1.0 / radius;
-    light_proj(2, 2) = -2.0 / (l_far - l_near);
-    light_proj(2, 3) = -(l_far + l_near) / (l_far - l_near);
-    const Eigen::Matrix4f light_vp = (light_proj * view_matrix(light_cam)).cast<float>();
+    const Light L = fit_light(scene);
+    ensure_ground_cells(scene.ground_half_size_m);
+    split_ground(L);
 
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
     gl.Disable(GL_CULL_FACE);  // URDF meshes are not reliably closed or consistently wound
     gl.Disable(GL_BLEND);
+    gl.Disable(GL_SCISSOR_TEST);
+
+    const BackgroundKey key = background_key(scene, width, height);
+    const bool reuse = settings.reuse_background && have_last_key && key == last_key;
+    last_key = key;
+    have_last_key = true;
+    const PixelRect whole{0, 0, width, height};
+    PixelRect rect = whole;
+    if (reuse || settings.fxaa) {
+      // The shadow filter reads the 2x2 texels around a lookup: grow the items by 3 texels (ground-plane
+      // stretch of an oblique light included).
+      const double texel_m = settings.shadows ? 2.0 * L.radius_m / settings.shadow_map_size : 0.0;
+      rect = items_rect(scene, L.dir, width, height, 3, 3.0 * texel_m);
+    }
+    if (reuse && !(background_valid && background_key_drawn == key)) {
+      draw_background(scene, width, height, L);
+      background_key_drawn = key;
+      background_valid = true;
+    }
+
     if (settings.shadows) {
       gl.BindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
       gl.Viewport(0, 0, settings.shadow_map_size, settings.shadow_map_size);
@@ -573,120 +811,46 @@ struct SceneRenderer::Impl {
       gl.PolygonOffset(2.0f, 4.0f);
       gl.UseProgram(shadow_program);
       for (const Draw& d : draws) {
-        const Eigen::Matrix4f mvp = light_vp * d.model;
+        const Eigen::Matrix4f mvp = L.viewproj * d.model;
         gl.UniformMatrix4fv(u_mvp, 1, GL_FALSE, mvp.data());
         draw_one(d);
       }
       gl.Disable(GL_POLYGON_OFFSET_FILL);
     }
 
-    target->bind();
-    const Eigen::Vector4d& bg = scene.background_rgba;
-    gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    const Eigen::Matrix4f viewproj =
-        (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
-    const Eigen::Vector3f to_light = (-light_dir).cast<float>().normalized();
-    gl.ActiveTexture(GL_TEXTURE0);
-    gl.BindTexture(GL_TEXTURE_2D, shadow_tex);
-    auto use = [&](const LitProgram& lp) {
-      gl.UseProgram(lp.id);
-      gl.UniformMatrix4fv(lp.u_viewproj, 1, GL_FALSE, viewproj.data());
-      gl.UniformMatrix4fv(lp.u_light_vp, 1, GL_FALSE, light_vp.data());
-      gl.Uniform3f(lp.u_to_light, to_light.x(), to_light.y(), to_light.z());
-      gl.Uniform3f(lp.u_eye, float(scene.camera.eye_m.x()), float(scene.camera.eye_m.y()),
-                   float(scene.camera.eye_m.z()));
-      gl.Uniform3f(lp.u_background, float(bg[0]), float(bg[1]), float(bg[2]));
-      gl.Uniform1f(lp.u_grid_spacing, float(scene.grid_spacing_m));
-      gl.Uniform1f(lp.u_fade_radius, float(scene.ground_half_size_m));
-      gl.Uniform1i(lp.u_shadow, 0);
-    };
-    auto draw_lit = [&](const LitProgram& lp, const Draw& d) {
-      gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, d.model.data());
-      const Eigen::Matrix3f nm = d.model.topLeftCorner<3, 3>().inverse().transpose();
-      gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, nm.data());
-      gl.Uniform4f(lp.u_color, d.rgba[0], d.rgba[1], d.rgba[2], d.rgba[3]);
-      draw_one(d);
-    };
-    if (scene.ground) {
-      // The square ground in up to 3 x 3 cells: the middle one holds the shadow map's footprint on z = 0
-      // and is drawn with shadows, the others without (no lookup: the shadow program gives them lit = 1).
-      const float R = float(scene.ground_half_size_m);
-      float xs[4] = {-R, -R, R, R}, ys[4] = {-R, -R, R, R};
-      bool split = false;
-      if (settings.shadows) {
-        const Eigen::Isometry3d world_from_light(view_matrix(light_cam).inverse());
-        const Eigen::Vector3d axis = world_from_light.linear().col(2);
-        if (std::abs(axis.z()) > 1e-3) {
-          Eigen::AlignedBox2d foot;
-          for (double a : {-radius, radius}) {
-            for (double b : {-radius, radius}) {
-              const Eigen::Vector3d p0 = world_from_light * Eigen::Vector3d(a, b, 0.0);
-              foot.extend((p0 - axis * (p0.z() / axis.z())).head<2>());
-            }
-          }
-          const double margin = 0.02 * radius + 1e-3;  // the footprint's texels reach its very edge
-          xs[1] = float(std::clamp(foot.min().x() - margin, -double(R), double(R)));
-          xs[2] = float(std::clamp(foot.max().x() + margin, -double(R), double(R)));
-          ys[1] = float(std::clamp(foot.min().y() - margin, -double(R), double(R)));
-          ys[2] = float(std::clamp(foot.max().y() + margin, -double(R), double(R)));
-          split = true;
-        }
-      }
-      ground_cells.clear();
-      int middle_first = 0, middle_count = 0;
-      const Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
-      for (int j = 0; j < 3; ++j) {
-        for (int i = 0; i < 3; ++i) {
-          if (xs[i + 1] <= xs[i] || ys[j + 1] <= ys[j]) continue;
-          if (i == 1 && j == 1) middle_first = static_cast<int>(ground_cells.size());
-          const Eigen::Vector3f q[4] = {{xs[i], ys[j], 0}, {xs[i + 1], ys[j], 0}, {xs[i + 1], ys[j + 1], 0},
-                                        {xs[i], ys[j + 1], 0}};
-          for (int k : {0, 1, 2, 0, 2, 3}) push(ground_cells, q[k], up);
-          if (i == 1 && j == 1) middle_count = 6;
-        }
-      }
-      gl.BindVertexArray(ground_vao);
-      gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
-      gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(ground_cells.size() * sizeof(Vertex)),
-                       ground_cells.data());
-      const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
-      const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
-      auto draw_cells = [&](const LitProgram& lp, int first, int count) {
-        if (count <= 0) return;
-        use(lp);
-        gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, identity.data());
-        gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, identity3.data());
-        gl.Uniform4f(lp.u_color, 0.80f, 0.81f, 0.83f, 1.0f);
-        gl.BindVertexArray(ground_vao);
-        gl.DrawArrays(GL_TRIANGLES, first, count);
-      };
-      const int n = static_cast<int>(ground_cells.size());
-      if (split) {
-        draw_cells(ground_prog, middle_first, middle_count);
-        draw_cells(ground_unshadowed_prog, 0, middle_first);
-        draw_cells(ground_unshadowed_prog, middle_first + middle_count, n - middle_first - middle_count);
-      } else {
-        draw_cells(ground_prog, 0, n);
-      }
-      gl.BindVertexArray(0);
+    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    if (reuse) {
+      // The background where the colour pass will not draw; with FXAA only the 1 px ring around the
+      // rectangle that the filter reads (the post pass copies the rest from the background itself).
+      const PixelRect ring = settings.fxaa && !empty ? PixelRect{std::max(0, rect.x0 - 1), std::max(0, rect.y0 - 1),
+                                                                 std::min(width, rect.x1 + 1), std::min(height, rect.y1 + 1)}
+                                                     : whole;
+      if (!(settings.fxaa && empty)) blit(bg_fbo, target->framebuffer(), ring);
     }
-    use(items_prog);
-    for (const Draw& d : draws) draw_lit(items_prog, d);
-    gl.BindVertexArray(0);
+    target->bind();
+    if (!(reuse && empty)) {
+      if (reuse) {
+        gl.Enable(GL_SCISSOR_TEST);
+        gl.Scissor(rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
+      }
+      colour_pass(scene, width, height, L, false);
+      gl.Disable(GL_SCISSOR_TEST);
+    }
     if (settings.fxaa) {
-      fxaa_pass(width, height, target_fbo, items_rect(scene, light_dir, width, height, 3));
+      fxaa_pass(width, height, target_fbo, rect, reuse ? bg_fbo : 0);
     } else if (target_fbo != kNoResolve) {
       target->resolve_to(target_fbo);
     }
   }
 
   // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) into post_fbo for read-back.
-  // The image is copied as it is, then FXAA runs only over the pixels of the items and their shadows
-  // (`rect`): elsewhere there is only the ground, whose grid the lit shader already anti-aliases, and
-  // the background. On llvmpipe this makes the pass several times cheaper than over the whole frame.
-  void fxaa_pass(int width, int height, GLuint target_fbo, const PixelRect& rect) {
-    target->resolve();
+  // The image is copied as it is (from `background_fbo` when given: the background outside `rect`),
+  // then FXAA runs only over the pixels of the items and their shadows (`rect`): elsewhere there is only
+  // the ground, whose grid the lit shader already anti-aliases, and the background. On llvmpipe this
+  // makes the pass several times cheaper than over the whole frame.
+  void fxaa_pass(int width, int height, GLuint target_fbo, const PixelRect& rect, GLuint background_fbo) {
+    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    if (!(background_fbo && empty)) target->resolve();
     const bool readback = target_fbo == kNoResolve;
     GLuint out_fbo = target_fbo;
     if (readback) {
@@ -709,11 +873,9 @@ struct SceneRenderer::Impl {
     }
     // The unfiltered frame (a 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so
     // read-back flips in ReadPixels instead), then FXAA over `rect` on top.
-    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, target->resolved_framebuffer());
-    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, out_fbo);
-    gl.BlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    blit(background_fbo ? background_fbo : target->resolved_framebuffer(), out_fbo, {0, 0, width, height});
     gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
-    if (rect.x1 > rect.x0 && rect.y1 > rect.y0) {
+    if (!empty) {
       gl.Viewport(0, 0, width, height);
       gl.Enable(GL_SCISSOR_TEST);
       gl.Scissor(rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);

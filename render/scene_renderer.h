@@ -6,9 +6,13 @@
 //   2. colour pass into a framebuffer with msaa_samples (1: the readable colour texture itself):
 //      Blinn-Phong with a hemispherical ambient term; shadows looked up with 2x2 hardware PCF
 //      (sampler2DShadow, linear filtering), lit faces only; the ground z = 0 with an anti-aliased grid
-//      (fwidth) that fades with distance, drawn in cells so that only the cell under the shadow map's
-//      footprint pays for the shadow lookup. Items and ground, shadows on and off, are separately
-//      compiled shader variants: llvmpipe executes both sides of every branch, uniform ones included;
+//      (fwidth) that fades with distance, drawn in a fixed grid of cells so that only the cells under the
+//      shadow map's footprint pay for the shadow lookup. Items and ground, shadows on and off, are
+//      separately compiled shader variants: llvmpipe executes both sides of every branch, uniform ones
+//      included. With reuse_background, a frame whose camera, size, ground and light equal the previous
+//      frame's (a fixed camera in a video, a GUI view at rest) starts from the kept frame of the scene
+//      without items and runs this pass only in the rectangle that holds the items and their shadows
+//      (exact: outside it the ground is unshadowed, and drawn by the same triangles either way);
 //   3. resolve (blit) into the caller's framebuffer (0 = window) or into a readable one (render());
 //   4. with fxaa: the resolved colour is copied to the caller's (or the readable) framebuffer and a
 //      post-process pass (FXAA after Lottes' FXAA 2, on the 3x3 neighbourhood) redraws the rectangle
@@ -33,6 +37,8 @@ struct RenderSettings {
   bool fxaa = true;               // post-process anti-aliasing of the (resolved) frame
   bool shadows = true;
   int shadow_map_size = 1024;     // texels per side
+  bool reuse_background = true;   // a frame with the previous frame's camera, size, ground and light
+                                  // redraws only the items' rectangle over the kept background
   void validate() const;          // throws std::invalid_argument
   // "4x MSAA, shadows on" / "FXAA, shadows off" / "no AA, shadows on": for logs and benchmark labels.
   std::string describe() const;

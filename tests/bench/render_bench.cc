@@ -89,7 +89,10 @@ BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1})->Args({1280, 720, -1, -1}
     ->Args({640, 480, 2, 1})->Args({640, 480, 1, 1})->Args({640, 480, 0, 1})->Args({640, 480, 0, 0})
     ->Args({640, 480, 4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = 1 s of 30 fps video.
+// The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = one video of kVideoSeconds at
+// 30 fps, opened, filled and finished (a 1 s video also pays x264's start-up and the flush of its
+// 10-frame lookahead, amortised over a real experiment's tens of seconds).
+constexpr int kVideoSeconds = 5;
 void BM_RenderRodVideo(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   exp::RodSpec spec;
@@ -103,7 +106,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
     c.tip_mass_kg = i % 2 ? 4.56 : 0.66;
     spec.cases.push_back(c);
     models.push_back(exp::load_rod_model(spec, c.tip_mass_kg));
-    for (int k = 0; k < 2000; ++k) {
+    for (int k = 0; k < kVideoSeconds * 1000 + 100; ++k) {
       traces[i].t_s.push_back(k * 1e-3);
       traces[i].q_rad.push_back(0.08 * std::sin(2 * M_PI * 1.5 * k * 1e-3 + i));
       traces[i].tau_chirp_Nm.push_back(0.3 * std::sin(2 * M_PI * 1.5 * k * 1e-3));
@@ -134,7 +137,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
   for (auto _ : state) {
     std::unique_ptr<render::VideoWriter> writer;
     if (encode) writer = std::make_unique<render::VideoWriter>(path, media.video);
-    for (int n = 0; n < 30; ++n) {
+    for (int n = 0; n < 30 * kVideoSeconds; ++n) {
       builder.build(tp, n / 30.0, scene);
       renderer.render(scene, w, h, frame);
       render::draw_text(frame, font, "t = 0.00 s", 20, 40, h / 30, {0, 0, 0, 1});
@@ -150,9 +153,9 @@ void BM_RenderRodVideo(benchmark::State& state) {
   }
   std::filesystem::remove(path);
   state.counters["wall_s_per_video_s"] =
-      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["cpu_s_per_video_s"] = (process_cpu_s() - cpu0) / double(state.iterations());
-  state.SetLabel("4 rigs, " + rs.describe() + ", " + (encode ? codec : std::string("render only, no encode")));
+      benchmark::Counter(double(state.iterations() * kVideoSeconds), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["cpu_s_per_video_s"] = (process_cpu_s() - cpu0) / double(state.iterations() * kVideoSeconds);
+  state.SetLabel(std::to_string(kVideoSeconds) + " s videos, 4 rigs, " + rs.describe() + ", " + (encode ? codec : std::string("render only, no encode")));
 }
 // Args: width, height, anti-aliasing and shadows as BM_RenderRodScene, encode (0: render only, 1: encode
 // on the rendering thread, 2: VideoSettings default, an encoder thread). PHDLAB_BENCH_PRESET=ultrafast

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include "physics/errors.h"
 #include "render/gl_context.h"
@@ -235,6 +236,53 @@ TEST_F(SceneRenderTest, DrawIntoCallersFramebufferMatchesRender) {
     window.read(got);
     EXPECT_TRUE(got.rgba == expected.rgba) << sr->settings().describe() << ": PSNR "
                                            << compare_images(got, expected).psnr_db;
+  }
+}
+
+// Background reuse is exact: a sequence of frames under a fixed camera (the rod swinging, so the items'
+// rectangle moves and the previous frame's items must vanish; then the camera moves, then the light; a
+// frame with nothing in it) gives the very pixels of renders that redraw everything, for each
+// anti-aliasing and shadow setting, through render() and through draw() into a caller's framebuffer.
+TEST_F(SceneRenderTest, ReusedBackgroundGivesTheSamePixelsAsAFullRedraw) {
+  std::vector<Scene> frames;
+  for (double q : {0.3, -0.4, 0.9, 0.9, 0.2}) frames.push_back(make_rod_scene(q).scene);
+  frames.push_back(frames.back());
+  frames.back().camera.eye_m.x() += 0.05;  // camera moved: redraws everything, then reuses again
+  frames.push_back(make_rod_scene(-0.1).scene);
+  frames.back().camera = frames[frames.size() - 2].camera;
+  frames.push_back(frames.back());
+  frames.back().light_direction = {0.3, 0.2, -1.0};
+  frames.push_back(frames.back());
+  frames.back().light_direction = {0.3, 0.2, -1.0};
+  Scene nothing = frames.back();
+  nothing.items.clear();
+  nothing.markers.clear();
+  nothing.arrows.clear();
+  frames.push_back(nothing);
+  frames.push_back(frames[frames.size() - 2]);
+  std::vector<RenderSettings> variants(4);
+  variants[1].shadows = false;
+  variants[2].msaa_samples = 4;
+  variants[2].fxaa = false;
+  variants[3].fxaa = false;
+  const GlApi& gl = ctx_->gl();
+  for (RenderSettings reuse : variants) {
+    RenderSettings full = reuse;
+    full.reuse_background = false;
+    ASSERT_TRUE(reuse.reuse_background);
+    SceneRenderer a(*ctx_, reuse), b(*ctx_, full), c(*ctx_, reuse);
+    RenderTarget window(gl, 320, 240, 1);
+    for (size_t f = 0; f < frames.size(); ++f) {
+      const Image expected = b.render(frames[f], 320, 240);
+      const Image got = a.render(frames[f], 320, 240);
+      const ImageDiff d = compare_images(got, expected);
+      EXPECT_TRUE(got.rgba == expected.rgba) << reuse.describe() << ", frame " << f << ": max diff " << d.max_diff
+                                             << ", bad " << d.bad_fraction;
+      c.draw(frames[f], 320, 240, window.resolved_framebuffer());
+      Image drawn;
+      window.read(drawn);
+      EXPECT_TRUE(drawn.rgba == expected.rgba) << reuse.describe() << ", draw(), frame " << f;
+    }
   }
 }
 
