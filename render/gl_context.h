@@ -36,7 +36,7 @@ using PhdGlTexSubImage2D = void(APIENTRYP)(GLenum, GLint, GLint, GLint, GLsizei,
   X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays) X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                \
   X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray) X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)       \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) X(PhdGlDrawArrays, DrawArrays)                        \
-  X(PhdGlDrawElements, DrawElements) X(PFNGLMULTIDRAWARRAYSPROC, MultiDrawArrays)                               \
+  X(PhdGlDrawElements, DrawElements)                                                                         \
   X(PFNGLCREATESHADERPROC, CreateShader) X(PFNGLSHADERSOURCEPROC, ShaderSource)                                  \
   X(PFNGLCOMPILESHADERPROC, CompileShader) X(PFNGLGETSHADERIVPROC, GetShaderiv)                                  \
   X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog) X(PFNGLDELETESHADERPROC, DeleteShader)                          \

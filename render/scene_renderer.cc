@@ -321,14 +321,12 @@ struct SceneRenderer::Impl {
   // ground_unshadowed_prog: the ground outside the shadow map's footprint (only with shadows), where the
   // shadowed program would find no shadow anyway: same pixels without the shadow lookup.
   LitProgram items_prog, ground_prog, ground_unshadowed_prog;
-  // The ground square in a fixed kGroundCells^2 grid of cells (row-major, 6 vertices each), rebuilt only
-  // when its size changes. Which cells take the shadow lookup changes per frame, the triangles never: a
-  // ground pixel's interpolated position, hence its colour, does not depend on the split.
-  static constexpr int kGroundCells = 16;
+  // The ground square as one quad (two triangles), rebuilt only when its size changes. Every pass draws
+  // these same triangles, restricted by scissor rectangles, so a ground pixel's interpolated position,
+  // hence its colour, never depends on how the frame was split (llvmpipe pays per draw and per triangle,
+  // so this is also the cheapest split).
   GLuint ground_vao = 0, ground_vbo = 0;
-  double ground_half_size_m = -1.0;        // of the cells in ground_vbo
-  std::vector<GLint> shadowed_first, plain_first;     // MultiDrawArrays ranges, reused per frame
-  std::vector<GLsizei> shadowed_count, plain_count;
+  double ground_half_size_m = -1.0;        // of the quad in ground_vbo
 
   // Background reuse (settings.reuse_background): the frame of the scene without its items (ground and
   // clear colour), kept while the camera, size, ground and light stay as they were. A frame whose key
@@ -431,8 +429,7 @@ struct SceneRenderer::Impl {
     gl.BindVertexArray(ground_vao);
     gl.GenBuffers(1, &ground_vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(kGroundCells * kGroundCells * 6 * sizeof(Vertex)),
-                  nullptr, GL_STATIC_DRAW);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(6 * sizeof(Vertex)), nullptr, GL_STATIC_DRAW);
     gl.EnableVertexAttribArray(0);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(0));
     gl.EnableVertexAttribArray(1);
@@ -609,79 +606,33 @@ struct SceneRenderer::Impl {
     return L;
   }
 
-  // Rebuilds the ground's cells when its size changed.
-  void ensure_ground_cells(double half_size_m) {
+  // Rebuilds the ground quad when its size changed.
+  void ensure_ground(double half_size_m) {
     if (half_size_m == ground_half_size_m) return;
-    std::vector<Vertex> cells;
-    cells.reserve(kGroundCells * kGroundCells * 6);
-    auto edge = [&](int i) { return float(-half_size_m + 2.0 * half_size_m * i / kGroundCells); };
-    const Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
-    for (int j = 0; j < kGroundCells; ++j) {
-      for (int i = 0; i < kGroundCells; ++i) {
-        const Eigen::Vector3f q[4] = {{edge(i), edge(j), 0}, {edge(i + 1), edge(j), 0}, {edge(i + 1), edge(j + 1), 0},
-                                      {edge(i), edge(j + 1), 0}};
-        for (int k : {0, 1, 2, 0, 2, 3}) push(cells, q[k], up);
-      }
-    }
+    std::vector<Vertex> quad;
+    const float R = float(half_size_m);
+    const Eigen::Vector3f q[4] = {{-R, -R, 0}, {R, -R, 0}, {R, R, 0}, {-R, R, 0}};
+    for (int k : {0, 1, 2, 0, 2, 3}) push(quad, q[k], Eigen::Vector3f::UnitZ());
     gl.BindBuffer(GL_ARRAY_BUFFER, ground_vbo);
-    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(cells.size() * sizeof(Vertex)), cells.data());
+    gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(quad.size() * sizeof(Vertex)), quad.data());
     ground_half_size_m = half_size_m;
   }
 
-  // Splits the ground's cells into those under the shadow map's footprint on z = 0 (shadowed_*) and the
-  // rest (plain_*), as MultiDrawArrays ranges. Without shadows every cell is plain; with a light too
-  // flat to project, every cell is shadowed.
-  void split_ground(const Light& L) {
-    shadowed_first.clear();
-    shadowed_count.clear();
-    plain_first.clear();
-    plain_count.clear();
-    constexpr int N = kGroundCells;
-    auto add = [](std::vector<GLint>& f, std::vector<GLsizei>& c, int cell0, int cell1) {  // cells [cell0, cell1)
-      if (cell1 > cell0) {
-        f.push_back(cell0 * 6);
-        c.push_back((cell1 - cell0) * 6);
-      }
-    };
-    if (!settings.shadows) {
-      add(plain_first, plain_count, 0, N * N);
-      return;
-    }
-    const Eigen::Isometry3d world_from_light(view_matrix(L.cam).inverse());
-    const Eigen::Vector3d axis = world_from_light.linear().col(2);
-    if (std::abs(axis.z()) <= 1e-3) {
-      add(shadowed_first, shadowed_count, 0, N * N);
-      return;
-    }
-    Eigen::AlignedBox2d foot;
-    for (double a : {-L.radius_m, L.radius_m}) {
-      for (double b : {-L.radius_m, L.radius_m}) {
-        const Eigen::Vector3d p0 = world_from_light * Eigen::Vector3d(a, b, 0.0);
-        foot.extend((p0 - axis * (p0.z() / axis.z())).head<2>());
-      }
-    }
-    const double R = ground_half_size_m, margin = 0.02 * L.radius_m + 1e-3;  // texels reach the very edge
-    auto cell = [&](double x) { return std::clamp(static_cast<int>(std::floor((x + R) / (2.0 * R) * N)), 0, N - 1); };
-    const int i0 = cell(foot.min().x() - margin), i1 = cell(foot.max().x() + margin);
-    const int j0 = cell(foot.min().y() - margin), j1 = cell(foot.max().y() + margin);
-    if (foot.max().x() + margin < -R || foot.min().x() - margin > R || foot.max().y() + margin < -R ||
-        foot.min().y() - margin > R) {
-      add(plain_first, plain_count, 0, N * N);
-      return;
-    }
-    add(plain_first, plain_count, 0, j0 * N);
-    for (int j = j0; j <= j1; ++j) {
-      add(plain_first, plain_count, j * N, j * N + i0);
-      add(shadowed_first, shadowed_count, j * N + i0, j * N + i1 + 1);
-      add(plain_first, plain_count, j * N + i1 + 1, (j + 1) * N);
-    }
-    add(plain_first, plain_count, (j1 + 1) * N, N * N);
+  void scissor(const PixelRect& r) {
+    gl.Enable(GL_SCISSOR_TEST);
+    gl.Scissor(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
   }
 
-  // Clears and draws the colour pass into the bound framebuffer: the ground (all of it plain when
-  // `background`), then the items unless `background`.
-  void colour_pass(const Scene& scene, int width, int height, const Light& L, bool background) {
+  // Clears and draws the colour pass into the bound framebuffer.
+  //   background: the ground alone, unshadowed (nothing casts a shadow);
+  //   only_rect: everything restricted to `rect` (over a background kept outside it);
+  //   else the whole frame. The ground takes the shadow lookup only inside `rect` (which holds every
+  //   shadow) and is drawn unshadowed around it, in up to four bands.
+  void colour_pass(const Scene& scene, int width, int height, const Light& L, bool background, const PixelRect& rect,
+                   bool only_rect) {
     const Eigen::Vector4d& bg = scene.background_rgba;
+    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    if (only_rect) scissor(rect);
     gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     const Eigen::Matrix4f viewproj =
@@ -705,23 +656,35 @@ struct SceneRenderer::Impl {
     if (scene.ground) {
       const Eigen::Matrix4f identity = Eigen::Matrix4f::Identity();
       const Eigen::Matrix3f identity3 = Eigen::Matrix3f::Identity();
-      auto draw_cells = [&](const LitProgram& lp, const std::vector<GLint>& first, const std::vector<GLsizei>& count) {
-        if (first.empty()) return;
+      auto draw_ground = [&](const LitProgram& lp) {
         use(lp);
         gl.UniformMatrix4fv(lp.u_model, 1, GL_FALSE, identity.data());
         gl.UniformMatrix3fv(lp.u_normal, 1, GL_FALSE, identity3.data());
         gl.Uniform4f(lp.u_color, 0.80f, 0.81f, 0.83f, 1.0f);
         gl.BindVertexArray(ground_vao);
-        gl.MultiDrawArrays(GL_TRIANGLES, first.data(), count.data(), static_cast<GLsizei>(first.size()));
+        gl.DrawArrays(GL_TRIANGLES, 0, 6);
       };
-      const LitProgram& plain = settings.shadows ? ground_unshadowed_prog : ground_prog;
-      if (background) {
-        const std::vector<GLint> all_first{0};
-        const std::vector<GLsizei> all_count{kGroundCells * kGroundCells * 6};
-        draw_cells(plain, all_first, all_count);
+      if (!settings.shadows) {
+        draw_ground(ground_prog);
+      } else if (background) {
+        draw_ground(ground_unshadowed_prog);
       } else {
-        draw_cells(ground_prog, shadowed_first, shadowed_count);
-        draw_cells(plain, plain_first, plain_count);
+        if (!empty) {
+          scissor(rect);
+          draw_ground(ground_prog);
+        }
+        if (!only_rect) {
+          const PixelRect bands[4] = {{0, 0, width, empty ? height : rect.y0},
+                                      {0, empty ? height : rect.y1, width, height},
+                                      {0, rect.y0, empty ? 0 : rect.x0, rect.y1},
+                                      {empty ? width : rect.x1, rect.y0, width, rect.y1}};
+          for (const PixelRect& b : bands) {
+            if (b.x1 <= b.x0 || b.y1 <= b.y0) continue;
+            scissor(b);
+            draw_ground(ground_unshadowed_prog);
+          }
+          gl.Disable(GL_SCISSOR_TEST);
+        }
       }
       gl.BindVertexArray(0);
     }
@@ -735,6 +698,7 @@ struct SceneRenderer::Impl {
       draw_one(d);
     }
     gl.BindVertexArray(0);
+    gl.Disable(GL_SCISSOR_TEST);
   }
 
   // Draws the scene without its items and keeps the (resolved) frame in bg_tex.
@@ -757,7 +721,7 @@ struct SceneRenderer::Impl {
       bg_h = height;
     }
     target->bind();
-    colour_pass(scene, width, height, L, true);
+    colour_pass(scene, width, height, L, true, {}, false);
     target->resolve();
     blit(target->resolved_framebuffer(), bg_fbo, {0, 0, width, height});
   }
@@ -776,8 +740,7 @@ struct SceneRenderer::Impl {
     }
     collect(scene);
     const Light L = fit_light(scene);
-    ensure_ground_cells(scene.ground_half_size_m);
-    split_ground(L);
+    ensure_ground(scene.ground_half_size_m);
 
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
@@ -791,7 +754,7 @@ struct SceneRenderer::Impl {
     have_last_key = true;
     const PixelRect whole{0, 0, width, height};
     PixelRect rect = whole;
-    if (reuse || settings.fxaa) {
+    if (reuse || settings.fxaa || settings.shadows) {
       // The shadow filter reads the 2x2 texels around a lookup: grow the items by 3 texels (ground-plane
       // stretch of an oblique light included).
       const double texel_m = settings.shadows ? 2.0 * L.radius_m / settings.shadow_map_size : 0.0;
@@ -828,14 +791,7 @@ struct SceneRenderer::Impl {
       if (!(settings.fxaa && empty)) blit(bg_fbo, target->framebuffer(), ring);
     }
     target->bind();
-    if (!(reuse && empty)) {
-      if (reuse) {
-        gl.Enable(GL_SCISSOR_TEST);
-        gl.Scissor(rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
-      }
-      colour_pass(scene, width, height, L, false);
-      gl.Disable(GL_SCISSOR_TEST);
-    }
+    if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse);
     if (settings.fxaa) {
       fxaa_pass(width, height, target_fbo, rect, reuse ? bg_fbo : 0);
     } else if (target_fbo != kNoResolve) {
@@ -877,8 +833,7 @@ struct SceneRenderer::Impl {
     gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
     if (!empty) {
       gl.Viewport(0, 0, width, height);
-      gl.Enable(GL_SCISSOR_TEST);
-      gl.Scissor(rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0);
+      scissor(rect);
       gl.Disable(GL_DEPTH_TEST);
       gl.UseProgram(fxaa_program);
       gl.ActiveTexture(GL_TEXTURE0);

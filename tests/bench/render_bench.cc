@@ -70,7 +70,8 @@ render::RenderSettings settings_for(std::int64_t aa, std::int64_t shadows) {
 void BM_RenderRodScene(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   auto ctx = render::create_osmesa_context();
-  const render::RenderSettings rs = settings_for(state.range(2), state.range(3));
+  render::RenderSettings rs = settings_for(state.range(2), state.range(3));
+  rs.reuse_background = state.range(4) != 0;
   render::SceneRenderer renderer(*ctx, rs);
   const render::Scene scene = single_rod_scene();
   render::Image img;
@@ -82,12 +83,16 @@ void BM_RenderRodScene(benchmark::State& state) {
   }
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["cpu_ms_per_frame"] = 1e3 * (process_cpu_s() - cpu0) / double(state.iterations());
-  state.SetLabel(rs.describe() + ", readback; " + ctx->description());
+  state.SetLabel(rs.describe() + (rs.reuse_background ? ", background kept" : ", full redraw") + ", readback; " +
+                 ctx->description());
 }
-// Args: width, height, anti-aliasing (-1 default, 0 none, 1 FXAA, n >= 2 MSAA), shadows (-1 default, 0, 1).
-BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1})->Args({1280, 720, -1, -1})->Args({640, 480, 4, 1})
-    ->Args({640, 480, 2, 1})->Args({640, 480, 1, 1})->Args({640, 480, 0, 1})->Args({640, 480, 0, 0})
-    ->Args({640, 480, 4, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: width, height, anti-aliasing (-1 default, 0 none, 1 FXAA, n >= 2 MSAA), shadows (-1 default, 0, 1),
+// background reuse (0: every frame drawn whole, as for a single snapshot or a moving camera; 1: the
+// RenderSettings default, which redraws only the items' rectangle here since the camera stays put).
+BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1, 0})->Args({1280, 720, -1, -1, 0})
+    ->Args({640, 480, -1, -1, 1})->Args({1280, 720, -1, -1, 1})->Args({640, 480, 4, 1, 0})
+    ->Args({640, 480, 2, 1, 0})->Args({640, 480, 0, 1, 0})->Args({640, 480, 0, 0, 0})->Args({1280, 720, 0, 0, 0})
+    ->Args({640, 480, 4, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = one video of kVideoSeconds at
 // 30 fps, opened, filled and finished (a 1 s video also pays x264's start-up and the flush of its
