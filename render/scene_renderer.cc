@@ -20,12 +20,12 @@ uniform mat4 u_viewproj;
 uniform mat4 u_light_vp;
 out vec3 v_world;
 out vec3 v_normal;
-out vec4 v_light;
+out vec3 v_light;  // shadow-map coordinates in [0, 1]^3 (u_light_vp is orthographic and biased: w = 1)
 void main() {
   vec4 w = u_model * vec4(a_pos, 1.0);
   v_world = w.xyz;
   v_normal = u_normal * a_normal;
-  v_light = u_light_vp * w;
+  v_light = (u_light_vp * w).xyz;
   gl_Position = u_viewproj * w;
 }
 )";
@@ -39,13 +39,13 @@ void main() {
 const char* kFragmentBody = R"(
 in vec3 v_world;
 in vec3 v_normal;
-in vec4 v_light;
+in vec3 v_light;
 uniform vec4 u_color;
 uniform vec3 u_to_light;
 uniform vec3 u_eye;
 uniform sampler2DShadow u_shadow;
-uniform float u_grid_spacing;
-uniform float u_fade_radius;
+uniform float u_inv_grid_spacing;  // 1/m
+uniform float u_inv_fade_radius2;  // 1/m^2
 uniform vec3 u_background;
 uniform float u_lit;
 out vec4 frag;
@@ -53,10 +53,12 @@ void main() {
   vec3 base = u_color.rgb;
 #if GROUND
   vec3 n = vec3(0.0, 0.0, 1.0);
-  vec2 c = v_world.xy / u_grid_spacing;
-  vec2 w = fwidth(c);
-  vec2 g = abs(fract(c - 0.5) - 0.5) / max(w, vec2(1e-6));
-  float line = 1.0 - min(min(g.x, g.y), 1.0);
+  vec2 c = v_world.xy * u_inv_grid_spacing;
+  vec2 w = max(fwidth(c), vec2(1e-6));
+  vec2 d = abs(fract(c - 0.5) - 0.5);  // distance to the nearest line, in cells
+  // min(d.x / w.x, d.y / w.y) with one division (divisions dominate this shader on llvmpipe)
+  bool x_nearer = d.x * w.y < d.y * w.x;
+  float line = 1.0 - min((x_nearer ? d.x : d.y) / (x_nearer ? w.x : w.y), 1.0);
   base = mix(base, vec3(0.45, 0.47, 0.50), 0.55 * line);
   float specular_weight = 0.05;
 #else
@@ -71,7 +73,7 @@ void main() {
   lit = u_lit;
 #elif SHADOWS
   if (diffuse > 0.0) {
-    vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
+    vec3 p = v_light;
     if (p.x > 0.0 && p.x < 1.0 && p.y > 0.0 && p.y < 1.0 && p.z < 1.0) {
       lit = texture(u_shadow, p);  // linear filtering: 2x2 percentage-closer filtering in hardware
     }
@@ -84,7 +86,7 @@ void main() {
   vec3 color = ambient + base * 0.70 * diffuse * lit + vec3(spec * lit);
 #if GROUND
   // fade^2 with fade = clamp(|xy| / radius, 0, 1), without the square root
-  float fade2 = min(dot(v_world.xy, v_world.xy) / (u_fade_radius * u_fade_radius), 1.0);
+  float fade2 = min(dot(v_world.xy, v_world.xy) * u_inv_fade_radius2, 1.0);
   color = mix(color, u_background, fade2);
 #endif
   frag = vec4(color, u_color.a);
@@ -225,6 +227,7 @@ void make_cone(std::vector<Vertex>& v, int segments) {
 struct Range {
   GLint first = 0;
   GLsizei count = 0;
+  Eigen::AlignedBox3f bounds;  // of the vertices, model frame
 };
 
 struct GpuMeshPart {
@@ -232,6 +235,7 @@ struct GpuMeshPart {
   GLsizei count = 0;
   Eigen::Vector4f rgba;
   bool has_color = false;
+  Eigen::AlignedBox3f bounds;  // of the whole mesh, model frame
 };
 
 struct GpuMesh {
@@ -315,8 +319,8 @@ struct SceneRenderer::Impl {
   // The lit colour pass: one program for items, one for the ground (same vertex shader and uniforms).
   struct LitProgram {
     GLuint id = 0;
-    GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_grid_spacing,
-        u_fade_radius, u_background, u_lit;
+    GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_inv_grid_spacing,
+        u_inv_fade_radius2, u_background, u_lit;
   };
   // ground_unshadowed_prog: the ground outside the shadow map's footprint (only with shadows), where the
   // shadowed program would find no shadow anyway: same pixels without the shadow lookup.
@@ -375,6 +379,7 @@ struct SceneRenderer::Impl {
     const GpuMeshPart* part = nullptr;  // or mesh part
   };
   std::vector<Draw> draws;  // reused every frame
+  std::vector<PixelRect> aa_rects;  // FXAA's rectangles, reused every frame
 
   Impl(GlContext& c, RenderSettings s) : ctx(c), gl(c.gl()), settings(s) {
     pack_invert = has_gl_extension(gl, "GL_MESA_pack_invert");
@@ -392,8 +397,8 @@ struct SceneRenderer::Impl {
       lp.u_to_light = loc(lp.id, "u_to_light");
       lp.u_eye = loc(lp.id, "u_eye");
       lp.u_shadow = loc(lp.id, "u_shadow");
-      lp.u_grid_spacing = loc(lp.id, "u_grid_spacing");
-      lp.u_fade_radius = loc(lp.id, "u_fade_radius");
+      lp.u_inv_grid_spacing = loc(lp.id, "u_inv_grid_spacing");
+      lp.u_inv_fade_radius2 = loc(lp.id, "u_inv_fade_radius2");
       lp.u_background = loc(lp.id, "u_background");
       lp.u_lit = loc(lp.id, "u_lit");
     }
@@ -410,6 +415,7 @@ struct SceneRenderer::Impl {
       r.first = static_cast<GLint>(v.size());
       make();
       r.count = static_cast<GLsizei>(v.size()) - r.first;
+      for (GLsizei i = r.first; i < r.first + r.count; ++i) r.bounds.extend(Eigen::Vector3f(v[i].p[0], v[i].p[1], v[i].p[2]));
     };
     add(cube, [&] { make_cube(v); });
     add(cylinder, [&] { make_cylinder(v, 40); });
@@ -501,6 +507,7 @@ struct SceneRenderer::Impl {
       p.count = static_cast<GLsizei>(part.indices.size());
       p.rgba = part.diffuse_rgba;
       p.has_color = part.has_material_color;
+      p.bounds = mesh->bounds;
       gl.GenVertexArrays(1, &p.vao);
       gl.BindVertexArray(p.vao);
       gl.GenBuffers(1, &p.vbo);
@@ -568,6 +575,56 @@ struct SceneRenderer::Impl {
     }
   }
 
+  // The screen rectangles FXAA runs over: each draw's projected bounds padded by 2 px, overlapping ones
+  // merged (the shadows need none: their edges are already filtered). Whole image for a draw that reaches
+  // behind the camera.
+  void fxaa_rects(const Scene& scene, int width, int height, std::vector<PixelRect>& out) const {
+    out.clear();
+    const Eigen::Matrix4f vp =
+        (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
+    for (const Draw& d : draws) {
+      const Eigen::AlignedBox3f& b = d.range ? d.range->bounds : d.part->bounds;
+      if (b.isEmpty()) continue;
+      const Eigen::Matrix4f m = vp * d.model;
+      float x_min = 1e30f, x_max = -1e30f, y_min = 1e30f, y_max = -1e30f;
+      bool behind = false;
+      for (int c = 0; c < 8 && !behind; ++c) {
+        const Eigen::Vector4f clip = m * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
+        if (clip.w() < 1e-6f) {
+          behind = true;
+          break;
+        }
+        const float x = (clip.x() / clip.w() * 0.5f + 0.5f) * width, y = (clip.y() / clip.w() * 0.5f + 0.5f) * height;
+        x_min = std::min(x_min, x);
+        x_max = std::max(x_max, x);
+        y_min = std::min(y_min, y);
+        y_max = std::max(y_max, y);
+      }
+      if (behind) {
+        out.assign(1, PixelRect{0, 0, width, height});
+        return;
+      }
+      PixelRect r{std::max(0, int(std::floor(std::max(x_min, -1e9f))) - 2), std::max(0, int(std::floor(std::max(y_min, -1e9f))) - 2),
+                  std::min(width, int(std::ceil(std::min(x_max, 1e9f))) + 2), std::min(height, int(std::ceil(std::min(y_max, 1e9f))) + 2)};
+      if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
+    }
+    for (bool merged = true; merged;) {  // a few dozen rectangles at most
+      merged = false;
+      for (size_t i = 0; i < out.size() && !merged; ++i) {
+        for (size_t j = i + 1; j < out.size(); ++j) {
+          PixelRect& a = out[i];
+          const PixelRect& b = out[j];
+          if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+            a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+            out.erase(out.begin() + static_cast<long>(j));
+            merged = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+
   void draw_one(const Draw& d) {
     if (d.range) {
       gl.BindVertexArray(prim_vao);
@@ -583,7 +640,8 @@ struct SceneRenderer::Impl {
     Eigen::Vector3d dir;           // direction the light travels, unit
     Camera cam;
     double radius_m = 0;           // half width of the light's view
-    Eigen::Matrix4f viewproj;
+    Eigen::Matrix4f viewproj;      // world -> light clip space (orthographic: w = 1)
+    Eigen::Matrix4f lookup;        // world -> shadow-map texture coordinates and depth, [0, 1]^3
   };
   static Light fit_light(const Scene& scene) {
     Light L;
@@ -603,6 +661,9 @@ struct SceneRenderer::Impl {
     proj(2, 2) = -2.0 / (l_far - l_near);
     proj(2, 3) = -(l_far + l_near) / (l_far - l_near);
     L.viewproj = (proj * view_matrix(L.cam)).cast<float>();
+    Eigen::Matrix4d bias = Eigen::Matrix4d::Identity() * 0.5;
+    bias.col(3) = Eigen::Vector4d(0.5, 0.5, 0.5, 1.0);
+    L.lookup = (bias * proj * view_matrix(L.cam)).cast<float>();
     return L;
   }
 
@@ -643,13 +704,13 @@ struct SceneRenderer::Impl {
     auto use = [&](const LitProgram& lp) {
       gl.UseProgram(lp.id);
       gl.UniformMatrix4fv(lp.u_viewproj, 1, GL_FALSE, viewproj.data());
-      gl.UniformMatrix4fv(lp.u_light_vp, 1, GL_FALSE, L.viewproj.data());
+      gl.UniformMatrix4fv(lp.u_light_vp, 1, GL_FALSE, L.lookup.data());
       gl.Uniform3f(lp.u_to_light, to_light.x(), to_light.y(), to_light.z());
       gl.Uniform3f(lp.u_eye, float(scene.camera.eye_m.x()), float(scene.camera.eye_m.y()),
                    float(scene.camera.eye_m.z()));
       gl.Uniform3f(lp.u_background, float(bg[0]), float(bg[1]), float(bg[2]));
-      gl.Uniform1f(lp.u_grid_spacing, float(scene.grid_spacing_m));
-      gl.Uniform1f(lp.u_fade_radius, float(scene.ground_half_size_m));
+      gl.Uniform1f(lp.u_inv_grid_spacing, float(1.0 / scene.grid_spacing_m));
+      gl.Uniform1f(lp.u_inv_fade_radius2, float(1.0 / (scene.ground_half_size_m * scene.ground_half_size_m)));
       gl.Uniform1i(lp.u_shadow, 0);
       gl.Uniform1f(lp.u_lit, 1.0f);
     };
@@ -793,6 +854,7 @@ struct SceneRenderer::Impl {
     target->bind();
     if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse);
     if (settings.fxaa) {
+      fxaa_rects(scene, width, height, aa_rects);
       fxaa_pass(width, height, target_fbo, rect, reuse ? bg_fbo : 0);
     } else if (target_fbo != kNoResolve) {
       target->resolve_to(target_fbo);
@@ -800,10 +862,10 @@ struct SceneRenderer::Impl {
   }
 
   // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) into post_fbo for read-back.
-  // The image is copied as it is (from `background_fbo` when given: the background outside `rect`),
-  // then FXAA runs only over the pixels of the items and their shadows (`rect`): elsewhere there is only
-  // the ground, whose grid the lit shader already anti-aliases, and the background. On llvmpipe this
-  // makes the pass several times cheaper than over the whole frame.
+  // The frame is copied as it is (from `background_fbo` when given: the background, then the redrawn
+  // `rect` over it), then FXAA redraws the rectangles of the items (fxaa_rects): elsewhere there are only
+  // the ground, whose grid the lit shader already anti-aliases, soft shadows and the background. On
+  // llvmpipe this makes the pass several times cheaper than over the whole frame.
   void fxaa_pass(int width, int height, GLuint target_fbo, const PixelRect& rect, GLuint background_fbo) {
     const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
     if (!(background_fbo && empty)) target->resolve();
@@ -828,19 +890,26 @@ struct SceneRenderer::Impl {
       out_fbo = post_fbo;
     }
     // The unfiltered frame (a 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so
-    // read-back flips in ReadPixels instead), then FXAA over `rect` on top.
-    blit(background_fbo ? background_fbo : target->resolved_framebuffer(), out_fbo, {0, 0, width, height});
+    // read-back flips in ReadPixels instead), then FXAA on top.
+    if (background_fbo) {
+      blit(background_fbo, out_fbo, {0, 0, width, height});
+      if (!empty) blit(target->resolved_framebuffer(), out_fbo, rect);
+    } else {
+      blit(target->resolved_framebuffer(), out_fbo, {0, 0, width, height});
+    }
     gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
-    if (!empty) {
+    if (!empty && !aa_rects.empty()) {
       gl.Viewport(0, 0, width, height);
-      scissor(rect);
       gl.Disable(GL_DEPTH_TEST);
       gl.UseProgram(fxaa_program);
       gl.ActiveTexture(GL_TEXTURE0);
       gl.BindTexture(GL_TEXTURE_2D, target->color_texture());
       gl.Uniform1i(u_fxaa_src, 0);
       gl.BindVertexArray(post_vao);
-      gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      for (const PixelRect& r : aa_rects) {
+        scissor(r);
+        gl.DrawArrays(GL_TRIANGLES, 0, 3);
+      }
       gl.BindVertexArray(0);
       gl.Disable(GL_SCISSOR_TEST);
       gl.Enable(GL_DEPTH_TEST);
