@@ -827,6 +827,19 @@ struct SceneRenderer::Impl {
       background_valid = true;
     }
 
+    // The kept background, copied before anything is queued (a copy waits for pending drawing): into
+    // the target where the colour pass will not draw (with FXAA only the 1 px ring around the rectangle
+    // that the filter reads) and, with FXAA, into the output, which gets the redrawn rectangle later.
+    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    const GLuint out_fbo = settings.fxaa ? output_framebuffer(width, height, target_fbo) : 0;
+    if (reuse) {
+      const PixelRect ring = settings.fxaa && !empty ? PixelRect{std::max(0, rect.x0 - 1), std::max(0, rect.y0 - 1),
+                                                                 std::min(width, rect.x1 + 1), std::min(height, rect.y1 + 1)}
+                                                     : whole;
+      if (!(settings.fxaa && empty)) blit(bg_fbo, target->framebuffer(), ring);
+      if (settings.fxaa) blit(bg_fbo, out_fbo, whole);
+    }
+
     if (settings.shadows) {
       gl.BindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
       gl.Viewport(0, 0, settings.shadow_map_size, settings.shadow_map_size);
@@ -842,61 +855,49 @@ struct SceneRenderer::Impl {
       gl.Disable(GL_POLYGON_OFFSET_FILL);
     }
 
-    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
-    if (reuse) {
-      // The background where the colour pass will not draw; with FXAA only the 1 px ring around the
-      // rectangle that the filter reads (the post pass copies the rest from the background itself).
-      const PixelRect ring = settings.fxaa && !empty ? PixelRect{std::max(0, rect.x0 - 1), std::max(0, rect.y0 - 1),
-                                                                 std::min(width, rect.x1 + 1), std::min(height, rect.y1 + 1)}
-                                                     : whole;
-      if (!(settings.fxaa && empty)) blit(bg_fbo, target->framebuffer(), ring);
-    }
     target->bind();
     if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse);
     if (settings.fxaa) {
       fxaa_rects(scene, width, height, aa_rects);
-      fxaa_pass(width, height, target_fbo, rect, reuse ? bg_fbo : 0);
+      fxaa_pass(width, height, out_fbo, rect, reuse);
     } else if (target_fbo != kNoResolve) {
       target->resolve_to(target_fbo);
     }
   }
 
-  // Resolved colour -> FXAA -> target_fbo, or (kNoResolve) into post_fbo for read-back.
-  // The frame is copied as it is (from `background_fbo` when given: the background, then the redrawn
-  // `rect` over it), then FXAA redraws the rectangles of the items (fxaa_rects): elsewhere there are only
-  // the ground, whose grid the lit shader already anti-aliases, soft shadows and the background. On
-  // llvmpipe this makes the pass several times cheaper than over the whole frame.
-  void fxaa_pass(int width, int height, GLuint target_fbo, const PixelRect& rect, GLuint background_fbo) {
-    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
-    if (!(background_fbo && empty)) target->resolve();
-    const bool readback = target_fbo == kNoResolve;
-    GLuint out_fbo = target_fbo;
-    if (readback) {
-      if (post_w != width || post_h != height) {
-        if (!post_fbo) {
-          gl.GenFramebuffers(1, &post_fbo);
-          gl.GenRenderbuffers(1, &post_rb);
-        }
-        gl.BindRenderbuffer(GL_RENDERBUFFER, post_rb);
-        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-        gl.BindFramebuffer(GL_FRAMEBUFFER, post_fbo);
-        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, post_rb);
-        if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-          throw std::runtime_error("GL: post-process framebuffer incomplete");
-        }
-        post_w = width;
-        post_h = height;
+  // FXAA's output: target_fbo, or (kNoResolve) post_fbo for read-back, (re)allocated to the size.
+  GLuint output_framebuffer(int width, int height, GLuint target_fbo) {
+    if (target_fbo != kNoResolve) return target_fbo;
+    if (post_w != width || post_h != height) {
+      if (!post_fbo) {
+        gl.GenFramebuffers(1, &post_fbo);
+        gl.GenRenderbuffers(1, &post_rb);
       }
-      out_fbo = post_fbo;
+      gl.BindRenderbuffer(GL_RENDERBUFFER, post_rb);
+      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, post_fbo);
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, post_rb);
+      if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+        throw std::runtime_error("GL: post-process framebuffer incomplete");
+      }
+      post_w = width;
+      post_h = height;
     }
-    // The unfiltered frame (a 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so
-    // read-back flips in ReadPixels instead), then FXAA on top.
-    if (background_fbo) {
-      blit(background_fbo, out_fbo, {0, 0, width, height});
-      if (!empty) blit(target->resolved_framebuffer(), out_fbo, rect);
-    } else {
-      blit(target->resolved_framebuffer(), out_fbo, {0, 0, width, height});
-    }
+    return post_fbo;
+  }
+
+  // Resolved colour -> FXAA -> out_fbo. The frame is copied as it is (with `kept_background`, out_fbo
+  // already holds the background and only the redrawn `rect` is copied), then FXAA redraws the
+  // rectangles of the items (fxaa_rects): elsewhere there are only the ground, whose grid the lit shader
+  // already anti-aliases, soft shadows and the background. On llvmpipe this makes the pass several
+  // times cheaper than over the whole frame.
+  void fxaa_pass(int width, int height, GLuint out_fbo, const PixelRect& rect, bool kept_background) {
+    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    if (kept_background && empty) return;
+    target->resolve();
+    // A 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so read-back flips in
+    // ReadPixels instead.
+    blit(target->resolved_framebuffer(), out_fbo, kept_background ? rect : PixelRect{0, 0, width, height});
     gl.BindFramebuffer(GL_FRAMEBUFFER, out_fbo);
     if (!empty && !aa_rects.empty()) {
       gl.Viewport(0, 0, width, height);
