@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -177,6 +180,54 @@ TEST(Video, InterruptedPipelinedVideoLeavesNoFile) {
       VideoWriter w(path, s);
       for (int i = 0; i < 12; ++i) w.add_frame(gradient(320, 240, i));
     }
+    EXPECT_FALSE(fs::exists(path)) << queue;
+    EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
+  }
+}
+
+// A write that fails on the encoder thread mid-stream (here the file system refuses to grow the file:
+// RLIMIT_FSIZE, with SIGXFSZ ignored so write() returns EFBIG) surfaces as a one-line InputError naming the
+// file, from a later add_frame() or from finish(), and leaves neither the file nor the partial file.
+TEST(Video, WriteErrorMidStreamIsThrownAndLeavesNoFile) {
+  for (int queue : {0, 2}) {
+    const std::string path = ::testing::TempDir() + "phd_video_write_error.mp4";
+    fs::remove(path);
+    VideoSettings s;
+    s.width = 320;
+    s.height = 240;
+    s.queue_frames = queue;
+    rlimit old{};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
+    std::string message;
+    long frames_added = 0;
+    {
+      VideoWriter w(path, s);
+      rlimit small = old;
+      small.rlim_cur = 64 * 1024;  // bytes
+      ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+      std::uint32_t x = 12345u;  // noise frames: ~50 kB each, so the limit is reached within a few
+      Image noise(320, 240);
+      try {
+        for (int i = 0; i < 300; ++i) {
+          for (auto& b : noise.rgba) {
+            x = x * 1664525u + 1013904223u;
+            b = static_cast<std::uint8_t>(x >> 24);
+          }
+          w.add_frame(noise);
+          ++frames_added;
+        }
+        w.finish();
+      } catch (const InputError& e) {
+        message = e.what();
+      }
+      setrlimit(RLIMIT_FSIZE, &old);
+    }
+    std::signal(SIGXFSZ, old_handler);
+    EXPECT_NE(message.find(path), std::string::npos) << queue << ": " << message;
+    EXPECT_NE(message.find("cannot write video"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+    EXPECT_LT(frames_added, 300) << "the error surfaced only at finish()";
     EXPECT_FALSE(fs::exists(path)) << queue;
     EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
   }
