@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -225,7 +227,7 @@ void make_cone(std::vector<Vertex>& v, int segments) {
 }
 
 struct Range {
-  GLint first = 0;
+  GLint first = 0;      // of its indices in prim_ibo
   GLsizei count = 0;
   Eigen::AlignedBox3f bounds;  // of the vertices, model frame
 };
@@ -359,7 +361,7 @@ struct SceneRenderer::Impl {
   GLuint bg_fbo = 0, bg_tex = 0;
   int bg_w = 0, bg_h = 0;
   GLuint shadow_program = 0;
-  GLuint prim_vao = 0, prim_vbo = 0;
+  GLuint prim_vao = 0, prim_vbo = 0, prim_ibo = 0;  // unit primitives: vertices, triangles (Range: indices)
   Range cube, cylinder, sphere, cone;
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint fxaa_program = 0, post_vao = 0;
@@ -421,11 +423,28 @@ struct SceneRenderer::Impl {
     add(cylinder, [&] { make_cylinder(v, 40); });
     add(sphere, [&] { make_sphere(v, 32, 16); });
     add(cone, [&] { make_cone(v, 32); });
+    // Indexed: the triangle lists above repeat each vertex up to six times, and llvmpipe shades each
+    // vertex of an unindexed draw once per use (on the drawing thread, twice per frame with shadows).
+    std::vector<Vertex> unique;
+    std::vector<GLuint> index(v.size());
+    {
+      std::unordered_map<std::string, GLuint> seen;
+      for (size_t i = 0; i < v.size(); ++i) {
+        const std::string key(reinterpret_cast<const char*>(&v[i]), sizeof(Vertex));
+        auto [it, inserted] = seen.emplace(key, static_cast<GLuint>(unique.size()));
+        if (inserted) unique.push_back(v[i]);
+        index[i] = it->second;
+      }
+    }
     gl.GenVertexArrays(1, &prim_vao);
     gl.BindVertexArray(prim_vao);
     gl.GenBuffers(1, &prim_vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, prim_vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(unique.size() * sizeof(Vertex)), unique.data(), GL_STATIC_DRAW);
+    gl.GenBuffers(1, &prim_ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, prim_ibo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(index.size() * sizeof(GLuint)), index.data(),
+                  GL_STATIC_DRAW);
     gl.EnableVertexAttribArray(0);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(0));
     gl.EnableVertexAttribArray(1);
@@ -482,6 +501,7 @@ struct SceneRenderer::Impl {
     if (fxaa_program) gl.DeleteProgram(fxaa_program);
     gl.DeleteVertexArrays(1, &prim_vao);
     gl.DeleteBuffers(1, &prim_vbo);
+    gl.DeleteBuffers(1, &prim_ibo);
     if (shadow_fbo) gl.DeleteFramebuffers(1, &shadow_fbo);
     if (shadow_tex) gl.DeleteTextures(1, &shadow_tex);
     gl.DeleteProgram(items_prog.id);
@@ -628,7 +648,8 @@ struct SceneRenderer::Impl {
   void draw_one(const Draw& d) {
     if (d.range) {
       gl.BindVertexArray(prim_vao);
-      gl.DrawArrays(GL_TRIANGLES, d.range->first, d.range->count);
+      gl.DrawElements(GL_TRIANGLES, d.range->count, GL_UNSIGNED_INT,
+                      reinterpret_cast<void*>(static_cast<std::uintptr_t>(d.range->first) * sizeof(GLuint)));
     } else {
       gl.BindVertexArray(d.part->vao);
       gl.DrawElements(GL_TRIANGLES, d.part->count, GL_UNSIGNED_INT, nullptr);
