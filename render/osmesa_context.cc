@@ -1,9 +1,11 @@
 #include "render/gl_context.h"  // glcorearb.h first: gl.h (from osmesa.h) would hide its 1.x typedefs
 
 #include <GL/osmesa.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -40,10 +42,17 @@ namespace {
 // last tiles of a pass; measured on 2 cores: a 1280x720 video (render + encoder thread) 0.49-0.51 s per
 // s with 3 threads against 0.52-0.56 with 2, single frames unchanged within noise. Read by Mesa when the
 // first context is created.
+// Once per process, before any other thread could read the environment (contexts are made on the main
+// thread). Cores: those this process may run on (affinity), not all the machine's.
 void default_rasteriser_threads() {
-  if (std::getenv("LP_NUM_THREADS") != nullptr) return;
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  setenv("LP_NUM_THREADS", std::to_string(cores + 1).c_str(), 0);
+  static std::once_flag once;
+  std::call_once(once, [] {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    int cores = sched_getaffinity(0, sizeof(set), &set) == 0 ? CPU_COUNT(&set) : 0;
+    if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    setenv("LP_NUM_THREADS", std::to_string(cores + 1).c_str(), /*overwrite=*/0);  // a user's value stays
+  });
 }
 
 class OsMesaContext final : public GlContext {

@@ -35,7 +35,7 @@ void main() {
 // Compiled in variants (see lit_fragment_source): GROUND (the z = 0 plane with its grid and distance fade)
 // or items; SHADOWS on or off. llvmpipe runs both sides of every branch, uniform ones included, so a
 // runtime switch would pay for the grid on every item and for the shadow lookup with shadows off.
-// LIT_UNIFORM (the ground outside the shadow map's footprint): lit comes from u_lit = 1 instead of the
+// LIT_UNIFORM (the ground where no shadow falls): lit comes from u_lit = 1 instead of the
 // lookup, so the arithmetic after it is the shadowed variant's own (with a constant 1 the compiler may fold and
 // fuse the products differently): both give the same pixels where nothing is shadowed (tested).
 const char* kFragmentBody = R"(
@@ -257,6 +257,18 @@ Eigen::Matrix3d rotation_from_z(const Eigen::Vector3d& d) {
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
+// The pixels of the screen box [x_min, x_max] x [y_min, y_max] (px, GL convention) padded by `pad`,
+// clipped to the image; empty when it misses the image.
+PixelRect clip_rect(double x_min, double x_max, double y_min, double y_max, int width, int height, int pad) {
+  PixelRect r;
+  r.x0 = std::max(0, static_cast<int>(std::floor(std::clamp(x_min, -1e6, 1e6))) - pad);
+  r.y0 = std::max(0, static_cast<int>(std::floor(std::clamp(y_min, -1e6, 1e6))) - pad);
+  r.x1 = std::min(width, static_cast<int>(std::ceil(std::clamp(x_max, -1e6, 1e6))) + pad);
+  r.y1 = std::min(height, static_cast<int>(std::ceil(std::clamp(y_max, -1e6, 1e6))) + pad);
+  if (r.x1 <= r.x0 || r.y1 <= r.y0) return {};
+  return r;
+}
+
 PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad,
                      double margin_m) {
   Eigen::AlignedBox3d box = scene_bounds(scene);
@@ -274,8 +286,9 @@ PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int w
   double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
   auto add = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector4d clip = vp * p.homogeneous();
-    if (clip.w() < 1e-6) return false;
+    if (!(clip.w() >= 1e-6)) return false;  // behind the camera, or not finite
     const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
+    if (!std::isfinite(x) || !std::isfinite(y)) return false;
     x_min = std::min(x_min, x);
     x_max = std::max(x_max, x);
     y_min = std::min(y_min, y);
@@ -288,13 +301,7 @@ PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int w
     if (!add(p)) return all;
     if (light_dir.z() < -1e-6 && p.z() > 0.0 && !add(p + light_dir * (-p.z() / light_dir.z()))) return all;
   }
-  PixelRect r;
-  r.x0 = std::max(0, static_cast<int>(std::floor(std::max(x_min, -1e9))) - pad);
-  r.y0 = std::max(0, static_cast<int>(std::floor(std::max(y_min, -1e9))) - pad);
-  r.x1 = std::min(width, static_cast<int>(std::ceil(std::min(x_max, 1e9))) + pad);
-  r.y1 = std::min(height, static_cast<int>(std::ceil(std::min(y_max, 1e9))) + pad);
-  if (r.x1 <= r.x0 || r.y1 <= r.y0) return {};
-  return r;
+  return clip_rect(x_min, x_max, y_min, y_max, width, height, pad);
 }
 
 }  // namespace
@@ -324,8 +331,8 @@ struct SceneRenderer::Impl {
     GLint u_model, u_normal, u_viewproj, u_light_vp, u_color, u_to_light, u_eye, u_shadow, u_inv_grid_spacing,
         u_inv_fade_radius2, u_background, u_lit;
   };
-  // ground_unshadowed_prog: the ground outside the shadow map's footprint (only with shadows), where the
-  // shadowed program would find no shadow anyway: same pixels without the shadow lookup.
+  // ground_unshadowed_prog: the ground outside the items' rectangle and the kept background (only with
+  // shadows), where the shadowed program would find no shadow anyway: same pixels without the lookup.
   LitProgram items_prog, ground_prog, ground_unshadowed_prog;
   // The ground square as one quad (two triangles), rebuilt only when its size changes. Every pass draws
   // these same triangles, restricted by scissor rectangles, so a ground pixel's interpolated position,
@@ -357,6 +364,7 @@ struct SceneRenderer::Impl {
             scene.ground_half_size_m, scene.grid_spacing_m, scene.background_rgba, scene.ground};
   }
   bool have_last_key = false, background_valid = false;
+  long reused_frames = 0;
   BackgroundKey last_key, background_key_drawn;   // previous frame's; the one bg_tex holds
   GLuint bg_fbo = 0, bg_tex = 0;
   int bg_w = 0, bg_h = 0;
@@ -596,9 +604,10 @@ struct SceneRenderer::Impl {
   }
 
   // The screen rectangles FXAA runs over: each draw's projected bounds padded by 2 px, overlapping ones
-  // merged (the shadows need none: their edges are already filtered). Whole image for a draw that reaches
-  // behind the camera.
-  void fxaa_rects(const Scene& scene, int width, int height, std::vector<PixelRect>& out) const {
+  // merged (the shadows need none: their edges are already filtered), all clipped to `within` (the
+  // redrawn rectangle: outside it a kept background's frame holds no fresh pixels). `within` for a draw
+  // that reaches behind the camera.
+  void fxaa_rects(const Scene& scene, int width, int height, const PixelRect& within, std::vector<PixelRect>& out) const {
     out.clear();
     const Eigen::Matrix4f vp =
         (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
@@ -610,22 +619,22 @@ struct SceneRenderer::Impl {
       bool behind = false;
       for (int c = 0; c < 8 && !behind; ++c) {
         const Eigen::Vector4f clip = m * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
-        if (clip.w() < 1e-6f) {
+        const float x = (clip.x() / clip.w() * 0.5f + 0.5f) * width, y = (clip.y() / clip.w() * 0.5f + 0.5f) * height;
+        if (!(clip.w() >= 1e-6f) || !std::isfinite(x) || !std::isfinite(y)) {
           behind = true;
           break;
         }
-        const float x = (clip.x() / clip.w() * 0.5f + 0.5f) * width, y = (clip.y() / clip.w() * 0.5f + 0.5f) * height;
         x_min = std::min(x_min, x);
         x_max = std::max(x_max, x);
         y_min = std::min(y_min, y);
         y_max = std::max(y_max, y);
       }
       if (behind) {
-        out.assign(1, PixelRect{0, 0, width, height});
+        out.assign(1, within);
         return;
       }
-      PixelRect r{std::max(0, int(std::floor(std::max(x_min, -1e9f))) - 2), std::max(0, int(std::floor(std::max(y_min, -1e9f))) - 2),
-                  std::min(width, int(std::ceil(std::min(x_max, 1e9f))) + 2), std::min(height, int(std::ceil(std::min(y_max, 1e9f))) + 2)};
+      PixelRect r = clip_rect(x_min, x_max, y_min, y_max, width, height, 2);
+      r = {std::max(r.x0, within.x0), std::max(r.y0, within.y0), std::min(r.x1, within.x1), std::min(r.y1, within.y1)};
       if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
     }
     for (bool merged = true; merged;) {  // a few dozen rectangles at most
@@ -832,6 +841,7 @@ struct SceneRenderer::Impl {
 
     const BackgroundKey key = background_key(scene, width, height);
     const bool reuse = settings.reuse_background && have_last_key && key == last_key;
+    if (reuse) ++reused_frames;
     last_key = key;
     have_last_key = true;
     const PixelRect whole{0, 0, width, height};
@@ -849,8 +859,9 @@ struct SceneRenderer::Impl {
     }
 
     // The kept background, copied before anything is queued (a copy waits for pending drawing): into
-    // the target where the colour pass will not draw (with FXAA only the 1 px ring around the rectangle
-    // that the filter reads) and, with FXAA, into the output, which gets the redrawn rectangle later.
+    // the target where the colour pass will not draw (with FXAA only the rectangle grown by the 1 px
+    // ring that the filter reads; its inside is redrawn) and, with FXAA, into the output, which gets the
+    // redrawn rectangle later.
     const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
     const GLuint out_fbo = settings.fxaa ? output_framebuffer(width, height, target_fbo) : 0;
     if (reuse) {
@@ -879,7 +890,7 @@ struct SceneRenderer::Impl {
     target->bind();
     if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse);
     if (settings.fxaa) {
-      fxaa_rects(scene, width, height, aa_rects);
+      fxaa_rects(scene, width, height, rect, aa_rects);
       fxaa_pass(width, height, out_fbo, rect, reuse);
     } else if (target_fbo != kNoResolve) {
       target->resolve_to(target_fbo);
@@ -914,7 +925,10 @@ struct SceneRenderer::Impl {
   // times cheaper than over the whole frame.
   void fxaa_pass(int width, int height, GLuint out_fbo, const PixelRect& rect, bool kept_background) {
     const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
-    if (kept_background && empty) return;
+    if (kept_background && empty) {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+      return;
+    }
     target->resolve();
     // A 1:1 blit is a plain copy on llvmpipe; a flipping one is a shader pass, so read-back flips in
     // ReadPixels instead.
@@ -962,6 +976,8 @@ void SceneRenderer::render(const Scene& scene, int width, int height, Image& out
     impl_->target->read(out);
   }
 }
+
+long SceneRenderer::frames_over_kept_background() const { return impl_->reused_frames; }
 
 Image SceneRenderer::render(const Scene& scene, int width, int height) {
   Image out;

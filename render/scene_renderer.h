@@ -15,10 +15,11 @@
 //      pass only inside that rectangle (exact: outside it the ground is unshadowed either way);
 //   3. resolve (blit) into the caller's framebuffer (0 = window) or into a readable one (render());
 //   4. with fxaa: the resolved colour is copied to the caller's (or the readable) framebuffer and a
-//      post-process pass (FXAA after Lottes' FXAA 2, on the 3x3 neighbourhood) redraws the rectangle
-//      holding the items and their shadows; the ground's grid is already anti-aliased analytically.
-// Anti-aliasing cost on llvmpipe (1280x720, 4 rigs, CPU per frame): 4x MSAA about +40 ms, FXAA about
-// +8 ms over a 1-sample frame of about 33 ms; the default is FXAA on a 1-sample frame.
+//      post-process pass (FXAA after Lottes' FXAA 2, on the 3x3 neighbourhood) redraws each item's
+//      screen rectangle (overlapping ones merged); the ground's grid is already anti-aliased
+//      analytically and the shadows' edges are filtered.
+// Anti-aliasing cost on llvmpipe (640x480, one rod rig, full redraw, CPU per frame): 4x MSAA about
+// +16 ms, FXAA about +3.5 ms over a 1-sample frame of about 15.5 ms; the default is FXAA.
 // Read-back flips the rows in ReadPixels (GL_MESA_pack_invert) when the context can, else on the CPU.
 // GPU copies of meshes are cached by MeshData address (the cache holds a reference to each mesh).
 #pragma once
@@ -38,7 +39,7 @@ struct RenderSettings {
   bool shadows = true;
   int shadow_map_size = 1024;     // texels per side
   bool reuse_background = true;   // a frame with the previous frame's camera, size, ground and light
-                                  // redraws only the items' rectangle over the kept background
+                                  // redraws only the items' rectangle over the kept background (same pixels)
   void validate() const;          // throws std::invalid_argument
   // "4x MSAA, shadows on" / "FXAA, shadows off" / "no AA, shadows on": for logs and benchmark labels.
   std::string describe() const;
@@ -59,6 +60,8 @@ class SceneRenderer {
   Image render(const Scene& scene, int width, int height);
 
   const RenderSettings& settings() const { return settings_; }
+  // Frames drawn so far over a kept background (reuse_background), for tests and a GUI's statistics.
+  long frames_over_kept_background() const;
 
  private:
   struct Impl;

@@ -196,12 +196,21 @@ TEST(Video, WriteErrorMidStreamIsThrownAndLeavesNoFile) {
     s.width = 320;
     s.height = 240;
     s.queue_frames = queue;
+    // Restores the file-size limit and SIGXFSZ's handler however the block is left.
+    struct Restore {
+      rlimit limit{};
+      void (*handler)(int) = SIG_DFL;
+      ~Restore() {
+        setrlimit(RLIMIT_FSIZE, &limit);
+        std::signal(SIGXFSZ, handler);
+      }
+    };
     rlimit old{};
     ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
-    void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
     std::string message;
     long frames_added = 0;
     {
+      Restore restore{old, std::signal(SIGXFSZ, SIG_IGN)};
       VideoWriter w(path, s);
       rlimit small = old;
       small.rlim_cur = 64 * 1024;  // bytes
@@ -221,9 +230,7 @@ TEST(Video, WriteErrorMidStreamIsThrownAndLeavesNoFile) {
       } catch (const InputError& e) {
         message = e.what();
       }
-      setrlimit(RLIMIT_FSIZE, &old);
     }
-    std::signal(SIGXFSZ, old_handler);
     EXPECT_NE(message.find(path), std::string::npos) << queue << ": " << message;
     EXPECT_NE(message.find("cannot write video"), std::string::npos) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos);

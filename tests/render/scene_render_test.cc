@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -260,11 +261,14 @@ TEST_F(SceneRenderTest, ReusedBackgroundGivesTheSamePixelsAsAFullRedraw) {
   nothing.arrows.clear();
   frames.push_back(nothing);
   frames.push_back(frames[frames.size() - 2]);
-  std::vector<RenderSettings> variants(4);
+  std::vector<RenderSettings> variants(6);
   variants[1].shadows = false;
   variants[2].msaa_samples = 4;
   variants[2].fxaa = false;
   variants[3].fxaa = false;
+  variants[4].msaa_samples = 4;  // MSAA + FXAA
+  variants[5].fxaa = false;      // no anti-aliasing, no shadows
+  variants[5].shadows = false;
   const GlApi& gl = ctx_->gl();
   for (RenderSettings reuse : variants) {
     RenderSettings full = reuse;
@@ -283,7 +287,63 @@ TEST_F(SceneRenderTest, ReusedBackgroundGivesTheSamePixelsAsAFullRedraw) {
       window.read(drawn);
       EXPECT_TRUE(drawn.rgba == expected.rgba) << reuse.describe() << ", draw(), frame " << f;
     }
+    // Frames 1-4 repeat frame 0's key, the camera moves (5: redrawn), 6 reuses, the light changes (7:
+    // redrawn), 8-10 reuse: 8 frames over a kept background; the full renderer never keeps one.
+    EXPECT_EQ(frames.size(), 11u);
+    EXPECT_EQ(a.frames_over_kept_background(), 8) << reuse.describe();
+    EXPECT_EQ(c.frames_over_kept_background(), 8) << reuse.describe();
+    EXPECT_EQ(b.frames_over_kept_background(), 0);
   }
+}
+
+// The ground variant without the shadow lookup (used outside the items' rectangle) gives the very pixels
+// of the shadowed variant wherever no shadow falls: a far, small item stretches the rectangle over ground
+// that was drawn unshadowed without it, and nothing but that item and its surroundings changes.
+TEST_F(SceneRenderTest, UnshadowedGroundVariantMatchesTheShadowedOneWhereNoShadowFalls) {
+  RenderSettings s;
+  s.fxaa = false;
+  s.reuse_background = false;
+  SceneRenderer r(*ctx_, s);
+  const Scene near = make_rod_scene().scene;
+  Scene with_far = near;
+  DrawItem ball;
+  ball.kind = physics::Geometry::Kind::Sphere;
+  ball.scale = Eigen::Vector3d::Constant(0.01);
+  ball.world_from_shape.translation() = Eigen::Vector3d(-0.9, 1.6, 0.3);  // far left, behind the rod
+  with_far.items.push_back(ball);
+  Scene none = near;
+  none.items.clear();
+  none.markers.clear();
+  none.arrows.clear();
+  const Image a = r.render(near, 320, 240), b = r.render(with_far, 320, 240), e = r.render(none, 320, 240);
+  // The rod and its shadow: where `near` differs from the empty scene (the far ball refits the light, so
+  // the rod's shadow map changes there).
+  auto px_of = [](const Image& im, int x, int y) { return &im.rgba[4 * (size_t(y) * 320 + x)]; };
+  int rx0 = 320, ry0 = 240, rx1 = -1, ry1 = -1;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      if (std::memcmp(px_of(a, x, y), px_of(e, x, y), 4) == 0) continue;
+      rx0 = std::min(rx0, x);
+      ry0 = std::min(ry0, y);
+      rx1 = std::max(rx1, x);
+      ry1 = std::max(ry1, y);
+    }
+  }
+  ASSERT_GE(rx1, rx0);
+  const Eigen::Vector3d px = project_to_pixel(with_far.camera, 320, 240, ball.world_from_shape.translation());
+  const double bx = px.x(), by = px.y();
+  ASSERT_TRUE(bx > 0 && bx < 320 && by > 0 && by < 240) << "the far ball is out of view";
+  long compared = 0, differing = 0;
+  for (int y = 0; y < 240; ++y) {
+    for (int x = 0; x < 320; ++x) {
+      if (std::abs(x - bx) < 40 && std::abs(y - by) < 40) continue;  // the ball and its shadow
+      if (x >= rx0 - 4 && x <= rx1 + 4 && y >= ry0 - 4 && y <= ry1 + 4) continue;
+      ++compared;
+      if (std::memcmp(px_of(a, x, y), px_of(b, x, y), 4) != 0) ++differing;
+    }
+  }
+  EXPECT_GT(compared, 20000);
+  EXPECT_EQ(differing, 0) << "of " << compared << " pixels";
 }
 
 TEST_F(SceneRenderTest, SettingsDescribeTheirAntiAliasing) {
