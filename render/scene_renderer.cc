@@ -370,7 +370,29 @@ struct SceneRenderer::Impl {
   int bg_w = 0, bg_h = 0;
   GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0, prim_ibo = 0;  // unit primitives: vertices, triangles (Range: indices)
-  Range cube, cylinder, sphere, cone;
+  // Round primitives in levels of detail, kLodSegments around (spheres: half as many rings): each draw
+  // takes the coarsest level whose silhouette stays within kLodTolerancePx of the true circle on screen.
+  // llvmpipe shades whole 4x4 blocks per triangle, so a 1000-triangle ball 15 px wide costs far more than
+  // its pixels (4 COM balls and 4 rods: about half the items' time in a 1280x720 video frame).
+  static constexpr int kLods = 4;
+  static constexpr int kLodSegments[kLods] = {12, 20, 40, 80};
+  static constexpr double kLodTolerancePx = 0.25;
+  Range cube;
+  Range cylinder[kLods], sphere[kLods], cone[kLods];
+  // Camera of the frame being collected, for the level of detail.
+  Eigen::Vector3d lod_eye = Eigen::Vector3d::Zero(), lod_forward = Eigen::Vector3d::UnitX();
+  double lod_focal_px = 1.0, lod_near_m = 0.01;
+  int lod(const Eigen::Vector3d& center_m, double radius_m) const {
+    const double depth_m = (center_m - lod_eye).dot(lod_forward);
+    if (!(depth_m > lod_near_m) || !(radius_m > 0.0)) return kLods - 1;
+    const double r_px = radius_m * lod_focal_px / depth_m;
+    if (r_px <= kLodTolerancePx) return 0;
+    const double segments = M_PI / std::acos(1.0 - kLodTolerancePx / r_px);  // chord sagitta = tolerance
+    for (int k = 0; k < kLods; ++k) {
+      if (kLodSegments[k] >= segments) return k;
+    }
+    return kLods - 1;
+  }
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint fxaa_program = 0, post_vao = 0;
   GLuint post_fbo = 0, post_rb = 0;  // FXAA output for read-back
@@ -428,9 +450,11 @@ struct SceneRenderer::Impl {
       for (GLsizei i = r.first; i < r.first + r.count; ++i) r.bounds.extend(Eigen::Vector3f(v[i].p[0], v[i].p[1], v[i].p[2]));
     };
     add(cube, [&] { make_cube(v); });
-    add(cylinder, [&] { make_cylinder(v, 40); });
-    add(sphere, [&] { make_sphere(v, 32, 16); });
-    add(cone, [&] { make_cone(v, 32); });
+    for (int k = 0; k < kLods; ++k) {
+      add(cylinder[k], [&] { make_cylinder(v, kLodSegments[k]); });
+      add(sphere[k], [&] { make_sphere(v, kLodSegments[k], kLodSegments[k] / 2); });
+      add(cone[k], [&] { make_cone(v, kLodSegments[k]); });
+    }
     // Indexed: the triangle lists above repeat each vertex up to six times, and llvmpipe shades each
     // vertex of an unindexed draw once per use (on the drawing thread, twice per frame with shadows).
     std::vector<Vertex> unique;
@@ -555,8 +579,12 @@ struct SceneRenderer::Impl {
     return meshes.emplace(mesh.get(), std::move(g)).first->second;
   }
 
-  void collect(const Scene& scene) {
+  void collect(const Scene& scene, int height) {
     draws.clear();
+    lod_eye = scene.camera.eye_m;
+    lod_forward = (scene.camera.target_m - scene.camera.eye_m).normalized();
+    lod_focal_px = 0.5 * height / std::tan(0.5 * scene.camera.fov_y_deg * M_PI / 180.0);
+    lod_near_m = scene.camera.near_m;
     auto affine = [](const Eigen::Isometry3d& pose, const Eigen::Vector3d& scale) {
       Eigen::Affine3d a = pose * Eigen::Scaling(scale);
       return Eigen::Matrix4f(a.matrix().cast<float>());
@@ -564,10 +592,14 @@ struct SceneRenderer::Impl {
     for (const DrawItem& it : scene.items) {
       const Eigen::Matrix4f model = affine(it.world_from_shape, it.scale);
       const Eigen::Vector4f rgba = it.rgba.cast<float>();
+      const Eigen::Vector3d at = it.world_from_shape.translation();
+      const double r_xy = std::max(std::abs(it.scale.x()), std::abs(it.scale.y()));
       switch (it.kind) {
         case physics::Geometry::Kind::Box: draws.push_back({model, rgba, &cube, nullptr}); break;
-        case physics::Geometry::Kind::Cylinder: draws.push_back({model, rgba, &cylinder, nullptr}); break;
-        case physics::Geometry::Kind::Sphere: draws.push_back({model, rgba, &sphere, nullptr}); break;
+        case physics::Geometry::Kind::Cylinder: draws.push_back({model, rgba, &cylinder[lod(at, r_xy)], nullptr}); break;
+        case physics::Geometry::Kind::Sphere:
+          draws.push_back({model, rgba, &sphere[lod(at, std::max(r_xy, std::abs(it.scale.z())))], nullptr});
+          break;
         case physics::Geometry::Kind::Mesh: {
           if (!it.mesh) throw std::invalid_argument("SceneRenderer: mesh item without mesh data");
           const GpuMesh& g = upload(it.mesh);
@@ -581,7 +613,8 @@ struct SceneRenderer::Impl {
     for (const Marker& m : scene.markers) {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = m.position_m;
-      draws.push_back({affine(pose, Eigen::Vector3d::Constant(m.radius_m)), m.rgba.cast<float>(), &sphere, nullptr});
+      draws.push_back({affine(pose, Eigen::Vector3d::Constant(m.radius_m)), m.rgba.cast<float>(),
+                       &sphere[lod(m.position_m, m.radius_m)], nullptr});
     }
     for (const Arrow& a : scene.arrows) {
       const double len = a.vector_m.norm();
@@ -594,12 +627,13 @@ struct SceneRenderer::Impl {
       const Eigen::Vector4f rgba = a.rgba.cast<float>();
       if (shaft_len > 0.0) {
         pose.translation() = a.tail_m + d * (shaft_len * 0.5);
-        draws.push_back({affine(pose, Eigen::Vector3d(a.shaft_radius_m, a.shaft_radius_m, shaft_len)), rgba, &cylinder,
-                         nullptr});
+        draws.push_back({affine(pose, Eigen::Vector3d(a.shaft_radius_m, a.shaft_radius_m, shaft_len)), rgba,
+                         &cylinder[lod(pose.translation(), a.shaft_radius_m)], nullptr});
       }
       pose.translation() = a.tail_m + d * shaft_len;
       const double head_r = a.shaft_radius_m * 2.2;
-      draws.push_back({affine(pose, Eigen::Vector3d(head_r, head_r, head_len)), rgba, &cone, nullptr});
+      draws.push_back({affine(pose, Eigen::Vector3d(head_r, head_r, head_len)), rgba,
+                       &cone[lod(pose.translation(), head_r)], nullptr});
     }
   }
 
@@ -829,7 +863,7 @@ struct SceneRenderer::Impl {
       target.reset();
       target = std::make_unique<RenderTarget>(gl, width, height, settings.msaa_samples);
     }
-    collect(scene);
+    collect(scene, height);
     const Light L = fit_light(scene);
     ensure_ground(scene.ground_half_size_m);
 

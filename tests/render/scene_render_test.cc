@@ -395,6 +395,46 @@ TEST_F(SceneRenderTest, UnknownMeshFormatIsAOneLineInputError) {
   }
 }
 
+// Round primitives take their level of detail from their size on screen: a ball's silhouette stays
+// within a pixel and a half of the true circle (1 px for rasterisation, 0.25 px for the polygon) both
+// when it fills most of the image and when it is a few pixels across.
+TEST_F(SceneRenderTest, BallSilhouetteFollowsTheCircleAtEverySize) {
+  RenderSettings s;
+  s.fxaa = false;
+  s.shadows = false;
+  s.reuse_background = false;
+  SceneRenderer r(*ctx_, s);
+  for (double distance_m : {1.3, 40.0}) {
+    Scene scene;
+    scene.ground = false;
+    scene.background_rgba = {0, 0, 0, 1};
+    DrawItem ball;
+    ball.kind = physics::Geometry::Kind::Sphere;  // radius 1 m at the origin
+    ball.rgba = {1, 1, 1, 1};
+    scene.items.push_back(ball);
+    scene.camera.eye_m = {distance_m, 0, 0};
+    scene.camera.target_m = {0, 0, 0};
+    scene.camera.fov_y_deg = 90.0;
+    scene.camera.far_m = 100.0;
+    const int n = 480;
+    const Image img = r.render(scene, n, n);
+    const double f_px = 0.5 * n;  // tan(45 deg) = 1
+    const double r_px = f_px / std::sqrt(distance_m * distance_m - 1.0);  // tangent cone of the ball
+    int wrong = 0;
+    for (int k = 0; k < 720; ++k) {
+      const double a = 2.0 * M_PI * k / 720.0;
+      for (double dr : {-1.5, 1.5}) {
+        const int x = static_cast<int>(std::floor(0.5 * n + (r_px + dr) * std::cos(a)));
+        const int y = static_cast<int>(std::floor(0.5 * n + (r_px + dr) * std::sin(a)));
+        if (x < 0 || y < 0 || x >= n || y >= n) continue;
+        const bool lit = img.rgba[4 * (size_t(y) * n + x)] + img.rgba[4 * (size_t(y) * n + x) + 1] > 20;
+        if (lit != (dr < 0)) ++wrong;
+      }
+    }
+    EXPECT_EQ(wrong, 0) << "ball of " << r_px << " px radius";
+  }
+}
+
 TEST(CameraRig, OrbitAndTrack) {
   CameraRig rig;
   rig.base.eye_m = {1, 0, 0.5};
