@@ -366,8 +366,9 @@ struct SceneRenderer::Impl {
   bool have_last_key = false, background_valid = false;
   long reused_frames = 0;
   BackgroundKey last_key, background_key_drawn;   // previous frame's; the one bg_tex holds
-  GLuint bg_fbo = 0, bg_tex = 0;
+  GLuint bg_fbo = 0, bg_tex = 0, bg_depth = 0;  // bg_depth: single-sample only (a depth blit cannot resolve)
   int bg_w = 0, bg_h = 0;
+  std::vector<PixelRect> shadow_rects;  // where items' shadows can fall on the ground, reused every frame
   GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0, prim_ibo = 0;  // unit primitives: vertices, triangles (Range: indices)
   // Round primitives in levels of detail, kLodSegments around (spheres: half as many rings): each draw
@@ -527,6 +528,7 @@ struct SceneRenderer::Impl {
     target.reset();
     if (bg_fbo) gl.DeleteFramebuffers(1, &bg_fbo);
     if (bg_tex) gl.DeleteTextures(1, &bg_tex);
+    if (bg_depth) gl.DeleteRenderbuffers(1, &bg_depth);
     if (post_fbo) gl.DeleteFramebuffers(1, &post_fbo);
     if (post_rb) gl.DeleteRenderbuffers(1, &post_rb);
     if (post_vao) gl.DeleteVertexArrays(1, &post_vao);
@@ -637,6 +639,25 @@ struct SceneRenderer::Impl {
     }
   }
 
+  // Merges overlapping rectangles into their bounding rectangles until none overlap (a few dozen at most).
+  static void merge_rects(std::vector<PixelRect>& rects) {
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t i = 0; i < rects.size() && !merged; ++i) {
+        for (size_t j = i + 1; j < rects.size(); ++j) {
+          PixelRect& a = rects[i];
+          const PixelRect& b = rects[j];
+          if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+            a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+            rects.erase(rects.begin() + static_cast<long>(j));
+            merged = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+
   // The screen rectangles FXAA runs over: each draw's projected bounds padded by 2 px, overlapping ones
   // merged (the shadows need none: their edges are already filtered), all clipped to `within` (the
   // redrawn rectangle: outside it a kept background's frame holds no fresh pixels). `within` for a draw
@@ -671,21 +692,7 @@ struct SceneRenderer::Impl {
       r = {std::max(r.x0, within.x0), std::max(r.y0, within.y0), std::min(r.x1, within.x1), std::min(r.y1, within.y1)};
       if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
     }
-    for (bool merged = true; merged;) {  // a few dozen rectangles at most
-      merged = false;
-      for (size_t i = 0; i < out.size() && !merged; ++i) {
-        for (size_t j = i + 1; j < out.size(); ++j) {
-          PixelRect& a = out[i];
-          const PixelRect& b = out[j];
-          if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
-            a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
-            out.erase(out.begin() + static_cast<long>(j));
-            merged = true;
-            break;
-          }
-        }
-      }
-    }
+    merge_rects(out);
   }
 
   void draw_one(const Draw& d) {
@@ -731,6 +738,59 @@ struct SceneRenderer::Impl {
     return L;
   }
 
+  // The screen rectangles where an item's shadow can fall on the ground: per draw, its bounds grown by
+  // margin_m (the shadow filter's reach) projected along the light onto z = 0, plus the corners that
+  // touch or dip below the ground; padded by 3 px, merged, clipped to `within` (which holds them all by
+  // construction). `within` when that cannot be told (a light too flat, a point behind the camera).
+  void find_shadow_rects(const Scene& scene, const Light& L, int width, int height, double margin_m,
+                         const PixelRect& within, std::vector<PixelRect>& out) const {
+    out.clear();
+    if (!settings.shadows || within.x1 <= within.x0 || within.y1 <= within.y0) return;
+    if (!(L.dir.z() < -1e-6)) {
+      out.push_back(within);
+      return;
+    }
+    const Eigen::Matrix4d vp = projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera);
+    for (const Draw& d : draws) {
+      const Eigen::AlignedBox3f& local = d.range ? d.range->bounds : d.part->bounds;
+      if (local.isEmpty()) continue;
+      Eigen::AlignedBox3d box;
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector4f w = d.model * local.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
+        box.extend(w.head<3>().cast<double>());
+      }
+      box.min().array() -= margin_m;
+      box.max().array() += margin_m;
+      double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
+      bool unknown = false;
+      auto add = [&](const Eigen::Vector3d& p) {
+        const Eigen::Vector4d clip = vp * p.homogeneous();
+        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
+        if (!(clip.w() >= 1e-6) || !std::isfinite(x) || !std::isfinite(y)) {
+          unknown = true;
+          return;
+        }
+        x_min = std::min(x_min, x);
+        x_max = std::max(x_max, x);
+        y_min = std::min(y_min, y);
+        y_max = std::max(y_max, y);
+      };
+      for (int c = 0; c < 8 && !unknown; ++c) {
+        const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+        if (p.z() > 0.0) add(p + L.dir * (-p.z() / L.dir.z()));
+        if (p.z() <= margin_m) add(p);
+      }
+      if (unknown) {
+        out.assign(1, within);
+        return;
+      }
+      PixelRect r = clip_rect(x_min, x_max, y_min, y_max, width, height, 3);
+      r = {std::max(r.x0, within.x0), std::max(r.y0, within.y0), std::min(r.x1, within.x1), std::min(r.y1, within.y1)};
+      if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
+    }
+    merge_rects(out);
+  }
+
   // Rebuilds the ground quad when its size changed.
   void ensure_ground(double half_size_m) {
     if (half_size_m == ground_half_size_m) return;
@@ -748,18 +808,24 @@ struct SceneRenderer::Impl {
     gl.Scissor(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
   }
 
-  // Clears and draws the colour pass into the bound framebuffer.
+  // Draws the colour pass into the bound framebuffer.
   //   background: the ground alone, unshadowed (nothing casts a shadow);
-  //   only_rect: everything restricted to `rect` (over a background kept outside it);
-  //   else the whole frame. The ground takes the shadow lookup only inside `rect` (which holds every
-  //   shadow) and is drawn unshadowed around it, in up to four bands.
+  //   only_rect: everything restricted to `rect`, over a kept background outside it; with kept_depth the
+  //     background's colour and depth are already in `rect` as well, so only the shadows and the items
+  //     are drawn there;
+  //   else the whole frame.
+  // The ground is drawn unshadowed, then its shadowed variant replaces it (depth test off: the ground is
+  // all there is) in shadow_rects, the only places where an item's shadow can fall; both variants give
+  // the same pixels where no shadow falls, so the split never shows.
   void colour_pass(const Scene& scene, int width, int height, const Light& L, bool background, const PixelRect& rect,
-                   bool only_rect) {
+                   bool only_rect, bool kept_depth) {
     const Eigen::Vector4d& bg = scene.background_rgba;
-    const bool empty = rect.x1 <= rect.x0 || rect.y1 <= rect.y0;
+    const bool over_kept = only_rect && kept_depth;
     if (only_rect) scissor(rect);
-    gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (!over_kept) {
+      gl.ClearColor(float(bg[0]), float(bg[1]), float(bg[2]), float(bg[3]));
+      gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    }
     const Eigen::Matrix4f viewproj =
         (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
     const Eigen::Vector3f to_light = (-L.dir).cast<float>().normalized();
@@ -789,25 +855,18 @@ struct SceneRenderer::Impl {
         gl.BindVertexArray(ground_vao);
         gl.DrawArrays(GL_TRIANGLES, 0, 6);
       };
-      if (!settings.shadows) {
-        draw_ground(ground_prog);
-      } else if (background) {
-        draw_ground(ground_unshadowed_prog);
-      } else {
-        if (!empty) {
-          scissor(rect);
+      const LitProgram& plain = settings.shadows ? ground_unshadowed_prog : ground_prog;
+      if (!over_kept) draw_ground(plain);
+      if (settings.shadows && !background && !shadow_rects.empty()) {
+        gl.DepthFunc(GL_ALWAYS);
+        for (const PixelRect& r : shadow_rects) {
+          scissor(r);
           draw_ground(ground_prog);
         }
-        if (!only_rect) {
-          const PixelRect bands[4] = {{0, 0, width, empty ? height : rect.y0},
-                                      {0, empty ? height : rect.y1, width, height},
-                                      {0, rect.y0, empty ? 0 : rect.x0, rect.y1},
-                                      {empty ? width : rect.x1, rect.y0, width, rect.y1}};
-          for (const PixelRect& b : bands) {
-            if (b.x1 <= b.x0 || b.y1 <= b.y0) continue;
-            scissor(b);
-            draw_ground(ground_unshadowed_prog);
-          }
+        gl.DepthFunc(GL_LESS);
+        if (only_rect) {
+          scissor(rect);
+        } else {
           gl.Disable(GL_SCISSOR_TEST);
         }
       }
@@ -839,6 +898,12 @@ struct SceneRenderer::Impl {
       gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
       gl.BindFramebuffer(GL_FRAMEBUFFER, bg_fbo);
       gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, bg_tex, 0);
+      if (target->samples() == 1) {
+        if (!bg_depth) gl.GenRenderbuffers(1, &bg_depth);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, bg_depth);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);  // as RenderTarget's
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, bg_depth);
+      }
       if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
         throw std::runtime_error("GL: background framebuffer incomplete");
       }
@@ -846,15 +911,16 @@ struct SceneRenderer::Impl {
       bg_h = height;
     }
     target->bind();
-    colour_pass(scene, width, height, L, true, {}, false);
+    colour_pass(scene, width, height, L, true, {}, false, false);
     target->resolve();
-    blit(target->resolved_framebuffer(), bg_fbo, {0, 0, width, height});
+    blit(target->resolved_framebuffer(), bg_fbo, {0, 0, width, height},
+         GL_COLOR_BUFFER_BIT | (bg_depth ? GL_DEPTH_BUFFER_BIT : 0));
   }
 
-  void blit(GLuint from, GLuint to, const PixelRect& r) {
+  void blit(GLuint from, GLuint to, const PixelRect& r, GLbitfield what = GL_COLOR_BUFFER_BIT) {
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, from);
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, to);
-    gl.BlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl.BlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, what, GL_NEAREST);
   }
 
   void draw(const Scene& scene, int width, int height, GLuint target_fbo) {
@@ -891,6 +957,10 @@ struct SceneRenderer::Impl {
       background_key_drawn = key;
       background_valid = true;
     }
+    find_shadow_rects(scene, L, width, height,
+                      settings.shadows ? 3.0 * 2.0 * L.radius_m / settings.shadow_map_size : 0.0, rect, shadow_rects);
+    if (settings.shadows && !settings.bound_ground_shadows) shadow_rects.assign(1, reuse ? rect : whole);
+    const bool kept_depth = reuse && target->samples() == 1;
 
     // The kept background, copied before anything is queued (a copy waits for pending drawing): into
     // the target where the colour pass will not draw (with FXAA only the rectangle grown by the 1 px
@@ -903,6 +973,7 @@ struct SceneRenderer::Impl {
                                                                  std::min(width, rect.x1 + 1), std::min(height, rect.y1 + 1)}
                                                      : whole;
       if (!(settings.fxaa && empty)) blit(bg_fbo, target->framebuffer(), ring);
+      if (kept_depth && !empty) blit(bg_fbo, target->framebuffer(), rect, GL_DEPTH_BUFFER_BIT);
       if (settings.fxaa) blit(bg_fbo, out_fbo, whole);
     }
 
@@ -922,7 +993,7 @@ struct SceneRenderer::Impl {
     }
 
     target->bind();
-    if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse);
+    if (!(reuse && empty)) colour_pass(scene, width, height, L, false, rect, reuse, kept_depth);
     if (settings.fxaa) {
       fxaa_rects(scene, width, height, rect, aa_rects);
       fxaa_pass(width, height, out_fbo, rect, reuse);

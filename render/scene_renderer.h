@@ -40,6 +40,8 @@ struct RenderSettings {
   int shadow_map_size = 1024;     // texels per side
   bool reuse_background = true;   // a frame with the previous frame's camera, size, ground and light
                                   // redraws only the items' rectangle over the kept background (same pixels)
+  bool bound_ground_shadows = true;  // the ground's shadow lookup only where an item's shadow can fall;
+                                     // false: everywhere (slower; the reference it is tested against)
   void validate() const;          // throws std::invalid_argument
   // "4x MSAA, shadows on" / "FXAA, shadows off" / "no AA, shadows on": for logs and benchmark labels.
   std::string describe() const;

@@ -395,6 +395,41 @@ TEST_F(SceneRenderTest, UnknownMeshFormatIsAOneLineInputError) {
   }
 }
 
+// The ground takes the shadow lookup only where an item's shadow can fall (per item: its bounds projected
+// along the light, grown by the filter's reach): the same pixels as a lookup everywhere, for a swinging
+// rod under a steep and a low light from several sides, and a ball dipping into the ground.
+TEST_F(SceneRenderTest, BoundedGroundShadowsMatchALookupEverywhere) {
+  RenderSettings bounded;
+  bounded.fxaa = false;
+  bounded.reuse_background = false;
+  RenderSettings everywhere = bounded;
+  everywhere.bound_ground_shadows = false;
+  SceneRenderer a(*ctx_, bounded), b(*ctx_, everywhere);
+  int shadowed_scenes = 0;
+  for (const Eigen::Vector3d& light : {Eigen::Vector3d(-0.4, 0.3, -1.0), Eigen::Vector3d(1.0, 0.6, -0.35),
+                                       Eigen::Vector3d(-0.2, -1.0, -0.3), Eigen::Vector3d(0.0, 0.0, -1.0)}) {
+    for (double q : {0.3, -0.8, 1.2}) {
+      Scene scene = make_rod_scene(q).scene;
+      scene.light_direction = light;
+      DrawItem ball;
+      ball.kind = physics::Geometry::Kind::Sphere;
+      ball.scale = Eigen::Vector3d::Constant(0.05);
+      ball.world_from_shape.translation() = Eigen::Vector3d(0.35, -0.1, 0.02);  // half sunk into the ground
+      scene.items.push_back(ball);
+      const Image got = a.render(scene, 320, 240), expected = b.render(scene, 320, 240);
+      const ImageDiff d = compare_images(got, expected);
+      EXPECT_TRUE(got.rgba == expected.rgba) << "light (" << light.transpose() << "), q " << q << ": max diff "
+                                             << d.max_diff << ", bad " << d.bad_fraction;
+      Scene unlit = scene;
+      unlit.items.clear();
+      unlit.markers.clear();
+      unlit.arrows.clear();
+      if (compare_images(expected, b.render(unlit, 320, 240)).max_diff > 0) ++shadowed_scenes;
+    }
+  }
+  EXPECT_EQ(shadowed_scenes, 12);
+}
+
 // Round primitives take their level of detail from their size on screen: a ball's silhouette stays
 // within a pixel and a half of the true circle (1 px for rasterisation, 0.25 px for the polygon) both
 // when it fills most of the image and when it is a few pixels across.
