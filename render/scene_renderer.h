@@ -6,13 +6,15 @@
 //   2. colour pass into a framebuffer with msaa_samples (1: the readable colour texture itself):
 //      Blinn-Phong with a hemispherical ambient term; shadows looked up with 2x2 hardware PCF
 //      (sampler2DShadow, linear filtering), lit faces only; the ground z = 0 with an anti-aliased grid
-//      (fwidth) that fades with distance; only the screen rectangle that holds the items and their shadows
-//      pays for the ground's shadow lookup (the same two ground triangles are drawn with scissors on
-//      either side). Items and ground, shadows on and off, are separately compiled shader variants:
-//      llvmpipe executes both sides of every branch, uniform ones included. With reuse_background, a
-//      frame whose camera, size, ground and light equal the previous frame's (a fixed camera in a
-//      video, a GUI view at rest) starts from the kept frame of the scene without items and runs this
-//      pass only inside that rectangle (exact: outside it the ground is unshadowed either way);
+//      (fwidth) that fades with distance, drawn unshadowed, then redrawn with the shadow lookup only in
+//      the screen rectangles where an item's shadow can fall (the same two ground triangles under
+//      scissors). Items and ground, shadows on and off, are separately compiled shader variants:
+//      llvmpipe executes both sides of every branch, uniform ones included. Spheres, cylinders and
+//      cones come in levels of detail chosen by their size on screen. With reuse_background, a frame
+//      whose camera, size, ground and light equal the previous frame's (a fixed camera in a video, a GUI
+//      view at rest) starts from the kept frame of the scene without items (colour, and depth at one
+//      sample) and draws only the items and the ground under their shadows, inside the rectangle that
+//      holds them (exact: a full redraw gives the same pixels, tested);
 //   3. resolve (blit) into the caller's framebuffer (0 = window) or into a readable one (render());
 //   4. with fxaa: the resolved colour is copied to the caller's (or the readable) framebuffer and a
 //      post-process pass (FXAA after Lottes' FXAA 2, on the 3x3 neighbourhood) redraws each item's
