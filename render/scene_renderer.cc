@@ -269,6 +269,34 @@ PixelRect clip_rect(double x_min, double x_max, double y_min, double y_max, int 
   return r;
 }
 
+PixelRect intersect(const PixelRect& a, const PixelRect& b) {
+  return {std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+}
+
+// The screen bounds (px, GL convention) of world points; `unknown` once a point is behind the camera or
+// does not project to a finite pixel.
+struct ScreenBounds {
+  Eigen::Matrix4d viewproj;
+  int width = 0, height = 0;
+  double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
+  bool unknown = false;
+  ScreenBounds(const Camera& camera, int w, int h)
+      : viewproj(projection_matrix(camera, double(w) / h) * view_matrix(camera)), width(w), height(h) {}
+  void add(const Eigen::Vector3d& p) {
+    const Eigen::Vector4d clip = viewproj * p.homogeneous();
+    const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
+    if (!(clip.w() >= 1e-6) || !std::isfinite(x) || !std::isfinite(y)) {
+      unknown = true;
+      return;
+    }
+    x_min = std::min(x_min, x);
+    x_max = std::max(x_max, x);
+    y_min = std::min(y_min, y);
+    y_max = std::max(y_max, y);
+  }
+  PixelRect rect(int pad) const { return clip_rect(x_min, x_max, y_min, y_max, width, height, pad); }
+};
+
 PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad,
                      double margin_m) {
   Eigen::AlignedBox3d box = scene_bounds(scene);
@@ -282,26 +310,13 @@ PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int w
   if (box.isEmpty()) return {};
   box.min().array() -= margin_m;
   box.max().array() += margin_m;
-  const Eigen::Matrix4d vp = projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera);
-  double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
-  auto add = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector4d clip = vp * p.homogeneous();
-    if (!(clip.w() >= 1e-6)) return false;  // behind the camera, or not finite
-    const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
-    if (!std::isfinite(x) || !std::isfinite(y)) return false;
-    x_min = std::min(x_min, x);
-    x_max = std::max(x_max, x);
-    y_min = std::min(y_min, y);
-    y_max = std::max(y_max, y);
-    return true;
-  };
-  const PixelRect all{0, 0, width, height};
+  ScreenBounds sb(scene.camera, width, height);
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-    if (!add(p)) return all;
-    if (light_dir.z() < -1e-6 && p.z() > 0.0 && !add(p + light_dir * (-p.z() / light_dir.z()))) return all;
+    sb.add(p);
+    if (light_dir.z() < -1e-6 && p.z() > 0.0) sb.add(p + light_dir * (-p.z() / light_dir.z()));
   }
-  return clip_rect(x_min, x_max, y_min, y_max, width, height, pad);
+  return sb.unknown ? PixelRect{0, 0, width, height} : sb.rect(pad);
 }
 
 }  // namespace
@@ -664,32 +679,19 @@ struct SceneRenderer::Impl {
   // that reaches behind the camera.
   void fxaa_rects(const Scene& scene, int width, int height, const PixelRect& within, std::vector<PixelRect>& out) const {
     out.clear();
-    const Eigen::Matrix4f vp =
-        (projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera)).cast<float>();
     for (const Draw& d : draws) {
       const Eigen::AlignedBox3f& b = d.range ? d.range->bounds : d.part->bounds;
       if (b.isEmpty()) continue;
-      const Eigen::Matrix4f m = vp * d.model;
-      float x_min = 1e30f, x_max = -1e30f, y_min = 1e30f, y_max = -1e30f;
-      bool behind = false;
-      for (int c = 0; c < 8 && !behind; ++c) {
-        const Eigen::Vector4f clip = m * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
-        const float x = (clip.x() / clip.w() * 0.5f + 0.5f) * width, y = (clip.y() / clip.w() * 0.5f + 0.5f) * height;
-        if (!(clip.w() >= 1e-6f) || !std::isfinite(x) || !std::isfinite(y)) {
-          behind = true;
-          break;
-        }
-        x_min = std::min(x_min, x);
-        x_max = std::max(x_max, x);
-        y_min = std::min(y_min, y);
-        y_max = std::max(y_max, y);
+      ScreenBounds sb(scene.camera, width, height);
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector4f w = d.model * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
+        sb.add(w.head<3>().cast<double>());
       }
-      if (behind) {
+      if (sb.unknown) {
         out.assign(1, within);
         return;
       }
-      PixelRect r = clip_rect(x_min, x_max, y_min, y_max, width, height, 2);
-      r = {std::max(r.x0, within.x0), std::max(r.y0, within.y0), std::min(r.x1, within.x1), std::min(r.y1, within.y1)};
+      const PixelRect r = intersect(sb.rect(2), within);
       if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
     }
     merge_rects(out);
@@ -750,7 +752,6 @@ struct SceneRenderer::Impl {
       out.push_back(within);
       return;
     }
-    const Eigen::Matrix4d vp = projection_matrix(scene.camera, double(width) / height) * view_matrix(scene.camera);
     for (const Draw& d : draws) {
       const Eigen::AlignedBox3f& local = d.range ? d.range->bounds : d.part->bounds;
       if (local.isEmpty()) continue;
@@ -761,31 +762,17 @@ struct SceneRenderer::Impl {
       }
       box.min().array() -= margin_m;
       box.max().array() += margin_m;
-      double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
-      bool unknown = false;
-      auto add = [&](const Eigen::Vector3d& p) {
-        const Eigen::Vector4d clip = vp * p.homogeneous();
-        const double x = (clip.x() / clip.w() * 0.5 + 0.5) * width, y = (clip.y() / clip.w() * 0.5 + 0.5) * height;
-        if (!(clip.w() >= 1e-6) || !std::isfinite(x) || !std::isfinite(y)) {
-          unknown = true;
-          return;
-        }
-        x_min = std::min(x_min, x);
-        x_max = std::max(x_max, x);
-        y_min = std::min(y_min, y);
-        y_max = std::max(y_max, y);
-      };
-      for (int c = 0; c < 8 && !unknown; ++c) {
+      ScreenBounds sb(scene.camera, width, height);
+      for (int c = 0; c < 8; ++c) {
         const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-        if (p.z() > 0.0) add(p + L.dir * (-p.z() / L.dir.z()));
-        if (p.z() <= margin_m) add(p);
+        if (p.z() > 0.0) sb.add(p + L.dir * (-p.z() / L.dir.z()));
+        if (p.z() <= margin_m) sb.add(p);
       }
-      if (unknown) {
+      if (sb.unknown) {
         out.assign(1, within);
         return;
       }
-      PixelRect r = clip_rect(x_min, x_max, y_min, y_max, width, height, 3);
-      r = {std::max(r.x0, within.x0), std::max(r.y0, within.y0), std::min(r.x1, within.x1), std::min(r.y1, within.y1)};
+      const PixelRect r = intersect(sb.rect(3), within);
       if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
     }
     merge_rects(out);
