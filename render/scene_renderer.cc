@@ -23,6 +23,7 @@ uniform mat4 u_light_vp;
 out vec3 v_world;
 out vec3 v_normal;
 out vec3 v_light;  // shadow-map coordinates in [0, 1]^3 (u_light_vp is orthographic and biased: w = 1)
+invariant gl_Position;  // the ground's shader variants must agree on its depth
 void main() {
   vec4 w = u_model * vec4(a_pos, 1.0);
   v_world = w.xyz;
@@ -386,28 +387,40 @@ struct SceneRenderer::Impl {
   std::vector<PixelRect> shadow_rects;  // where items' shadows can fall on the ground, reused every frame
   GLuint shadow_program = 0;
   GLuint prim_vao = 0, prim_vbo = 0, prim_ibo = 0;  // unit primitives: vertices, triangles (Range: indices)
-  // Round primitives in levels of detail, kLodSegments around (spheres: half as many rings): each draw
+  // Round primitives in five levels of detail, kLodSegments around (spheres: half as many rings): each draw
   // takes the coarsest level whose silhouette stays within kLodTolerancePx of the true circle on screen.
   // llvmpipe shades whole 4x4 blocks per triangle, so a 1000-triangle ball 15 px wide costs far more than
   // its pixels (4 COM balls and 4 rods: about half the items' time in a 1280x720 video frame).
-  static constexpr int kLods = 4;
-  static constexpr int kLodSegments[kLods] = {12, 20, 40, 80};
+  static constexpr int kLods = 5;
+  static constexpr int kLodSegments[kLods] = {12, 20, 40, 80, 160};
   static constexpr double kLodTolerancePx = 0.25;
   Range cube;
   Range cylinder[kLods], sphere[kLods], cone[kLods];
   // Camera of the frame being collected, for the level of detail.
   Eigen::Vector3d lod_eye = Eigen::Vector3d::Zero(), lod_forward = Eigen::Vector3d::UnitX();
   double lod_focal_px = 1.0, lod_near_m = 0.01;
-  int lod(const Eigen::Vector3d& center_m, double radius_m) const {
-    const double depth_m = (center_m - lod_eye).dot(lod_forward);
-    if (!(depth_m > lod_near_m) || !(radius_m > 0.0)) return kLods - 1;
+  // radius_m: of the round cross-section; extent_m: of a sphere around the whole primitive (its nearest
+  // point sets the size on screen, an over-estimate that also covers a sphere's wider tangent cone);
+  // tolerance_px: a sphere's quads are split along a diagonal and sink about twice a ring's chord, so
+  // spheres ask for half.
+  int lod(const Eigen::Vector3d& center_m, double radius_m, double extent_m, double tolerance_px) const {
+    const double depth_m = (center_m - lod_eye).dot(lod_forward) - extent_m;
+    if (!(radius_m > 0.0)) return kLods - 1;
+    if (!(depth_m > lod_near_m)) return kLods - 1;
     const double r_px = radius_m * lod_focal_px / depth_m;
-    if (r_px <= kLodTolerancePx) return 0;
-    const double segments = M_PI / std::acos(1.0 - kLodTolerancePx / r_px);  // chord sagitta = tolerance
+    if (r_px <= tolerance_px) return 0;
+    const double segments = M_PI / std::acos(1.0 - tolerance_px / r_px);  // chord sagitta = tolerance
     for (int k = 0; k < kLods; ++k) {
       if (kLodSegments[k] >= segments) return k;
     }
     return kLods - 1;
+  }
+  int lod_cylinder(const Eigen::Vector3d& c, double r, double length) const {
+    return lod(c, r, std::hypot(r, 0.5 * length), kLodTolerancePx);
+  }
+  int lod_sphere(const Eigen::Vector3d& c, double r) const { return lod(c, r, r, 0.5 * kLodTolerancePx); }
+  int lod_cone(const Eigen::Vector3d& c, double r, double length) const {  // apex at c + length along z
+    return lod(c, r, std::hypot(r, length), kLodTolerancePx);
   }
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint fxaa_program = 0, post_vao = 0;
@@ -613,9 +626,11 @@ struct SceneRenderer::Impl {
       const double r_xy = std::max(std::abs(it.scale.x()), std::abs(it.scale.y()));
       switch (it.kind) {
         case physics::Geometry::Kind::Box: draws.push_back({model, rgba, &cube, nullptr}); break;
-        case physics::Geometry::Kind::Cylinder: draws.push_back({model, rgba, &cylinder[lod(at, r_xy)], nullptr}); break;
+        case physics::Geometry::Kind::Cylinder:
+          draws.push_back({model, rgba, &cylinder[lod_cylinder(at, r_xy, std::abs(it.scale.z()))], nullptr});
+          break;
         case physics::Geometry::Kind::Sphere:
-          draws.push_back({model, rgba, &sphere[lod(at, std::max(r_xy, std::abs(it.scale.z())))], nullptr});
+          draws.push_back({model, rgba, &sphere[lod_sphere(at, std::max(r_xy, std::abs(it.scale.z())))], nullptr});
           break;
         case physics::Geometry::Kind::Mesh: {
           if (!it.mesh) throw std::invalid_argument("SceneRenderer: mesh item without mesh data");
@@ -631,7 +646,7 @@ struct SceneRenderer::Impl {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = m.position_m;
       draws.push_back({affine(pose, Eigen::Vector3d::Constant(m.radius_m)), m.rgba.cast<float>(),
-                       &sphere[lod(m.position_m, m.radius_m)], nullptr});
+                       &sphere[lod_sphere(m.position_m, m.radius_m)], nullptr});
     }
     for (const Arrow& a : scene.arrows) {
       const double len = a.vector_m.norm();
@@ -645,12 +660,12 @@ struct SceneRenderer::Impl {
       if (shaft_len > 0.0) {
         pose.translation() = a.tail_m + d * (shaft_len * 0.5);
         draws.push_back({affine(pose, Eigen::Vector3d(a.shaft_radius_m, a.shaft_radius_m, shaft_len)), rgba,
-                         &cylinder[lod(pose.translation(), a.shaft_radius_m)], nullptr});
+                         &cylinder[lod_cylinder(pose.translation(), a.shaft_radius_m, shaft_len)], nullptr});
       }
       pose.translation() = a.tail_m + d * shaft_len;
       const double head_r = a.shaft_radius_m * 2.2;
       draws.push_back({affine(pose, Eigen::Vector3d(head_r, head_r, head_len)), rgba,
-                       &cone[lod(pose.translation(), head_r)], nullptr});
+                       &cone[lod_cone(pose.translation(), head_r, head_len)], nullptr});
     }
   }
 
@@ -741,9 +756,9 @@ struct SceneRenderer::Impl {
   }
 
   // The screen rectangles where an item's shadow can fall on the ground: per draw, its bounds grown by
-  // margin_m (the shadow filter's reach) projected along the light onto z = 0, plus the corners that
-  // touch or dip below the ground; padded by 3 px, merged, clipped to `within` (which holds them all by
-  // construction). `within` when that cannot be told (a light too flat, a point behind the camera).
+  // margin_m (the shadow filter's reach) and clipped to z >= 0, projected along the light onto z = 0;
+  // padded by 3 px, merged, clipped to `within` (the items' rectangle, which holds every shadow).
+  // `within` when that cannot be told (a light too flat, a point behind the camera).
   void find_shadow_rects(const Scene& scene, const Light& L, int width, int height, double margin_m,
                          const PixelRect& within, std::vector<PixelRect>& out) const {
     out.clear();
@@ -762,11 +777,13 @@ struct SceneRenderer::Impl {
       }
       box.min().array() -= margin_m;
       box.max().array() += margin_m;
+      // A ground point is shadowed only through the box's part above the ground: the box clipped to
+      // z >= 0 (corners raised to z = 0 where they dip below it) projected along the light.
       ScreenBounds sb(scene.camera, width, height);
       for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
-        if (p.z() > 0.0) sb.add(p + L.dir * (-p.z() / L.dir.z()));
-        if (p.z() <= margin_m) sb.add(p);
+        Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+        p.z() = std::max(p.z(), 0.0);
+        sb.add(p + L.dir * (-p.z() / L.dir.z()));
       }
       if (sb.unknown) {
         out.assign(1, within);

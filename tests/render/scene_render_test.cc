@@ -405,6 +405,40 @@ TEST_F(SceneRenderTest, BoundedGroundShadowsMatchALookupEverywhere) {
   RenderSettings everywhere = bounded;
   everywhere.bound_ground_shadows = false;
   SceneRenderer a(*ctx_, bounded), b(*ctx_, everywhere);
+  // A coarse shadow map (the filter's reach, not the pixel padding, sets the margin) and a side-on view
+  // under a low light across the screen, the ball sunk 8 mm: the contact line's penumbra is covered.
+  {
+    RenderSettings coarse = bounded;
+    coarse.shadow_map_size = 64;
+    RenderSettings coarse_everywhere = coarse;
+    coarse_everywhere.bound_ground_shadows = false;
+    SceneRenderer c(*ctx_, coarse), d(*ctx_, coarse_everywhere);
+    Scene side = make_rod_scene(0.3).scene;
+    side.camera.eye_m = {0.25, -1.2, 0.12};
+    side.camera.target_m = {0.25, 0.0, 0.05};
+    side.light_direction = {1.0, 0.05, -0.25};
+    DrawItem sunk;
+    sunk.kind = physics::Geometry::Kind::Sphere;
+    sunk.scale = Eigen::Vector3d::Constant(0.04);
+    sunk.world_from_shape.translation() = Eigen::Vector3d(0.1, -0.3, 0.032);
+    side.items.push_back(sunk);
+    for (SceneRenderer* r : {&a, &c}) {
+      const Image got = r->render(side, 320, 240);
+      const Image expected = (r == &a ? b : d).render(side, 320, 240);
+      EXPECT_TRUE(got.rgba == expected.rgba) << "side view, shadow map " << r->settings().shadow_map_size
+                                             << ": max diff " << compare_images(got, expected).max_diff;
+    }
+    // Over a kept background too (the reference redraws everything, looking up everywhere).
+    RenderSettings kept = coarse;
+    kept.reuse_background = true;
+    SceneRenderer k(*ctx_, kept);
+    Scene moved = side;
+    moved.items.back().world_from_shape.translation().x() += 0.05;
+    k.render(side, 320, 240);
+    const Image got = k.render(moved, 320, 240);
+    EXPECT_EQ(k.frames_over_kept_background(), 1);
+    EXPECT_TRUE(got.rgba == d.render(moved, 320, 240).rgba) << "kept background, side view";
+  }
   int shadowed_scenes = 0;
   for (const Eigen::Vector3d& light : {Eigen::Vector3d(-0.4, 0.3, -1.0), Eigen::Vector3d(1.0, 0.6, -0.35),
                                        Eigen::Vector3d(-0.2, -1.0, -0.3), Eigen::Vector3d(0.0, 0.0, -1.0)}) {
@@ -432,20 +466,22 @@ TEST_F(SceneRenderTest, BoundedGroundShadowsMatchALookupEverywhere) {
 
 // Round primitives take their level of detail from their size on screen: a ball's silhouette stays
 // within a pixel and a half of the true circle (1 px for rasterisation, 0.25 px for the polygon) both
-// when it fills most of the image and when it is a few pixels across.
+// when it fills most of the image, at 50 px and when it is a few pixels across.
 TEST_F(SceneRenderTest, BallSilhouetteFollowsTheCircleAtEverySize) {
   RenderSettings s;
   s.fxaa = false;
   s.shadows = false;
   s.reuse_background = false;
   SceneRenderer r(*ctx_, s);
-  for (double distance_m : {1.3, 40.0}) {
+  for (double distance_m : {1.3, 5.0, 40.0}) {
     Scene scene;
     scene.ground = false;
     scene.background_rgba = {0, 0, 0, 1};
     DrawItem ball;
     ball.kind = physics::Geometry::Kind::Sphere;  // radius 1 m at the origin
     ball.rgba = {1, 1, 1, 1};
+    // Tilted so that the silhouette runs across the quads' diagonals, not along a meridian.
+    ball.world_from_shape.linear() = Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 1, 0.3).normalized()).toRotationMatrix();
     scene.items.push_back(ball);
     scene.camera.eye_m = {distance_m, 0, 0};
     scene.camera.target_m = {0, 0, 0};
