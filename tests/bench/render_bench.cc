@@ -12,6 +12,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <ctime>
 #include <filesystem>
 
@@ -36,6 +37,30 @@ double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// The machine's CPU time so far, from /proc/stat: all of it and the part a hypervisor gave to other
+// guests ("steal"), in clock ticks. On a shared VM the multi-threaded figures below depend on it: a
+// benchmark prints steal_pct, the share of the machine's time stolen while it ran.
+struct MachineTicks {
+  double total = 0, steal = 0;
+  static MachineTicks now() {
+    MachineTicks t;
+    std::ifstream stat("/proc/stat");
+    std::string cpu;
+    stat >> cpu;
+    for (int field = 0; field < 10 && stat; ++field) {
+      double v = 0;
+      stat >> v;
+      t.total += v;
+      if (field == 7) t.steal = v;
+    }
+    return t;
+  }
+};
+double steal_pct(const MachineTicks& a, const MachineTicks& b) {
+  const double total = b.total - a.total;
+  return total > 0 ? 100.0 * (b.steal - a.steal) / total : 0.0;
 }
 
 // One rod rig on its pedestal, q = 0.3 rad, COM ball and disturbance arrow (the golden-test scene).
@@ -77,12 +102,14 @@ void BM_RenderRodScene(benchmark::State& state) {
   render::Image img;
   renderer.render(scene, w, h, img);  // warm-up: shader JIT
   const double cpu0 = process_cpu_s();
+  const MachineTicks t0 = MachineTicks::now();
   for (auto _ : state) {
     renderer.render(scene, w, h, img);
     benchmark::DoNotOptimize(img.rgba.data());
   }
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["cpu_ms_per_frame"] = 1e3 * (process_cpu_s() - cpu0) / double(state.iterations());
+  state.counters["steal_pct"] = steal_pct(t0, MachineTicks::now());
   state.SetLabel(rs.describe() + (rs.reuse_background ? ", background kept" : ", full redraw") + ", readback; " +
                  ctx->description());
 }
@@ -139,6 +166,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
   std::string codec;
   renderer.render(scene, w, h, frame);  // warm-up: shader JIT
   const double cpu0 = process_cpu_s();
+  const MachineTicks t0 = MachineTicks::now();
   for (auto _ : state) {
     std::unique_ptr<render::VideoWriter> writer;
     if (encode) writer = std::make_unique<render::VideoWriter>(path, media.video);
@@ -160,6 +188,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
   state.counters["wall_s_per_video_s"] =
       benchmark::Counter(double(state.iterations() * kVideoSeconds), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["cpu_s_per_video_s"] = (process_cpu_s() - cpu0) / double(state.iterations() * kVideoSeconds);
+  state.counters["steal_pct"] = steal_pct(t0, MachineTicks::now());
   state.SetLabel(std::to_string(kVideoSeconds) + " s videos, 4 rigs, " + rs.describe() + ", " + (encode ? codec : std::string("render only, no encode")));
 }
 // Args: width, height, anti-aliasing and shadows as BM_RenderRodScene, encode (0: render only, 1: encode
