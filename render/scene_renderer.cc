@@ -949,20 +949,17 @@ struct SceneRenderer::Impl {
     last_key = key;
     have_last_key = true;
     const PixelRect whole{0, 0, width, height};
-    PixelRect rect = whole;
-    if (reuse || settings.fxaa || settings.shadows) {
-      // The shadow filter reads the 2x2 texels around a lookup: grow the items by 3 texels (ground-plane
-      // stretch of an oblique light included).
-      const double texel_m = settings.shadows ? 2.0 * L.radius_m / settings.shadow_map_size : 0.0;
-      rect = items_rect(scene, L.dir, width, height, 3, 3.0 * texel_m);
-    }
+    // The shadow filter reads the 2x2 texels around a lookup: shadows reach 3 texels past the items
+    // (the ground-plane stretch of an oblique light included).
+    const double filter_reach_m = settings.shadows ? 3.0 * 2.0 * L.radius_m / settings.shadow_map_size : 0.0;
+    const PixelRect rect =
+        reuse || settings.fxaa || settings.shadows ? items_rect(scene, L.dir, width, height, 3, filter_reach_m) : whole;
     if (reuse && !(background_valid && background_key_drawn == key)) {
       draw_background(scene, width, height, L);
       background_key_drawn = key;
       background_valid = true;
     }
-    find_shadow_rects(scene, L, width, height,
-                      settings.shadows ? 3.0 * 2.0 * L.radius_m / settings.shadow_map_size : 0.0, rect, shadow_rects);
+    find_shadow_rects(scene, L, width, height, filter_reach_m, rect, shadow_rects);
     if (settings.shadows && !settings.bound_ground_shadows) shadow_rects.assign(1, reuse ? rect : whole);
     const bool kept_depth = reuse && target->samples() == 1;
 
