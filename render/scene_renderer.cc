@@ -296,7 +296,24 @@ struct ScreenBounds {
     y_max = std::max(y_max, y);
   }
   PixelRect rect(int pad) const { return clip_rect(x_min, x_max, y_min, y_max, width, height, pad); }
+  void clear() {  // for the next set of points, same camera
+    x_min = y_min = 1e300;
+    x_max = y_max = -1e300;
+    unknown = false;
+  }
 };
+
+// Appends sb's rectangle padded by `pad` and clipped to `within` (when not empty) to `out`; when sb could
+// not be told, replaces `out` by `within` alone and returns false.
+bool append_rect(const ScreenBounds& sb, int pad, const PixelRect& within, std::vector<PixelRect>& out) {
+  if (sb.unknown) {
+    out.assign(1, within);
+    return false;
+  }
+  const PixelRect r = intersect(sb.rect(pad), within);
+  if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
+  return true;
+}
 
 PixelRect items_rect(const Scene& scene, const Eigen::Vector3d& light_dir, int width, int height, int pad,
                      double margin_m) {
@@ -694,20 +711,16 @@ struct SceneRenderer::Impl {
   // that reaches behind the camera.
   void fxaa_rects(const Scene& scene, int width, int height, const PixelRect& within, std::vector<PixelRect>& out) const {
     out.clear();
+    ScreenBounds sb(scene.camera, width, height);
     for (const Draw& d : draws) {
       const Eigen::AlignedBox3f& b = d.range ? d.range->bounds : d.part->bounds;
       if (b.isEmpty()) continue;
-      ScreenBounds sb(scene.camera, width, height);
+      sb.clear();
       for (int c = 0; c < 8; ++c) {
         const Eigen::Vector4f w = d.model * b.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c)).homogeneous();
         sb.add(w.head<3>().cast<double>());
       }
-      if (sb.unknown) {
-        out.assign(1, within);
-        return;
-      }
-      const PixelRect r = intersect(sb.rect(2), within);
-      if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
+      if (!append_rect(sb, 2, within, out)) return;
     }
     merge_rects(out);
   }
@@ -767,6 +780,7 @@ struct SceneRenderer::Impl {
       out.push_back(within);
       return;
     }
+    ScreenBounds sb(scene.camera, width, height);
     for (const Draw& d : draws) {
       const Eigen::AlignedBox3f& local = d.range ? d.range->bounds : d.part->bounds;
       if (local.isEmpty()) continue;
@@ -779,18 +793,13 @@ struct SceneRenderer::Impl {
       box.max().array() += margin_m;
       // A ground point is shadowed only through the box's part above the ground: the box clipped to
       // z >= 0 (corners raised to z = 0 where they dip below it) projected along the light.
-      ScreenBounds sb(scene.camera, width, height);
+      sb.clear();
       for (int c = 0; c < 8; ++c) {
         Eigen::Vector3d p = box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
         p.z() = std::max(p.z(), 0.0);
         sb.add(p + L.dir * (-p.z() / L.dir.z()));
       }
-      if (sb.unknown) {
-        out.assign(1, within);
-        return;
-      }
-      const PixelRect r = intersect(sb.rect(3), within);
-      if (r.x1 > r.x0 && r.y1 > r.y0) out.push_back(r);
+      if (!append_rect(sb, 3, within, out)) return;
     }
     merge_rects(out);
   }
