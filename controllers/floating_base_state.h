@@ -1,5 +1,6 @@
 // What the whole-body controller knows of a floating-base robot at one tick: plain data, filled by the
-// rigid-body model (physics/, DART) and read by the controllers (which never see a physics engine).
+// rigid-body model (physics/control_model.h: MuJoCo or DART) and read by the controllers (which never see
+// a physics engine).
 //
 // Generalised velocity, nv = 6 + n_joints:
 //   qdot = [ w_base (3) ; v_base (3) ; qd_joints (n) ]

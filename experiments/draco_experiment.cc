@@ -12,7 +12,7 @@
 #include "experiments/draco_media.h"
 #include "experiments/output.h"
 #include "experiments/parallel.h"
-#include "physics/dart_model.h"
+#include "physics/control_model.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
 #include "physics/world.h"
@@ -149,6 +149,9 @@ DracoSpec read_draco_spec(Config& c) {
   for (double m : s.payloads_kg) {
     if (!(m >= 0.0 && m <= 200.0)) c.fail("robot.payloads_kg", "payloads in [0, 200] kg (extra mass on robot.payload_link)");
   }
+  s.control_model = c.get_choice("robot.control_model", {"mujoco", "dart"}, "mujoco") == "dart"
+                        ? physics::ControlModelLibrary::Dart
+                        : physics::ControlModelLibrary::Mujoco;
   const auto model = physics::draco::load(s.urdf_path, false);
   if (model->link_index(s.payload_link) < 0) {
     c.fail("robot.payload_link", "a link of " + s.urdf_path + " (no link '" + s.payload_link + "')");
@@ -219,11 +222,11 @@ DracoSpec read_draco_spec(Config& c) {
     if (std::find(all.begin(), all.end(), n) == all.end()) all.push_back(n);
   }
   for (const std::string& n : all) s.controllers.push_back(read_controller(c, n));
-  physics::DartRobotModel dart(model, physics::draco::dart_model_options(*model));
+  const auto cmodel = physics::make_control_model(s.control_model, model, physics::draco::control_model_options(*model));
   const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad);
   ctrl::FloatingBaseState st;
-  dart.set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
-  dart.update(st);
+  cmodel->set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
+  cmodel->update(st);
   const std::vector<int> slot = leg_slot_of_dof(*model);
   LegValues m_jj(5, 0.0);
   for (int d = 0; d < model->num_dofs; ++d) m_jj[slot[d]] = st.M(6 + d, 6 + d);  // legs are symmetric
@@ -370,13 +373,13 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   const int torso_link = plant->link_index("torso");
   const int lfoot = plant->link_index("l_foot"), rfoot = plant->link_index("r_foot");
 
-  physics::DartModelOptions mo = physics::draco::dart_model_options(*nominal);
+  physics::ControlModelOptions mo = physics::draco::control_model_options(*nominal);
   mo.gravity_mps2 = wo.gravity_mps2;
-  physics::DartRobotModel dart(nominal, mo);  // nominal: the controller does not know the payload
+  const auto cmodel = physics::make_control_model(spec.control_model, nominal, mo);  // nominal: payload unknown
   ctrl::WholeBodyController wbc(dc.wbc, n);
   ctrl::FloatingBaseState st;
-  dart.set_state_from_world(world, body);
-  dart.update(st);
+  cmodel->set_state_from_world(world, body);
+  cmodel->update(st);
 
   int torso_frame = -1, lf_frame = -1, rf_frame = -1;
   for (size_t f = 0; f < st.frames.size(); ++f) {
@@ -447,9 +450,9 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
     } catch (const SimulationError& e) {
       throw SimulationError(where + ": " + e.what());
     }
-    dart.set_state_from_world(world, body);
-    dart.set_time(t);
-    dart.update(st);
+    cmodel->set_state_from_world(world, body);
+    cmodel->set_time(t);
+    cmodel->update(st);
 
     // Disturbances.
     double pitch_ref = 0.0, push = 0.0;
@@ -816,6 +819,7 @@ void run_draco_experiment(RunContext& ctx) {
     j["payload_kg"] = dc.payload_kg;
     j["payload_link"] = spec.payload_link;
     j["payload_known_to_controller"] = false;
+    j["control_model"] = physics::to_string(spec.control_model);
     j["fell"] = r.fell;
     j["fall_time_s"] = r.fell ? nlohmann::json(r.fall_time_s) : nlohmann::json(nullptr);
     j["fall_reason"] = r.fall_reason;

@@ -4,7 +4,8 @@
 // level (eq. 25), chosen per controller. Cases are controllers x torso payloads.
 //
 // Per tick (1 kHz):
-//   Bullet World (floating base, ground plane, armature) -> DartRobotModel::set_state_from_world + update
+//   Bullet World (floating base, ground plane, armature) -> ControlModel::set_state_from_world + update
+//   (robot.control_model: "mujoco", default, or "dart"; the two agree to round-off, control_model.h)
 //   -> FloatingBaseState -> WholeBodyController::update(state, refs) -> World::set_joint_torques -> step.
 //   References: COM at its initial position, torso orientation at its initial one (level), joint
 //   posture draco::nominal_joint_positions (lowest priority).
@@ -18,7 +19,7 @@
 //                        COM held (Fig. 7). impulse_metrics on the hip pitch and knee angles.
 // Payload: extra mass on the payload link (torso) of the SIMULATED robot only (UrdfLoadOptions
 // link_mass_kg: the link's inertia tensor scales with its mass, same centre of mass). The WBC's model
-// (DartRobotModel, which reads the URDF file itself) always stays nominal: the controller is not told
+// (ControlModel, built from the nominal URDF) always stays nominal: the controller is not told
 // about the payload, which is the paper's point (PHD needs no model of the inertia change).
 // PD "match_to": the PD levels of a controller take the damping ratio of a PHD controller, zeta = beta/pi
 // (inertia independent, impedance.h): acceleration level kd_j = 2 zeta_j sqrt(kp_j) (unit inertia: the QP
@@ -45,6 +46,7 @@
 #include "controllers/whole_body_controller.h"
 #include "experiments/config.h"
 #include "experiments/experiment.h"
+#include "physics/control_model.h"
 
 namespace phd::exp {
 
@@ -87,6 +89,7 @@ struct DracoSpec {
   std::string payload_link = "torso";
   double knee_rad = 1.6;
   std::vector<double> payloads_kg{0.0};
+  physics::ControlModelLibrary control_model = physics::ControlModelLibrary::Mujoco;  // the WBC's model
   // [wbc]
   ctrl::WbcParams wbc_base;  // weights, limits, task gains; laws filled per controller
   // [disturbance]

@@ -9,7 +9,6 @@
 #include <stdexcept>
 
 #include "physics/errors.h"
-#include "physics/world.h"
 
 namespace phd::physics {
 namespace {
@@ -21,25 +20,6 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 }  // namespace
-
-void DartModelOptions::validate(const RobotModel& model) const {
-  if (!armature_kgm2.empty() && static_cast<int>(armature_kgm2.size()) != model.num_dofs) {
-    throw std::invalid_argument("armature_kgm2: expected " + std::to_string(model.num_dofs) + " values, got " +
-                                std::to_string(armature_kgm2.size()));
-  }
-  for (double a : armature_kgm2) {
-    if (!(std::isfinite(a) && a >= 0.0)) throw std::invalid_argument("armature_kgm2: expected values >= 0 kg m^2");
-  }
-  if (!gravity_mps2.allFinite()) throw std::invalid_argument("gravity_mps2: expected finite numbers");
-  for (const auto& f : frames) {
-    if (model.link_index(f.link) < 0) throw std::invalid_argument("frames." + f.name + ".link: no link '" + f.link + "'");
-  }
-  for (const auto& c : contacts) {
-    if (model.link_index(c.link) < 0) {
-      throw std::invalid_argument("contacts." + c.name + ".link: no link '" + c.link + "'");
-    }
-  }
-}
 
 // The ONE place where DART's ordering meets ours. Ours: [base 6 (DART FreeJoint: w, v in base frame);
 // joints in RobotModel DoF order]; DART: its skeleton DoF order. dart_of[i] = DART index of our index i.
@@ -84,7 +64,7 @@ struct DartRobotModel::Impl {
   std::vector<double> mass_kg;                     // [links]
   double total_mass_kg = 0.0;
   std::vector<int> frame_link, contact_link;
-  Eigen::VectorXd dart_q, dart_dq, scratch_q, scratch_qd, scratch_qdot, zero_nv;
+  Eigen::VectorXd dart_q, dart_dq, zero_nv;
   std::vector<Eigen::MatrixXd> body_J;             // [links] 6 x nv, origin of the link, world, our order
   std::vector<bool> needs_body_J;                  // [links] a task frame or contact point is on it
   // Per-link scratch for the mass matrix, k = the link's dependent DoFs (<= nv): fixed capacity, no
@@ -94,11 +74,9 @@ struct DartRobotModel::Impl {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDofs, kMaxDofs> compact_M;  // [k x k]
 };
 
-DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const DartModelOptions& options)
-    : model_(std::move(model)), options_(options), impl_(std::make_unique<Impl>()) {
-  if (!model_) throw std::invalid_argument("DartRobotModel: null model");
+DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const ControlModelOptions& options)
+    : ControlModel(std::move(model), options), impl_(std::make_unique<Impl>()) {
   const RobotModel& m = *model_;
-  options_.validate(m);
   Impl& s = *impl_;
 
   dart::utils::DartLoader loader;  // root joint: FLOATING (FreeJoint) by default
@@ -129,10 +107,7 @@ DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const Da
   }
   if (!options_.armature_kgm2.empty() && options_.armature_model == ArmatureModel::ChildLinkInertia) {
     for (int d = 0; d < m.num_dofs; ++d) {
-      const Joint& joint = m.joints[m.dof_joints[d]];
-      if (joint.type == JointType::Prismatic) {
-        throw std::invalid_argument("armature_kgm2: ChildLinkInertia needs revolute joints ('" + joint.name + "')");
-      }
+      const Joint& joint = m.joints[m.dof_joints[d]];  // revolute (validate())
       auto* bn = s.bodies[joint.child_link];
       dart::dynamics::Inertia inertia = bn->getInertia();
       // The DART body frame is the URDF link frame, in which the joint axis is given.
@@ -156,22 +131,10 @@ DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const Da
 
 DartRobotModel::~DartRobotModel() = default;
 
-Eigen::Matrix<double, 6, 1> DartRobotModel::base_twist_from_world(const Eigen::Isometry3d& world_from_base,
-                                                                  const Eigen::Vector3d& w_world,
-                                                                  const Eigen::Vector3d& v_origin_world) {
-  Eigen::Matrix<double, 6, 1> t;
-  t.head<3>() = world_from_base.linear().transpose() * w_world;
-  t.tail<3>() = world_from_base.linear().transpose() * v_origin_world;
-  return t;
-}
-
 void DartRobotModel::set_state(const Eigen::Isometry3d& world_from_base, const Eigen::VectorXd& q_joints,
                                const Eigen::VectorXd& qdot) {
   Impl& s = *impl_;
-  if (q_joints.size() != num_dofs() || qdot.size() != nv()) {
-    throw std::invalid_argument("DartRobotModel::set_state: expected q of size " + std::to_string(num_dofs()) +
-                                " and qdot of size " + std::to_string(nv()));
-  }
+  check_state_sizes(q_joints, qdot);
   const Eigen::Vector6d base = dart::dynamics::FreeJoint::convertToPositions(world_from_base);
   for (int i = 0; i < 6; ++i) s.dart_q[s.map.dart_of[i]] = base[i];
   for (int d = 0; d < num_dofs(); ++d) s.dart_q[s.map.dart_of[6 + d]] = q_joints[d];
@@ -179,18 +142,6 @@ void DartRobotModel::set_state(const Eigen::Isometry3d& world_from_base, const E
   s.skel->setPositions(s.dart_q);
   s.skel->setVelocities(s.dart_dq);
   s.skel->setAccelerations(s.zero_nv);
-}
-
-void DartRobotModel::set_state_from_world(const World& world, int body) {
-  Impl& s = *impl_;
-  const Eigen::Isometry3d t = world.root_pose(body);
-  world.joint_positions(body, s.scratch_q);
-  world.joint_velocities(body, s.scratch_qd);
-  s.scratch_qdot.resize(nv());
-  s.scratch_qdot.head<6>() = base_twist_from_world(t, world.root_angular_velocity(body), world.root_linear_velocity(body));
-  s.scratch_qdot.tail(num_dofs()) = s.scratch_qd;
-  set_state(t, s.scratch_q, s.scratch_qdot);
-  time_s_ = world.time_s();
 }
 
 void DartRobotModel::update(ctrl::FloatingBaseState& out) const {

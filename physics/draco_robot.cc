@@ -111,8 +111,8 @@ Eigen::Isometry3d standing_root_pose(const RobotModel& model, const Eigen::Vecto
   return t;
 }
 
-DartModelOptions dart_model_options(const RobotModel& model) {
-  DartModelOptions o;
+ControlModelOptions control_model_options(const RobotModel& model) {
+  ControlModelOptions o;
   o.armature_kgm2 = armature_kgm2(model);
   o.armature_model = ArmatureModel::ChildLinkInertia;
   o.frames = task_frames();

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "physics/dart_model.h"
+#include "physics/control_model.h"
 #include "physics/robot_model.h"
 #include "physics/world.h"
 
@@ -65,7 +65,7 @@ std::vector<ContactPointSpec> contact_points();
 std::vector<TaskFrameSpec> task_frames();
 
 // Model options for the WBC: armature as World uses it, the frames and contact points above.
-DartModelOptions dart_model_options(const RobotModel& model);
+ControlModelOptions control_model_options(const RobotModel& model);
 // World body options: floating base at world_from_root, armature, foot colliders, joint limits.
 BodyOptions body_options(const RobotModel& model, const Eigen::Isometry3d& world_from_root);
 

@@ -1,4 +1,4 @@
-// DRACO whole-body control: cost of one controller tick (DartRobotModel::set_state_from_world + update,
+// DRACO whole-body control: cost of one controller tick (ControlModel::set_state_from_world + update,
 // then WholeBodyController::update: KinWBC, eq. 21/23, the QP of eq. 15-22, the low level of eq. 25)
 // and the real-time factor of the shipped draco_stand experiment (Bullet + model + controller at 1 kHz).
 //   build/bin/phdlab_bench --benchmark_filter=DracoWbc
@@ -13,7 +13,7 @@
 #include "experiments/config.h"
 #include "experiments/draco_experiment.h"
 #include "experiments/experiment.h"
-#include "physics/dart_model.h"
+#include "physics/control_model.h"
 #include "physics/draco_robot.h"
 #include "physics/world.h"
 
@@ -31,25 +31,27 @@ ctrl::WbcParams stand_params(const std::string& controller) {
   throw std::runtime_error("no controller " + controller);
 }
 
-void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, bool step) {
+void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, bool step,
+                     physics::ControlModelLibrary library = physics::ControlModelLibrary::Mujoco) {
   namespace dr = physics::draco;
   auto model = dr::load(std::string(PHDLAB_SOURCE_DATA_DIR) + "/" + dr::kUrdfPath, false);
   const Eigen::VectorXd q0 = dr::nominal_joint_positions(*model);
   physics::World world({.dt_s = 1e-3, .solver_iterations = 10, .ground_plane = true, .ground_friction = 0.7});
   const int body = world.add_body(model, dr::body_options(*model, dr::standing_root_pose(*model, q0)));
   world.set_joint_state(body, q0, Eigen::VectorXd::Zero(model->num_dofs));
-  physics::DartRobotModel dart(model, dr::dart_model_options(*model));
+  const auto cmodel = physics::make_control_model(library, model, dr::control_model_options(*model));
+  physics::ControlModel& model_ = *cmodel;
   ctrl::WholeBodyController wbc(stand_params(controller), model->num_dofs);
   ctrl::FloatingBaseState st;
-  dart.set_state_from_world(world, body);
-  dart.update(st);
+  model_.set_state_from_world(world, body);
+  model_.update(st);
   ctrl::WbcReferences refs;
   refs.com_position_m = st.com_world_m;
   refs.torso_orientation = Eigen::Quaterniond(st.frames[0].world_from_frame.linear());
   refs.posture_rad = q0;
   for (int i = 0; i < 500; ++i) {  // settle
-    dart.set_state_from_world(world, body);
-    dart.update(st);
+    model_.set_state_from_world(world, body);
+    model_.update(st);
     world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
     world.step();
   }
@@ -62,8 +64,8 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   std::vector<Sample> recorded;
   if (!step) {
     for (int i = 0; i < 1000; ++i) {
-      dart.set_state_from_world(world, body);
-      dart.update(st);
+      model_.set_state_from_world(world, body);
+      model_.update(st);
       recorded.push_back({st.world_from_base, st.q_joints, st.qdot});
       world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
       world.step();
@@ -73,12 +75,12 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   std::size_t k = 0;
   for (auto _ : state) {
     if (step) {
-      dart.set_state_from_world(world, body);
+      model_.set_state_from_world(world, body);
     } else {
       const Sample& s = recorded[k++ % recorded.size()];
-      dart.set_state(s.T, s.q, s.qdot);
+      model_.set_state(s.T, s.q, s.qdot);
     }
-    dart.update(st);
+    model_.update(st);
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     qp_s += out.qp_solve_time_s;
     benchmark::DoNotOptimize(out.tau_act_Nm.data());
@@ -94,6 +96,9 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd, std::string("pd_pd"), false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd, std::string("phd_phd"), false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_mdd, std::string("pd_mdd"), false)->Unit(benchmark::kMicrosecond);
+// The same with DART as the model (robot.control_model = "dart").
+BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd_dart_model, std::string("phd_phd"), false, physics::ControlModelLibrary::Dart)
+    ->Unit(benchmark::kMicrosecond);
 // Closed loop: model update + WBC + Bullet step (compare with BM_DracoBulletStep for the step alone).
 BENCHMARK_CAPTURE(BM_DracoWbcTick, pd_pd_with_bullet_step, std::string("pd_pd"), true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_DracoWbcTick, phd_phd_with_bullet_step, std::string("phd_phd"), true)->Unit(benchmark::kMicrosecond);

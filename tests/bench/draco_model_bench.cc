@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "physics/dart_model.h"
+#include "physics/control_model.h"
 #include "physics/dart_world.h"
 #include "physics/draco_robot.h"
 #include "physics/mujoco_world.h"
@@ -81,15 +81,16 @@ void BM_DracoPeerStep(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_DracoPeerStep, DartWorld)->Name("BM_DracoDartStep")->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_DracoPeerStep, MujocoWorld)->Name("BM_DracoMujocoStep")->Unit(benchmark::kMicrosecond);
 
-// The WBC's model update: set a state, then M, h, COM, 3 task frames, 4 contact points. The states are a
-// recorded closed-loop trajectory replayed in turn: DART skips its recursions when a state is set twice,
-// so a fixed state would time a cache hit.
-void BM_DracoModelUpdate(benchmark::State& state) {
+// The WBC's model update in DART and in MuJoCo (physics/control_model.h): set a state, then M, h, COM,
+// 3 task frames, 4 contact points. The states are a recorded closed-loop trajectory replayed in turn: DART
+// skips its recursions when a state is set twice, so a fixed state would time a cache hit.
+void BM_DracoModelUpdate(benchmark::State& state, ControlModelLibrary library) {
   auto model = draco::load(kUrdf, false);
   Pd pd(*model);
   World world({.dt_s = 1e-3, .ground_plane = true, .ground_friction = 0.7});
   const int body = world.add_body(model, draco::body_options(*model, draco::standing_root_pose(*model, pd.q0)));
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  const auto cmodel = make_control_model(library, model, draco::control_model_options(*model));
+  ControlModel& m = *cmodel;
   struct Sample {
     Eigen::Isometry3d T;
     Eigen::VectorXd q, qdot;
@@ -100,22 +101,23 @@ void BM_DracoModelUpdate(benchmark::State& state) {
     world.joint_velocities(body, pd.qd);
     world.set_joint_torques(body, pd.torques());
     world.step();
-    dart.set_state_from_world(world, body);
+    m.set_state_from_world(world, body);
     ctrl::FloatingBaseState tmp;
-    dart.update(tmp);
+    m.update(tmp);
     states.push_back({tmp.world_from_base, tmp.q_joints, tmp.qdot});
   }
   ctrl::FloatingBaseState st;
-  dart.update(st);
+  m.update(st);
   std::size_t k = 0;
   for (auto _ : state) {
     const Sample& s = states[k++ % states.size()];
-    dart.set_state(s.T, s.q, s.qdot);
-    dart.update(st);
+    m.set_state(s.T, s.q, s.qdot);
+    m.update(st);
     benchmark::DoNotOptimize(st.M.data());
   }
 }
-BENCHMARK(BM_DracoModelUpdate)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoModelUpdate, dart, ControlModelLibrary::Dart)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DracoModelUpdate, mujoco, ControlModelLibrary::Mujoco)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace phd::physics

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "experiments/experiment.h"
 #include "physics/errors.h"
@@ -92,6 +93,29 @@ TEST(DracoExperiment, BadInputIsAnInputErrorNamingFileAndKey) {
   expect_input_error("draco_stand", "controller.phd_phd.ll_beta=[0.6, 0.6]", "controller.phd_phd.ll_beta");
   expect_input_error("draco_stand", "controller.phd_phd.low_level=\"pid\"", "controller.phd_phd.low_level");
   expect_input_error("draco_stand", "controller.phd_phd.acc_bta=[0.6]", "controller.phd_phd.acc_bta");
+  expect_input_error("draco_stand", "robot.control_model=\"pinocchio\"", "robot.control_model");
+}
+
+// The WBC's model from MuJoCo (default) or DART: the same closed loop to round-off. Over a 2 s push with
+// contact switching the balance figures and loop energies agree to 1e-8 (measured: ~5e-10).
+TEST(DracoExperiment, MujocoAndDartControlModelsGiveTheSameRun) {
+  auto run = [](const std::string& library) {
+    return run_experiment("draco_sine_push", quiet({"sim.duration_s=2", "disturbance.start_s=0.2",
+                                                    "cases.controllers=[\"phd_phd\"]",
+                                                    "robot.control_model=\"" + library + "\""}))
+        .summary["cases"][0];
+  };
+  const nlohmann::json a = run("mujoco"), b = run("dart");
+  EXPECT_EQ(a["control_model"], "mujoco");
+  EXPECT_EQ(b["control_model"], "dart");
+  for (const char* key : {"max_torso_height_error_m", "max_com_error_m", "max_foot_slip_m", "max_foot_tilt_deg"}) {
+    const double x = a["balance"][key].get<double>(), y = b["balance"][key].get<double>();
+    EXPECT_NEAR(x, y, 1e-8 * std::max(1.0, std::abs(x))) << key;
+    std::printf("%s: mujoco %.12g, dart %.12g\n", key, x, y);
+  }
+  for (const auto& [joint, e] : a["loop_energy_J"].items()) {
+    EXPECT_NEAR(e.get<double>(), b["loop_energy_J"][joint].get<double>(), 1e-8) << joint;
+  }
 }
 
 // Everything but the wall-clock QP timings is bit-identical between two runs of the same file.

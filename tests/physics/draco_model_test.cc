@@ -13,6 +13,7 @@
 #include <random>
 
 #include "physics/dart_model.h"
+#include "physics/mujoco_model.h"
 #include "physics/draco_robot.h"
 #include "physics/kinematics.h"
 #include "physics/world.h"
@@ -131,6 +132,15 @@ class DracoModel : public ::testing::Test {
   std::shared_ptr<const RobotModel> model;
 };
 
+// The Bullet cross-checks run for both libraries' models.
+class DracoControlModel : public DracoModel, public ::testing::WithParamInterface<ControlModelLibrary> {
+ protected:
+  std::unique_ptr<ControlModel> make(const ControlModelOptions& o) { return make_control_model(GetParam(), model, o); }
+};
+INSTANTIATE_TEST_SUITE_P(Libraries, DracoControlModel,
+                         ::testing::Values(ControlModelLibrary::Dart, ControlModelLibrary::Mujoco),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
 TEST_F(DracoModel, UrdfHasTheDracoLayout) {
   EXPECT_EQ(model->links.size(), 11u);
   EXPECT_EQ(model->num_dofs, 10);
@@ -167,7 +177,7 @@ TEST_F(DracoModel, NominalStanceHasFlatFeetOnTheGround) {
     EXPECT_TRUE(foot.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-12)) << c.name;
     EXPECT_NEAR((foot * c.position_link_m).z(), 0.0, 1e-12) << c.name;
   }
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  DartRobotModel dart(model, draco::control_model_options(*model));
   dart.set_state(root, q, Eigen::VectorXd::Zero(dart.nv()));
   ctrl::FloatingBaseState st;
   dart.update(st);
@@ -218,17 +228,18 @@ TEST_F(DracoModel, StandsOnBothLineFeetInBulletUnderJointPd) {
   EXPECT_GT(world.center_of_mass(body).z(), 0.6);                   // sagged by less than 5 cm
 }
 
-TEST_F(DracoModel, TotalMassAndComAgreeWithBullet) {
+TEST_P(DracoControlModel, TotalMassAndComAgreeWithBullet) {
   World world({.gravity_mps2 = Eigen::Vector3d::Zero()});
   const int body = add_free_body(world, true);
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  const auto cmp = make(draco::control_model_options(*model));
+  ControlModel& cmodel = *cmp;
   std::mt19937 rng(7);
   ctrl::FloatingBaseState st;
   for (int trial = 0; trial < 5; ++trial) {
     const State s = random_state(rng, model->num_dofs, 1.0);
     set_world_state(world, body, s);
-    dart.set_state_from_world(world, body);
-    dart.update(st);
+    cmodel.set_state_from_world(world, body);
+    cmodel.update(st);
     EXPECT_LT((st.com_world_m - world.center_of_mass(body)).norm(), 1e-12);
     EXPECT_LT((st.qdot - s.qdot).norm(), 1e-12);  // the velocity convention round trip through World
     EXPECT_NEAR(st.M(3, 3), model->total_mass_kg(), 1e-12);
@@ -237,24 +248,25 @@ TEST_F(DracoModel, TotalMassAndComAgreeWithBullet) {
 
 // M^-1 S' e_i from DART's mass matrix against Bullet's acceleration response to a unit joint torque
 // (zero velocity and gravity, so the response is M^-1 S' e_i alone).
-TEST_F(DracoModel, MassMatrixInverseMatchesBulletUnitTorqueResponse) {
+TEST_P(DracoControlModel, MassMatrixInverseMatchesBulletUnitTorqueResponse) {
   for (bool armature : {false, true}) {
     World world({.dt_s = 1e-6, .gravity_mps2 = Eigen::Vector3d::Zero()});
     const int body = add_free_body(world, armature);
-    DartModelOptions o = draco::dart_model_options(*model);
+    ControlModelOptions o = draco::control_model_options(*model);
     o.gravity_mps2.setZero();
     if (!armature) o.armature_kgm2.clear();
-    DartRobotModel dart(model, o);
+    const auto cmp = make(o);
+  ControlModel& cmodel = *cmp;
     std::mt19937 rng(11);
     double worst = 0.0;
     for (int trial = 0; trial < 4; ++trial) {
       State s = random_state(rng, model->num_dofs, 0.0);
-      dart.set_state(s.T, s.q, s.qdot);
+      cmodel.set_state(s.T, s.q, s.qdot);
       ctrl::FloatingBaseState st;
-      dart.update(st);
+      cmodel.update(st);
       const Eigen::LDLT<Eigen::MatrixXd> ldlt(st.M);
       for (int i = 0; i < model->num_dofs; ++i) {
-        Eigen::VectorXd tau = Eigen::VectorXd::Zero(model->num_dofs), rhs = Eigen::VectorXd::Zero(dart.nv());
+        Eigen::VectorXd tau = Eigen::VectorXd::Zero(model->num_dofs), rhs = Eigen::VectorXd::Zero(cmodel.nv());
         tau[i] = 1.0;
         rhs[6 + i] = 1.0;
         const Eigen::VectorXd predicted = observable(s, ldlt.solve(rhs));
@@ -271,7 +283,7 @@ TEST_F(DracoModel, MassMatrixInverseMatchesBulletUnitTorqueResponse) {
 // Our mass matrix (summed from link Jacobians and inertias) against DART's own articulated-body forward
 // dynamics, an independent algorithm: M (qdd(S' e_i) - qdd(0)) = S' e_i, and M is symmetric.
 TEST_F(DracoModel, MassMatrixMatchesDartArticulatedBodyForwardDynamics) {
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  DartRobotModel dart(model, draco::control_model_options(*model));
   std::mt19937 rng(17);
   double worst = 0.0;
   for (int trial = 0; trial < 4; ++trial) {
@@ -295,25 +307,26 @@ TEST_F(DracoModel, MassMatrixMatchesDartArticulatedBodyForwardDynamics) {
 }
 
 // h (Coriolis, centrifugal, gravity): -M^-1 h against Bullet's zero-torque acceleration at random states.
-TEST_F(DracoModel, GravityAndCoriolisMatchBulletZeroTorqueAcceleration) {
+TEST_P(DracoControlModel, GravityAndCoriolisMatchBulletZeroTorqueAcceleration) {
   World world({.dt_s = 1e-6});
   const int body = add_free_body(world, true);
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  const auto cmp = make(draco::control_model_options(*model));
+  ControlModel& cmodel = *cmp;
   std::mt19937 rng(13);
   double worst = 0.0, worst_aba = 0.0;
   for (int trial = 0; trial < 8; ++trial) {
     const State s = random_state(rng, model->num_dofs, 2.0);
-    dart.set_state(s.T, s.q, s.qdot);
+    cmodel.set_state(s.T, s.q, s.qdot);
     ctrl::FloatingBaseState st;
-    dart.update(st);
+    cmodel.update(st);
     const Eigen::VectorXd qdd = st.M.ldlt().solve(-st.h);
     const Eigen::VectorXd measured = bullet_acceleration(world, body, s, Eigen::VectorXd::Zero(model->num_dofs));
     const Eigen::VectorXd predicted = observable(s, qdd);
     const double err = (predicted - measured).norm() / measured.norm();
     worst = std::max(worst, err);
     EXPECT_LT(err, 1e-7) << "trial " << trial;
-    // DART's articulated-body forward dynamics agrees with its own M and h.
-    const double err_aba = (dart.forward_dynamics(Eigen::VectorXd::Zero(model->num_dofs)) - qdd).norm() / qdd.norm();
+    // forward_dynamics() agrees with M and h: for DART an independent algorithm (articulated body).
+    const double err_aba = (cmodel.forward_dynamics(Eigen::VectorXd::Zero(model->num_dofs)) - qdd).norm() / qdd.norm();
     worst_aba = std::max(worst_aba, err_aba);
     EXPECT_LT(err_aba, 1e-9);
   }
@@ -324,12 +337,13 @@ TEST_F(DracoModel, GravityAndCoriolisMatchBulletZeroTorqueAcceleration) {
 // ChildLinkInertia armature adds sum_j a_j g_j g_j' to M, g_j' = axis_j' J_w(child_j) (so M_jj also gains
 // the armatures of parallel downstream joints); Diagonal adds diag(a). Both checked exactly; the figure
 // printed is how far the diagonal model's accelerations are from Bullet's.
-TEST_F(DracoModel, ArmatureModelsDifferByTheParentCouplingOnly) {
-  DartModelOptions o = draco::dart_model_options(*model);
-  DartModelOptions none = o, diag = o;
+TEST_P(DracoControlModel, ArmatureModelsDifferByTheParentCouplingOnly) {
+  ControlModelOptions o = draco::control_model_options(*model);
+  ControlModelOptions none = o, diag = o;
   none.armature_kgm2.clear();
   diag.armature_model = ArmatureModel::Diagonal;
-  DartRobotModel m_child(model, o), m_none(model, none), m_diag(model, diag);
+  const auto pc = make(o), pn = make(none), pd = make(diag);
+  ControlModel &m_child = *pc, &m_none = *pn, &m_diag = *pd;
   World world({.dt_s = 1e-6});
   const int body = add_free_body(world, true);
   std::mt19937 rng(17);
@@ -388,19 +402,20 @@ TEST_F(DracoModel, ArmatureModelsDifferByTheParentCouplingOnly) {
   EXPECT_GT(worst_unit, 1e-3);
 }
 
-TEST_F(DracoModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinematics) {
+TEST_P(DracoControlModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinematics) {
   World world({.gravity_mps2 = Eigen::Vector3d::Zero()});
   const int body = add_free_body(world, true);
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  const auto cmp = make(draco::control_model_options(*model));
+  ControlModel& cmodel = *cmp;
   std::mt19937 rng(19);
   const double eps = 1e-6;
   for (int trial = 0; trial < 3; ++trial) {
     const State s = random_state(rng, model->num_dofs, 1.0);
-    dart.set_state(s.T, s.q, s.qdot);
+    cmodel.set_state(s.T, s.q, s.qdot);
     ctrl::FloatingBaseState st;
-    dart.update(st);
+    cmodel.update(st);
     EXPECT_LT((st.com_velocity_mps - st.J_com * s.qdot).norm(), 1e-12);
-    for (int i = 0; i < dart.nv(); ++i) {
+    for (int i = 0; i < cmodel.nv(); ++i) {
       const State p = perturbed(s, i, eps), m = perturbed(s, i, -eps);
       std::vector<Eigen::Isometry3d> bp, bm, fp, fm;
       set_world_state(world, body, p);
@@ -413,7 +428,7 @@ TEST_F(DracoModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinemat
       forward_kinematics(*model, m.T, m.q, fm);
       EXPECT_LT((st.J_com.col(i) - (com_p - com_m) / (2 * eps)).norm(), 1e-7) << "COM, column " << i;
       for (size_t f = 0; f < st.frames.size(); ++f) {
-        const auto& spec = dart.options().frames[f];
+        const auto& spec = cmodel.options().frames[f];
         const int l = st.frames[f].link;
         for (const auto* poses : {&bp, &fp}) {
           const auto& plus = *poses;
@@ -427,7 +442,7 @@ TEST_F(DracoModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinemat
         }
       }
       for (size_t c = 0; c < st.contacts.size(); ++c) {
-        const auto& spec = dart.options().contacts[c];
+        const auto& spec = cmodel.options().contacts[c];
         const int l = st.contacts[c].link;
         const Eigen::Vector3d fd = (bp[l] * spec.position_link_m - bm[l] * spec.position_link_m) / (2 * eps);
         EXPECT_LT((st.contacts[c].J.col(i) - fd).norm(), 1e-7) << spec.name << ", column " << i;
@@ -441,10 +456,11 @@ TEST_F(DracoModel, JacobiansMatchFiniteDifferencesOfBulletPosesAndForwardKinemat
 // Jdot qdot = d^2 x / dt^2 along q(t) with constant generalised velocity (qddot = 0): second central
 // differences of Bullet link poses (COM from World::center_of_mass) and, for angular rates, differences
 // of the model's own angular Jacobians along the path.
-TEST_F(DracoModel, JdotQdotMatchesSecondDifferencesAlongTheMotion) {
+TEST_P(DracoControlModel, JdotQdotMatchesSecondDifferencesAlongTheMotion) {
   World world({.gravity_mps2 = Eigen::Vector3d::Zero()});
   const int body = add_free_body(world, true);
-  DartRobotModel dart(model, draco::dart_model_options(*model));
+  const auto cmp = make(draco::control_model_options(*model));
+  ControlModel& cmodel = *cmp;
   std::mt19937 rng(23);
   const double eps = 1e-4;
   for (int trial = 0; trial < 3; ++trial) {
@@ -456,13 +472,13 @@ TEST_F(DracoModel, JdotQdotMatchesSecondDifferencesAlongTheMotion) {
       return x;
     };
     ctrl::FloatingBaseState st, sp, sm;
-    dart.set_state(s.T, s.q, s.qdot);
-    dart.update(st);
+    cmodel.set_state(s.T, s.q, s.qdot);
+    cmodel.update(st);
     State xp = along(eps), xm = along(-eps);
-    dart.set_state(xp.T, xp.q, xp.qdot);
-    dart.update(sp);
-    dart.set_state(xm.T, xm.q, xm.qdot);
-    dart.update(sm);
+    cmodel.set_state(xp.T, xp.q, xp.qdot);
+    cmodel.update(sp);
+    cmodel.set_state(xm.T, xm.q, xm.qdot);
+    cmodel.update(sm);
     std::vector<Eigen::Isometry3d> p0, pp, pm;
     set_world_state(world, body, s);
     world.link_poses(body, p0);
@@ -476,7 +492,7 @@ TEST_F(DracoModel, JdotQdotMatchesSecondDifferencesAlongTheMotion) {
     EXPECT_LT((st.Jdot_qdot_com - (cp - 2 * c0 + cm) / (eps * eps)).norm(), 1e-5) << "COM";
     for (size_t f = 0; f < st.frames.size(); ++f) {
       const int l = st.frames[f].link;
-      const auto& off = dart.options().frames[f].link_from_frame;
+      const auto& off = cmodel.options().frames[f].link_from_frame;
       const Eigen::Vector3d lin =
           ((pp[l] * off).translation() - 2 * (p0[l] * off).translation() + (pm[l] * off).translation()) / (eps * eps);
       const Eigen::Vector3d ang = (sp.frames[f].J.topRows<3>() - sm.frames[f].J.topRows<3>()) * s.qdot / (2 * eps);
@@ -485,11 +501,67 @@ TEST_F(DracoModel, JdotQdotMatchesSecondDifferencesAlongTheMotion) {
     }
     for (size_t c = 0; c < st.contacts.size(); ++c) {
       const int l = st.contacts[c].link;
-      const Eigen::Vector3d& r = dart.options().contacts[c].position_link_m;
+      const Eigen::Vector3d& r = cmodel.options().contacts[c].position_link_m;
       const Eigen::Vector3d fd = (pp[l] * r - 2 * (p0[l] * r) + pm[l] * r) / (eps * eps);
       EXPECT_LT((st.contacts[c].Jdot_qdot - fd).norm(), 1e-5) << st.contacts[c].name;
     }
   }
+}
+
+// The two libraries' models of the same RobotModel agree field by field at random states, for each
+// armature model (DART reads the URDF file, MuJoCo an MJCF generated from the RobotModel).
+TEST_F(DracoModel, MujocoAndDartModelsAgree) {
+  ControlModelOptions child = draco::control_model_options(*model);
+  ControlModelOptions diag = child, none = child;
+  diag.armature_model = ArmatureModel::Diagonal;
+  none.armature_kgm2.clear();
+  std::mt19937 rng(29);
+  double worst_M = 0.0, worst_h = 0.0, worst_J = 0.0, worst_a = 0.0;
+  for (const ControlModelOptions* o : {&child, &diag, &none}) {
+    DartRobotModel dart(model, *o);
+    MujocoRobotModel mj(model, *o);
+    for (int trial = 0; trial < 6; ++trial) {
+      const State s = random_state(rng, model->num_dofs, 2.0);
+      ctrl::FloatingBaseState a, b;
+      dart.set_state(s.T, s.q, s.qdot);
+      mj.set_state(s.T, s.q, s.qdot);
+      dart.update(a);
+      mj.update(b);
+      EXPECT_TRUE(b.world_from_base.isApprox(a.world_from_base, 1e-14));
+      EXPECT_LT((b.q_joints - a.q_joints).norm(), 1e-15);
+      EXPECT_LT((b.qdot - a.qdot).norm(), 1e-13);
+      const double eM = (b.M - a.M).norm() / a.M.norm(), eh = (b.h - a.h).norm() / a.h.norm();
+      worst_M = std::max(worst_M, eM);
+      worst_h = std::max(worst_h, eh);
+      EXPECT_LT(eM, 1e-12) << "trial " << trial;
+      EXPECT_LT(eh, 1e-12) << "trial " << trial;
+      EXPECT_LT((b.com_world_m - a.com_world_m).norm(), 1e-14);
+      EXPECT_LT((b.com_velocity_mps - a.com_velocity_mps).norm(), 1e-13);
+      worst_J = std::max(worst_J, (b.J_com - a.J_com).norm());
+      worst_a = std::max(worst_a, (b.Jdot_qdot_com - a.Jdot_qdot_com).norm() / a.Jdot_qdot_com.norm());
+      ASSERT_EQ(b.frames.size(), a.frames.size());
+      for (size_t f = 0; f < a.frames.size(); ++f) {
+        EXPECT_EQ(b.frames[f].name, a.frames[f].name);
+        EXPECT_EQ(b.frames[f].link, a.frames[f].link);
+        EXPECT_TRUE(b.frames[f].world_from_frame.isApprox(a.frames[f].world_from_frame, 1e-14)) << a.frames[f].name;
+        worst_J = std::max(worst_J, (b.frames[f].J - a.frames[f].J).norm());
+        worst_a = std::max(worst_a, (b.frames[f].Jdot_qdot - a.frames[f].Jdot_qdot).norm() / a.frames[f].Jdot_qdot.norm());
+      }
+      ASSERT_EQ(b.contacts.size(), a.contacts.size());
+      for (size_t c = 0; c < a.contacts.size(); ++c) {
+        EXPECT_EQ(b.contacts[c].name, a.contacts[c].name);
+        EXPECT_EQ(b.contacts[c].link, a.contacts[c].link);
+        EXPECT_LT((b.contacts[c].position_world_m - a.contacts[c].position_world_m).norm(), 1e-14);
+        worst_J = std::max(worst_J, (b.contacts[c].J - a.contacts[c].J).norm());
+        worst_a = std::max(worst_a, (b.contacts[c].Jdot_qdot - a.contacts[c].Jdot_qdot).norm() /
+                                        a.contacts[c].Jdot_qdot.norm());
+      }
+      EXPECT_LT(worst_J, 1e-13) << "trial " << trial;
+      EXPECT_LT(worst_a, 1e-12) << "trial " << trial;
+    }
+  }
+  std::printf("MuJoCo vs DART model: M %.1e, h %.1e relative; Jacobians %.1e; Jdot qdot %.1e relative\n", worst_M,
+              worst_h, worst_J, worst_a);
 }
 
 }  // namespace
