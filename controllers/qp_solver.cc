@@ -123,6 +123,13 @@ inline void rotate_columns(Eigen::MatrixXd& M, int a, int b, const Givens& g) {
   M.applyOnTheRight(a, b, Eigen::JacobiRotation<double>(g.c, -g.s));
 }
 
+// No NaN or infinity in m: x * 0 is 0 for finite x and NaN otherwise, summed without branches (Eigen's
+// allFinite() tests element by element with an early exit, several times slower at these sizes).
+template <class M>
+bool all_finite(const M& m) {
+  return m.size() == 0 || !std::isnan((m.array() * 0.0).sum());
+}
+
 std::string size_text(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);
 }
@@ -145,6 +152,8 @@ struct QpSolver::Workspace {
   int n = -1, m_eq = -1, m_in = -1;
   Eigen::MatrixXd U;      // [n x n] Cholesky factor, upper triangle: H = U'U (U = L')
   Eigen::VectorXi first;  // [n] envelope: U(0:first[j], j) = 0
+  Eigen::VectorXd inv_diag;  // [n] 1 / U(j, j) (multiplications instead of ~n^2 dependent divisions)
+  Eigen::VectorXi jfirst;    // [n] after invert_factor: J(0:jfirst[j], j) = 0 (J = U^-1)
   Eigen::MatrixXd J;      // [n x n] J = L^-T Q = U^-1 Q
   Eigen::MatrixXd R;      // [n x n] upper triangular; blocks R11 (equalities), R22 in use
   Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)
@@ -167,7 +176,7 @@ struct QpSolver::Workspace {
   void resize(int n_, int m_eq_, int m_in_) {
     if (n_ == n && m_eq_ == m_eq && m_in_ == m_in) return;
     n = n_; m_eq = m_eq_; m_in = m_in_;
-    U.resize(n, n); J.resize(n, n); R.resize(n, n); first.resize(n);
+    U.resize(n, n); J.resize(n, n); R.resize(n, n); first.resize(n); inv_diag.resize(n); jfirst.resize(n);
     At_eq.resize(n, m_eq); At_in.resize(n, m_in);
     x.resize(n); d.resize(n); r.resize(n); u.resize(n + 1); g.resize(n);
     s_in.resize(m_in); s_eq.resize(m_eq); norm_eq.resize(m_eq); norm_in.resize(m_in);
@@ -194,8 +203,19 @@ struct QpSolver::Workspace {
     for (int k = 0; k < q_new; ++k)
       Nb.col(k) = active[k] < m_eq ? At_eq.col(active[k]) : At_in.col(active[k] - m_eq);
     auto Bq = B.leftCols(q_new);
-    // J = U^-1 is upper triangular, so J' N is a lower-triangular product.
-    Bq.noalias() = J.transpose().triangularView<Eigen::Lower>() * Nb.leftCols(q_new);
+    // J = U^-1 is upper triangular with J(0:jfirst[i], i) = 0, so (J' n_k)_i = J(jfirst[i]:i, i) .
+    // n_k(jfirst[i]:i): plain loops (Eigen's blocked triangular product packs more than it multiplies at
+    // these sizes, and knows nothing of DynWBC's block-diagonal H).
+    for (int k = 0; k < q_new; ++k) {
+      const double* nk = Nb.col(k).data();
+      double* bk = B.col(k).data();
+      for (int i = 0; i < n; ++i) {
+        const double* ji = J.col(i).data();
+        double dot = 0.0;
+        for (int r = jfirst[i]; r <= i; ++r) dot += ji[r] * nk[r];
+        bk[i] = dot;
+      }
+    }
     for (int k = 0; k < q_new; ++k) {
       bn[k] = Bq.col(k).norm();
       rhs[k] = (active[k] < m_eq ? b_eq[active[k]] : b_in[active[k] - m_eq]) - Nb.col(k).dot(x);
@@ -263,7 +283,7 @@ struct QpSolver::Workspace {
   }
 
   // Upper Cholesky factor of H (H = U'U), column by column ("dot" form, contiguous columns):
-  //   U(i, j) = (H(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i)   for i < j,
+  //   U(i, j) = (H(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i)   for i < j  (times the kept reciprocal),
   //   U(j, j)^2 = H(j, j) - |U(0:j, j)|^2                     (the pivot).
   // Returns the first column whose pivot is <= pivot_floor (or NaN), else -1; `pivot_min` is the
   // smallest pivot seen. Only H's upper triangle is read. (Hand-written rather than Eigen's LLT:
@@ -279,29 +299,42 @@ struct QpSolver::Workspace {
       while (f < j && H(f, j) == 0.0) ++f;
       first[j] = f;
       U.col(j).head(f).setZero();
+      double* uj = U.col(j).data();
       for (int i = f; i < j; ++i) {
-        const int k0 = std::max(first[i], f);
-        U(i, j) = (H(i, j) - U.col(i).segment(k0, i - k0).dot(U.col(j).segment(k0, i - k0))) / U(i, i);
+        // Plain loops: the segments are short (a few entries), too short for Eigen's dot set-up.
+        const double* ui = U.col(i).data();
+        double dot = 0.0;
+        for (int k = std::max(first[i], f); k < i; ++k) dot += ui[k] * uj[k];
+        uj[i] = (H(i, j) - dot) * inv_diag[i];
       }
-      const double pivot = H(j, j) - U.col(j).segment(f, j - f).squaredNorm();
+      double sq = 0.0;
+      for (int k = f; k < j; ++k) sq += uj[k] * uj[k];
+      const double pivot = H(j, j) - sq;
       pivot_min = std::min(pivot_min, pivot);
       if (!(pivot > pivot_floor)) return j;  // also catches NaN
       U(j, j) = std::sqrt(pivot);
+      inv_diag[j] = 1.0 / U(j, j);
     }
     return -1;
   }
 
   // J = U^-1 (upper triangular). Column j solves U x = e_j bottom-up in axpy form:
-  //   x_k /= U(k, k);  x(first_k:k) -= x_k U(first_k:k, k)   for k = j .. 0  (U's envelope).
+  //   x_k *= 1 / U(k, k);  x(first_k:k) -= x_k U(first_k:k, k)   for k = j .. 0  (U's envelope).
   void invert_factor() {
     J.setZero();
     for (int j = 0; j < n; ++j) {
-      auto x = J.col(j);
+      double* x = J.col(j).data();
       x[j] = 1.0;
-      for (int k = j; k >= 0; --k) {
-        x[k] /= U(k, k);
-        if (k > first[k] && x[k] != 0.0) x.segment(first[k], k - first[k]) -= x[k] * U.col(k).segment(first[k], k - first[k]);
+      int lowest = j;  // rows below it are still zero
+      for (int k = j; k >= lowest; --k) {
+        x[k] *= inv_diag[k];
+        const double xk = x[k];
+        if (xk == 0.0) continue;
+        const double* uk = U.col(k).data();
+        for (int i = first[k]; i < k; ++i) x[i] -= xk * uk[i];
+        lowest = std::min(lowest, first[k]);
       }
+      jfirst[j] = lowest;
     }
   }
 
@@ -408,12 +441,12 @@ void QpSolver::solve(const QpProblem& p, QpResult& res, const QpWarmStart* warm)
   if (!in_empty_ok && (p.A_in.rows() != m_in || p.A_in.cols() != n))
     return invalid("A_in is " + size_text(p.A_in.rows(), p.A_in.cols()) + ", expected " +
                    size_text(m_in, n) + " (rows = size of b_in, columns = n)");
-  if (!p.H.allFinite()) return invalid("H has a non-finite entry");
-  if (!p.f.allFinite()) return invalid("f has a non-finite entry");
-  if (m_eq > 0 && !p.A_eq.allFinite()) return invalid("A_eq has a non-finite entry");
-  if (!p.b_eq.allFinite()) return invalid("b_eq has a non-finite entry");
-  if (m_in > 0 && !p.A_in.allFinite()) return invalid("A_in has a non-finite entry");
-  if (!p.b_in.allFinite()) return invalid("b_in has a non-finite entry");
+  if (!all_finite(p.H)) return invalid("H has a non-finite entry");
+  if (!all_finite(p.f)) return invalid("f has a non-finite entry");
+  if (m_eq > 0 && !all_finite(p.A_eq)) return invalid("A_eq has a non-finite entry");
+  if (!all_finite(p.b_eq)) return invalid("b_eq has a non-finite entry");
+  if (m_in > 0 && !all_finite(p.A_in)) return invalid("A_in has a non-finite entry");
+  if (!all_finite(p.b_in)) return invalid("b_in has a non-finite entry");
   {
     const double h_max = p.H.cwiseAbs().maxCoeff();
     double asym = 0.0;
