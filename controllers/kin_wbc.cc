@@ -14,6 +14,23 @@ void KinWbcParams::validate() const {
 
 KinWbc::KinWbc(const KinWbcParams& params) : params_(params) { params_.validate(); }
 
+// True when every row of J is a unit row e_c' (one 1.0, zeros elsewhere); then cols[r] = c.
+bool KinWbc::selection_rows(const Eigen::MatrixXd& J, std::vector<int>& cols) {
+  cols.resize(J.rows());
+  for (Eigen::Index r = 0; r < J.rows(); ++r) {
+    int c = -1;
+    for (Eigen::Index j = 0; j < J.cols(); ++j) {
+      const double v = J(r, j);
+      if (v == 0.0) continue;
+      if (v != 1.0 || c >= 0) return false;
+      c = static_cast<int>(j);
+    }
+    if (c < 0) return false;
+    cols[r] = c;
+  }
+  return true;
+}
+
 void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_qdot, const Eigen::VectorXd& qdot,
                      std::span<const KinTask> tasks, const Eigen::VectorXd& delta_q_init, KinWbcResult& out) {
   const Eigen::Index nv = qdot.size();
@@ -51,20 +68,34 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
     const KinTask& t = tasks[i];
     const Eigen::Index m = t.J.rows();
     Jpre_.resize(m, nv);
-    Jpre_.noalias() = t.J * N_;
+    // A selection task (each row of J a unit row e_c', e.g. joint posture) picks rows instead of
+    // multiplying: J N = N's rows c, J v = v_c (the same numbers).
+    const bool sel = selection_rows(t.J, sel_);
+    if (sel) {
+      for (Eigen::Index r = 0; r < m; ++r) Jpre_.row(r) = N_.row(sel_[r]);
+    } else {
+      Jpre_.noalias() = t.J * N_;
+    }
+    auto J_times = [&](const Eigen::VectorXd& v, Eigen::VectorXd& dst) {
+      if (sel) {
+        for (Eigen::Index r = 0; r < m; ++r) dst[r] -= v[sel_[r]];
+      } else {
+        dst.noalias() -= t.J * v;
+      }
+    };
     out.task_rank[i] = pinv_.compute(Jpre_, thr, Jpinv_);
     r_.resize(m);
     // Position.
     r_ = t.error;
-    r_.noalias() -= t.J * out.delta_q;
+    J_times(out.delta_q, r_);
     out.delta_q.noalias() += Jpinv_ * r_;
     // Velocity.
     r_ = t.xd_des;
-    r_.noalias() -= t.J * out.qd;
+    J_times(out.qd, r_);
     out.qd.noalias() += Jpinv_ * r_;
     // Acceleration.
     r_ = t.xdd_cmd - t.Jdot_qdot;
-    r_.noalias() -= t.J * out.qdd;
+    J_times(out.qdd, r_);
     out.qdd.noalias() += Jpinv_ * r_;
     // Null space of this and all higher levels: N <- N (I - Jpre^+ Jpre) = N - Jpre^+ Jpre, because
     // N is an orthogonal projector and the columns of Jpre^+ = (J N)^+ lie in its range (N Jpre^+ =

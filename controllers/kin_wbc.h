@@ -68,6 +68,8 @@ class KinWbc {
   PseudoInverse pinv_;
   Eigen::MatrixXd N_, Jpre_, Jpinv_;  // [nv x nv] null-space projector, [m x nv] J N, [nv x m] (J N)^+
   Eigen::VectorXd r_;
+  std::vector<int> sel_;  // [m] columns of a selection task's unit rows
+  static bool selection_rows(const Eigen::MatrixXd& J, std::vector<int>& cols);
 };
 
 }  // namespace phd::ctrl

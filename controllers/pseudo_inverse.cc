@@ -14,17 +14,18 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
   if (m == 0 || n == 0) return 0;
   const bool wide = m <= n;
   const Eigen::Index k = wide ? m : n;
+  const double t2 = threshold * threshold;
+  // s_max^2 <= trace(G) = |J|_F^2: nothing clears the threshold (e.g. a task with no null space left),
+  // known before the Gram matrix is formed.
+  if (J.squaredNorm() < t2) {
+    J_pinv.setZero();
+    return 0;
+  }
   gram_.resize(k, k);
   if (wide) {
     gram_.noalias() = J * J.transpose();
   } else {
     gram_.noalias() = J.transpose() * J;
-  }
-  const double t2 = threshold * threshold;
-  // s_max^2 <= trace(G) = |J|_F^2: nothing clears the threshold (e.g. a task with no null space left).
-  if (gram_.trace() < t2) {
-    J_pinv.setZero();
-    return 0;
   }
   llt_.compute(gram_);
   if (llt_.info() == Eigen::Success) {
