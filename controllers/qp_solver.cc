@@ -153,7 +153,7 @@ struct QpSolver::Workspace {
   Eigen::MatrixXd U;      // [n x n] Cholesky factor, upper triangle: H = U'U (U = L')
   Eigen::VectorXi first;  // [n] envelope: U(0:first[j], j) = 0
   Eigen::VectorXd inv_diag;  // [n] 1 / U(j, j) (multiplications instead of ~n^2 dependent divisions)
-  Eigen::VectorXi jfirst;    // [n] after invert_factor: J(0:jfirst[j], j) = 0 (J = U^-1)
+  Eigen::VectorXi jfirst;    // [n] J(0:jfirst[j], j) = 0, valid while J = U^-1 (invert_factor until J's first rotation)
   Eigen::MatrixXd J;      // [n x n] J = L^-T Q = U^-1 Q
   Eigen::MatrixXd R;      // [n x n] upper triangular; blocks R11 (equalities), R22 in use
   Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)

@@ -742,7 +742,7 @@ void run_draco_experiment(RunContext& ctx) {
     throw std::logic_error("draco: case without controller");
   };
   // Fixed laws first; PD "impulse_overshoot" matches then search their damping scale on the first payload.
-  // Every case owns its World, DART model and controller, so independent cases run on several threads
+  // Every case owns its World, control model and controller, so independent cases run on several threads
   // (--jobs) with results identical to a serial run.
   std::vector<CaseResult> results(nc);
   std::vector<size_t> fixed;

@@ -18,8 +18,19 @@ void ControlModelOptions::validate(const RobotModel& model) const {
     if (!(std::isfinite(a) && a >= 0.0)) throw std::invalid_argument("armature_kgm2: expected values >= 0 kg m^2");
   }
   if (!gravity_mps2.allFinite()) throw std::invalid_argument("gravity_mps2: expected finite numbers");
-  for (const auto& f : frames) {
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
     if (model.link_index(f.link) < 0) throw std::invalid_argument("frames." + f.name + ".link: no link '" + f.link + "'");
+    for (size_t j = 0; j < i; ++j) {
+      if (frames[j].name == f.name) throw std::invalid_argument("frames: the name '" + f.name + "' appears twice");
+    }
+  }
+  for (size_t i = 0; i < contacts.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (contacts[j].name == contacts[i].name) {
+        throw std::invalid_argument("contacts: the name '" + contacts[i].name + "' appears twice");
+      }
+    }
   }
   for (const auto& c : contacts) {
     if (model.link_index(c.link) < 0) {

@@ -6,8 +6,8 @@
 //   MujocoRobotModel  (mujoco_model.h)  MuJoCo 2.2 compiles an MJCF generated from the RobotModel
 //
 // They agree to round-off (DracoModel.MujocoAndDartModelsAgree) and both are cross-checked against the
-// Bullet World (tests/physics/draco_model_test.cc). An update costs 12 us in MuJoCo, 31 us in DART
-// (BM_DracoModelUpdate).
+// Bullet World (tests/physics/draco_model_test.cc). MuJoCo's update is about 3x cheaper than DART's
+// (BM_DracoModelUpdate; figures in the README).
 //
 //   qdot = [ w_base (3) ; v_base (3) ; qd_joints (n) ]     base twist in the BASE frame, angular first
 //   M(q) qddot + h(q, qdot) = S' tau + sum_i J_i(q)' f_i,   S = [0_{n x 6}  I_n]
@@ -60,7 +60,8 @@ struct ControlModelOptions {
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};
   std::vector<TaskFrameSpec> frames;
   std::vector<ContactPointSpec> contacts;
-  // Throws std::invalid_argument naming the field (sizes, negative armature, unknown link names).
+  // Throws std::invalid_argument naming the field (sizes, negative armature, unknown link names,
+  // duplicate frame or contact names).
   void validate(const RobotModel& model) const;
 };
 
@@ -92,8 +93,8 @@ class ControlModel {
   // allocate (frames and contacts keep their names and order from the options).
   virtual void update(ctrl::FloatingBaseState& out) const = 0;
 
-  // Forward dynamics without contacts: qddot [nv] for joint torques tau [num_dofs], contract convention.
-  // For cross-checks.
+  // Forward dynamics without contacts: qddot [nv] (base: rad/s^2, then m/s^2 in the base frame; joints
+  // rad/s^2) for joint torques tau [num_dofs] (N m), contract convention. For cross-checks.
   virtual Eigen::VectorXd forward_dynamics(const Eigen::VectorXd& tau_Nm) const = 0;
 
   // Contract base twist from a World's root velocities: [R' w_world ; R' v_origin_world].

@@ -37,7 +37,7 @@ void write_body(const RobotModel& m, const MjcfSpec& o, int link, const Eigen::I
     if (j.moves()) {
       const double a = o.joint_armature_kgm2.empty() ? 0.0 : o.joint_armature_kgm2[j.dof_index];
       x << ind << "  <joint name=\"" << j.name << "\" type=\"" << (j.type == JointType::Prismatic ? "slide" : "hinge")
-        << "\" axis=\"" << vec(j.axis) << "\" armature=\"" << a << "\" damping=\"" << j.damping
+        << "\" axis=\"" << vec(j.axis) << "\" armature=\"" << a << "\" damping=\"" << (o.joint_damping ? j.damping : 0.0)
         << "\" limited=\"false\"/>\n";
     }
   }

@@ -26,6 +26,8 @@ struct MjcfSpec {
   double dt_s = 1e-3;
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};
   std::vector<double> joint_armature_kgm2;  // [num_dofs] MuJoCo's (diagonal) joint armature, empty: none
+  bool joint_damping = true;                // URDF <dynamics damping> as MuJoCo joint damping (N m s/rad);
+                                            // off for the control model, whose h has none
   bool colliders = true;                    // sphere/box/cylinder geoms touching only the ground plane z = 0
   double ground_friction = 0.8;             // with colliders
   std::vector<MjcfSite> sites;

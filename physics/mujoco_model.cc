@@ -29,7 +29,6 @@ struct MujocoRobotModel::Impl {
   mutable RowMajor M_mj, MT;        // [nv x nv] MuJoCo's M, then M T
   mutable RowMajor jacp, jacr;      // [3 x nv]
   mutable Eigen::VectorXd rne;      // [nv]
-  mutable ctrl::FloatingBaseState fd_state;  // forward_dynamics()
 
   ~Impl() {
     if (d) mj_deleteData(d);
@@ -52,6 +51,7 @@ MujocoRobotModel::MujocoRobotModel(std::shared_ptr<const RobotModel> model, cons
   MjcfSpec spec;
   spec.gravity_mps2 = options_.gravity_mps2;
   spec.colliders = false;
+  spec.joint_damping = false;
   if (options_.armature_model == ArmatureModel::Diagonal) spec.joint_armature_kgm2 = options_.armature_kgm2;
   for (const auto& f : options_.frames) spec.sites.push_back({frame_site(f.name), rm.link_index(f.link), f.link_from_frame});
   for (const auto& c : options_.contacts) {
@@ -84,6 +84,7 @@ MujocoRobotModel::MujocoRobotModel(std::shared_ptr<const RobotModel> model, cons
       const Joint& joint = rm.joints[rm.dof_joints[dof]];
       const Inertial& in = rm.links[joint.child_link].inertial;
       const int b = mj_name2id(s.m, mjOBJ_BODY, rm.links[joint.child_link].name.c_str());
+      if (b < 0) throw InputError(rm.source_path + ": MuJoCo model has no body '" + rm.links[joint.child_link].name + "'");
       const Eigen::Matrix3d Rc = in.link_from_com.linear();
       const Eigen::Matrix3d I = Rc * in.inertia_kgm2 * Rc.transpose() +
                                 options_.armature_kgm2[dof] * joint.axis * joint.axis.transpose();
@@ -94,14 +95,22 @@ MujocoRobotModel::MujocoRobotModel(std::shared_ptr<const RobotModel> model, cons
       const double iq[4] = {q.w(), q.x(), q.y(), q.z()};
       for (int i = 0; i < 4; ++i) s.m->body_iquat[4 * b + i] = iq[i];
       for (int i = 0; i < 3; ++i) s.m->body_inertia[3 * b + i] = eig.eigenvalues()[i];
+      // A body compiled with its inertial frame equal to the body frame is flagged "same frame", and its
+      // iquat is then never read (mj_local2Global): clear the flag, the frames now differ.
+      s.m->body_sameframe[b] = 0;
     }
   }
+  auto site_id = [&](const std::string& name) {
+    const int id = mj_name2id(s.m, mjOBJ_SITE, name.c_str());
+    if (id < 0) throw InputError(rm.source_path + ": MuJoCo model has no site '" + name + "'");
+    return id;
+  };
   for (const auto& f : options_.frames) {
-    s.frame_site.push_back(mj_name2id(s.m, mjOBJ_SITE, frame_site(f.name).c_str()));
+    s.frame_site.push_back(site_id(frame_site(f.name)));
     s.frame_link.push_back(rm.link_index(f.link));
   }
   for (const auto& c : options_.contacts) {
-    s.contact_site.push_back(mj_name2id(s.m, mjOBJ_SITE, contact_site(c.name).c_str()));
+    s.contact_site.push_back(site_id(contact_site(c.name)));
     s.contact_link.push_back(rm.link_index(c.link));
   }
   for (int b = 1; b < s.m->nbody; ++b) {
@@ -155,7 +164,7 @@ void MujocoRobotModel::update(ctrl::FloatingBaseState& out) const {
   mj_comPos(m, d);
   mj_crb(m, d);
   mj_comVel(m, d);
-  mj_rne(m, d, 1, s.rne.data());  // M_mj qacc + h_mj
+  mj_rne(m, d, 1, s.rne.data());  // M_mj qacc + h_mj (armature qacc left out: qacc is 0 on every joint DoF)
   mj_rnePostConstraint(m, d);     // cacc: body accelerations for qacc (world's cacc = -gravity)
   mj_fullM(m, s.M_mj.data(), d->qM);
   const Eigen::Map<const Eigen::Vector3d> g(m->opt.gravity);
@@ -229,11 +238,28 @@ void MujocoRobotModel::update(ctrl::FloatingBaseState& out) const {
 
 Eigen::VectorXd MujocoRobotModel::forward_dynamics(const Eigen::VectorXd& tau) const {
   if (tau.size() != num_dofs()) throw std::invalid_argument("MujocoRobotModel::forward_dynamics: tau has the wrong size");
-  ctrl::FloatingBaseState& st = impl_->fd_state;
-  update(st);
-  Eigen::VectorXd rhs = -st.h;
-  rhs.tail(num_dofs()) += tau;
-  return st.M.ldlt().solve(rhs);
+  // MuJoCo's own route, independent of update()'s dense M and h: its sparse L'DL factor of M and its
+  // bias forces at qacc = 0, qacc_mj = M_mj^-1 (S' tau - c_mj); then qddot = T^-1 (qacc_mj - Tdot qdot).
+  Impl& s = *impl_;
+  const mjModel* m = s.m;
+  mjData* d = s.d;
+  const int nv = s.nv;
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);
+  mj_factorM(m, d);
+  mj_comVel(m, d);
+  mj_rne(m, d, 0, s.rne.data());  // c_mj: Coriolis, centrifugal, gravity
+  Eigen::VectorXd f = -s.rne, qacc(nv);
+  for (int j = 0; j < num_dofs(); ++j) f[s.mj_dof[j]] += tau[j];
+  mj_solveM(m, d, qacc.data(), f.data(), 1);
+  const Eigen::Map<const Eigen::Vector3d> v_world(d->qvel), w_base(d->qvel + 3);
+  const Eigen::Vector3d v_base = s.R.transpose() * v_world;
+  Eigen::VectorXd qdd(nv);  // [nv] rad/s^2 (base: angular; linear m/s^2 in the base frame), joints rad/s^2
+  qdd.head<3>() = qacc.segment<3>(3);
+  qdd.segment<3>(3) = s.R.transpose() * qacc.head<3>() - w_base.cross(v_base);
+  for (int j = 0; j < num_dofs(); ++j) qdd[6 + j] = qacc[s.mj_dof[j]];
+  return qdd;
 }
 
 }  // namespace phd::physics

@@ -3,7 +3,9 @@
 //
 // One update runs MuJoCo's smooth dynamics stages only (no collision, no constraint solver):
 //   mj_kinematics, mj_comPos, mj_crb (M), mj_comVel, mj_rne (h), mj_rnePostConstraint (accelerations)
-// then reads M (mj_fullM), site and subtree-COM Jacobians and site/body accelerations.
+// then reads M (mj_fullM), site Jacobians and site accelerations; the centre of mass's Jacobian and bias
+// acceleration follow from M's and h's base rows (mujoco_model.cc). forward_dynamics() takes MuJoCo's own
+// route instead (its sparse factor of M, mj_solveM), a check on update().
 //
 // MuJoCo's free-joint velocity is [v_origin_world (3); w_base (3)]; the contract's is [w_base; v_base]
 // with v_base = R' v_origin_world. So qvel_mj = T(q) qdot with T's base block [[0, R], [I, 0]], and
@@ -32,7 +34,7 @@ class MujocoRobotModel final : public ControlModel {
   void set_state(const Eigen::Isometry3d& world_from_base, const Eigen::VectorXd& q_joints,
                  const Eigen::VectorXd& qdot) override;
   void update(ctrl::FloatingBaseState& out) const override;
-  // qddot = M^-1 (S' tau - h) from update()'s M and h.
+  // qddot [nv] from MuJoCo's factor of M and its bias forces (not from update()'s M and h).
   Eigen::VectorXd forward_dynamics(const Eigen::VectorXd& tau_Nm) const override;
 
  private:

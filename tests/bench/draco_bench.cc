@@ -40,18 +40,18 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   const int body = world.add_body(model, dr::body_options(*model, dr::standing_root_pose(*model, q0)));
   world.set_joint_state(body, q0, Eigen::VectorXd::Zero(model->num_dofs));
   const auto cmodel = physics::make_control_model(library, model, dr::control_model_options(*model));
-  physics::ControlModel& model_ = *cmodel;
+  physics::ControlModel& cm = *cmodel;
   ctrl::WholeBodyController wbc(stand_params(controller), model->num_dofs);
   ctrl::FloatingBaseState st;
-  model_.set_state_from_world(world, body);
-  model_.update(st);
+  cm.set_state_from_world(world, body);
+  cm.update(st);
   ctrl::WbcReferences refs;
   refs.com_position_m = st.com_world_m;
   refs.torso_orientation = Eigen::Quaterniond(st.frames[0].world_from_frame.linear());
   refs.posture_rad = q0;
   for (int i = 0; i < 500; ++i) {  // settle
-    model_.set_state_from_world(world, body);
-    model_.update(st);
+    cm.set_state_from_world(world, body);
+    cm.update(st);
     world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
     world.step();
   }
@@ -64,8 +64,8 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   std::vector<Sample> recorded;
   if (!step) {
     for (int i = 0; i < 1000; ++i) {
-      model_.set_state_from_world(world, body);
-      model_.update(st);
+      cm.set_state_from_world(world, body);
+      cm.update(st);
       recorded.push_back({st.world_from_base, st.q_joints, st.qdot});
       world.set_joint_torques(body, wbc.update(st, refs).tau_act_Nm);
       world.step();
@@ -75,12 +75,12 @@ void BM_DracoWbcTick(benchmark::State& state, const std::string& controller, boo
   std::size_t k = 0;
   for (auto _ : state) {
     if (step) {
-      model_.set_state_from_world(world, body);
+      cm.set_state_from_world(world, body);
     } else {
       const Sample& s = recorded[k++ % recorded.size()];
-      model_.set_state(s.T, s.q, s.qdot);
+      cm.set_state(s.T, s.q, s.qdot);
     }
-    model_.update(st);
+    cm.update(st);
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     qp_s += out.qp_solve_time_s;
     benchmark::DoNotOptimize(out.tau_act_Nm.data());

@@ -1,6 +1,6 @@
 // Whole-body controller timings at DRACO's size: nv = 16 (6 + 10 joints), 4 contact points (toe and
 // heel of two line feet, J_c 12 x 16 of rank 10) -> a QP of 40 variables, 18 equalities, 44
-// inequalities. Random but consistent model (the DART model's update is measured separately).
+// inequalities. Random but consistent model (the control model's update is measured separately).
 // Arg 0: the 40-variable QP of the brief; Arg 1: eliminate_contact_accelerations (28 variables).
 //   build/bin/phdlab_bench --benchmark_filter=Wbc
 // Targets: QP solve < 30 us median, whole tick (KinWBC + DynWBC build + solve) < 100 us with the model.

@@ -156,6 +156,42 @@ TEST(WbcKin, HigherTasksExactAndUndisturbedByLowerOnes) {
   }
 }
 
+// A selection task (unit rows, e.g. joint posture [0 I]) takes KinWBC's row-picking path; the same task
+// written as 2 [0 I] with doubled references (the same constraint, through the matrix products) must give
+// the same result to round-off, with some null space left for it (a 6-row contact).
+TEST(WbcKin, SelectionTaskMatchesTheProductPath) {
+  const int nv = 16, n = 10;
+  for (int seed = 0; seed < 10; ++seed) {
+    std::mt19937_64 rng(300 + seed);
+    Levels l = random_levels(rng, nv);
+    l.tasks.pop_back();
+    l.tasks.resize(1);  // contact (6 rows) and one 3-row task: 7 directions left for the posture
+    KinTask posture = random_task(rng, "posture", n, nv);
+    posture.J.setZero();
+    posture.J.rightCols(n).setIdentity();
+    KinTask doubled = posture;
+    doubled.J *= 2.0;
+    doubled.error *= 2.0;
+    doubled.xd_des *= 2.0;
+    doubled.Jdot_qdot *= 2.0;
+    doubled.xdd_cmd *= 2.0;
+    std::vector<KinTask> a = l.tasks, b = l.tasks;
+    a.push_back(posture);
+    b.push_back(doubled);
+    a.push_back(random_task(rng, "below", 2, nv));  // a task after it: the N update is exercised too
+    b.push_back(a.back());
+    KinWbc kin;
+    KinWbcResult ra, rb;
+    kin.compute(l.Jc, l.Jc_dot_qdot, l.qdot, a, VectorXd::Zero(nv), ra);
+    kin.compute(l.Jc, l.Jc_dot_qdot, l.qdot, b, VectorXd::Zero(nv), rb);
+    EXPECT_EQ(ra.task_rank, rb.task_rank);
+    EXPECT_EQ(ra.task_rank[1], 7);
+    EXPECT_LT((ra.delta_q - rb.delta_q).norm(), 1e-10 * (1.0 + ra.delta_q.norm()));
+    EXPECT_LT((ra.qd - rb.qd).norm(), 1e-10 * (1.0 + ra.qd.norm()));
+    EXPECT_LT((ra.qdd - rb.qdd).norm(), 1e-10 * (1.0 + ra.qdd.norm()));
+  }
+}
+
 TEST(WbcKin, ConflictingLowerTaskIsBlocked) {
   const int nv = 16;
   std::mt19937_64 rng(3);

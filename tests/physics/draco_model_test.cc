@@ -256,7 +256,7 @@ TEST_P(DracoControlModel, MassMatrixInverseMatchesBulletUnitTorqueResponse) {
     o.gravity_mps2.setZero();
     if (!armature) o.armature_kgm2.clear();
     const auto cmp = make(o);
-  ControlModel& cmodel = *cmp;
+    ControlModel& cmodel = *cmp;
     std::mt19937 rng(11);
     double worst = 0.0;
     for (int trial = 0; trial < 4; ++trial) {
