@@ -51,13 +51,17 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
   out.qdd.resize(nv);
   out.task_rank.resize(tasks.size());
   N_.resize(nv, nv);
+  // One workspace per level (contact, then the tasks): their sizes differ, so a shared one would be
+  // reallocated at every level of every tick.
+  if (levels_.size() < tasks.size() + 1) levels_.resize(tasks.size() + 1);
 
   // Contact level.
   if (J_c.rows() > 0) {
-    out.contact_rank = pinv_.compute(J_c, thr, Jpinv_);
-    out.qdd.noalias() = -Jpinv_ * Jc_dot_qdot;
+    Level& lv = levels_[0];
+    out.contact_rank = lv.pinv.compute(J_c, thr, lv.Jpinv);
+    out.qdd.noalias() = -lv.Jpinv * Jc_dot_qdot;
     N_.setIdentity();
-    N_.noalias() -= Jpinv_ * J_c;
+    N_.noalias() -= lv.Jpinv * J_c;
   } else {
     out.contact_rank = 0;
     out.qdd.setZero();
@@ -67,40 +71,45 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     const KinTask& t = tasks[i];
     const Eigen::Index m = t.J.rows();
-    Jpre_.resize(m, nv);
+    Level& lv = levels_[i + 1];
+    Eigen::MatrixXd& Jpre = lv.Jpre;
+    Eigen::MatrixXd& Jpinv = lv.Jpinv;
+    Eigen::VectorXd& res = lv.r;  // task-space residual
+    Jpre.resize(m, nv);
     // A selection task (each row of J a unit row e_c', e.g. joint posture) picks rows instead of
     // multiplying: J N = N's rows c, J v = v_c (the same numbers).
-    const bool sel = selection_rows(t.J, sel_);
+    const bool sel = selection_rows(t.J, lv.sel);
     if (sel) {
-      for (Eigen::Index r = 0; r < m; ++r) Jpre_.row(r) = N_.row(sel_[r]);
+      for (Eigen::Index r = 0; r < m; ++r) Jpre.row(r) = N_.row(lv.sel[r]);
     } else {
-      Jpre_.noalias() = t.J * N_;
+      Jpre.noalias() = t.J * N_;
     }
     auto J_times = [&](const Eigen::VectorXd& v, Eigen::VectorXd& dst) {
       if (sel) {
-        for (Eigen::Index r = 0; r < m; ++r) dst[r] -= v[sel_[r]];
+        for (Eigen::Index r = 0; r < m; ++r) dst[r] -= v[lv.sel[r]];
       } else {
         dst.noalias() -= t.J * v;
       }
     };
-    out.task_rank[i] = pinv_.compute(Jpre_, thr, Jpinv_);
-    r_.resize(m);
+    out.task_rank[i] = lv.pinv.compute(Jpre, thr, Jpinv);
+    res.resize(m);
     // Position.
-    r_ = t.error;
-    J_times(out.delta_q, r_);
-    out.delta_q.noalias() += Jpinv_ * r_;
+    res = t.error;
+    J_times(out.delta_q, res);
+    out.delta_q.noalias() += Jpinv * res;
     // Velocity.
-    r_ = t.xd_des;
-    J_times(out.qd, r_);
-    out.qd.noalias() += Jpinv_ * r_;
+    res = t.xd_des;
+    J_times(out.qd, res);
+    out.qd.noalias() += Jpinv * res;
     // Acceleration.
-    r_ = t.xdd_cmd - t.Jdot_qdot;
-    J_times(out.qdd, r_);
-    out.qdd.noalias() += Jpinv_ * r_;
+    res = t.xdd_cmd;
+    res -= t.Jdot_qdot;
+    J_times(out.qdd, res);
+    out.qdd.noalias() += Jpinv * res;
     // Null space of this and all higher levels: N <- N (I - Jpre^+ Jpre) = N - Jpre^+ Jpre, because
     // N is an orthogonal projector and the columns of Jpre^+ = (J N)^+ lie in its range (N Jpre^+ =
     // Jpre^+). N stays an orthogonal projector (truncated pseudo-inverses included).
-    if (i + 1 < tasks.size() && out.task_rank[i] > 0) N_.noalias() -= Jpinv_ * Jpre_;
+    if (i + 1 < tasks.size() && out.task_rank[i] > 0) N_.noalias() -= Jpinv * Jpre;
   }
 }
 

@@ -65,10 +65,14 @@ class KinWbc {
 
  private:
   KinWbcParams params_;
-  PseudoInverse pinv_;
-  Eigen::MatrixXd N_, Jpre_, Jpinv_;  // [nv x nv] null-space projector, [m x nv] J N, [nv x m] (J N)^+
-  Eigen::VectorXd r_;
-  std::vector<int> sel_;  // [m] columns of a selection task's unit rows
+  struct Level {             // workspace of one level (contact or task), kept between ticks
+    PseudoInverse pinv;
+    Eigen::MatrixXd Jpre, Jpinv;  // [m x nv] J N, [nv x m] (J N)^+
+    Eigen::VectorXd r;            // [m]
+    std::vector<int> sel;         // [m] columns of a selection task's unit rows
+  };
+  std::vector<Level> levels_;     // [1 + tasks]
+  Eigen::MatrixXd N_;             // [nv x nv] null-space projector of the levels so far
   static bool selection_rows(const Eigen::MatrixXd& J, std::vector<int>& cols);
 };
 

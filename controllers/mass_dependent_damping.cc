@@ -84,7 +84,7 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   if (nz <= 0 || nz >= m) return false;
   Z_.setZero(nv, nz);                         // Q [0; I] = Q's last nz columns: an orthonormal
   Z_.bottomRows(nz).setIdentity();            // basis of null(J_c), [nv x nz]
-  Z_.applyOnTheLeft(qr_.householderQ());
+  qr_.householderQ().applyThisOnTheLeft(Z_, hh_work_);  // (applyOnTheLeft would allocate its workspace)
   MZ_.noalias() = M * Z_;
   S_.noalias() = Z_.transpose() * MZ_;        // Z' M Z
   llt_S_.compute(S_);
@@ -94,10 +94,9 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   llt_Ze_.compute(F_);
   if (llt_Ze_.info() != Eigen::Success) return false;
   // E = Z_e (Z_e' Z_e)^-1 L_z, so that E E' = (J_e Lambda^-1 J_e')^+ = M_c.
-  E_ = llt_S_.matrixL();                      // dense L_z (upper part zero)
-  llt_Ze_.solveInPlace(E_);
-  KinvE_.noalias() = Ze_ * E_;
-  E_.swap(KinvE_);
+  Lz_ = llt_S_.matrixL();                     // dense L_z (upper part zero)
+  llt_Ze_.solveInPlace(Lz_);                  // (Z_e' Z_e)^-1 L_z
+  E_.noalias() = Ze_ * Lz_;
   // The general path's cuts: P's nonzero eigenvalues (those of (Z_e L_z^-T)'(Z_e L_z^-T)) above
   // rel * max, W^2's (those of E' K^-1 E) above 1e-12 * max. Otherwise it runs instead.
   C_ = Ze_.transpose();
@@ -119,7 +118,7 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   const auto& ev = eig_small_.eigenvalues();
   if (!(ev.minCoeff() > 1e-12 * ev.maxCoeff() && ev.minCoeff() > 0.0)) return false;
   // B = 2 zeta E V diag(ev)^-1/2 V' E'.
-  C_ = E_ * eig_small_.eigenvectors();
+  C_.noalias() = E_ * eig_small_.eigenvectors();
   for (Eigen::Index i = 0; i < nz; ++i) C_.col(i) /= std::sqrt(std::sqrt(ev[i]));
   B.resize(m, m);
   B.noalias() = (2.0 * params_.zeta) * C_ * C_.transpose();
@@ -127,7 +126,8 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   // Intermediate results, as the general path reports them.
   Sinv_.setIdentity(nz, nz);
   llt_S_.solveInPlace(Sinv_);
-  Lambda_inv_.noalias() = Z_ * Sinv_ * Z_.transpose();
+  MZ_.noalias() = Z_ * Sinv_;                 // (M Z is no longer needed)
+  Lambda_inv_.noalias() = MZ_ * Z_.transpose();
   Mc_.noalias() = E_ * E_.transpose();
   return true;
 }

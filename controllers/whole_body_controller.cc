@@ -126,7 +126,9 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
     const PointJacobian& pb = s.contacts[other];
     const Eigen::Vector3d d = pa.position_world_m - pb.position_world_m;
     if (!(d.norm() > 1e-9)) continue;
-    const double along = (d.normalized().transpose() * (pa.J - pb.J)).norm();
+    Jdiff_.noalias() = pa.J - pb.J;
+    row_.noalias() = d.normalized().transpose() * Jdiff_;
+    const double along = row_.norm();
     if (!(along <= 1e-9 * (pa.J.norm() + pb.J.norm()))) continue;
     pair_of_[a] = other;
     if (a < other) --rows;
@@ -149,8 +151,11 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
         const Eigen::Vector3d u1 = e.unitOrthogonal(), u2 = e.cross(u1);
         Jc_.middleRows(r, 3) = h * (pa.J + pb.J);
         Jc_dot_qdot_.segment<3>(r) = h * (pa.Jdot_qdot + pb.Jdot_qdot);
-        Jc_.row(r + 3) = h * (u1.transpose() * (pa.J - pb.J));
-        Jc_.row(r + 4) = h * (u2.transpose() * (pa.J - pb.J));
+        Jdiff_.noalias() = pa.J - pb.J;
+        row_.noalias() = u1.transpose() * Jdiff_;
+        Jc_.row(r + 3) = h * row_;
+        row_.noalias() = u2.transpose() * Jdiff_;
+        Jc_.row(r + 4) = h * row_;
         Jc_dot_qdot_[r + 3] = h * u1.dot(pa.Jdot_qdot - pb.Jdot_qdot);
         Jc_dot_qdot_[r + 4] = h * u2.dot(pa.Jdot_qdot - pb.Jdot_qdot);
         r += 5;
@@ -256,7 +261,25 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
     fb_ = spring_ + damping_;
     rhs_.noalias() = -Jc_.rightCols(n_) * fb_;
     base_qr_.compute(Jc_.leftCols<6>());
-    out_.qdd_wbc.head<6>() += base_qr_.solve(rhs_);
+    // base_qr_.solve(rhs_) without its temporaries (Eigen's reflector products allocate), step by step as
+    // Eigen does it: x = P [R11^-1 (Q' rhs)_1; 0] over the QR's nonzero pivots, with
+    // Q' = H_{r-1} .. H_0 and H_k = I - tau_k v_k v_k', v_k = [1; the QR's column k below the diagonal].
+    const Eigen::Index rank = base_qr_.nonzeroPivots();
+    const Eigen::MatrixXd& qr = base_qr_.matrixQR();
+    for (Eigen::Index k = 0; k < rank; ++k) {
+      const double tau = base_qr_.hCoeffs()[k];
+      const Eigen::Index len = qr.rows() - k - 1;
+      if (tau == 0.0) continue;
+      const double w = tau * (rhs_[k] + qr.col(k).tail(len).dot(rhs_.tail(len)));
+      rhs_[k] -= w;
+      rhs_.tail(len) -= w * qr.col(k).tail(len);
+    }
+    base_x_.setZero(6);
+    if (rank > 0) {
+      base_qr_.matrixQR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().solveInPlace(rhs_.head(rank));
+      for (Eigen::Index i = 0; i < rank; ++i) base_x_[base_qr_.colsPermutation().indices()[i]] = rhs_[i];
+    }
+    out_.qdd_wbc.head<6>() += base_x_;
   }
 
   // 3. DynWBC.

@@ -133,6 +133,9 @@ class WholeBodyController {
   std::vector<int> pair_of_;     // [k] the other point of a contact on the same link, or -1
   Eigen::VectorXd Jc_dot_qdot_, dq0_, dq_, dqd_, spring_, damping_, fb_, rhs_;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> base_qr_;
+  Eigen::MatrixXd Jdiff_;                       // [3 x nv] J_a - J_b of a contact pair
+  Eigen::RowVectorXd row_;                      // [nv] e' (J_a - J_b)
+  Eigen::VectorXd base_x_;                      // [6] base feedback acceleration
   Eigen::Isometry3d base_target_ = Eigen::Isometry3d::Identity();  // world_from_base target (FromPrevious)
   bool have_prev_ = false;
 };
