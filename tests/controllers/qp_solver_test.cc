@@ -48,6 +48,8 @@ void* realloc(void* ptr, std::size_t size) {
 }
 void free(void* ptr) { __libc_free(ptr); }
 }
+// For the other tests of this binary (wbc_controller_test.cc).
+long phd_test_allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
 #define PHD_COUNTS_ALLOCATIONS 1
 #endif
 

@@ -155,6 +155,54 @@ TEST(WbcController, LineFootContactPairsGiveTheSameTick) {
   }
 }
 
+#if defined(__GLIBC__)
+}  // namespace
+}  // namespace phd::ctrl
+long phd_test_allocation_count();  // qp_solver_test.cc: malloc-family calls so far (glibc)
+namespace phd::ctrl {
+namespace {
+
+// The control loop allocates nothing once the controller has seen its sizes: line feet (contact pairs
+// reduced), base feedback, PD and PHD at both levels, over ticks with changing states.
+TEST(WbcController, TickAllocatesNothingAfterTheFirst) {
+  const int n = 10, nv = 16;
+  std::mt19937_64 rng(33);
+  FloatingBaseState s = random_state(rng, n, 4);
+  for (int c = 0; c < 4; ++c) {
+    s.contacts[c].link = 3 + 4 * (c / 2);
+    s.contacts[c].position_world_m = Eigen::Vector3d(c % 2 ? -0.05 : 0.08, c < 2 ? 0.1 : -0.1, 0.0);
+  }
+  for (int foot = 0; foot < 2; ++foot) {  // rigid feet: the pair's J differ by w x (r_a - r_b)
+    const MatrixXd Jw = gauss(rng, 3, nv);
+    const Eigen::Vector3d d = s.contacts[2 * foot].position_world_m - s.contacts[2 * foot + 1].position_world_m;
+    Eigen::Matrix3d dx;
+    dx << 0, -d.z(), d.y(), d.z(), 0, -d.x(), -d.y(), d.x(), 0;
+    s.contacts[2 * foot].J = s.contacts[2 * foot + 1].J - dx * Jw;
+  }
+  for (int variant = 0; variant < 2; ++variant) {
+    WbcParams p = WbcParams::defaults(n);
+    p.torso_frame = "torso";
+    if (variant == 1) {
+      p.acceleration_law = JointLawParams::uniform_phd(n, PhdParams{120.0, 0.3, 0.1, 0.05});
+      p.torque_law = JointLawParams::uniform_phd(n, PhdParams{150.0, 0.4, 0.0, 0.01});
+    }
+    WholeBodyController wbc(p, n);
+    const WbcReferences refs = refs_for(s);
+    FloatingBaseState st = s;
+    ASSERT_EQ(wbc.update(st, refs).qp_status, QpStatus::Optimal);
+    std::vector<VectorXd> qdots;  // prepared before counting
+    for (int t = 0; t < 20; ++t) qdots.push_back(s.qdot + 0.01 * t * VectorXd::Ones(nv));
+    const long before = phd_test_allocation_count();
+    for (int t = 0; t < 20; ++t) {
+      st.qdot = qdots[t];
+      const WbcOutput& o = wbc.update(st, refs);
+      EXPECT_EQ(o.qp_status, QpStatus::Optimal);
+    }
+    EXPECT_EQ(phd_test_allocation_count() - before, 0) << "variant " << variant;
+  }
+}
+#endif
+
 TEST(WbcController, MassDependentDampingAtTheLowLevel) {
   const int n = 10;
   std::mt19937_64 rng(9);
