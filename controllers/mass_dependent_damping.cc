@@ -126,8 +126,8 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   // Intermediate results, as the general path reports them.
   Sinv_.setIdentity(nz, nz);
   llt_S_.solveInPlace(Sinv_);
-  MZ_.noalias() = Z_ * Sinv_;                 // (M Z is no longer needed)
-  Lambda_inv_.noalias() = MZ_ * Z_.transpose();
+  ZSinv_.noalias() = Z_ * Sinv_;
+  Lambda_inv_.noalias() = ZSinv_ * Z_.transpose();
   Mc_.noalias() = E_ * E_.transpose();
   return true;
 }

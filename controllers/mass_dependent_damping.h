@@ -68,7 +68,7 @@ class MassDependentDamping {
                                const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::LLT<Eigen::MatrixXd> llt_S_, llt_Ze_, llt_K_;
-  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ze_, Lz_, E_, F_, KinvE_, C_, Sinv_;
+  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ze_, Lz_, E_, F_, KinvE_, C_, Sinv_, ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_small_;
 };
