@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "controllers/small_dense.h"
+
 namespace phd::ctrl {
 
 void KinWbcParams::validate() const {
@@ -61,7 +63,7 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
     out.contact_rank = lv.pinv.compute(J_c, thr, lv.Jpinv);
     out.qdd.noalias() = -lv.Jpinv * Jc_dot_qdot;
     N_.setIdentity();
-    N_.noalias() -= lv.Jpinv * J_c;
+    mul_add(N_, lv.Jpinv, J_c, -1.0);
   } else {
     out.contact_rank = 0;
     out.qdd.setZero();
@@ -82,7 +84,8 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
     if (sel) {
       for (Eigen::Index r = 0; r < m; ++r) Jpre.row(r) = N_.row(lv.sel[r]);
     } else {
-      Jpre.noalias() = t.J * N_;
+      Jpre.setZero();
+      mul_add(Jpre, t.J, N_);
     }
     auto J_times = [&](const Eigen::VectorXd& v, Eigen::VectorXd& dst) {
       if (sel) {
@@ -109,7 +112,7 @@ void KinWbc::compute(const Eigen::MatrixXd& J_c, const Eigen::VectorXd& Jc_dot_q
     // Null space of this and all higher levels: N <- N (I - Jpre^+ Jpre) = N - Jpre^+ Jpre, because
     // N is an orthogonal projector and the columns of Jpre^+ = (J N)^+ lie in its range (N Jpre^+ =
     // Jpre^+). N stays an orthogonal projector (truncated pseudo-inverses included).
-    if (i + 1 < tasks.size() && out.task_rank[i] > 0) N_.noalias() -= Jpinv * Jpre;
+    if (i + 1 < tasks.size() && out.task_rank[i] > 0) mul_add(N_, Jpinv, Jpre, -1.0);
   }
 }
 

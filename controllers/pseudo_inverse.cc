@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "controllers/small_dense.h"
+
 namespace phd::ctrl {
 
 int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double threshold,
@@ -21,25 +23,23 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
     J_pinv.setZero();
     return 0;
   }
-  gram_.resize(k, k);
+  gram_.setZero(k, k);
   if (wide) {
-    gram_.noalias() = J * J.transpose();
+    mul_nt_add(gram_, J, J);  // J J'
   } else {
-    gram_.noalias() = J.transpose() * J;
+    mul_tn_add(gram_, J, J);  // J' J
   }
-  llt_.compute(gram_);
-  if (llt_.info() == Eigen::Success) {
-    inner_.setIdentity(k, k);
-    llt_.solveInPlace(inner_);  // G^-1
+  if (spd_inverse(gram_, factor_, inner_)) {  // inner_ = G^-1
     const double lambda_min_bound = 1.0 / inner_.trace();
     // lambda_max <= trace(G): the bound also clears the eigen path's relative 1e-13 cut on s.
     if (std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound >= t2 &&
         lambda_min_bound > 1e-26 * gram_.trace()) {
       fast_ = true;
+      J_pinv.setZero();
       if (wide) {
-        J_pinv.noalias() = J.transpose() * inner_;
+        mul_tn_add(J_pinv, J, inner_);  // J' G^-1
       } else {
-        J_pinv.noalias() = inner_ * J.transpose();
+        mul_nt_add(J_pinv, inner_, J);  // G^-1 J'
       }
       return static_cast<int>(k);
     }

@@ -1,0 +1,127 @@
+#include "controllers/small_dense.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace phd::ctrl {
+namespace {
+
+// Whether the memory of two operands overlaps (C must not alias an input).
+bool overlaps(const double* a, Eigen::Index a_size, const double* b, Eigen::Index b_size) {
+  return a_size > 0 && b_size > 0 && a < b + b_size && b < a + a_size;
+}
+
+Eigen::Index span(Eigen::Index rows, Eigen::Index cols, Eigen::Index outer) {
+  return cols == 0 ? 0 : (cols - 1) * outer + rows;
+}
+
+void check(const char* what, const DenseRef& C, Eigen::Index rows, Eigen::Index cols, const ConstDenseRef& A,
+           const ConstDenseRef& B, bool inner_ok) {
+  if (!inner_ok || C.rows() != rows || C.cols() != cols) {
+    throw std::invalid_argument(std::string(what) + ": inconsistent sizes (C " + std::to_string(C.rows()) + "x" +
+                                std::to_string(C.cols()) + ", A " + std::to_string(A.rows()) + "x" +
+                                std::to_string(A.cols()) + ", B " + std::to_string(B.rows()) + "x" +
+                                std::to_string(B.cols()) + ")");
+  }
+  const Eigen::Index c = span(C.rows(), C.cols(), C.outerStride());
+  if (overlaps(C.data(), c, A.data(), span(A.rows(), A.cols(), A.outerStride())) ||
+      overlaps(C.data(), c, B.data(), span(B.rows(), B.cols(), B.outerStride()))) {
+    throw std::invalid_argument(std::string(what) + ": the result aliases an operand");
+  }
+}
+
+}  // namespace
+
+void mul_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha) {
+  check("mul_add", C, A.rows(), B.cols(), A, B, A.cols() == B.rows());
+  const Eigen::Index m = A.rows(), k = A.cols(), n = B.cols();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* c = C.col(j).data();
+    for (Eigen::Index p = 0; p < k; ++p) {
+      const double b = alpha * B(p, j);
+      if (b == 0.0) continue;  // (selection and block-sparse operands)
+      const double* a = A.col(p).data();
+      for (Eigen::Index i = 0; i < m; ++i) c[i] += a[i] * b;
+    }
+  }
+}
+
+void mul_tn_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha) {
+  check("mul_tn_add", C, A.cols(), B.cols(), A, B, A.rows() == B.rows());
+  const Eigen::Index m = A.cols(), k = A.rows(), n = B.cols();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* b = B.col(j).data();
+    double* c = C.col(j).data();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double* a = A.col(i).data();
+      double dot = 0.0;
+      for (Eigen::Index p = 0; p < k; ++p) dot += a[p] * b[p];
+      c[i] += alpha * dot;
+    }
+  }
+}
+
+void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha) {
+  check("mul_nt_add", C, A.rows(), B.rows(), A, B, A.cols() == B.cols());
+  const Eigen::Index m = A.rows(), k = A.cols(), n = B.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* c = C.col(j).data();
+    for (Eigen::Index p = 0; p < k; ++p) {
+      const double b = alpha * B(j, p);
+      if (b == 0.0) continue;
+      const double* a = A.col(p).data();
+      for (Eigen::Index i = 0; i < m; ++i) c[i] += a[i] * b;
+    }
+  }
+}
+
+bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv) {
+  const Eigen::Index k = G.rows();
+  if (G.cols() != k) throw std::invalid_argument("spd_inverse: G must be square");
+  U.resize(k, k);
+  // Upper factor, column by column: U(i, j) = (G(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i),
+  // U(j, j)^2 = G(j, j) - |U(0:j, j)|^2.
+  for (Eigen::Index j = 0; j < k; ++j) {
+    double* uj = U.col(j).data();
+    for (Eigen::Index i = 0; i < j; ++i) {
+      const double* ui = U.col(i).data();
+      double dot = 0.0;
+      for (Eigen::Index p = 0; p < i; ++p) dot += ui[p] * uj[p];
+      uj[i] = (G(i, j) - dot) / ui[i];
+    }
+    double sq = 0.0;
+    for (Eigen::Index p = 0; p < j; ++p) sq += uj[p] * uj[p];
+    const double pivot = G(j, j) - sq;
+    if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+    uj[j] = std::sqrt(pivot);
+    for (Eigen::Index i = j + 1; i < k; ++i) uj[i] = 0.0;
+  }
+  // U <- U^-1 in place (upper triangular). Column j of U^-1 is y with U y = e_j:
+  //   y_j = 1 / U(j, j),  y(0:j) = -U^-1(0:j, 0:j) U(0:j, j) y_j,
+  // using the columns 0..j-1 already inverted; entry i reads the old U(i:j, j) only, so increasing i
+  // can overwrite in place.
+  for (Eigen::Index j = 0; j < k; ++j) {
+    double* x = U.col(j).data();
+    const double yj = 1.0 / x[j];
+    for (Eigen::Index i = 0; i < j; ++i) {
+      double s = 0.0;
+      for (Eigen::Index p = i; p < j; ++p) s += U(i, p) * x[p];
+      x[i] = -s * yj;
+    }
+    x[j] = yj;
+  }
+  // G^-1 = U^-1 U^-T: entry (i, j) = U^-1(i, max(i,j):k) . U^-1(j, max(i,j):k).
+  Ginv.resize(k, k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    for (Eigen::Index i = 0; i <= j; ++i) {
+      double s = 0.0;
+      for (Eigen::Index p = j; p < k; ++p) s += U(i, p) * U(j, p);
+      Ginv(i, j) = s;
+      Ginv(j, i) = s;
+    }
+  }
+  return true;
+}
+
+}  // namespace phd::ctrl

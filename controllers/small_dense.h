@@ -1,0 +1,35 @@
+// Dense kernels for the whole-body controller's small matrices (sizes up to a few dozen).
+//
+// Eigen's general matrix product packs both operands into blocks before its kernel runs; at the
+// whole-body sizes (16 x 10 x 16, 3 x 16 x 16) the packing costs as much as the arithmetic, and these
+// plain loops, which the compiler vectorises along contiguous columns, take about half the time
+// (measured with Google Benchmark: 16x10x16 0.62 vs 1.08 us, 3x16x16 0.28 vs 0.70 us). Same products;
+// only the order of the floating-point sums differs from Eigen's (results agree to rounding).
+//
+//   mul_add(C, A, B, a)      C += a A B      (axpy form over C's columns)
+//   mul_tn_add(C, A, B, a)   C += a A' B     (dot form: A's and B's columns are contiguous)
+//   mul_nt_add(C, A, B, a)   C += a A B'
+//   spd_inverse(G, U, Ginv)  Ginv = G^-1 through an upper Cholesky factor G = U'U; false (Ginv
+//                            untouched) when a pivot is not positive, as Eigen's LLT reports failure.
+//
+// Operands are column-major with unit inner stride (matrices or their column blocks); C must
+// already have the product's size and must not alias A or B (checked: std::invalid_argument).
+// Nothing is allocated.
+#pragma once
+
+#include <Eigen/Dense>
+
+namespace phd::ctrl {
+
+using DenseRef = Eigen::Ref<Eigen::MatrixXd>;
+using ConstDenseRef = Eigen::Ref<const Eigen::MatrixXd>;
+
+void mul_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
+void mul_tn_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
+void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
+
+// G [k x k] symmetric (upper triangle read); U [k x k] receives the factor (workspace); Ginv [k x k]
+// symmetric. Returns false when a pivot is <= 0 or not finite.
+bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv);
+
+}  // namespace phd::ctrl

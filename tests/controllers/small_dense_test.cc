@@ -1,0 +1,79 @@
+// The small dense kernels against Eigen's products and inverse.
+#include "controllers/small_dense.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+#include "tests/controllers/random_matrices.h"
+
+namespace phd::ctrl {
+namespace {
+
+using test::gauss;
+
+double rel_err(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / std::max(1.0, b.norm()); }
+
+TEST(SmallDense, ProductsMatchEigenOverShapesAndBlocks) {
+  std::mt19937_64 rng(11);
+  const int shapes[][3] = {{16, 10, 16}, {3, 16, 16}, {16, 3, 16}, {10, 16, 10}, {1, 1, 1}, {7, 0, 5}, {0, 4, 3}, {5, 9, 1}};
+  for (const auto& s : shapes) {
+    const int m = s[0], k = s[1], n = s[2];
+    const Eigen::MatrixXd A = gauss(rng, m, k), B = gauss(rng, k, n), C0 = gauss(rng, m, n);
+    Eigen::MatrixXd C = C0;
+    mul_add(C, A, B, -0.5);
+    EXPECT_LT(rel_err(C, C0 - 0.5 * A * B), 1e-14) << m << "x" << k << "x" << n;
+    const Eigen::MatrixXd At = A.transpose(), Bt = B.transpose();
+    C = C0;
+    mul_tn_add(C, At, B, 2.0);
+    EXPECT_LT(rel_err(C, C0 + 2.0 * A * B), 1e-14) << m << "x" << k << "x" << n;
+    C = C0;
+    mul_nt_add(C, A, Bt);
+    EXPECT_LT(rel_err(C, C0 + A * B), 1e-14) << m << "x" << k << "x" << n;
+  }
+  // Blocks with an outer stride (columns and middle blocks of bigger matrices).
+  const Eigen::MatrixXd big_a = gauss(rng, 20, 20), big_b = gauss(rng, 20, 20);
+  Eigen::MatrixXd big_c = Eigen::MatrixXd::Zero(20, 20);
+  mul_add(big_c.block(2, 3, 6, 5), big_a.block(1, 1, 6, 4), big_b.block(4, 2, 4, 5));
+  EXPECT_LT(rel_err(big_c.block(2, 3, 6, 5), big_a.block(1, 1, 6, 4) * big_b.block(4, 2, 4, 5)), 1e-14);
+  EXPECT_EQ(big_c.leftCols(3).norm(), 0.0);  // nothing written outside the block
+}
+
+TEST(SmallDense, SizeMismatchAndAliasingAreRejected) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Ones(3, 4), B = Eigen::MatrixXd::Ones(4, 2), C = Eigen::MatrixXd::Zero(3, 3);
+  EXPECT_THROW(mul_add(C, A, B), std::invalid_argument);
+  Eigen::MatrixXd S = Eigen::MatrixXd::Ones(4, 4);
+  EXPECT_THROW(mul_add(S, S, S), std::invalid_argument);
+  EXPECT_THROW(mul_tn_add(S.block(0, 0, 2, 2), S.rightCols(2), S.leftCols(2)), std::invalid_argument);
+  EXPECT_NO_THROW(mul_add(S.leftCols(2), S.rightCols(2).topRows(4), Eigen::MatrixXd::Ones(2, 2)));
+}
+
+TEST(SmallDense, SpdInverseMatchesEigenAndRejectsIndefinite) {
+  std::mt19937_64 rng(12);
+  Eigen::MatrixXd U, Ginv;
+  for (int k : {1, 2, 3, 6, 10, 16}) {
+    const Eigen::MatrixXd X = gauss(rng, k, k + 3);
+    const Eigen::MatrixXd G = X * X.transpose();
+    ASSERT_TRUE(spd_inverse(G, U, Ginv)) << k;
+    const Eigen::MatrixXd ref = G.llt().solve(Eigen::MatrixXd::Identity(k, k));
+    EXPECT_LT(rel_err(Ginv, ref), 1e-10) << k;
+    EXPECT_LT((G * Ginv - Eigen::MatrixXd::Identity(k, k)).norm(), 1e-10) << k;
+    EXPECT_EQ((Ginv - Ginv.transpose()).norm(), 0.0);
+  }
+  Eigen::MatrixXd indefinite = Eigen::MatrixXd::Identity(3, 3);
+  indefinite(2, 2) = -1.0;
+  Ginv = Eigen::MatrixXd::Constant(3, 3, 7.0);
+  EXPECT_FALSE(spd_inverse(indefinite, U, Ginv));
+  EXPECT_EQ(Ginv(0, 0), 7.0);  // untouched on failure
+  Eigen::MatrixXd singular = Eigen::MatrixXd::Ones(2, 2);
+  EXPECT_FALSE(spd_inverse(singular, U, Ginv));
+  Eigen::MatrixXd nan = Eigen::MatrixXd::Identity(2, 2);
+  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(spd_inverse(nan, U, Ginv));
+}
+
+}  // namespace
+}  // namespace phd::ctrl
