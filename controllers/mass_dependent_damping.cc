@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "controllers/small_dense.h"
+
 namespace phd::ctrl {
 namespace {
 
@@ -59,11 +61,25 @@ MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& par
   params_.validate();
 }
 
-bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c,
-                                                   const Eigen::MatrixXd& J_e, const Eigen::MatrixXd& K,
-                                                   Eigen::MatrixXd& B) {
-  const Eigen::Index nv = M.rows(), m = J_e.rows(), c = J_c.rows();
-  if (c == 0 || m == 0) return false;
+// Basis Z [nv x nz] of null(J_c). When J_c [c x nv] has full row rank through its last c columns
+// (a floating base in contact: those are the joints', e.g. DRACO's two 5-joint legs under two line
+// feet), Z = [I; -J_j^-1 J_f] with J_c = [J_f J_j]: one small LU, no orthogonal factorisation. Otherwise
+// (more contact rows than joints, a singular leg) an orthonormal basis from a rank-revealing QR of J_c'.
+// False when neither applies (no clear rank).
+bool MassDependentDamping::null_space_basis(const Eigen::MatrixXd& J_c) {
+  const Eigen::Index nv = J_c.cols(), c = J_c.rows();
+  if (c < nv) {
+    const Eigen::Index nf = nv - c;
+    lu_ = J_c.rightCols(c);
+    Z_.resize(nv, nf);
+    Z_.topRows(nf).setIdentity();
+    Z_.bottomRows(c) = -J_c.leftCols(nf);
+    // |U_ii| spread below 1e-9: J_j is (close to) singular, use the QR basis instead.
+    if (lu_solve(lu_, Z_.bottomRows(c), 1e-9)) {
+      basis_ = Basis::JointBlock;
+      return true;
+    }
+  }
   // Rank of J_c with a clear gap: |R_ii| above 1e-6 |R_00| (kept) or below 1e-12 |R_00| (zero).
   JcT_ = J_c.transpose();
   qr_.compute(JcT_);
@@ -81,30 +97,57 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
     }
   }
   const Eigen::Index nz = nv - r;
-  if (nz <= 0 || nz >= m) return false;
+  if (nz <= 0) return false;
   Z_.setZero(nv, nz);                         // Q [0; I] = Q's last nz columns: an orthonormal
   Z_.bottomRows(nz).setIdentity();            // basis of null(J_c), [nv x nz]
   qr_.householderQ().applyThisOnTheLeft(Z_, hh_work_);  // (applyOnTheLeft would allocate its workspace)
-  MZ_.noalias() = M * Z_;
-  S_.noalias() = Z_.transpose() * MZ_;        // Z' M Z
-  llt_S_.compute(S_);
-  if (llt_S_.info() != Eigen::Success) return false;
-  Ze_.noalias() = J_e * Z_;                   // [m x nz]
-  F_.noalias() = Ze_.transpose() * Ze_;
-  llt_Ze_.compute(F_);
-  if (llt_Ze_.info() != Eigen::Success) return false;
-  // E = Z_e (Z_e' Z_e)^-1 L_z, so that E E' = (J_e Lambda^-1 J_e')^+ = M_c.
-  Lz_ = llt_S_.matrixL();                     // dense L_z (upper part zero)
-  llt_Ze_.solveInPlace(Lz_);                  // (Z_e' Z_e)^-1 L_z
-  E_.noalias() = Ze_ * Lz_;
-  // The general path's cuts: P's nonzero eigenvalues (those of (Z_e L_z^-T)'(Z_e L_z^-T)) above
-  // rel * max, W^2's (those of E' K^-1 E) above 1e-12 * max. Otherwise it runs instead.
-  C_ = Ze_.transpose();
-  llt_S_.matrixL().solveInPlace(C_);          // L_z^-1 Z_e' = (Z_e L_z^-T)'
-  F_.noalias() = C_ * C_.transpose();
-  eig_small_.compute(F_, Eigen::EigenvaluesOnly);
+  basis_ = Basis::Orthonormal;
+  return true;
+}
+
+bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c,
+                                                   const Eigen::MatrixXd& J_e, const Eigen::MatrixXd& K,
+                                                   Eigen::MatrixXd& B) {
+  const Eigen::Index nv = M.rows(), m = J_e.rows(), c = J_c.rows();
+  if (c == 0 || m == 0) return false;
+  if (!null_space_basis(J_c)) return false;
+  const Eigen::Index nz = Z_.cols();
+  if (nz <= 0 || nz >= m) return false;
+  // Any basis of null(J_c) gives the same Lambda^-1 = Z (Z' M Z)^-1 Z' and M_c (Z -> Z T leaves both
+  // unchanged), so the two bases agree to rounding.
+  MZ_.setZero(nv, nz);
+  mul_add(MZ_, M, Z_);
+  S_.setZero(nz, nz);
+  mul_tn_add(S_, Z_, MZ_);                    // S = Z' M Z = U_s' U_s
+  if (!cholesky_upper(S_, Us_)) return false;
+  Usi_ = Us_;
+  invert_upper_in_place(Usi_);
+  upper_times_transpose(Usi_, Sinv_);         // S^-1 = U_s^-1 U_s^-T
+  Ze_.setZero(m, nz);
+  mul_add(Ze_, J_e, Z_);                      // Z_e = J_e Z [m x nz]
+  F_.setZero(nz, nz);
+  mul_tn_add(F_, Ze_, Ze_);                   // Z_e' Z_e
+  if (!spd_inverse(F_, Uf_, Finv_)) return false;
+  // The general path's cut on P = J_e Lambda^-1 J_e': its nonzero eigenvalues are those of
+  // X = L_s^-1 F L_s^-T (L_s = U_s'), all above rel * max. Sufficient: lambda_min(X) >= 1/tr(X^-1) =
+  // 1/tr(S F^-1) and lambda_max(X) <= tr(X) = tr(F S^-1); only when that bound fails are X's
+  // eigenvalues computed.
   const double rel = params_.singular_value_threshold;
-  if (!(eig_small_.eigenvalues().minCoeff() > rel * eig_small_.eigenvalues().maxCoeff())) return false;
+  const double tr_x = F_.cwiseProduct(Sinv_).sum(), tr_xinv = S_.cwiseProduct(Finv_).sum();
+  if (!(1.0 / tr_xinv > rel * tr_x && tr_x > 0.0)) {
+    C_.setZero(nz, nz);
+    mul_add(C_, F_, Usi_);                    // F U_s^-1
+    tmp_.setZero(nz, nz);
+    mul_tn_add(tmp_, Usi_, C_);               // X = U_s^-T F U_s^-1
+    symmetrize(tmp_);
+    eig_small_.compute(tmp_, Eigen::EigenvaluesOnly);
+    if (!(eig_small_.eigenvalues().minCoeff() > rel * eig_small_.eigenvalues().maxCoeff())) return false;
+  }
+  // E = Z_e (Z_e' Z_e)^-1 U_s', so that E E' = Z_e F^-1 S F^-1 Z_e' = (J_e Lambda^-1 J_e')^+ = M_c.
+  T_.setZero(nz, nz);
+  mul_nt_add(T_, Finv_, Us_);
+  E_.setZero(m, nz);
+  mul_add(E_, Ze_, T_);
   if (is_diagonal(K)) {
     if (!(K.diagonal().minCoeff() > 0.0)) return false;
     KinvE_ = K.diagonal().cwiseInverse().asDiagonal() * E_;
@@ -113,23 +156,42 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
     if (llt_K_.info() != Eigen::Success) return false;
     KinvE_ = llt_K_.solve(E_);
   }
-  F_.noalias() = E_.transpose() * KinvE_;     // E' K^-1 E = C'C
+  F_.setZero(nz, nz);
+  mul_tn_add(F_, E_, KinvE_);                 // E' K^-1 E
+  symmetrize(F_);
   eig_small_.compute(F_, Eigen::ComputeEigenvectors);
   const auto& ev = eig_small_.eigenvalues();
   if (!(ev.minCoeff() > 1e-12 * ev.maxCoeff() && ev.minCoeff() > 0.0)) return false;
   // B = 2 zeta E V diag(ev)^-1/2 V' E'.
-  C_.noalias() = E_ * eig_small_.eigenvectors();
+  C_.setZero(m, nz);
+  mul_add(C_, E_, eig_small_.eigenvectors());
   for (Eigen::Index i = 0; i < nz; ++i) C_.col(i) /= std::sqrt(std::sqrt(ev[i]));
-  B.resize(m, m);
-  B.noalias() = (2.0 * params_.zeta) * C_ * C_.transpose();
+  B.setZero(m, m);
+  mul_nt_add(B, C_, C_, 2.0 * params_.zeta);
   symmetrize(B);
-  // Intermediate results, as the general path reports them.
-  Sinv_.setIdentity(nz, nz);
-  llt_S_.solveInPlace(Sinv_);
-  ZSinv_.noalias() = Z_ * Sinv_;
-  Lambda_inv_.noalias() = ZSinv_ * Z_.transpose();
-  Mc_.noalias() = E_ * E_.transpose();
+  diagnostics_pending_ = true;  // Lambda^-1 = Z S^-1 Z' and M_c = E E', formed when asked for
   return true;
+}
+
+void MassDependentDamping::form_diagnostics() const {
+  if (!diagnostics_pending_) return;
+  ZSinv_.setZero(Z_.rows(), Z_.cols());
+  mul_add(ZSinv_, Z_, Sinv_);
+  Lambda_inv_.setZero(Z_.rows(), Z_.rows());
+  mul_nt_add(Lambda_inv_, ZSinv_, Z_);
+  Mc_.setZero(E_.rows(), E_.rows());
+  mul_nt_add(Mc_, E_, E_);
+  diagnostics_pending_ = false;
+}
+
+const Eigen::MatrixXd& MassDependentDamping::constrained_inverse_inertia() const {
+  form_diagnostics();
+  return Lambda_inv_;
+}
+
+const Eigen::MatrixXd& MassDependentDamping::task_inertia() const {
+  form_diagnostics();
+  return Mc_;
 }
 
 bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
@@ -141,13 +203,29 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
     throw std::invalid_argument(
         "MassDependentDamping: expected M [nv x nv], J_c [c x nv], J_e [m x nv], K [m x m]");
   }
-  if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !K.allFinite()) return false;
+  diagnostics_pending_ = false;
   used_null_space_ = false;
+  if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !K.allFinite() || !compute_any(M, J_c, J_e, K, B)) {
+    // Nothing of a failed attempt is reported as an intermediate result.
+    diagnostics_pending_ = false;
+    used_null_space_ = false;
+    Lambda_inv_.resize(0, 0);
+    Mc_.resize(0, 0);
+    return false;
+  }
+  return true;
+}
+
+bool MassDependentDamping::compute_any(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c,
+                                       const Eigen::MatrixXd& J_e, const Eigen::MatrixXd& K, Eigen::MatrixXd& B) {
+  const Eigen::Index nv = M.rows();
+  const Eigen::Index m = J_e.rows();
   if (params_.null_space_form && compute_null_space_form(M, J_c, J_e, K, B)) {
     used_null_space_ = true;
     mc_definite_ = false;
     return true;
   }
+  diagnostics_pending_ = false;
   const double rel = params_.singular_value_threshold;
   // Eigenvalue functions: pseudo-inverse (relative cut), positive square roots (negatives -> 0).
   auto pinv_f = [rel](double l, double lmax) { return (l > rel * lmax && l > 0.0) ? 1.0 / l : 0.0; };

@@ -48,11 +48,15 @@ class MassDependentDamping {
   // value is not finite; throws std::invalid_argument on inconsistent sizes.
   bool compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
-  // Intermediate results of the last successful compute().
-  const Eigen::MatrixXd& constrained_inverse_inertia() const { return Lambda_inv_; }  // [nv x nv]
-  const Eigen::MatrixXd& task_inertia() const { return Mc_; }                         // M_c [m x m]
+  // Intermediate results of the last compute() (formed on the first request after a null-space-form
+  // compute(), not in every tick); empty after a compute() that returned false.
+  const Eigen::MatrixXd& constrained_inverse_inertia() const;  // Lambda^-1 [nv x nv]
+  const Eigen::MatrixXd& task_inertia() const;                 // M_c [m x m]
   bool task_inertia_was_definite() const { return mc_definite_; }  // eq. 4-6 literally (Cholesky)
   bool used_null_space_form() const { return used_null_space_; }
+  // Which basis of null(J_c) the last null-space form used (see null_space_basis in the .cc).
+  enum class Basis { None, JointBlock, Orthonormal };
+  Basis null_space_basis_used() const { return used_null_space_ ? basis_ : Basis::None; }
   const MassDependentDampingParams& params() const { return params_; }
 
  private:
@@ -60,15 +64,24 @@ class MassDependentDamping {
   PseudoInverse pinv_;
   Eigen::LLT<Eigen::MatrixXd> llt_M_, llt_G_, llt_Mc_;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
-  Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, Lambda_inv_, JeL_, P_, Mc_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
+  Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, JeL_, P_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
+  mutable Eigen::MatrixXd Lambda_inv_, Mc_;  // diagnostics (formed on request after the null-space form)
   bool mc_definite_ = false;
   bool used_null_space_ = false;
   // Null-space form workspace.
   bool compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                                const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
+  bool null_space_basis(const Eigen::MatrixXd& J_c);  // Z_ and basis_
+  void form_diagnostics() const;
+  bool compute_any(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
+                   const Eigen::MatrixXd& K, Eigen::MatrixXd& B);  // null-space form, else the general path
+  Basis basis_ = Basis::None;
+  mutable bool diagnostics_pending_ = false;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
-  Eigen::LLT<Eigen::MatrixXd> llt_S_, llt_Ze_, llt_K_;
-  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ze_, Lz_, E_, F_, KinvE_, C_, Sinv_, ZSinv_;
+  Eigen::LLT<Eigen::MatrixXd> llt_K_;
+  Eigen::MatrixXd lu_;  // [c x c] J_c's last c columns, then their LU factors
+  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Us_, Usi_, Sinv_, Ze_, F_, Uf_, Finv_, T_, E_, KinvE_, C_;
+  mutable Eigen::MatrixXd ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_small_;
 };

@@ -1,6 +1,8 @@
 #include "controllers/small_dense.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -76,11 +78,11 @@ void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, doub
   }
 }
 
-bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv) {
+bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U) {
   const Eigen::Index k = G.rows();
-  if (G.cols() != k) throw std::invalid_argument("spd_inverse: G must be square");
+  if (G.cols() != k) throw std::invalid_argument("cholesky_upper: G must be square");
   U.resize(k, k);
-  // Upper factor, column by column: U(i, j) = (G(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i),
+  // Column by column: U(i, j) = (G(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i),
   // U(j, j)^2 = G(j, j) - |U(0:j, j)|^2.
   for (Eigen::Index j = 0; j < k; ++j) {
     double* uj = U.col(j).data();
@@ -97,8 +99,12 @@ bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Gi
     uj[j] = std::sqrt(pivot);
     for (Eigen::Index i = j + 1; i < k; ++i) uj[i] = 0.0;
   }
-  // U <- U^-1 in place (upper triangular). Column j of U^-1 is y with U y = e_j:
-  //   y_j = 1 / U(j, j),  y(0:j) = -U^-1(0:j, 0:j) U(0:j, j) y_j,
+  return true;
+}
+
+void invert_upper_in_place(Eigen::MatrixXd& U) {
+  const Eigen::Index k = U.rows();
+  // Column j of U^-1 is y with U y = e_j: y_j = 1 / U(j, j), y(0:j) = -U^-1(0:j, 0:j) U(0:j, j) y_j,
   // using the columns 0..j-1 already inverted; entry i reads the old U(i:j, j) only, so increasing i
   // can overwrite in place.
   for (Eigen::Index j = 0; j < k; ++j) {
@@ -111,14 +117,76 @@ bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Gi
     }
     x[j] = yj;
   }
-  // G^-1 = U^-1 U^-T: entry (i, j) = U^-1(i, max(i,j):k) . U^-1(j, max(i,j):k).
-  Ginv.resize(k, k);
+}
+
+void upper_times_transpose(const Eigen::MatrixXd& V, Eigen::MatrixXd& out) {
+  const Eigen::Index k = V.rows();
+  out.resize(k, k);
+  // (V V')(i, j) = V(i, j:k) . V(j, j:k) for i <= j (V upper triangular).
   for (Eigen::Index j = 0; j < k; ++j) {
     for (Eigen::Index i = 0; i <= j; ++i) {
       double s = 0.0;
-      for (Eigen::Index p = j; p < k; ++p) s += U(i, p) * U(j, p);
-      Ginv(i, j) = s;
-      Ginv(j, i) = s;
+      for (Eigen::Index p = j; p < k; ++p) s += V(i, p) * V(j, p);
+      out(i, j) = s;
+      out(j, i) = s;
+    }
+  }
+}
+
+bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv) {
+  if (!cholesky_upper(G, U)) return false;
+  invert_upper_in_place(U);
+  upper_times_transpose(U, Ginv);  // G^-1 = U^-1 U^-T
+  return true;
+}
+
+bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio) {
+  const Eigen::Index k = A.rows();
+  if (A.cols() != k || X.rows() != k) throw std::invalid_argument("lu_solve: A must be [k x k] and X [k x r]");
+  const Eigen::Index r = X.cols();
+  double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    // Pivot: the largest |A(i, j)|, i >= j; its row swapped into j in A and X.
+    Eigen::Index piv = j;
+    for (Eigen::Index i = j + 1; i < k; ++i)
+      if (std::abs(A(i, j)) > std::abs(A(piv, j))) piv = i;
+    if (piv != j) {
+      A.row(j).swap(A.row(piv));
+      X.row(j).swap(X.row(piv));
+    }
+    const double d = A(j, j);
+    if (!std::isfinite(d)) return false;
+    pmax = std::max(pmax, std::abs(d));
+    pmin = std::min(pmin, std::abs(d));
+    if (d == 0.0) return false;
+    const double inv = 1.0 / d;
+    for (Eigen::Index i = j + 1; i < k; ++i) A(i, j) *= inv;
+    for (Eigen::Index c = j + 1; c < k; ++c) {
+      const double a = A(j, c);
+      if (a == 0.0) continue;
+      double* col = A.col(c).data();
+      const double* l = A.col(j).data();
+      for (Eigen::Index i = j + 1; i < k; ++i) col[i] -= l[i] * a;
+    }
+    // Forward elimination of X alongside (L has a unit diagonal).
+    for (Eigen::Index c = 0; c < r; ++c) {
+      const double xj = X(j, c);
+      if (xj == 0.0) continue;
+      double* col = X.col(c).data();
+      const double* l = A.col(j).data();
+      for (Eigen::Index i = j + 1; i < k; ++i) col[i] -= l[i] * xj;
+    }
+  }
+  if (k > 0 && !(pmin > pivot_ratio * pmax)) return false;
+  // Back substitution with U, column by column of X (axpy form over U's columns).
+  for (Eigen::Index c = 0; c < r; ++c) {
+    double* x = X.col(c).data();
+    for (Eigen::Index j = k - 1; j >= 0; --j) {
+      x[j] /= A(j, j);
+      const double xj = x[j];
+      if (xj == 0.0) continue;
+      const double* u = A.col(j).data();
+      for (Eigen::Index i = 0; i < j; ++i) x[i] -= u[i] * xj;
     }
   }
   return true;

@@ -11,6 +11,8 @@
 //   mul_nt_add(C, A, B, a)   C += a A B'
 //   spd_inverse(G, U, Ginv)  Ginv = G^-1 through an upper Cholesky factor G = U'U; false (Ginv
 //                            untouched) when a pivot is not positive, as Eigen's LLT reports failure.
+//   lu_solve(A, X, ratio)    X <- A^-1 X by LU with partial pivoting (A overwritten by its factors);
+//                            false when some |U_ii| <= ratio max |U_ii| (singular to that ratio).
 //
 // Operands are column-major with unit inner stride (matrices or their column blocks); C must
 // already have the product's size and must not alias A or B (checked: std::invalid_argument).
@@ -28,8 +30,16 @@ void mul_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double 
 void mul_tn_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
 void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
 
-// G [k x k] symmetric (upper triangle read); U [k x k] receives the factor (workspace); Ginv [k x k]
+// G [k x k] symmetric (upper triangle read); U [k x k] receives U^-1 (workspace); Ginv [k x k]
 // symmetric. Returns false when a pivot is <= 0 or not finite.
 bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv);
+// Its pieces: G = U'U (U upper, zeros below; false as above), U <- U^-1, out = V V' for upper V.
+bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U);
+void invert_upper_in_place(Eigen::MatrixXd& U);
+void upper_times_transpose(const Eigen::MatrixXd& V, Eigen::MatrixXd& out);
+
+// A [k x k] (overwritten: L below the diagonal, U on and above, rows permuted); X [k x r]. On false X
+// is partly transformed and must not be used.
+bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio);
 
 }  // namespace phd::ctrl

@@ -75,5 +75,24 @@ TEST(SmallDense, SpdInverseMatchesEigenAndRejectsIndefinite) {
   EXPECT_FALSE(spd_inverse(nan, U, Ginv));
 }
 
+TEST(SmallDense, LuSolveMatchesEigenAndRejectsSingular) {
+  std::mt19937_64 rng(13);
+  for (int k : {1, 3, 5, 10}) {
+    const Eigen::MatrixXd A = gauss(rng, k, k), X = gauss(rng, k, 6);
+    Eigen::MatrixXd LU = A, Y = X;
+    ASSERT_TRUE(lu_solve(LU, Y, 1e-12)) << k;
+    EXPECT_LT(rel_err(A * Y, X), 1e-12) << k;
+    EXPECT_LT(rel_err(Y, A.partialPivLu().solve(X)), 1e-10) << k;
+  }
+  Eigen::MatrixXd S = gauss(rng, 4, 4);
+  S.col(3) = 2.0 * S.col(1);
+  Eigen::MatrixXd Y = gauss(rng, 4, 2);
+  EXPECT_FALSE(lu_solve(S, Y, 1e-9));
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(3, 3), W = Eigen::MatrixXd::Ones(3, 1);
+  EXPECT_FALSE(lu_solve(Z, W, 0.0));
+  Eigen::MatrixXd wrong = Eigen::MatrixXd::Ones(3, 3), Xw = Eigen::MatrixXd::Ones(2, 1);
+  EXPECT_THROW(lu_solve(wrong, Xw, 0.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace phd::ctrl

@@ -184,8 +184,10 @@ TEST(WbcMassDependentDamping, NullSpaceFormMatchesTheGeneralPath) {
           Jc.middleRows(6 * foot + 3 * pt, 3) = Jb.bottomRows(3) - rx * Jb.topRows(3);
         }
       }
-    } else {
+    } else if (trial % 4 == 1) {
       Jc = gauss(rng, 8, nv);  // full row rank: 8 free directions < 10 task rows
+    } else {
+      Jc = gauss(rng, 10, nv);  // the WBC's reduced line-foot rows: 10 x 16, full row rank
     }
     MatrixXd Je = MatrixXd::Zero(n, nv);
     Je.rightCols(n).setIdentity();
@@ -201,6 +203,11 @@ TEST(WbcMassDependentDamping, NullSpaceFormMatchesTheGeneralPath) {
     ASSERT_TRUE(general.compute(M, Jc, Je, K, Bg)) << trial;
     EXPECT_FALSE(general.used_null_space_form());
     if (fast.used_null_space_form()) ++used;
+    // Rank-deficient line-foot rows take the orthonormal QR basis; full row rank through the joint
+    // columns, the joint-block basis [I; -J_j^-1 J_f].
+    EXPECT_EQ(fast.null_space_basis_used(), trial % 2 == 0 ? MassDependentDamping::Basis::Orthonormal
+                                                             : MassDependentDamping::Basis::JointBlock)
+        << trial;
     EXPECT_LT((Bf - Bg).norm(), 1e-8 * Bg.norm()) << trial;
     EXPECT_LT((fast.task_inertia() - general.task_inertia()).norm(), 1e-8 * general.task_inertia().norm()) << trial;
     EXPECT_LT((fast.constrained_inverse_inertia() - general.constrained_inverse_inertia()).norm(),
@@ -210,12 +217,36 @@ TEST(WbcMassDependentDamping, NullSpaceFormMatchesTheGeneralPath) {
   EXPECT_EQ(used, 12);
 }
 
+// A singular joint block (a stretched leg: two joint columns equal) falls back to the QR basis and
+// still matches the general path.
+TEST(WbcMassDependentDamping, SingularJointBlockFallsBackToTheQrBasis) {
+  std::mt19937_64 rng(78);
+  const int nv = 16, n = 10;
+  const MatrixXd A = gauss(rng, nv, nv);
+  const MatrixXd M = A * A.transpose() / nv + MatrixXd::Identity(nv, nv);
+  MatrixXd Jc = gauss(rng, 10, nv);
+  Jc.col(9) = Jc.col(8);
+  MatrixXd Je = MatrixXd::Zero(n, nv);
+  Je.rightCols(n).setIdentity();
+  const MatrixXd K = VectorXd::LinSpaced(n, 20.0, 150.0).asDiagonal();
+  MassDependentDampingParams gp;
+  gp.null_space_form = false;
+  MassDependentDamping fast, general(gp);
+  MatrixXd Bf, Bg;
+  ASSERT_TRUE(fast.compute(M, Jc, Je, K, Bf));
+  ASSERT_TRUE(general.compute(M, Jc, Je, K, Bg));
+  EXPECT_EQ(fast.null_space_basis_used(), MassDependentDamping::Basis::Orthonormal);
+  EXPECT_LT((Bf - Bg).norm(), 1e-8 * Bg.norm());
+}
+
 TEST(WbcMassDependentDamping, RejectsBadInput) {
   MassDependentDamping mdd;
   MatrixXd B = MatrixXd::Constant(1, 1, 7.0);
   EXPECT_FALSE(mdd.compute(-MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(2, 2),
                            MatrixXd::Identity(2, 2), B));
   EXPECT_EQ(B(0, 0), 7.0);
+  EXPECT_EQ(mdd.task_inertia().size(), 0);  // no intermediate results of a failed compute
+  EXPECT_EQ(mdd.constrained_inverse_inertia().size(), 0);
   EXPECT_THROW(mdd.compute(MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(3, 2),
                            MatrixXd::Identity(2, 2), B),
                std::invalid_argument);
