@@ -136,7 +136,7 @@ const DynWbcResult& DynWbc::solve(const FloatingBaseState& s, const Eigen::Vecto
     // (18) substituted: w_c |J_c delta + c|^2 -> H_dd += 2 w_c J_c'J_c, f_d = 2 w_c J_c' c.
     auto Hdd = qp_.H.topLeftCorner(nv, nv);
     Hdd.setZero();
-    mul_tn_add(Hdd, Jc_, Jc_, 2.0 * wc);
+    gram_tn_add(Hdd, Jc_, 2.0 * wc);
     Hdd.diagonal().array() += 2.0 * params_.qdd_weight;
     qp_.f.head(nv).noalias() = (2.0 * wc) * Jc_.transpose() * c_;
     if (params_.rigid_contacts) {

@@ -25,9 +25,9 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
   }
   gram_.setZero(k, k);
   if (wide) {
-    mul_nt_add(gram_, J, J);  // J J'
+    gram_nt_add(gram_, J);  // J J'
   } else {
-    mul_tn_add(gram_, J, J);  // J' J
+    gram_tn_add(gram_, J);  // J' J
   }
   if (spd_inverse(gram_, factor_, inner_)) {  // inner_ = G^-1
     const double lambda_min_bound = 1.0 / inner_.trace();
@@ -35,10 +35,13 @@ int PseudoInverse::compute(const Eigen::Ref<const Eigen::MatrixXd>& J, double th
     if (std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound >= t2 &&
         lambda_min_bound > 1e-26 * gram_.trace()) {
       fast_ = true;
-      J_pinv.setZero();
       if (wide) {
-        mul_tn_add(J_pinv, J, inner_);  // J' G^-1
+        // J' G^-1 = (G^-1 J)': the axpy-form product, then a transposed copy.
+        ginv_j_.setZero(m, n);
+        mul_add(ginv_j_, inner_, J);
+        J_pinv = ginv_j_.transpose();
       } else {
+        J_pinv.setZero();
         mul_nt_add(J_pinv, inner_, J);  // G^-1 J'
       }
       return static_cast<int>(k);

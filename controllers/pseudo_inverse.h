@@ -37,6 +37,7 @@ class PseudoInverse {
   Eigen::MatrixXd factor_;  // Cholesky factor of the Gram matrix, inverted in place (fast path)
   bool fast_ = false;
   Eigen::MatrixXd scaled_;  // eigenvectors scaled by S_k^-2
+  Eigen::MatrixXd ginv_j_;  // [m x n] G^-1 J (fast path, wide J)
   Eigen::MatrixXd inner_;   // U S_k^-2 U'
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   double smallest_kept_ = 0.0;

@@ -78,6 +78,37 @@ void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, doub
   }
 }
 
+void gram_tn_add(DenseRef C, const ConstDenseRef& A, double alpha) {
+  check("gram_tn_add", C, A.cols(), A.cols(), A, A, true);
+  const Eigen::Index n = A.cols(), k = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* b = A.col(j).data();
+    for (Eigen::Index i = 0; i <= j; ++i) {
+      const double* a = A.col(i).data();
+      double dot = 0.0;
+      for (Eigen::Index p = 0; p < k; ++p) dot += a[p] * b[p];
+      C(i, j) += alpha * dot;
+      if (i != j) C(j, i) += alpha * dot;
+    }
+  }
+}
+
+void gram_nt_add(DenseRef C, const ConstDenseRef& A, double alpha) {
+  check("gram_nt_add", C, A.rows(), A.rows(), A, A, true);
+  const Eigen::Index m = A.rows(), k = A.cols();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double* c = C.col(j).data();
+    for (Eigen::Index p = 0; p < k; ++p) {
+      const double b = alpha * A(j, p);
+      if (b == 0.0) continue;
+      const double* a = A.col(p).data();
+      for (Eigen::Index i = 0; i <= j; ++i) c[i] += a[i] * b;
+    }
+  }
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = j + 1; i < m; ++i) C(i, j) = C(j, i);
+}
+
 bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U) {
   const Eigen::Index k = G.rows();
   if (G.cols() != k) throw std::invalid_argument("cholesky_upper: G must be square");

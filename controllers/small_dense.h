@@ -9,6 +9,8 @@
 //   mul_add(C, A, B, a)      C += a A B      (axpy form over C's columns)
 //   mul_tn_add(C, A, B, a)   C += a A' B     (dot form: A's and B's columns are contiguous)
 //   mul_nt_add(C, A, B, a)   C += a A B'
+//   gram_tn_add(C, A, a)     C += a A' A     (symmetric: the upper triangle's dots, mirrored)
+//   gram_nt_add(C, A, a)     C += a A A'     (symmetric: the upper triangle in axpy form, mirrored)
 //   spd_inverse(G, U, Ginv)  Ginv = G^-1 through an upper Cholesky factor G = U'U; false (Ginv
 //                            untouched) when a pivot is not positive, as Eigen's LLT reports failure.
 //   lu_solve(A, X, ratio)    X <- A^-1 X by LU with partial pivoting (A overwritten by its factors);
@@ -29,6 +31,8 @@ using ConstDenseRef = Eigen::Ref<const Eigen::MatrixXd>;
 void mul_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
 void mul_tn_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
 void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha = 1.0);
+void gram_tn_add(DenseRef C, const ConstDenseRef& A, double alpha = 1.0);
+void gram_nt_add(DenseRef C, const ConstDenseRef& A, double alpha = 1.0);
 
 // G [k x k] symmetric (upper triangle read); U [k x k] receives U^-1 (workspace); Ginv [k x k]
 // symmetric. Returns false when a pivot is <= 0 or not finite.

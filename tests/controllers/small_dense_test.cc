@@ -33,6 +33,14 @@ TEST(SmallDense, ProductsMatchEigenOverShapesAndBlocks) {
     C = C0;
     mul_nt_add(C, A, Bt);
     EXPECT_LT(rel_err(C, C0 + A * B), 1e-14) << m << "x" << k << "x" << n;
+    Eigen::MatrixXd G = Eigen::MatrixXd::Identity(k, k);
+    gram_tn_add(G, A, 3.0);
+    EXPECT_LT(rel_err(G, Eigen::MatrixXd::Identity(k, k) + 3.0 * A.transpose() * A), 1e-14) << m << "x" << k;
+    EXPECT_EQ((G - G.transpose()).norm(), 0.0);
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, m);
+    gram_nt_add(H, A, 0.5);
+    EXPECT_LT(rel_err(H, 0.5 * A * A.transpose()), 1e-14) << m << "x" << k;
+    EXPECT_EQ((H - H.transpose()).norm(), 0.0);
   }
   // Blocks with an outer stride (columns and middle blocks of bigger matrices).
   const Eigen::MatrixXd big_a = gauss(rng, 20, 20), big_b = gauss(rng, 20, 20);
