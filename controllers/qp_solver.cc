@@ -727,8 +727,10 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
       ok = std::abs(w.s_eq[i]) <= kVerifyTol * (std::abs(p.b_eq[i]) + w.norm_eq[i] * x_norm);
   }
   if (m_in > 0) {
-    w.s_in.noalias() = p.A_in * w.x;
-    w.s_in -= p.b_in;
+    if (!bulk_optimal) {  // (the bulk start's optimum left s_in = A_in x - b_in at this very x)
+      w.s_in.noalias() = p.A_in * w.x;
+      w.s_in -= p.b_in;
+    }
     for (Eigen::Index i = 0; i < m_in && ok; ++i)
       ok = w.s_in[i] >= -kVerifyTol * (std::abs(p.b_in[i]) + w.norm_in[i] * x_norm);
   }
