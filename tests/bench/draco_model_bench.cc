@@ -89,6 +89,9 @@ void BM_DracoModelUpdate(benchmark::State& state, ControlModelLibrary library) {
   Pd pd(*model);
   World world({.dt_s = 1e-3, .ground_plane = true, .ground_friction = 0.7});
   const int body = world.add_body(model, draco::body_options(*model, draco::standing_root_pose(*model, pd.q0)));
+  // The root pose is the stance's: the joints must be in it too (straight legs would start 0.1 m into the
+  // ground, and the robot would be thrown off and diverge, timing the update on meaningless states).
+  world.set_joint_state(body, pd.q0, Eigen::VectorXd::Zero(model->num_dofs));
   const auto cmodel = make_control_model(library, model, draco::control_model_options(*model));
   ControlModel& m = *cmodel;
   struct Sample {
@@ -105,6 +108,10 @@ void BM_DracoModelUpdate(benchmark::State& state, ControlModelLibrary library) {
     ctrl::FloatingBaseState tmp;
     m.update(tmp);
     states.push_back({tmp.world_from_base, tmp.q_joints, tmp.qdot});
+    if (!(tmp.q_joints.cwiseAbs().maxCoeff() < 3.0 && tmp.qdot.cwiseAbs().maxCoeff() < 50.0)) {
+      state.SkipWithError("the recorded DRACO trajectory diverged");
+      return;
+    }
   }
   ctrl::FloatingBaseState st;
   m.update(st);
