@@ -35,17 +35,37 @@ void check(const char* what, const DenseRef& C, Eigen::Index rows, Eigen::Index 
 
 }  // namespace
 
+namespace {
+
+// c[0..m) += sum_p a_p[0..m) * b_p over k columns of A (outer stride lda), four at a time so that c is
+// loaded and stored once per four columns; b(p) gives the scalar of column p.
+template <class Scalar>
+inline void axpy_columns(double* __restrict c, const double* __restrict a, Eigen::Index lda, Eigen::Index m,
+                         Eigen::Index k, Scalar b) {
+  Eigen::Index p = 0;
+  for (; p + 4 <= k; p += 4) {
+    const double b0 = b(p), b1 = b(p + 1), b2 = b(p + 2), b3 = b(p + 3);
+    const double* __restrict a0 = a + p * lda;
+    const double* __restrict a1 = a0 + lda;
+    const double* __restrict a2 = a1 + lda;
+    const double* __restrict a3 = a2 + lda;
+    for (Eigen::Index i = 0; i < m; ++i) c[i] += (a0[i] * b0 + a1[i] * b1) + (a2[i] * b2 + a3[i] * b3);
+  }
+  for (; p < k; ++p) {
+    const double bp = b(p);
+    const double* __restrict ap = a + p * lda;
+    for (Eigen::Index i = 0; i < m; ++i) c[i] += ap[i] * bp;
+  }
+}
+
+}  // namespace
+
 void mul_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha) {
   check("mul_add", C, A.rows(), B.cols(), A, B, A.cols() == B.rows());
   const Eigen::Index m = A.rows(), k = A.cols(), n = B.cols();
   for (Eigen::Index j = 0; j < n; ++j) {
-    double* c = C.col(j).data();
-    for (Eigen::Index p = 0; p < k; ++p) {
-      const double b = alpha * B(p, j);
-      if (b == 0.0) continue;  // (selection and block-sparse operands)
-      const double* a = A.col(p).data();
-      for (Eigen::Index i = 0; i < m; ++i) c[i] += a[i] * b;
-    }
+    const double* bj = B.col(j).data();
+    axpy_columns(C.col(j).data(), A.data(), A.outerStride(), m, k, [&](Eigen::Index p) { return alpha * bj[p]; });
   }
 }
 
@@ -67,14 +87,11 @@ void mul_tn_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, doub
 void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, double alpha) {
   check("mul_nt_add", C, A.rows(), B.rows(), A, B, A.cols() == B.cols());
   const Eigen::Index m = A.rows(), k = A.cols(), n = B.rows();
+  const double* b = B.data();
+  const Eigen::Index ldb = B.outerStride();
   for (Eigen::Index j = 0; j < n; ++j) {
-    double* c = C.col(j).data();
-    for (Eigen::Index p = 0; p < k; ++p) {
-      const double b = alpha * B(j, p);
-      if (b == 0.0) continue;
-      const double* a = A.col(p).data();
-      for (Eigen::Index i = 0; i < m; ++i) c[i] += a[i] * b;
-    }
+    axpy_columns(C.col(j).data(), A.data(), A.outerStride(), m, k,
+                 [&](Eigen::Index p) { return alpha * b[j + p * ldb]; });
   }
 }
 
