@@ -112,7 +112,7 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   if (c == 0 || m == 0) return false;
   if (!null_space_basis(J_c)) return false;
   const Eigen::Index nz = Z_.cols();
-  if (nz <= 0 || nz >= m) return false;
+  if (nz <= 0 || nz >= m || nz > kMaxNullity) return false;
   // Any basis of null(J_c) gives the same Lambda^-1 = Z (Z' M Z)^-1 Z' and M_c (Z -> Z T leaves both
   // unchanged), so the two bases agree to rounding.
   MZ_.setZero(nv, nz);

@@ -83,7 +83,11 @@ class MassDependentDamping {
   Eigen::MatrixXd JcT_, MZ_, Z_, S_, Us_, Usi_, Sinv_, Ze_, F_, Uf_, Finv_, T_, E_, KinvE_, C_;
   mutable Eigen::MatrixXd ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_small_;
+  // The null-space eigenproblems (n_z x n_z) in inline storage: Eigen's dynamic-size solver allocates a
+  // Householder workspace on every call. Larger n_z takes the general path.
+  static constexpr int kMaxNullity = 32;
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxNullity, kMaxNullity>;
+  Eigen::SelfAdjointEigenSolver<SmallMatrix> eig_small_;
 };
 
 }  // namespace phd::ctrl

@@ -179,12 +179,16 @@ TEST(WbcController, TickAllocatesNothingAfterTheFirst) {
     dx << 0, -d.z(), d.y(), d.z(), 0, -d.x(), -d.y(), d.x(), 0;
     s.contacts[2 * foot].J = s.contacts[2 * foot + 1].J - dx * Jw;
   }
-  for (int variant = 0; variant < 2; ++variant) {
+  for (int variant = 0; variant < 3; ++variant) {  // PD/PD, PHD/PHD, PD + mass-dependent damping
     WbcParams p = WbcParams::defaults(n);
     p.torso_frame = "torso";
     if (variant == 1) {
       p.acceleration_law = JointLawParams::uniform_phd(n, PhdParams{120.0, 0.3, 0.1, 0.05});
       p.torque_law = JointLawParams::uniform_phd(n, PhdParams{150.0, 0.4, 0.0, 0.01});
+    }
+    if (variant == 2) {
+      p.torque_law.type = JointLawType::MassDependentDamping;
+      p.torque_law.mdd_zeta = 0.5;
     }
     WholeBodyController wbc(p, n);
     const WbcReferences refs = refs_for(s);
@@ -197,6 +201,7 @@ TEST(WbcController, TickAllocatesNothingAfterTheFirst) {
       st.qdot = qdots[t];
       const WbcOutput& o = wbc.update(st, refs);
       EXPECT_EQ(o.qp_status, QpStatus::Optimal);
+      EXPECT_FALSE(o.damping_failed);
     }
     EXPECT_EQ(phd_test_allocation_count() - before, 0) << "variant " << variant;
   }
