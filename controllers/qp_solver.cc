@@ -157,7 +157,10 @@ struct QpSolver::Workspace {
   Eigen::MatrixXd J;      // [n x n] J = L^-T Q = U^-1 Q
   Eigen::MatrixXd R;      // [n x n] upper triangular; blocks R11 (equalities), R22 in use
   Eigen::MatrixXd At_eq;  // [n x m_eq] A_eq' (contiguous normals)
-  Eigen::MatrixXd At_in;  // [n x m_in] A_in'
+  Eigen::MatrixXd At_in;  // [n x m_in] A_in', formed on first use (at_in()): a tick whose optimum the
+                          // bulk start finds never needs an inequality's normal as a column
+  const Eigen::MatrixXd* A_in_src = nullptr;  // this solve's A_in, for at_in()
+  bool at_in_ready = false;
   Eigen::VectorXd x;      // [n] current iterate
   Eigen::VectorXd d;      // [n] J' n_p
   Eigen::VectorXd r;      // [n] dual step direction, entries [q_eq, q)
@@ -196,12 +199,24 @@ struct QpSolver::Workspace {
   // 2 without updating J (u[0..q) then holds all multipliers, equalities' included; J is stale).
   // Else J <- J Q (the GI factorisation of the active set) and returns 1. One QR instead of q
   // Givens sweeps; in the warm case of an unchanged active set, no update of J at all.
+  const Eigen::MatrixXd& at_in() {
+    if (!at_in_ready) {
+      At_in = A_in_src->transpose();
+      at_in_ready = true;
+    }
+    return At_in;
+  }
+
   int bulk_start(const Eigen::VectorXd& b_eq, const Eigen::VectorXd& b_in, int q_new, int q_eq_new,
                  const Eigen::MatrixXd* A_in_check) {
     PHD_QP_CHECK(q == 0 && q_new <= n && q_eq_new <= q_new);
     if (q_new == 0) return 1;
     for (int k = 0; k < q_new; ++k)
-      Nb.col(k) = active[k] < m_eq ? At_eq.col(active[k]) : At_in.col(active[k] - m_eq);
+      if (active[k] < m_eq) {
+        Nb.col(k) = At_eq.col(active[k]);
+      } else {
+        Nb.col(k) = at_in().col(active[k] - m_eq);
+      }
     auto Bq = B.leftCols(q_new);
     // J = U^-1 is upper triangular with J(0:jfirst[i], i) = 0, so (J' n_k)_i = J(jfirst[i]:i, i) .
     // n_k(jfirst[i]:i): plain loops (Eigen's blocked triangular product packs more than it multiplies at
@@ -508,9 +523,12 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
     w.At_eq = p.A_eq.transpose();
     w.norm_eq = w.At_eq.colwise().norm().transpose();
   }
-  if (m_in > 0) {
-    w.At_in = p.A_in.transpose();
-    w.norm_in = w.At_in.colwise().norm().transpose();
+  w.A_in_src = &p.A_in;
+  w.at_in_ready = false;
+  if (m_in > 0) {  // row norms, accumulated over A_in's contiguous columns
+    w.norm_in.setZero();
+    for (Eigen::Index j = 0; j < n; ++j) w.norm_in += p.A_in.col(j).cwiseAbs2();
+    w.norm_in = w.norm_in.cwiseSqrt();
   }
   w.in_active.setZero();
   const int max_iterations = static_cast<int>(10 * (m_eq + m_in) + 50);
@@ -592,7 +610,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   // are only binding, not violated) a candidate dependent on the active normals is left out
   // before anything changes. Returns 0 added, 1 skipped, 2 failed (finish() called).
   auto make_active = [&](int ip, double s_p, bool skip_if_dependent) -> int {
-    const auto n_p = w.At_in.col(ip);
+    const auto n_p = w.at_in().col(ip);
     // |J' n_p| = |L^-1 n_p| is invariant under the rotations; its fixed part J_eq' n_p once.
     double d_eq_norm2 = 0.0;
     if (q_eq > 0) {
@@ -660,7 +678,7 @@ bool QpSolver::solve_once(const QpProblem& p, QpResult& res, const QpWarmStart* 
   if (warm != nullptr && m_in > 0 && !hints_done && !bulk_optimal) {
     for (const int ip : warm->active_in) {
       if (ip < 0 || ip >= m_in || w.in_active[ip] || w.norm_in[ip] == 0.0) continue;
-      const double s_p = w.At_in.col(ip).dot(w.x) - p.b_in[ip];
+      const double s_p = w.at_in().col(ip).dot(w.x) - p.b_in[ip];
       const double tol = kFeasibilityTol * (std::abs(p.b_in[ip]) + w.norm_in[ip] * w.x.norm());
       if (!(s_p <= tol)) continue;  // strictly satisfied (or NaN: left to 2b's checks)
       if (make_active(ip, s_p, /*skip_if_dependent=*/s_p >= -tol) == 2) return false;
