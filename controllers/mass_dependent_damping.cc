@@ -61,40 +61,67 @@ MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& par
   params_.validate();
 }
 
-// Basis Z [nv x nz] of null(J_c). When J_c [c x nv] has full row rank through its last c columns
-// (a floating base in contact: those are the joints', e.g. DRACO's two 5-joint legs under two line
-// feet), Z = [I; -J_j^-1 J_f] with J_c = [J_f J_j]: one small LU, no orthogonal factorisation. Otherwise
-// (more contact rows than joints, a singular leg) an orthonormal basis from a rank-revealing QR of J_c'.
-// False when neither applies (no clear rank).
-bool MassDependentDamping::null_space_basis(const Eigen::MatrixXd& J_c) {
+// The general path's rank decision on eq. 3's pseudo-inverse, made here so that the null-space form is
+// only taken when it agrees with it: G = J_c M^-1 J_c' (through M = U_M'U_M: W = U_M^-T J_c', G = W'W)
+// either passes the general path's Cholesky test (1/tr(G^-1) > rel tr(G): every eigenvalue is kept,
+// rank c), or its eigenvalues split into kept ones (> rel max) and numerically zero ones (< 1e-12 max)
+// with none in between. Returns the rank, or -1 (M not positive definite, or no clear decision).
+Eigen::Index MassDependentDamping::contact_rank(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c) {
+  const Eigen::Index c = J_c.rows();
+  if (c > kMaxNullity) return -1;
+  if (!cholesky_upper(M, UM_)) return -1;
+  Wc_ = J_c.transpose();
+  solve_ut(UM_, Wc_);                          // W = U_M^-T J_c'
+  Gc_.setZero(c, c);
+  gram_tn_add(Gc_, Wc_);                        // G = W'W = J_c M^-1 J_c'
+  const double rel = params_.singular_value_threshold;
+  if (spd_inverse(Gc_, UG_, Gcinv_)) {
+    const double lambda_min_bound = 1.0 / Gcinv_.trace();
+    if (std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound > rel * Gc_.trace()) return c;
+  }
+  eig_small_.compute(Gc_, Eigen::EigenvaluesOnly);
+  const auto& ev = eig_small_.eigenvalues();
+  const double lmax = ev.maxCoeff();
+  if (!(lmax > 0.0)) return -1;
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < c; ++i) {
+    if (ev[i] > rel * lmax && ev[i] > 0.0) {
+      ++r;
+    } else if (!(std::abs(ev[i]) < 1e-12 * lmax)) {
+      return -1;  // between the cut and numerical zero: leave it to the general path
+    }
+  }
+  return r;
+}
+
+// Basis Z [nv x nz] of null(J_c) for a contact rank r. When r = c < nv, Z = [I; Y], Y = -J_j^-1 J_f with
+// J_c = [J_f J_j] (its last c columns are the joints' for a floating base in contact, e.g. DRACO's two
+// 5-joint legs under two line feet): one small LU, no orthogonal factorisation. It is kept only when
+// |Y|_F^2 <= 1e4, i.e. cond(Z) <= ~100 (Z's columns have norms >= 1), so that S = Z'MZ loses at most
+// four digits more than with an orthonormal basis; a nearly singular leg has a large Y. Otherwise an
+// orthonormal basis from a rank-revealing QR of J_c', whose |R_ii| must show the same rank (above
+// 1e-6 |R_00| for i < r, below 1e-12 |R_00| after). False when neither applies.
+bool MassDependentDamping::null_space_basis(const Eigen::MatrixXd& J_c, Eigen::Index r) {
   const Eigen::Index nv = J_c.cols(), c = J_c.rows();
-  if (c < nv) {
+  if (r == c && c < nv) {
     const Eigen::Index nf = nv - c;
     lu_ = J_c.rightCols(c);
     Z_.resize(nv, nf);
     Z_.topRows(nf).setIdentity();
     Z_.bottomRows(c) = -J_c.leftCols(nf);
-    // |U_ii| spread below 1e-9: J_j is (close to) singular, use the QR basis instead.
-    if (lu_solve(lu_, Z_.bottomRows(c), 1e-9)) {
+    if (lu_solve(lu_, Z_.bottomRows(c), 1e-12) && Z_.bottomRows(c).squaredNorm() <= 1e4) {
       basis_ = Basis::JointBlock;
       return true;
     }
   }
-  // Rank of J_c with a clear gap: |R_ii| above 1e-6 |R_00| (kept) or below 1e-12 |R_00| (zero).
   JcT_ = J_c.transpose();
   qr_.compute(JcT_);
   const Eigen::Index k = std::min(nv, c);
   const double r00 = std::abs(qr_.matrixQR()(0, 0));
   if (!(r00 > 0.0)) return false;
-  Eigen::Index r = 0;
   for (Eigen::Index i = 0; i < k; ++i) {
     const double rii = std::abs(qr_.matrixQR()(i, i));
-    if (rii > 1e-6 * r00) {
-      if (r != i) return false;  // (pivoted: magnitudes do not increase, so this cannot happen)
-      ++r;
-    } else if (!(rii < 1e-12 * r00)) {
-      return false;
-    }
+    if (i < r ? !(rii > 1e-6 * r00) : !(rii < 1e-12 * r00)) return false;
   }
   const Eigen::Index nz = nv - r;
   if (nz <= 0) return false;
@@ -110,7 +137,9 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
                                                    Eigen::MatrixXd& B) {
   const Eigen::Index nv = M.rows(), m = J_e.rows(), c = J_c.rows();
   if (c == 0 || m == 0) return false;
-  if (!null_space_basis(J_c)) return false;
+  const Eigen::Index r = contact_rank(M, J_c);
+  if (r < 0 || nv - r >= m || nv - r > kMaxNullity) return false;
+  if (!null_space_basis(J_c, r)) return false;
   const Eigen::Index nz = Z_.cols();
   if (nz <= 0 || nz >= m || nz > kMaxNullity) return false;
   // Any basis of null(J_c) gives the same Lambda^-1 = Z (Z' M Z)^-1 Z' and M_c (Z -> Z T leaves both
@@ -205,10 +234,15 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
   }
   diagnostics_pending_ = false;
   used_null_space_ = false;
-  if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !K.allFinite() || !compute_any(M, J_c, J_e, K, B)) {
+  // K must be positive definite on every path (the eigenvalue functions below would silently clip a
+  // negative eigenvalue to a zero damping).
+  const bool k_definite = K.allFinite() && (is_diagonal(K) ? (m == 0 || K.diagonal().minCoeff() > 0.0)
+                                                           : cholesky_upper(K, UK_));
+  if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !k_definite || !compute_any(M, J_c, J_e, K, B)) {
     // Nothing of a failed attempt is reported as an intermediate result.
     diagnostics_pending_ = false;
     used_null_space_ = false;
+    mc_definite_ = false;
     Lambda_inv_.resize(0, 0);
     Mc_.resize(0, 0);
     return false;

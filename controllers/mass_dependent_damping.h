@@ -17,13 +17,15 @@
 // B is symmetric positive semi-definite (definite when M_c is). 1-DoF check: B = 2 zeta sqrt(k m).
 //
 // Null-space form (null_space_form, default on), used when the contacts leave fewer free directions
-// n_z = nv - rank(J_c) than task rows m: with Z an orthonormal basis of null(J_c) (rank-revealing QR),
-//   Lambda^-1 = Z (Z' M Z)^-1 Z',   M_c = (J_e Lambda^-1 J_e')^+ = E E',  E = Z_e (Z_e' Z_e)^-1 L_z,
-//   Z_e = J_e Z,  Z' M Z = L_z L_z',   B = 2 zeta E (E' K^-1 E)^-1/2 E'
-// (the geometric mean above through an n_z x n_z eigenproblem instead of three m x m ones). Identical to
-// the general path in exact arithmetic; taken only when that is provable here (J_c's rank has a clear
-// gap, Z_e has full column rank, and every nonzero eigenvalue clears the cuts the general path
-// applies), else the general path runs.
+// n_z = nv - rank(J_c) than task rows m: with Z any basis of null(J_c) ([I; -J_j^-1 J_f] from the joint
+// columns when they are regular and well conditioned, else orthonormal from a rank-revealing QR),
+//   Lambda^-1 = Z (Z' M Z)^-1 Z',   M_c = (J_e Lambda^-1 J_e')^+ = E E',  E = Z_e (Z_e' Z_e)^-1 L_s,
+//   Z_e = J_e Z,  Z' M Z = L_s L_s',   B = 2 zeta E (E' K^-1 E)^-1/2 E'
+// (both invariant under Z -> Z T; the geometric mean above through an n_z x n_z eigenproblem instead
+// of three m x m ones). Identical to the general path in exact arithmetic; taken only when the two
+// make the same decisions: the rank of J_c is the one the general path keeps in (J_c M^-1 J_c')^+ (all
+// eigenvalues above its cut, or the others numerically zero), Z_e has full column rank, and every
+// nonzero eigenvalue clears the cuts the general path applies; else the general path runs.
 #pragma once
 
 #include <Eigen/Dense>
@@ -49,7 +51,8 @@ class MassDependentDamping {
   bool compute(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
   // Intermediate results of the last compute() (formed on the first request after a null-space-form
-  // compute(), not in every tick); empty after a compute() that returned false.
+  // compute(), not in every tick: that request allocates, and concurrent requests on one object race);
+  // empty after a compute() that returned false.
   const Eigen::MatrixXd& constrained_inverse_inertia() const;  // Lambda^-1 [nv x nv]
   const Eigen::MatrixXd& task_inertia() const;                 // M_c [m x m]
   bool task_inertia_was_definite() const { return mc_definite_; }  // eq. 4-6 literally (Cholesky)
@@ -71,7 +74,8 @@ class MassDependentDamping {
   // Null-space form workspace.
   bool compute_null_space_form(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                                const Eigen::MatrixXd& K, Eigen::MatrixXd& B);
-  bool null_space_basis(const Eigen::MatrixXd& J_c);  // Z_ and basis_
+  Eigen::Index contact_rank(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c);
+  bool null_space_basis(const Eigen::MatrixXd& J_c, Eigen::Index rank);  // Z_ and basis_
   void form_diagnostics() const;
   bool compute_any(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                    const Eigen::MatrixXd& K, Eigen::MatrixXd& B);  // null-space form, else the general path
@@ -80,7 +84,7 @@ class MassDependentDamping {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::LLT<Eigen::MatrixXd> llt_K_;
   Eigen::MatrixXd lu_;  // [c x c] J_c's last c columns, then their LU factors
-  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Us_, Usi_, Sinv_, Ze_, F_, Uf_, Finv_, T_, E_, KinvE_, C_;
+  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Us_, Usi_, Sinv_, Ze_, F_, Uf_, Finv_, T_, E_, KinvE_, C_, UM_, Wc_, Gc_, Gcinv_, UG_, UK_;
   mutable Eigen::MatrixXd ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
   // The null-space eigenproblems (n_z x n_z) in inline storage: Eigen's dynamic-size solver allocates a

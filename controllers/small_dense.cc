@@ -113,17 +113,27 @@ void gram_tn_add(DenseRef C, const ConstDenseRef& A, double alpha) {
 void gram_nt_add(DenseRef C, const ConstDenseRef& A, double alpha) {
   check("gram_nt_add", C, A.rows(), A.rows(), A, A, true);
   const Eigen::Index m = A.rows(), k = A.cols();
+  constexpr Eigen::Index kMax = 64;  // increments of one column kept on the stack
+  if (m > kMax) {
+    mul_nt_add(C, A, A, alpha);
+    return;
+  }
+  double inc[kMax];
   for (Eigen::Index j = 0; j < m; ++j) {
-    double* c = C.col(j).data();
+    // inc[0..j] = alpha A(0:j, :) A(j, :)', the upper part of column j.
+    for (Eigen::Index i = 0; i <= j; ++i) inc[i] = 0.0;
     for (Eigen::Index p = 0; p < k; ++p) {
       const double b = alpha * A(j, p);
       if (b == 0.0) continue;
       const double* a = A.col(p).data();
-      for (Eigen::Index i = 0; i <= j; ++i) c[i] += a[i] * b;
+      for (Eigen::Index i = 0; i <= j; ++i) inc[i] += a[i] * b;
     }
+    for (Eigen::Index i = 0; i < j; ++i) {
+      C(i, j) += inc[i];
+      C(j, i) += inc[i];
+    }
+    C(j, j) += inc[j];
   }
-  for (Eigen::Index j = 0; j < m; ++j)
-    for (Eigen::Index i = j + 1; i < m; ++i) C(i, j) = C(j, i);
 }
 
 bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U) {
@@ -131,20 +141,24 @@ bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U) {
   if (G.cols() != k) throw std::invalid_argument("cholesky_upper: G must be square");
   U.resize(k, k);
   // Column by column: U(i, j) = (G(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i),
-  // U(j, j)^2 = G(j, j) - |U(0:j, j)|^2.
+  // U(j, j)^2 = G(j, j) - |U(0:j, j)|^2. The divisions, a chain along each column, become
+  // multiplications by kept reciprocals (on the stack up to k = 64).
+  constexpr Eigen::Index kMax = 64;
+  double inv_stack[kMax];
   for (Eigen::Index j = 0; j < k; ++j) {
     double* uj = U.col(j).data();
     for (Eigen::Index i = 0; i < j; ++i) {
       const double* ui = U.col(i).data();
       double dot = 0.0;
       for (Eigen::Index p = 0; p < i; ++p) dot += ui[p] * uj[p];
-      uj[i] = (G(i, j) - dot) / ui[i];
+      uj[i] = k <= kMax ? (G(i, j) - dot) * inv_stack[i] : (G(i, j) - dot) / ui[i];
     }
     double sq = 0.0;
     for (Eigen::Index p = 0; p < j; ++p) sq += uj[p] * uj[p];
     const double pivot = G(j, j) - sq;
     if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
     uj[j] = std::sqrt(pivot);
+    if (k <= kMax) inv_stack[j] = 1.0 / uj[j];
     for (Eigen::Index i = j + 1; i < k; ++i) uj[i] = 0.0;
   }
   return true;
@@ -238,6 +252,25 @@ bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio) {
     }
   }
   return true;
+}
+
+void solve_ut(const Eigen::MatrixXd& U, DenseRef X) {
+  const Eigen::Index k = U.rows();
+  if (U.cols() != k || X.rows() != k) throw std::invalid_argument("solve_ut: U must be [k x k] and X [k x r]");
+  constexpr Eigen::Index kMax = 64;  // reciprocal diagonal on the stack (the divisions chain otherwise)
+  double inv[kMax];
+  const bool kept = k <= kMax;
+  for (Eigen::Index i = 0; kept && i < k; ++i) inv[i] = 1.0 / U(i, i);
+  // U' x = b, row i: sum_{p <= i} U(p, i) x_p = b_i (U's column i, contiguous).
+  for (Eigen::Index c = 0; c < X.cols(); ++c) {
+    double* x = X.col(c).data();
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double* u = U.col(i).data();
+      double s = x[i];
+      for (Eigen::Index p = 0; p < i; ++p) s -= u[p] * x[p];
+      x[i] = kept ? s * inv[i] : s / u[i];
+    }
+  }
 }
 
 }  // namespace phd::ctrl

@@ -10,15 +10,19 @@
 //   mul_tn_add(C, A, B, a)   C += a A' B     (dot form: A's and B's columns are contiguous)
 //   mul_nt_add(C, A, B, a)   C += a A B'
 //   gram_tn_add(C, A, a)     C += a A' A     (symmetric: the upper triangle's dots, mirrored)
-//   gram_nt_add(C, A, a)     C += a A A'     (symmetric: the upper triangle in axpy form, mirrored)
+//   gram_nt_add(C, A, a)     C += a A A'     (symmetric: the upper triangle's increments in axpy form,
+//                            added to both triangles)
 //   spd_inverse(G, U, Ginv)  Ginv = G^-1 through an upper Cholesky factor G = U'U; false (Ginv
 //                            untouched) when a pivot is not positive, as Eigen's LLT reports failure.
 //   lu_solve(A, X, ratio)    X <- A^-1 X by LU with partial pivoting (A overwritten by its factors);
-//                            false when some |U_ii| <= ratio max |U_ii| (singular to that ratio).
+//                            false when some |U_ii| <= ratio max |U_ii| (singular to that ratio; a
+//                            pivot spread, not a condition estimate).
+//   solve_ut(U, X)           X <- U^-T X for upper triangular U (forward substitution).
 //
-// Operands are column-major with unit inner stride (matrices or their column blocks); C must
-// already have the product's size and must not alias A or B (checked: std::invalid_argument).
-// Nothing is allocated.
+// Operands are column-major with unit inner stride (matrices or their column blocks; anything else,
+// e.g. A.transpose(), is copied into a temporary by Eigen::Ref); C must already have the product's
+// size and must not alias A or B (checked: std::invalid_argument). Nothing is allocated once the
+// outputs that are resized (U, Ginv, out) have their sizes.
 #pragma once
 
 #include <Eigen/Dense>
@@ -45,5 +49,8 @@ void upper_times_transpose(const Eigen::MatrixXd& V, Eigen::MatrixXd& out);
 // A [k x k] (overwritten: L below the diagonal, U on and above, rows permuted); X [k x r]. On false X
 // is partly transformed and must not be used.
 bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio);
+
+// U [k x k] upper triangular with a nonzero diagonal, X [k x r].
+void solve_ut(const Eigen::MatrixXd& U, DenseRef X);
 
 }  // namespace phd::ctrl

@@ -48,6 +48,24 @@ TEST(SmallDense, ProductsMatchEigenOverShapesAndBlocks) {
   mul_add(big_c.block(2, 3, 6, 5), big_a.block(1, 1, 6, 4), big_b.block(4, 2, 4, 5));
   EXPECT_LT(rel_err(big_c.block(2, 3, 6, 5), big_a.block(1, 1, 6, 4) * big_b.block(4, 2, 4, 5)), 1e-14);
   EXPECT_EQ(big_c.leftCols(3).norm(), 0.0);  // nothing written outside the block
+  // The symmetric products into a corner block (DynWBC's H) from a block operand, and onto a
+  // non-symmetric C: both triangles get the increment.
+  Eigen::MatrixXd big_h = gauss(rng, 20, 20);
+  const Eigen::MatrixXd h0 = big_h;
+  gram_tn_add(big_h.topLeftCorner(7, 7), big_a.block(3, 2, 5, 7), 2.0);
+  const Eigen::MatrixXd a57 = big_a.block(3, 2, 5, 7);
+  EXPECT_LT(rel_err(big_h.topLeftCorner(7, 7), h0.topLeftCorner(7, 7) + 2.0 * a57.transpose() * a57), 1e-14);
+  EXPECT_EQ((big_h - h0).rightCols(13).norm(), 0.0);
+  big_h = h0;
+  gram_nt_add(big_h.block(1, 1, 5, 5), big_a.block(3, 2, 5, 7), -1.0);
+  EXPECT_LT(rel_err(big_h.block(1, 1, 5, 5), h0.block(1, 1, 5, 5) - a57 * a57.transpose()), 1e-14);
+  // Forward substitution with an upper factor's transpose.
+  Eigen::MatrixXd U = gauss(rng, 6, 6).triangularView<Eigen::Upper>();
+  U.diagonal().array() += 4.0;
+  Eigen::MatrixXd X = gauss(rng, 6, 3);
+  const Eigen::MatrixXd X0 = X;
+  solve_ut(U, X);
+  EXPECT_LT(rel_err(U.transpose() * X, X0), 1e-13);
 }
 
 TEST(SmallDense, SizeMismatchAndAliasingAreRejected) {

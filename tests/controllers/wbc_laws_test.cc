@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "controllers/mass_dependent_damping.h"
@@ -239,14 +240,73 @@ TEST(WbcMassDependentDamping, SingularJointBlockFallsBackToTheQrBasis) {
   EXPECT_LT((Bf - Bg).norm(), 1e-8 * Bg.norm());
 }
 
+// Near-degenerate contacts, swept towards singularity: a nearly singular joint block (a leg close to
+// stretched) and two nearly dependent contact rows. Whatever basis or path the fast form takes, it gives
+// the general path's B; and with a large truncation threshold (its eigenvalue fallbacks run) as well.
+TEST(WbcMassDependentDamping, NearDegenerateContactsMatchTheGeneralPath) {
+  const int nv = 16, n = 10;
+  MatrixXd Je = MatrixXd::Zero(n, nv);
+  Je.rightCols(n).setIdentity();
+  const MatrixXd K = VectorXd::LinSpaced(n, 20.0, 150.0).asDiagonal();
+  int joint_block = 0, orthonormal = 0, general_path = 0;
+  for (double rel : {1e-6, 0.02, 0.2}) {
+    for (int kind = 0; kind < 2; ++kind) {
+      for (double eps : {1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10, 1e-13}) {
+        std::mt19937_64 rng(90 + kind);
+        const MatrixXd A = gauss(rng, nv, nv);
+        const MatrixXd M = A * A.transpose() / nv + MatrixXd::Identity(nv, nv);
+        MatrixXd Jc = gauss(rng, 10, nv);
+        const MatrixXd noise = gauss(rng, 10, nv);
+        if (kind == 0) {
+          Jc.col(9) = Jc.col(8) + eps * noise.col(0);  // joint block close to singular
+        } else {
+          Jc.row(9) = Jc.row(8) + eps * noise.row(0);  // two contact rows close to dependent
+        }
+        MassDependentDampingParams fp, gp;
+        fp.singular_value_threshold = gp.singular_value_threshold = rel;
+        gp.null_space_form = false;
+        MassDependentDamping fast(fp), general(gp);
+        MatrixXd Bf, Bg;
+        ASSERT_TRUE(general.compute(M, Jc, Je, K, Bg));
+        ASSERT_TRUE(fast.compute(M, Jc, Je, K, Bf));
+        EXPECT_LT((Bf - Bg).norm(), 1e-8 * Bg.norm()) << "rel " << rel << " kind " << kind << " eps " << eps;
+        switch (fast.null_space_basis_used()) {
+          case MassDependentDamping::Basis::JointBlock: ++joint_block; break;
+          case MassDependentDamping::Basis::Orthonormal: ++orthonormal; break;
+          case MassDependentDamping::Basis::None: ++general_path; break;
+        }
+      }
+    }
+  }
+  // Every route is exercised by the sweep.
+  EXPECT_GT(joint_block, 0);
+  EXPECT_GT(orthonormal, 0);
+  EXPECT_GT(general_path, 0);
+}
+
 TEST(WbcMassDependentDamping, RejectsBadInput) {
   MassDependentDamping mdd;
   MatrixXd B = MatrixXd::Constant(1, 1, 7.0);
   EXPECT_FALSE(mdd.compute(-MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(2, 2),
                            MatrixXd::Identity(2, 2), B));
   EXPECT_EQ(B(0, 0), 7.0);
-  EXPECT_EQ(mdd.task_inertia().size(), 0);  // no intermediate results of a failed compute
+  // After a success, a failed compute leaves no intermediate results of either.
+  ASSERT_TRUE(mdd.compute(4.0 * MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(2, 2),
+                          MatrixXd::Identity(2, 2), B));
+  EXPECT_TRUE(mdd.task_inertia_was_definite());
+  EXPECT_EQ(mdd.task_inertia().size(), 4);
+  MatrixXd nan_M = MatrixXd::Identity(2, 2);
+  nan_M(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(mdd.compute(nan_M, MatrixXd(0, 2), MatrixXd::Identity(2, 2), MatrixXd::Identity(2, 2), B));
+  EXPECT_FALSE(mdd.task_inertia_was_definite());
+  EXPECT_EQ(mdd.task_inertia().size(), 0);
   EXPECT_EQ(mdd.constrained_inverse_inertia().size(), 0);
+  // A stiffness that is not positive definite, diagonal or full, is rejected (it used to give B = 0).
+  MatrixXd negK(2, 2);
+  negK << -2.0, 0.5, 0.5, -1.0;
+  EXPECT_FALSE(mdd.compute(MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(2, 2), negK, B));
+  EXPECT_FALSE(mdd.compute(MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(2, 2),
+                           -MatrixXd::Identity(2, 2), B));
   EXPECT_THROW(mdd.compute(MatrixXd::Identity(2, 2), MatrixXd(0, 2), MatrixXd::Identity(3, 2),
                            MatrixXd::Identity(2, 2), B),
                std::invalid_argument);
