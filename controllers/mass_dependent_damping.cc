@@ -62,21 +62,22 @@ MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& par
 }
 
 // The general path's rank decision on eq. 3's pseudo-inverse, made here so that the null-space form is
-// only taken when it agrees with it: G = J_c M^-1 J_c' (through M = U_M'U_M: W = U_M^-T J_c', G = W'W)
+// only taken when it agrees with it: G = J_c M^-1 J_c' (through M = L_M L_M': W = L_M^-1 J_c', G = W'W)
 // either passes the general path's Cholesky test (1/tr(G^-1) > rel tr(G): every eigenvalue is kept,
 // rank c), or its eigenvalues split into kept ones (> rel max) and numerically zero ones (< 1e-12 max)
 // with none in between. Returns the rank, or -1 (M not positive definite, or no clear decision).
 Eigen::Index MassDependentDamping::contact_rank(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c) {
   const Eigen::Index c = J_c.rows();
   if (c > kMaxNullity) return -1;
-  if (!cholesky_upper(M, UM_)) return -1;
+  if (!cholesky_lower(M, LM_)) return -1;
   Wc_ = J_c.transpose();
-  solve_ut(UM_, Wc_);                          // W = U_M^-T J_c'
+  lower_solve_in_place(LM_, Wc_);             // W = L_M^-1 J_c'
   Gc_.setZero(c, c);
-  gram_tn_add(Gc_, Wc_);                        // G = W'W = J_c M^-1 J_c'
+  gram_tn_add(Gc_, Wc_);                      // G = W'W = J_c M^-1 J_c'
   const double rel = params_.singular_value_threshold;
-  if (spd_inverse(Gc_, UG_, Gcinv_)) {
-    const double lambda_min_bound = 1.0 / Gcinv_.trace();
+  if (cholesky_lower(Gc_, LG_)) {
+    invert_lower_in_place(LG_);
+    const double lambda_min_bound = 1.0 / LG_.squaredNorm();  // tr(G^-1) = |L_G^-1|_F^2
     if (std::isfinite(lambda_min_bound) && lambda_min_bound > 0.0 && lambda_min_bound > rel * Gc_.trace()) return c;
   }
   eig_small_.compute(Gc_, Eigen::EigenvaluesOnly);
@@ -147,34 +148,35 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   MZ_.setZero(nv, nz);
   mul_add(MZ_, M, Z_);
   S_.setZero(nz, nz);
-  mul_tn_add(S_, Z_, MZ_);                    // S = Z' M Z = U_s' U_s
-  if (!cholesky_upper(S_, Us_)) return false;
-  Usi_ = Us_;
-  invert_upper_in_place(Usi_);
-  upper_times_transpose(Usi_, Sinv_);         // S^-1 = U_s^-1 U_s^-T
+  mul_tn_add(S_, Z_, MZ_);                    // S = Z' M Z = L_s L_s'
+  if (!cholesky_lower(S_, Ls_)) return false;
+  Lsi_ = Ls_;
+  invert_lower_in_place(Lsi_);
+  Sinv_.setZero(nz, nz);
+  gram_tn_add(Sinv_, Lsi_);                   // S^-1 = L_s^-T L_s^-1
   Ze_.setZero(m, nz);
   mul_add(Ze_, J_e, Z_);                      // Z_e = J_e Z [m x nz]
   F_.setZero(nz, nz);
   mul_tn_add(F_, Ze_, Ze_);                   // Z_e' Z_e
-  if (!spd_inverse(F_, Uf_, Finv_)) return false;
+  if (!spd_inverse(F_, Lf_, Finv_)) return false;
   // The general path's cut on P = J_e Lambda^-1 J_e': its nonzero eigenvalues are those of
-  // X = L_s^-1 F L_s^-T (L_s = U_s'), all above rel * max. Sufficient: lambda_min(X) >= 1/tr(X^-1) =
+  // X = L_s^-1 F L_s^-T, all above rel * max. Sufficient: lambda_min(X) >= 1/tr(X^-1) =
   // 1/tr(S F^-1) and lambda_max(X) <= tr(X) = tr(F S^-1); only when that bound fails are X's
   // eigenvalues computed.
   const double rel = params_.singular_value_threshold;
   const double tr_x = F_.cwiseProduct(Sinv_).sum(), tr_xinv = S_.cwiseProduct(Finv_).sum();
   if (!(1.0 / tr_xinv > rel * tr_x && tr_x > 0.0)) {
     C_.setZero(nz, nz);
-    mul_add(C_, F_, Usi_);                    // F U_s^-1
+    mul_nt_add(C_, F_, Lsi_);                 // F L_s^-T
     tmp_.setZero(nz, nz);
-    mul_tn_add(tmp_, Usi_, C_);               // X = U_s^-T F U_s^-1
+    mul_add(tmp_, Lsi_, C_);                  // X = L_s^-1 F L_s^-T
     symmetrize(tmp_);
     eig_small_.compute(tmp_, Eigen::EigenvaluesOnly);
     if (!(eig_small_.eigenvalues().minCoeff() > rel * eig_small_.eigenvalues().maxCoeff())) return false;
   }
-  // E = Z_e (Z_e' Z_e)^-1 U_s', so that E E' = Z_e F^-1 S F^-1 Z_e' = (J_e Lambda^-1 J_e')^+ = M_c.
+  // E = Z_e (Z_e' Z_e)^-1 L_s, so that E E' = Z_e F^-1 S F^-1 Z_e' = (J_e Lambda^-1 J_e')^+ = M_c.
   T_.setZero(nz, nz);
-  mul_nt_add(T_, Finv_, Us_);
+  mul_add(T_, Finv_, Ls_);
   E_.setZero(m, nz);
   mul_add(E_, Ze_, T_);
   if (is_diagonal(K)) {
@@ -237,7 +239,7 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
   // K must be positive definite on every path (the eigenvalue functions below would silently clip a
   // negative eigenvalue to a zero damping).
   const bool k_definite = K.allFinite() && (is_diagonal(K) ? (m == 0 || K.diagonal().minCoeff() > 0.0)
-                                                           : cholesky_upper(K, UK_));
+                                                           : cholesky_lower(K, LK_));
   if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !k_definite || !compute_any(M, J_c, J_e, K, B)) {
     // Nothing of a failed attempt is reported as an intermediate result.
     diagnostics_pending_ = false;

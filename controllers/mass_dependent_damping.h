@@ -84,7 +84,7 @@ class MassDependentDamping {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::LLT<Eigen::MatrixXd> llt_K_;
   Eigen::MatrixXd lu_;  // [c x c] J_c's last c columns, then their LU factors
-  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Us_, Usi_, Sinv_, Ze_, F_, Uf_, Finv_, T_, E_, KinvE_, C_, UM_, Wc_, Gc_, Gcinv_, UG_, UK_;
+  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ls_, Lsi_, Sinv_, Ze_, F_, Lf_, Finv_, T_, E_, KinvE_, C_, LM_, Wc_, Gc_, LG_, LK_;
   mutable Eigen::MatrixXd ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
   // The null-space eigenproblems (n_z x n_z) in inline storage: Eigen's dynamic-size solver allocates a

@@ -136,69 +136,74 @@ void gram_nt_add(DenseRef C, const ConstDenseRef& A, double alpha) {
   }
 }
 
-bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U) {
+bool cholesky_lower(const ConstDenseRef& G, Eigen::MatrixXd& L) {
   const Eigen::Index k = G.rows();
-  if (G.cols() != k) throw std::invalid_argument("cholesky_upper: G must be square");
-  U.resize(k, k);
-  // Column by column: U(i, j) = (G(i, j) - U(0:i, i) . U(0:i, j)) / U(i, i),
-  // U(j, j)^2 = G(j, j) - |U(0:j, j)|^2. The divisions, a chain along each column, become
-  // multiplications by kept reciprocals (on the stack up to k = 64).
-  constexpr Eigen::Index kMax = 64;
-  double inv_stack[kMax];
+  if (G.cols() != k) throw std::invalid_argument("cholesky_lower: G must be square");
+  L.resize(k, k);
   for (Eigen::Index j = 0; j < k; ++j) {
-    double* uj = U.col(j).data();
-    for (Eigen::Index i = 0; i < j; ++i) {
-      const double* ui = U.col(i).data();
-      double dot = 0.0;
-      for (Eigen::Index p = 0; p < i; ++p) dot += ui[p] * uj[p];
-      uj[i] = k <= kMax ? (G(i, j) - dot) * inv_stack[i] : (G(i, j) - dot) / ui[i];
-    }
-    double sq = 0.0;
-    for (Eigen::Index p = 0; p < j; ++p) sq += uj[p] * uj[p];
-    const double pivot = G(j, j) - sq;
+    double* lj = L.col(j).data();
+    for (Eigen::Index i = 0; i < j; ++i) lj[i] = 0.0;
+    for (Eigen::Index i = j; i < k; ++i) lj[i] = G(i, j);
+  }
+  // Right-looking: column j is scaled by 1 / L(j, j), then the trailing columns c > j take their
+  // axpy update L(c:, c) -= L(c:, j) L(c, j) (contiguous, independent of each other).
+  for (Eigen::Index j = 0; j < k; ++j) {
+    double* __restrict lj = L.col(j).data();
+    const double pivot = lj[j];
     if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
-    uj[j] = std::sqrt(pivot);
-    if (k <= kMax) inv_stack[j] = 1.0 / uj[j];
-    for (Eigen::Index i = j + 1; i < k; ++i) uj[i] = 0.0;
+    const double d = std::sqrt(pivot), inv = 1.0 / d;
+    lj[j] = d;
+    for (Eigen::Index i = j + 1; i < k; ++i) lj[i] *= inv;
+    for (Eigen::Index c = j + 1; c < k; ++c) {
+      double* __restrict lc = L.col(c).data();
+      const double f = lj[c];
+      for (Eigen::Index i = c; i < k; ++i) lc[i] -= lj[i] * f;
+    }
   }
   return true;
 }
 
-void invert_upper_in_place(Eigen::MatrixXd& U) {
-  const Eigen::Index k = U.rows();
-  // Column j of U^-1 is y with U y = e_j: y_j = 1 / U(j, j), y(0:j) = -U^-1(0:j, 0:j) U(0:j, j) y_j,
-  // using the columns 0..j-1 already inverted; entry i reads the old U(i:j, j) only, so increasing i
-  // can overwrite in place.
-  for (Eigen::Index j = 0; j < k; ++j) {
-    double* x = U.col(j).data();
-    const double yj = 1.0 / x[j];
-    for (Eigen::Index i = 0; i < j; ++i) {
+void invert_lower_in_place(Eigen::MatrixXd& L) {
+  const Eigen::Index k = L.rows();
+  // Columns from the right: with L = [l_jj 0; l21 L22], L^-1 = [1/l_jj 0; -L22^-1 l21 / l_jj  L22^-1],
+  // and columns > j already hold L22^-1. Entry i of column j reads l21_p for p <= i only, so the
+  // column is rewritten from the bottom up.
+  for (Eigen::Index j = k - 1; j >= 0; --j) {
+    double* x = L.col(j).data();
+    const double dj = 1.0 / x[j];
+    for (Eigen::Index i = k - 1; i > j; --i) {
       double s = 0.0;
-      for (Eigen::Index p = i; p < j; ++p) s += U(i, p) * x[p];
-      x[i] = -s * yj;
+      for (Eigen::Index p = j + 1; p <= i; ++p) s += L(i, p) * x[p];
+      x[i] = -s * dj;
     }
-    x[j] = yj;
+    x[j] = dj;
   }
 }
 
-void upper_times_transpose(const Eigen::MatrixXd& V, Eigen::MatrixXd& out) {
-  const Eigen::Index k = V.rows();
-  out.resize(k, k);
-  // (V V')(i, j) = V(i, j:k) . V(j, j:k) for i <= j (V upper triangular).
-  for (Eigen::Index j = 0; j < k; ++j) {
-    for (Eigen::Index i = 0; i <= j; ++i) {
-      double s = 0.0;
-      for (Eigen::Index p = j; p < k; ++p) s += V(i, p) * V(j, p);
-      out(i, j) = s;
-      out(j, i) = s;
+void lower_solve_in_place(const Eigen::MatrixXd& L, DenseRef X) {
+  const Eigen::Index k = L.rows();
+  if (L.cols() != k || X.rows() != k) throw std::invalid_argument("lower_solve_in_place: L must be [k x k] and X [k x r]");
+  // L x = b forward in axpy form, all right-hand sides together: row p is scaled by 1 / L(p, p) (one
+  // division per row), then x(p+1:) -= x_p L(p+1:, p) for every column (L's column p stays in cache).
+  const Eigen::Index r = X.cols();
+  for (Eigen::Index p = 0; p < k; ++p) {
+    const double* __restrict l = L.col(p).data();
+    const double inv = 1.0 / l[p];
+    for (Eigen::Index c = 0; c < r; ++c) {
+      double* __restrict x = X.col(c).data();
+      const double xp = x[p] * inv;
+      x[p] = xp;
+      if (xp == 0.0) continue;
+      for (Eigen::Index i = p + 1; i < k; ++i) x[i] -= l[i] * xp;
     }
   }
 }
 
-bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv) {
-  if (!cholesky_upper(G, U)) return false;
-  invert_upper_in_place(U);
-  upper_times_transpose(U, Ginv);  // G^-1 = U^-1 U^-T
+bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& L, Eigen::MatrixXd& Ginv) {
+  if (!cholesky_lower(G, L)) return false;
+  invert_lower_in_place(L);
+  Ginv.setZero(G.rows(), G.rows());
+  gram_tn_add(Ginv, L);  // G^-1 = L^-T L^-1
   return true;
 }
 
@@ -252,25 +257,6 @@ bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio) {
     }
   }
   return true;
-}
-
-void solve_ut(const Eigen::MatrixXd& U, DenseRef X) {
-  const Eigen::Index k = U.rows();
-  if (U.cols() != k || X.rows() != k) throw std::invalid_argument("solve_ut: U must be [k x k] and X [k x r]");
-  constexpr Eigen::Index kMax = 64;  // reciprocal diagonal on the stack (the divisions chain otherwise)
-  double inv[kMax];
-  const bool kept = k <= kMax;
-  for (Eigen::Index i = 0; kept && i < k; ++i) inv[i] = 1.0 / U(i, i);
-  // U' x = b, row i: sum_{p <= i} U(p, i) x_p = b_i (U's column i, contiguous).
-  for (Eigen::Index c = 0; c < X.cols(); ++c) {
-    double* x = X.col(c).data();
-    for (Eigen::Index i = 0; i < k; ++i) {
-      const double* u = U.col(i).data();
-      double s = x[i];
-      for (Eigen::Index p = 0; p < i; ++p) s -= u[p] * x[p];
-      x[i] = kept ? s * inv[i] : s / u[i];
-    }
-  }
 }
 
 }  // namespace phd::ctrl

@@ -12,17 +12,19 @@
 //   gram_tn_add(C, A, a)     C += a A' A     (symmetric: the upper triangle's dots, mirrored)
 //   gram_nt_add(C, A, a)     C += a A A'     (symmetric: the upper triangle's increments in axpy form,
 //                            added to both triangles)
-//   spd_inverse(G, U, Ginv)  Ginv = G^-1 through an upper Cholesky factor G = U'U; false (Ginv
+//   spd_inverse(G, L, Ginv)  Ginv = G^-1 through a lower Cholesky factor G = L L'; false (Ginv
 //                            untouched) when a pivot is not positive, as Eigen's LLT reports failure.
+//   cholesky_lower(G, L)     G = L L' (right-looking, axpy updates of the trailing columns)
+//   invert_lower_in_place(L) L <- L^-1
+//   lower_solve_in_place(L, X)  X <- L^-1 X (forward substitution, axpy form)
 //   lu_solve(A, X, ratio)    X <- A^-1 X by LU with partial pivoting (A overwritten by its factors);
 //                            false when some |U_ii| <= ratio max |U_ii| (singular to that ratio; a
 //                            pivot spread, not a condition estimate).
-//   solve_ut(U, X)           X <- U^-T X for upper triangular U (forward substitution).
 //
 // Operands are column-major with unit inner stride (matrices or their column blocks; anything else,
 // e.g. A.transpose(), is copied into a temporary by Eigen::Ref); C must already have the product's
 // size and must not alias A or B (checked: std::invalid_argument). Nothing is allocated once the
-// outputs that are resized (U, Ginv, out) have their sizes.
+// outputs that are resized (L, Ginv) have their sizes.
 #pragma once
 
 #include <Eigen/Dense>
@@ -38,19 +40,16 @@ void mul_nt_add(DenseRef C, const ConstDenseRef& A, const ConstDenseRef& B, doub
 void gram_tn_add(DenseRef C, const ConstDenseRef& A, double alpha = 1.0);
 void gram_nt_add(DenseRef C, const ConstDenseRef& A, double alpha = 1.0);
 
-// G [k x k] symmetric (upper triangle read); U [k x k] receives U^-1 (workspace); Ginv [k x k]
+// G [k x k] symmetric (lower triangle read); L [k x k] receives L^-1 (workspace); Ginv [k x k]
 // symmetric. Returns false when a pivot is <= 0 or not finite.
-bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& U, Eigen::MatrixXd& Ginv);
-// Its pieces: G = U'U (U upper, zeros below; false as above), U <- U^-1, out = V V' for upper V.
-bool cholesky_upper(const ConstDenseRef& G, Eigen::MatrixXd& U);
-void invert_upper_in_place(Eigen::MatrixXd& U);
-void upper_times_transpose(const Eigen::MatrixXd& V, Eigen::MatrixXd& out);
+bool spd_inverse(const ConstDenseRef& G, Eigen::MatrixXd& L, Eigen::MatrixXd& Ginv);
+// Its pieces: G = L L' (L lower, zeros above; false as above), L <- L^-1, and X <- L^-1 X.
+bool cholesky_lower(const ConstDenseRef& G, Eigen::MatrixXd& L);
+void invert_lower_in_place(Eigen::MatrixXd& L);
+void lower_solve_in_place(const Eigen::MatrixXd& L, DenseRef X);
 
 // A [k x k] (overwritten: L below the diagonal, U on and above, rows permuted); X [k x r]. On false X
 // is partly transformed and must not be used.
 bool lu_solve(DenseRef A, DenseRef X, double pivot_ratio);
-
-// U [k x k] upper triangular with a nonzero diagonal, X [k x r].
-void solve_ut(const Eigen::MatrixXd& U, DenseRef X);
 
 }  // namespace phd::ctrl

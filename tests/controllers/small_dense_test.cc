@@ -59,13 +59,23 @@ TEST(SmallDense, ProductsMatchEigenOverShapesAndBlocks) {
   big_h = h0;
   gram_nt_add(big_h.block(1, 1, 5, 5), big_a.block(3, 2, 5, 7), -1.0);
   EXPECT_LT(rel_err(big_h.block(1, 1, 5, 5), h0.block(1, 1, 5, 5) - a57 * a57.transpose()), 1e-14);
-  // Forward substitution with an upper factor's transpose.
-  Eigen::MatrixXd U = gauss(rng, 6, 6).triangularView<Eigen::Upper>();
-  U.diagonal().array() += 4.0;
+  // Forward substitution with a lower factor, and the factor's inverse.
+  Eigen::MatrixXd L = gauss(rng, 6, 6).triangularView<Eigen::Lower>();
+  L.diagonal().array() += 4.0;
   Eigen::MatrixXd X = gauss(rng, 6, 3);
   const Eigen::MatrixXd X0 = X;
-  solve_ut(U, X);
-  EXPECT_LT(rel_err(U.transpose() * X, X0), 1e-13);
+  lower_solve_in_place(L, X);
+  EXPECT_LT(rel_err(L * X, X0), 1e-13);
+  Eigen::MatrixXd Li = L;
+  invert_lower_in_place(Li);
+  EXPECT_LT((L * Li - Eigen::MatrixXd::Identity(6, 6)).norm(), 1e-13);
+  EXPECT_EQ(Li.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().norm(), 0.0);
+  const Eigen::MatrixXd G = L * L.transpose();
+  Eigen::MatrixXd Lg;
+  ASSERT_TRUE(cholesky_lower(G, Lg));
+  EXPECT_EQ(Lg.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().norm(), 0.0);
+  EXPECT_GT(Lg.diagonal().minCoeff(), 0.0);
+  EXPECT_LT(rel_err(Lg * Lg.transpose(), G), 1e-14);
 }
 
 TEST(SmallDense, SizeMismatchAndAliasingAreRejected) {
