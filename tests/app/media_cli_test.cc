@@ -194,10 +194,14 @@ TEST(MediaCli, AntiAliasingChoicesRenderAndAreRecorded) {
 TEST(MediaCli, InterruptedVideoLeavesNothing) {
   const std::string out = tmp("phd_media_interrupted");
   fs::remove_all(out);
-  // A long video (the full 3 s at 60 fps, 640x480), interrupted with SIGINT shortly after it starts.
+  // A long video (the full 3 s at 60 fps, 640x480), interrupted with SIGINT as soon as its file is being
+  // written (polled every 5 ms, at most 60 s): a fixed delay let a fast machine finish the run first.
   const std::string cmd = std::string(PHDLAB_BIN) + " run " + short_rod() + " --out " + out +
                           " --quiet --video --set render.fps=60 --set render.width=640 --set render.height=480" +
-                          " > /dev/null 2>&1 & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $?";
+                          " > /dev/null 2>&1 & pid=$!; for i in $(seq 12000); do" +
+                          " ls '" + out + "'.partial-*/video.mp4* > /dev/null 2>&1 && break;" +
+                          " kill -0 $pid 2> /dev/null || break; sleep 0.005; done;" +
+                          " kill -INT $pid 2> /dev/null; wait $pid; echo $?";
   FILE* p = popen(cmd.c_str(), "r");
   char buf[64] = {};
   fgets(buf, sizeof buf, p);
