@@ -16,6 +16,7 @@
 #include "physics/control_model.h"
 #include "physics/draco_robot.h"
 #include "physics/world.h"
+#include "tests/bench/draco_bench_util.h"
 
 namespace phd::exp {
 namespace {
@@ -124,6 +125,11 @@ void BM_DracoWbcStandRealTime(benchmark::State& state, const std::string& contro
   }
   state.counters["real_time_factor"] = runs * sim_s / wall;
   state.counters["us_per_tick"] = wall / (runs * sim_s / 1e-3) * 1e6;
+  // The machine's speed at this moment (the VM's drifts): Bullet's bare step of the robot, timed right
+  // after the run (the DRACO issue's reference: about 29 us).
+  bench::DracoBareBullet bare;
+  bare.time_us(200);
+  state.counters["bullet_bare_step_us"] = bare.time_us(3000);
 }
 BENCHMARK_CAPTURE(BM_DracoWbcStandRealTime, phd_phd, std::string("phd_phd"))
     ->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -12,52 +12,19 @@
 #include "physics/draco_robot.h"
 #include "physics/mujoco_world.h"
 #include "physics/world.h"
+#include "tests/bench/draco_bench_util.h"
 
 namespace phd::physics {
 namespace {
 
-const std::string kUrdf = std::string(PHDLAB_SOURCE_DATA_DIR) + "/" + draco::kUrdfPath;
-constexpr int kResetEvery = 500;
-
-struct Pd {
-  Eigen::VectorXd q0, kp, kd, q, qd, tau;
-  explicit Pd(const RobotModel& m) {
-    q0 = draco::nominal_joint_positions(m);
-    const auto arm = draco::armature_kgm2(m);
-    kp.resize(m.num_dofs);
-    kd.resize(m.num_dofs);
-    for (int d = 0; d < m.num_dofs; ++d) {
-      const bool ankle = arm[d] < draco::kHipArmature_kgm2;
-      kp[d] = ankle ? 300.0 : 1000.0;
-      kd[d] = ankle ? 5.0 : 50.0;
-    }
-    tau.resize(m.num_dofs);
-  }
-  const Eigen::VectorXd& torques() {
-    tau = kp.cwiseProduct(q0 - q) - kd.cwiseProduct(qd);
-    return tau;
-  }
-};
+const std::string kUrdf = bench::draco_urdf();
+constexpr int kResetEvery = bench::kDracoResetEvery;
+using Pd = bench::DracoJointPd;
 
 void BM_DracoBulletStep(benchmark::State& state) {
-  auto model = draco::load(kUrdf, false);
-  Pd pd(*model);
-  const Eigen::Isometry3d root = draco::standing_root_pose(*model, pd.q0);
-  World world({.dt_s = 1e-3, .solver_iterations = 10, .ground_plane = true, .ground_friction = 0.7});
-  const int body = world.add_body(model, draco::body_options(*model, root));
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model->num_dofs);
-  int k = 0;
-  for (auto _ : state) {
-    if (k++ % kResetEvery == 0) {
-      world.set_root_state(body, root, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-      world.set_joint_state(body, pd.q0, zero);
-    }
-    world.joint_positions(body, pd.q);
-    world.joint_velocities(body, pd.qd);
-    world.set_joint_torques(body, pd.torques());
-    world.step();
-  }
-  state.counters["contacts"] = static_cast<double>(world.contacts(body).size());
+  bench::DracoBareBullet bare;
+  for (auto _ : state) bare.step();
+  state.counters["contacts"] = static_cast<double>(bare.contacts());
 }
 BENCHMARK(BM_DracoBulletStep)->Unit(benchmark::kMicrosecond);
 
