@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "controllers/small_dense.h"
+
 namespace phd::ctrl {
 namespace {
 
@@ -90,6 +92,47 @@ void WholeBodyController::reset() {
   have_prev_ = false;
   dyn_.reset();
   out_.damping_matrix.setZero();
+}
+
+// Least squares J_b a = rhs_ (J_b = J_c's base columns) into base_x_. Full column rank and
+// cond(J_b'J_b) <= 1e6 by the trace bound (both feet down): the normal equations through a Cholesky
+// factor, J_b'J_b = L L' (about 1e-10 relative accuracy). Else false, and the pivoted QR decides.
+bool WholeBodyController::base_normal_equations() {
+  const auto Jb = Jc_.leftCols<6>();
+  if (Jb.rows() < 6) return false;
+  base_gram_.setZero(6, 6);
+  gram_tn_add(base_gram_, Jb);
+  if (!cholesky_lower(base_gram_, base_l_)) return false;
+  invert_lower_in_place(base_l_);
+  if (!(1.0 / base_l_.squaredNorm() > 1e-6 * base_gram_.trace())) return false;  // 1/tr(G^-1) vs tr(G)
+  base_y_.noalias() = Jb.transpose() * rhs_;
+  base_x_.noalias() = base_l_.triangularView<Eigen::Lower>() * base_y_;               // L^-1 J_b' rhs
+  base_y_.noalias() = base_l_.triangularView<Eigen::Lower>().transpose() * base_x_;  // L^-T L^-1 J_b' rhs
+  base_x_ = base_y_;
+  return true;
+}
+
+// The same by a column-pivoted QR (any rank; a rank-deficient J_b gives the basic solution).
+void WholeBodyController::base_pivoted_qr() {
+  base_qr_.compute(Jc_.leftCols<6>());
+  // base_qr_.solve(rhs_) without its temporaries (Eigen's reflector products allocate), step by step as
+  // Eigen does it: x = P [R11^-1 (Q' rhs)_1; 0] over the QR's nonzero pivots, with
+  // Q' = H_{r-1} .. H_0 and H_k = I - tau_k v_k v_k', v_k = [1; the QR's column k below the diagonal].
+  const Eigen::Index rank = base_qr_.nonzeroPivots();
+  const Eigen::MatrixXd& qr = base_qr_.matrixQR();
+  for (Eigen::Index k = 0; k < rank; ++k) {
+    const double tau = base_qr_.hCoeffs()[k];
+    const Eigen::Index len = qr.rows() - k - 1;
+    if (tau == 0.0) continue;
+    const double w = tau * (rhs_[k] + qr.col(k).tail(len).dot(rhs_.tail(len)));
+    rhs_[k] -= w;
+    rhs_.tail(len) -= w * qr.col(k).tail(len);
+  }
+  base_x_.setZero(6);
+  if (rank > 0) {
+    base_qr_.matrixQR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().solveInPlace(rhs_.head(rank));
+    for (Eigen::Index i = 0; i < rank; ++i) base_x_[base_qr_.colsPermutation().indices()[i]] = rhs_[i];
+  }
 }
 
 const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const WbcReferences& refs) {
@@ -260,25 +303,7 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
   if (params_.contact_consistent_base_feedback && k > 0) {
     fb_ = spring_ + damping_;
     rhs_.noalias() = -Jc_.rightCols(n_) * fb_;
-    base_qr_.compute(Jc_.leftCols<6>());
-    // base_qr_.solve(rhs_) without its temporaries (Eigen's reflector products allocate), step by step as
-    // Eigen does it: x = P [R11^-1 (Q' rhs)_1; 0] over the QR's nonzero pivots, with
-    // Q' = H_{r-1} .. H_0 and H_k = I - tau_k v_k v_k', v_k = [1; the QR's column k below the diagonal].
-    const Eigen::Index rank = base_qr_.nonzeroPivots();
-    const Eigen::MatrixXd& qr = base_qr_.matrixQR();
-    for (Eigen::Index k = 0; k < rank; ++k) {
-      const double tau = base_qr_.hCoeffs()[k];
-      const Eigen::Index len = qr.rows() - k - 1;
-      if (tau == 0.0) continue;
-      const double w = tau * (rhs_[k] + qr.col(k).tail(len).dot(rhs_.tail(len)));
-      rhs_[k] -= w;
-      rhs_.tail(len) -= w * qr.col(k).tail(len);
-    }
-    base_x_.setZero(6);
-    if (rank > 0) {
-      base_qr_.matrixQR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().solveInPlace(rhs_.head(rank));
-      for (Eigen::Index i = 0; i < rank; ++i) base_x_[base_qr_.colsPermutation().indices()[i]] = rhs_[i];
-    }
+    if (!base_normal_equations()) base_pivoted_qr();
     out_.qdd_wbc.head<6>() += base_x_;
   }
 

@@ -135,7 +135,10 @@ class WholeBodyController {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> base_qr_;
   Eigen::MatrixXd Jdiff_;                       // [3 x nv] J_a - J_b of a contact pair
   Eigen::RowVectorXd row_;                      // [nv] e' (J_a - J_b)
-  Eigen::VectorXd base_x_;                      // [6] base feedback acceleration
+  Eigen::VectorXd base_x_, base_y_;             // [6] base feedback acceleration, work
+  Eigen::MatrixXd base_gram_, base_l_;          // [6 x 6] J_b'J_b, its inverse Cholesky factor
+  bool base_normal_equations();                 // base_x_ from rhs_: normal equations, if well posed
+  void base_pivoted_qr();                       // ... else the pivoted QR
   Eigen::Isometry3d base_target_ = Eigen::Isometry3d::Identity();  // world_from_base target (FromPrevious)
   bool have_prev_ = false;
 };

@@ -155,6 +155,33 @@ TEST(WbcController, LineFootContactPairsGiveTheSameTick) {
   }
 }
 
+// Contact-consistent base feedback: the base rows of qdd_WBC gain the least-squares base acceleration
+// a_b of J_c,base a_b = -J_c,joints fb (fb the joint feedback). Both feet (12 rows, full column rank:
+// the normal equations) and one point (3 rows, rank 3: the pivoted QR's basic solution) against
+// Eigen's pivoted QR solve.
+TEST(WbcController, BaseFeedbackIsTheLeastSquaresBaseAcceleration) {
+  const int n = 10;
+  for (int k : {4, 1}) {
+    std::mt19937_64 rng(40 + k);
+    FloatingBaseState s = random_state(rng, n, k);
+    WbcParams p = WbcParams::defaults(n);
+    p.torso_frame = "torso";
+    p.contact_consistent_base_feedback = true;
+    WholeBodyController wbc(p, n);
+    const WbcOutput& o = wbc.update(s, refs_for(s));
+    MatrixXd Jc(3 * k, 16);
+    for (int c = 0; c < k; ++c) Jc.middleRows(3 * c, 3) = s.contacts[c].J;
+    const VectorXd fb = o.qdd_wbc.tail(n) - o.qdd_des.tail(n);
+    const VectorXd rhs = -Jc.rightCols(n) * fb;
+    const VectorXd expected = Jc.leftCols(6).colPivHouseholderQr().solve(rhs);
+    const VectorXd got = o.qdd_wbc.head(6) - o.qdd_des.head(6);
+    EXPECT_LT((got - expected).norm(), 1e-9 * (1.0 + expected.norm())) << k << " contact points";
+    if (k == 4) {
+      EXPECT_GT(expected.norm(), 1e-6);  // a real correction, not a trivial zero
+    }
+  }
+}
+
 #if defined(__GLIBC__)
 }  // namespace
 }  // namespace phd::ctrl
