@@ -209,6 +209,7 @@ TEST(WbcController, TickAllocatesNothingAfterTheFirst) {
   for (int variant = 0; variant < 3; ++variant) {  // PD/PD, PHD/PHD, PD + mass-dependent damping
     WbcParams p = WbcParams::defaults(n);
     p.torso_frame = "torso";
+    p.contact_consistent_base_feedback = true;  // as the shipped DRACO experiments run
     if (variant == 1) {
       p.acceleration_law = JointLawParams::uniform_phd(n, PhdParams{120.0, 0.3, 0.1, 0.05});
       p.torque_law = JointLawParams::uniform_phd(n, PhdParams{150.0, 0.4, 0.0, 0.01});
