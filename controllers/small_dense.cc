@@ -18,21 +18,6 @@ Eigen::Index span(Eigen::Index rows, Eigen::Index cols, Eigen::Index outer) {
   return cols == 0 ? 0 : (cols - 1) * outer + rows;
 }
 
-// a[0..k) . b[0..k) with four partial sums: four independent chains instead of one (the compiler may
-// not reorder a floating-point sum itself). A fixed order, so results are reproducible.
-inline double dot4(const double* __restrict a, const double* __restrict b, Eigen::Index k) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  Eigen::Index p = 0;
-  for (; p + 4 <= k; p += 4) {
-    s0 += a[p] * b[p];
-    s1 += a[p + 1] * b[p + 1];
-    s2 += a[p + 2] * b[p + 2];
-    s3 += a[p + 3] * b[p + 3];
-  }
-  for (; p < k; ++p) s0 += a[p] * b[p];
-  return (s0 + s1) + (s2 + s3);
-}
-
 void check(const char* what, const DenseRef& C, Eigen::Index rows, Eigen::Index cols, const ConstDenseRef& A,
            const ConstDenseRef& B, bool inner_ok) {
   if (!inner_ok || C.rows() != rows || C.cols() != cols) {

@@ -7,6 +7,7 @@
 // only the order of the floating-point sums differs from Eigen's (results agree to rounding).
 //
 //   mul_add(C, A, B, a)      C += a A B      (axpy form over C's columns)
+//   dot4(a, b, k)            a . b with four partial sums (the dot forms below use it)
 //   mul_tn_add(C, A, B, a)   C += a A' B     (dot form: A's and B's columns are contiguous)
 //   mul_nt_add(C, A, B, a)   C += a A B'
 //   gram_tn_add(C, A, a)     C += a A' A     (symmetric: the upper triangle's dots, mirrored)
@@ -30,6 +31,21 @@
 #include <Eigen/Dense>
 
 namespace phd::ctrl {
+
+// a[0..k) . b[0..k) with four partial sums: four independent chains instead of one (the compiler may
+// not reorder a floating-point sum itself). A fixed order, so results are reproducible.
+inline double dot4(const double* __restrict a, const double* __restrict b, Eigen::Index k) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index p = 0;
+  for (; p + 4 <= k; p += 4) {
+    s0 += a[p] * b[p];
+    s1 += a[p + 1] * b[p + 1];
+    s2 += a[p + 2] * b[p + 2];
+    s3 += a[p + 3] * b[p + 3];
+  }
+  for (; p < k; ++p) s0 += a[p] * b[p];
+  return (s0 + s1) + (s2 + s3);
+}
 
 using DenseRef = Eigen::Ref<Eigen::MatrixXd>;
 using ConstDenseRef = Eigen::Ref<const Eigen::MatrixXd>;
