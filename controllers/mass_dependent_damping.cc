@@ -68,7 +68,7 @@ MassDependentDamping::MassDependentDamping(const MassDependentDampingParams& par
 // with none in between. Returns the rank, or -1 (M not positive definite, or no clear decision).
 Eigen::Index MassDependentDamping::contact_rank(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c) {
   const Eigen::Index c = J_c.rows();
-  if (c > kMaxNullity) return -1;
+  if (c > kMaxNullity) return -1;  // (G's eigenvalues go through the same inline-storage solver)
   if (!cholesky_lower(M, LM_)) return -1;
   Wc_ = J_c.transpose();
   lower_solve_in_place(LM_, Wc_);             // W = L_M^-1 J_c'
@@ -141,8 +141,7 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   const Eigen::Index r = contact_rank(M, J_c);
   if (r < 0 || nv - r >= m || nv - r > kMaxNullity) return false;
   if (!null_space_basis(J_c, r)) return false;
-  const Eigen::Index nz = Z_.cols();
-  if (nz <= 0 || nz >= m || nz > kMaxNullity) return false;
+  const Eigen::Index nz = Z_.cols();  // nv - r, checked above
   // Any basis of null(J_c) gives the same Lambda^-1 = Z (Z' M Z)^-1 Z' and M_c (Z -> Z T leaves both
   // unchanged), so the two bases agree to rounding.
   MZ_.setZero(nv, nz);
@@ -179,13 +178,10 @@ bool MassDependentDamping::compute_null_space_form(const Eigen::MatrixXd& M, con
   mul_add(T_, Finv_, Ls_);
   E_.setZero(m, nz);
   mul_add(E_, Ze_, T_);
-  if (is_diagonal(K)) {
-    if (!(K.diagonal().minCoeff() > 0.0)) return false;
+  if (k_diagonal_) {
     KinvE_ = K.diagonal().cwiseInverse().asDiagonal() * E_;
   } else {
-    llt_K_.compute(K);
-    if (llt_K_.info() != Eigen::Success) return false;
-    KinvE_ = llt_K_.solve(E_);
+    KinvE_ = llt_K_.solve(E_);  // (K's factor from compute())
   }
   F_.setZero(nz, nz);
   mul_tn_add(F_, E_, KinvE_);                 // E' K^-1 E
@@ -234,16 +230,20 @@ bool MassDependentDamping::compute(const Eigen::MatrixXd& M, const Eigen::Matrix
     throw std::invalid_argument(
         "MassDependentDamping: expected M [nv x nv], J_c [c x nv], J_e [m x nv], K [m x m]");
   }
-  diagnostics_pending_ = false;
+  diagnostics_pending_ = false;  // set again only by a successful null-space form
   used_null_space_ = false;
   // K must be positive definite on every path (the eigenvalue functions below would silently clip a
-  // negative eigenvalue to a zero damping).
-  const bool k_definite = K.allFinite() && (is_diagonal(K) ? (m == 0 || K.diagonal().minCoeff() > 0.0)
-                                                           : cholesky_lower(K, LK_));
+  // negative eigenvalue to a zero damping); a full K keeps its factor for the null-space form.
+  k_diagonal_ = is_diagonal(K);
+  bool k_definite = K.allFinite();
+  if (k_definite && k_diagonal_) {
+    k_definite = m == 0 || K.diagonal().minCoeff() > 0.0;
+  } else if (k_definite) {
+    llt_K_.compute(K);
+    k_definite = llt_K_.info() == Eigen::Success;
+  }
   if (!M.allFinite() || !J_c.allFinite() || !J_e.allFinite() || !k_definite || !compute_any(M, J_c, J_e, K, B)) {
     // Nothing of a failed attempt is reported as an intermediate result.
-    diagnostics_pending_ = false;
-    used_null_space_ = false;
     mc_definite_ = false;
     Lambda_inv_.resize(0, 0);
     Mc_.resize(0, 0);
@@ -261,7 +261,6 @@ bool MassDependentDamping::compute_any(const Eigen::MatrixXd& M, const Eigen::Ma
     mc_definite_ = false;
     return true;
   }
-  diagnostics_pending_ = false;
   const double rel = params_.singular_value_threshold;
   // Eigenvalue functions: pseudo-inverse (relative cut), positive square roots (negatives -> 0).
   auto pinv_f = [rel](double l, double lmax) { return (l > rel * lmax && l > 0.0) ? 1.0 / l : 0.0; };
@@ -329,8 +328,7 @@ bool MassDependentDamping::compute_any(const Eigen::MatrixXd& M, const Eigen::Ma
     }
   }
   // Singular M_c: B = 2 zeta K^1/2 (K^-1/2 M_c K^-1/2)^1/2 K^1/2 (same value as eq. 4-6 when defined).
-  if (is_diagonal(K)) {
-    if (!(K.diagonal().minCoeff() > 0.0)) return false;
+  if (k_diagonal_) {
     ks_.setZero(m, m);
     ksi_.setZero(m, m);
     ks_.diagonal() = K.diagonal().cwiseSqrt();

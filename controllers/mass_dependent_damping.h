@@ -30,7 +30,6 @@
 
 #include <Eigen/Dense>
 
-#include "controllers/pseudo_inverse.h"
 
 namespace phd::ctrl {
 
@@ -64,7 +63,6 @@ class MassDependentDamping {
 
  private:
   MassDependentDampingParams params_;
-  PseudoInverse pinv_;
   Eigen::LLT<Eigen::MatrixXd> llt_M_, llt_G_, llt_Mc_;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   Eigen::MatrixXd Minv_, MinvJcT_, G_, Gpinv_, JeL_, P_, L_, W2_, W_, ks_, ksi_, Ksym_, tmp_, tmp2_;
@@ -80,11 +78,12 @@ class MassDependentDamping {
   bool compute_any(const Eigen::MatrixXd& M, const Eigen::MatrixXd& J_c, const Eigen::MatrixXd& J_e,
                    const Eigen::MatrixXd& K, Eigen::MatrixXd& B);  // null-space form, else the general path
   Basis basis_ = Basis::None;
+  bool k_diagonal_ = false;  // K of the last compute() is diagonal (else llt_K_ holds its factor)
   mutable bool diagnostics_pending_ = false;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::LLT<Eigen::MatrixXd> llt_K_;
   Eigen::MatrixXd lu_;  // [c x c] J_c's last c columns, then their LU factors
-  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ls_, Lsi_, Sinv_, Ze_, F_, Lf_, Finv_, T_, E_, KinvE_, C_, LM_, Wc_, Gc_, LG_, LK_;
+  Eigen::MatrixXd JcT_, MZ_, Z_, S_, Ls_, Lsi_, Sinv_, Ze_, F_, Lf_, Finv_, T_, E_, KinvE_, C_, LM_, Wc_, Gc_, LG_;
   mutable Eigen::MatrixXd ZSinv_;
   Eigen::VectorXd hh_work_;  // Householder workspace
   // The null-space eigenproblems (n_z x n_z) in inline storage: Eigen's dynamic-size solver allocates a

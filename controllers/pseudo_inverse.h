@@ -11,7 +11,8 @@
 // allocates nothing.
 //
 // Fast path (the common case of a well-conditioned task): with G the Gram matrix, a Cholesky factor
-// gives G^-1 (small_dense.h's kernels, for the Gram matrix and the products as well) and  s_min^2 = lambda_min(G) >= 1 / trace(G^-1)  (trace(G^-1) = sum 1/lambda_i). When that
+// gives G^-1 (small_dense.h's kernels, for the Gram matrix and the products as well) and
+// s_min^2 = lambda_min(G) >= 1 / trace(G^-1)  (trace(G^-1) = sum 1/lambda_i). When that
 // bound already clears the threshold, every singular value is kept and J^+ = J' G^-1 (or G^-1 J')
 // exactly, with no eigensolver; otherwise the eigen path above decides the rank. And when
 // trace(G) = |J|_F^2 >= s_max^2 is below threshold^2, the rank is 0 at once (a task left no null space).
@@ -34,7 +35,7 @@ class PseudoInverse {
 
  private:
   Eigen::MatrixXd gram_;
-  Eigen::MatrixXd factor_;  // Cholesky factor of the Gram matrix, inverted in place (fast path)
+  Eigen::MatrixXd factor_;  // inverse Cholesky factor of the Gram matrix (fast path workspace)
   bool fast_ = false;
   Eigen::MatrixXd scaled_;  // eigenvectors scaled by S_k^-2
   Eigen::MatrixXd ginv_j_;  // [m x n] G^-1 J (fast path, wide J)

@@ -188,6 +188,15 @@ struct QpSolver::Workspace {
     hc.resize(n); z.resize(n);
   }
 
+  // A_in' (the inequality normals as columns), transposed on the first call of a solve.
+  const Eigen::MatrixXd& at_in() {
+    if (!at_in_ready) {
+      At_in = A_in_src->transpose();
+      at_in_ready = true;
+    }
+    return At_in;
+  }
+
   // Bulk start: makes the q constraints ids[0..q) (equalities first, q_eq of them; ids as in
   // `active`) active at once from the unconstrained state (J = U^-1, x = x0, q = 0):
   //   B = J' N = L^-1 N = Q [R; 0] by Householder QR (reflectors kept in B, taus in hc),
@@ -199,14 +208,6 @@ struct QpSolver::Workspace {
   // 2 without updating J (u[0..q) then holds all multipliers, equalities' included; J is stale).
   // Else J <- J Q (the GI factorisation of the active set) and returns 1. One QR instead of q
   // Givens sweeps; in the warm case of an unchanged active set, no update of J at all.
-  const Eigen::MatrixXd& at_in() {
-    if (!at_in_ready) {
-      At_in = A_in_src->transpose();
-      at_in_ready = true;
-    }
-    return At_in;
-  }
-
   int bulk_start(const Eigen::VectorXd& b_eq, const Eigen::VectorXd& b_in, int q_new, int q_eq_new,
                  const Eigen::MatrixXd* A_in_check) {
     PHD_QP_CHECK(q == 0 && q_new <= n && q_eq_new <= q_new);

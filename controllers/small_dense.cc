@@ -33,15 +33,11 @@ void check(const char* what, const DenseRef& C, Eigen::Index rows, Eigen::Index 
   }
 }
 
-}  // namespace
-
-namespace {
-
 // c[0..m) += sum_p a_p[0..m) * b_p over k columns of A (outer stride lda), four at a time so that c is
 // loaded and stored once per four columns; b(p) gives the scalar of column p.
-template <class Scalar>
+template <class ScaleOf>
 inline void axpy_columns(double* __restrict c, const double* __restrict a, Eigen::Index lda, Eigen::Index m,
-                         Eigen::Index k, Scalar b) {
+                         Eigen::Index k, ScaleOf b) {
   Eigen::Index p = 0;
   for (; p + 4 <= k; p += 4) {
     const double b0 = b(p), b1 = b(p + 1), b2 = b(p + 2), b3 = b(p + 3);

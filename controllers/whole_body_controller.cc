@@ -165,7 +165,7 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
         other = b;
       }
     }
-    if (same != 1) continue;
+    if (same != 1 || other < a) continue;  // (the test is symmetric: each pair once, from its first point)
     const PointJacobian& pb = s.contacts[other];
     const Eigen::Vector3d d = pa.position_world_m - pb.position_world_m;
     if (!(d.norm() > 1e-9)) continue;
@@ -174,7 +174,8 @@ const WbcOutput& WholeBodyController::update(const FloatingBaseState& s, const W
     const double along = row_.norm();
     if (!(along <= 1e-9 * (pa.J.norm() + pb.J.norm()))) continue;
     pair_of_[a] = other;
-    if (a < other) --rows;
+    pair_of_[other] = a;
+    --rows;
   }
   Jc_.resize(rows, nv);
   Jc_dot_qdot_.resize(rows);

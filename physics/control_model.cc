@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "physics/dart_model.h"
 #include "physics/mujoco_model.h"
@@ -18,25 +19,20 @@ void ControlModelOptions::validate(const RobotModel& model) const {
     if (!(std::isfinite(a) && a >= 0.0)) throw std::invalid_argument("armature_kgm2: expected values >= 0 kg m^2");
   }
   if (!gravity_mps2.allFinite()) throw std::invalid_argument("gravity_mps2: expected finite numbers");
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const auto& f = frames[i];
-    if (model.link_index(f.link) < 0) throw std::invalid_argument("frames." + f.name + ".link: no link '" + f.link + "'");
-    for (size_t j = 0; j < i; ++j) {
-      if (frames[j].name == f.name) throw std::invalid_argument("frames: the name '" + f.name + "' appears twice");
-    }
-  }
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    for (size_t j = 0; j < i; ++j) {
-      if (contacts[j].name == contacts[i].name) {
-        throw std::invalid_argument("contacts: the name '" + contacts[i].name + "' appears twice");
+  // Each named item's link must exist and its name be unique among its kind (frames, contacts).
+  auto check_items = [&](const auto& items, const std::string& kind) {
+    for (size_t i = 0; i < items.size(); ++i) {
+      const auto& it = items[i];
+      if (model.link_index(it.link) < 0) {
+        throw std::invalid_argument(kind + "." + it.name + ".link: no link '" + it.link + "'");
+      }
+      for (size_t j = 0; j < i; ++j) {
+        if (items[j].name == it.name) throw std::invalid_argument(kind + ": the name '" + it.name + "' appears twice");
       }
     }
-  }
-  for (const auto& c : contacts) {
-    if (model.link_index(c.link) < 0) {
-      throw std::invalid_argument("contacts." + c.name + ".link: no link '" + c.link + "'");
-    }
-  }
+  };
+  check_items(frames, "frames");
+  check_items(contacts, "contacts");
   if (!armature_kgm2.empty() && armature_model == ArmatureModel::ChildLinkInertia) {
     for (int d = 0; d < model.num_dofs; ++d) {
       const Joint& joint = model.joints[model.dof_joints[d]];

@@ -58,6 +58,9 @@ class DracoBareBullet {
     world_.step();
   }
   int contacts() const { return static_cast<int>(world_.contacts(body_).size()); }
+  const physics::World& world() const { return world_; }
+  int body() const { return body_; }
+  const std::shared_ptr<const physics::RobotModel>& model() const { return model_; }
   // Mean wall time of one step over `steps` steps (us).
   double time_us(int steps) {
     const auto t0 = std::chrono::steady_clock::now();

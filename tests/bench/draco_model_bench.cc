@@ -52,14 +52,8 @@ BENCHMARK_TEMPLATE(BM_DracoPeerStep, MujocoWorld)->Name("BM_DracoMujocoStep")->U
 // 3 task frames, 4 contact points. The states are a recorded closed-loop trajectory replayed in turn: DART
 // skips its recursions when a state is set twice, so a fixed state would time a cache hit.
 void BM_DracoModelUpdate(benchmark::State& state, ControlModelLibrary library) {
-  auto model = draco::load(kUrdf, false);
-  Pd pd(*model);
-  World world({.dt_s = 1e-3, .ground_plane = true, .ground_friction = 0.7});
-  const int body = world.add_body(model, draco::body_options(*model, draco::standing_root_pose(*model, pd.q0)));
-  // The root pose is the stance's: the joints must be in it too (straight legs would start 0.1 m into the
-  // ground, and the robot would be thrown off and diverge, timing the update on meaningless states).
-  world.set_joint_state(body, pd.q0, Eigen::VectorXd::Zero(model->num_dofs));
-  const auto cmodel = make_control_model(library, model, draco::control_model_options(*model));
+  bench::DracoBareBullet bare;  // the joint-PD robot, placed in its stance (root and joints)
+  const auto cmodel = make_control_model(library, bare.model(), draco::control_model_options(*bare.model()));
   ControlModel& m = *cmodel;
   struct Sample {
     Eigen::Isometry3d T;
@@ -67,11 +61,8 @@ void BM_DracoModelUpdate(benchmark::State& state, ControlModelLibrary library) {
   };
   std::vector<Sample> states;
   for (int i = 0; i < 256; ++i) {  // states with some motion
-    world.joint_positions(body, pd.q);
-    world.joint_velocities(body, pd.qd);
-    world.set_joint_torques(body, pd.torques());
-    world.step();
-    m.set_state_from_world(world, body);
+    bare.step();
+    m.set_state_from_world(bare.world(), bare.body());
     ctrl::FloatingBaseState tmp;
     m.update(tmp);
     states.push_back({tmp.world_from_base, tmp.q_joints, tmp.qdot});
