@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "physics/errors.h"
+#include "physics/output_file.h"
 #include "render/font.h"
 
 namespace phd::render {
@@ -405,7 +406,7 @@ std::string to_svg(const Drawing& d) {
 }
 
 void write_svg(const std::string& path, const Drawing& drawing) {
-  const std::string partial = path + ".partial";
+  const std::string partial = partial_path(path);
   {
     std::ofstream f(partial, std::ios::binary);
     if (!f) throw InputError(path + ": cannot write SVG: " + std::strerror(errno));
@@ -413,15 +414,10 @@ void write_svg(const std::string& path, const Drawing& drawing) {
     f.close();
     if (!f) {
       std::remove(partial.c_str());
-      throw InputError(path + ": cannot write SVG: write failed");
+      throw InputError(path + ": cannot write SVG: write failed (disk full?)");
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) {
-    std::remove(partial.c_str());
-    throw InputError(path + ": cannot write SVG: " + ec.message());
-  }
+  commit_partial(partial, path, "SVG");
 }
 
 }  // namespace phd::render

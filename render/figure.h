@@ -96,7 +96,7 @@ Drawing layout_figure(const Figure& figure, Font& font);
 
 // SVG 1.1 text of the drawing (text as <text> in "DejaVu Sans", lines clipped with clipPath).
 std::string to_svg(const Drawing& drawing);
-// Writes SVG through "<path>.partial" and a rename. Throws phd::InputError when it cannot be written.
+// Writes SVG through a partial file beside it and a rename (physics/output_file.h). Throws phd::InputError when it cannot be written.
 void write_svg(const std::string& path, const Drawing& drawing);
 
 }  // namespace phd::render

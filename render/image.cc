@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "physics/errors.h"
+#include "physics/output_file.h"
 
 namespace phd::render {
 
@@ -23,21 +24,16 @@ void write_png(const std::string& path, const Image& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = PNG_FORMAT_RGBA;
-  const std::string partial = path + ".partial";
+  const std::string partial = partial_path(path);
   FILE* f = std::fopen(partial.c_str(), "wb");
   if (f == nullptr) throw InputError(path + ": cannot write PNG: " + std::strerror(errno));
   const int ok = png_image_write_to_stdio(&png, f, 0, image.rgba.data(), 0, nullptr);
   const bool closed = std::fclose(f) == 0;
   if (!ok || !closed) {
     std::remove(partial.c_str());
-    throw InputError(path + ": cannot write PNG: " + (ok ? std::string("write failed") : std::string(png.message)));
+    throw InputError(path + ": cannot write PNG: " + (ok ? std::string("write failed (disk full?)") : std::string(png.message)));
   }
-  std::error_code ec;
-  std::filesystem::rename(partial, path, ec);
-  if (ec) {
-    std::remove(partial.c_str());
-    throw InputError(path + ": cannot write PNG: " + ec.message());
-  }
+  commit_partial(partial, path, "PNG");
 }
 
 Image read_png(const std::string& path) {

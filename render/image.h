@@ -17,7 +17,7 @@ struct Image {
   const std::uint8_t* pixel(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
 };
 
-// Writes through "<path>.partial" and a rename. Throws phd::InputError("<path>: cannot write PNG: ...")
+// Writes through a partial file beside it and a rename (physics/output_file.h); never over a non-file. Throws phd::InputError("<path>: cannot write PNG: ...")
 // when the file cannot be written (missing folder, no permission).
 void write_png(const std::string& path, const Image& image);
 // Throws phd::InputError when the file is missing or not a PNG.

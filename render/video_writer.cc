@@ -20,6 +20,7 @@ extern "C" {
 #include <vector>
 
 #include "physics/errors.h"
+#include "physics/output_file.h"
 
 namespace phd::render {
 namespace {
@@ -213,7 +214,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   av_log_set_level(AV_LOG_ERROR);  // no encoder statistics on stderr
   Impl& m = *impl_;
   m.path = path;
-  m.partial = path + ".partial";
+  m.partial = partial_path(path);
   m.s = settings;
   const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_H264);
   m.h264 = codec != nullptr;
@@ -308,10 +309,8 @@ void VideoWriter::finish() {
   if (int r = av_write_trailer(m.fmt); r < 0) throw InputError(m.path + ": cannot write video trailer: " + av_error(r));
   avio_closep(&m.fmt->pb);
   m.opened_file = false;
-  std::error_code ec;
-  std::filesystem::rename(m.partial, m.path, ec);
-  if (ec) throw InputError(m.path + ": cannot write video: " + ec.message());
-  m.finished = true;
+  m.finished = true;  // the partial file is gone either way now
+  commit_partial(m.partial, m.path, "video");
 }
 
 const std::string& VideoWriter::codec_name() const { return impl_->codec; }

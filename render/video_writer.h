@@ -1,7 +1,7 @@
 // MP4 video through FFmpeg's libraries: H.264 when this FFmpeg has an encoder for it (libx264 on
 // Debian), else MPEG-4 part 2 (the choice is reported by codec_name()). Frames are RGBA Images,
 // converted to YUV 4:2:0 (BT.601 limited range, as swscale would, in a plain vectorised loop). The
-// file is written to "<path>.partial" and renamed onto
+// file is written to a partial file beside it (physics/output_file.h) and renamed onto
 // <path> by finish(); a writer destroyed before finish() (error, interrupt) removes the partial file,
 // so an interrupted video never leaves a truncated file behind.
 //

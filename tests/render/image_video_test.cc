@@ -18,6 +18,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// True when a partial file of `path` ("<name>.partial-<pid>-<n>", physics/output_file.h) is left beside it.
+bool has_partial_beside(const std::string& path) {
+  const fs::path p(path);
+  for (const auto& e : fs::directory_iterator(p.parent_path())) {
+    if (e.path().filename().string().rfind(p.filename().string() + ".partial", 0) == 0) return true;
+  }
+  return false;
+}
+
 Image gradient(int w, int h, int shift = 0) {
   Image img(w, h);
   for (int y = 0; y < h; ++y) {
@@ -40,7 +49,7 @@ TEST(Png, RoundTrip) {
   EXPECT_EQ(b.width, 64);
   EXPECT_EQ(b.height, 48);
   EXPECT_TRUE(a.rgba == b.rgba);
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_FALSE(has_partial_beside(path));
 }
 
 TEST(Png, UnwritablePathIsAnInputError) {
@@ -85,7 +94,7 @@ TEST(Video, WritesMp4WithH264OrMpeg4) {
     EXPECT_EQ(w.frames(), 15);
   }
   ASSERT_TRUE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_FALSE(has_partial_beside(path));
   std::ifstream f(path, std::ios::binary);
   char head[12] = {};
   f.read(head, 12);
@@ -106,7 +115,7 @@ TEST(Video, InterruptedVideoLeavesNoFile) {
     // destroyed without finish(): what an exception (interrupt) does
   }
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_FALSE(has_partial_beside(path));
 }
 
 std::string file_bytes(const std::string& path) {
@@ -181,7 +190,7 @@ TEST(Video, InterruptedPipelinedVideoLeavesNoFile) {
       for (int i = 0; i < 12; ++i) w.add_frame(gradient(320, 240, i));
     }
     EXPECT_FALSE(fs::exists(path)) << queue;
-    EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
+    EXPECT_FALSE(has_partial_beside(path)) << queue;
   }
 }
 
@@ -236,7 +245,7 @@ TEST(Video, WriteErrorMidStreamIsThrownAndLeavesNoFile) {
     EXPECT_EQ(message.find('\n'), std::string::npos);
     EXPECT_LT(frames_added, 300) << "the error surfaced only at finish()";
     EXPECT_FALSE(fs::exists(path)) << queue;
-    EXPECT_FALSE(fs::exists(path + ".partial")) << queue;
+    EXPECT_FALSE(has_partial_beside(path)) << queue;
   }
 }
 
