@@ -1,6 +1,7 @@
 #include "app/cli.h"
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <csignal>
 #include <filesystem>
 #include <unistd.h>
@@ -9,15 +10,39 @@
 
 #include "experiments/experiment.h"
 #include "physics/errors.h"
+#include "physics/output_file.h"
 
 namespace phd::app {
 namespace {
 
-// First SIGINT/SIGTERM: ask the run to stop cleanly (it removes its partial outputs). A second one
-// terminates at once, should a long step not poll the flag.
+// First SIGINT/SIGTERM/SIGHUP: ask the run to stop cleanly (it removes its partial outputs). A second
+// one terminates at once, should a long step not poll the flag; the next run to that folder then
+// removes what was left.
 void on_signal(int sig) {
-  exp::interrupt_flag().store(true);
+  int none = 0;
+  exp::interrupt_signal().compare_exchange_strong(none, sig);
   std::signal(sig, SIG_DFL);
+}
+
+// A simulation that blows up is nearly always one of these.
+constexpr const char* kDivergenceHint =
+    " (usually gains too stiff for the time step, or sim.dt_s too large: lower the gains or dt)";
+
+int report_interrupted(int sig) {
+  std::cerr << "phdlab: interrupted by " << (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "a signal")
+            << "; nothing written\n";
+  return 128 + sig;
+}
+
+// --seed as given: a negative or non-integer value is refused here, naming the option.
+std::uint64_t parse_seed(const std::string& text) {
+  std::int64_t v = -1;  // the file's seed key holds the same range (a TOML integer >= 0)
+  const char* end = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), end, v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != end || v < 0) {
+    throw InputError("--seed: expected an integer in [0, 2^63), got '" + text + "'");
+  }
+  return static_cast<std::uint64_t>(v);
 }
 
 }  // namespace
@@ -32,15 +57,17 @@ int run_cli(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run an experiment and write its results");
   std::string experiment;
   exp::RunOptions options;
-  std::uint64_t seed = 0;
+  std::string seed;
   bool quiet = false;
   run->add_option("EXPERIMENT", experiment, "Shipped experiment name (see `phdlab list`) or path to a TOML file")
       ->required();
-  run->add_option("--out", options.out_dir, "Output directory (default runs/<experiment>-<timestamp>)");
+  CLI::Option* out_opt =
+      run->add_option("--out", options.out_dir, "Output directory (default runs/<experiment>-<timestamp>)");
   run->add_option("--set", options.overrides, "Override a key of the experiment file: --set controller.phd.beta=0.3")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);  // one value per --set, so `run --set a=1 rod_chirp` works
-  CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (sensor noise); overrides the file's seed");
+  CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (sensor noise); overrides the file's seed")
+                              ->type_name("UINT");
   run->add_flag("--quiet", quiet, "No progress line on stderr");
   run->add_option("--jobs", options.jobs, "Cases run on this many threads (default: one per core); same results")
       ->check(CLI::Range(1, 256));
@@ -52,14 +79,15 @@ int run_cli(int argc, char** argv) {
   std::string snap_experiment;
   exp::RunOptions snap_options;
   double snap_time = 0.0;
-  std::uint64_t snap_seed = 0;
+  std::string snap_seed;
   snap->add_option("EXPERIMENT", snap_experiment, "Shipped experiment name or path to a TOML file")->required();
   snap->add_option("--time", snap_time, "Simulation time of the frame [s]")->required();
   snap->add_option("--out", snap_options.snapshot_path, "PNG file to write")->required();
   snap->add_option("--set", snap_options.overrides, "Override a key of the experiment file")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
-  CLI::Option* snap_seed_opt = snap->add_option("--seed", snap_seed, "Random seed; overrides the file's seed");
+  CLI::Option* snap_seed_opt =
+      snap->add_option("--seed", snap_seed, "Random seed; overrides the file's seed")->type_name("UINT");
 
   try {
     app.parse(argc, argv);
@@ -74,13 +102,15 @@ int run_cli(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
   try {
     if (list->parsed()) {
       for (const auto& e : exp::list_experiments()) std::printf("%-22s %s\n", e.name.c_str(), e.description.c_str());
       return kExitOk;
     }
     if (run->parsed()) {
-      if (*seed_opt) options.seed = seed;
+      if (*seed_opt) options.seed = parse_seed(seed);
+      if (*out_opt && options.out_dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
       options.progress = !quiet;
       options.figures = !no_figures;
       const exp::RunOutcome outcome = exp::run_experiment(experiment, options);
@@ -88,15 +118,9 @@ int run_cli(int argc, char** argv) {
       return kExitOk;
     }
     if (snap->parsed()) {
-      if (*snap_seed_opt) snap_options.seed = snap_seed;
-      // Fail before simulating when the PNG cannot be written.
-      const std::filesystem::path out(snap_options.snapshot_path);
-      const std::filesystem::path dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
-      std::error_code ec;
-      if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0) {
-        throw InputError(snap_options.snapshot_path + ": cannot write PNG: folder " + dir.string() +
-                         " does not exist or is not writable");
-      }
+      if (*snap_seed_opt) snap_options.seed = parse_seed(snap_seed);
+      // Fail before simulating when the PNG cannot be written (or would replace a non-file).
+      check_output_target(snap_options.snapshot_path, "--out");
       snap_options.snapshot_time_s = snap_time;
       snap_options.write_outputs = false;
       snap_options.figures = false;
@@ -105,13 +129,18 @@ int run_cli(int argc, char** argv) {
       std::printf("%s\n", snap_options.snapshot_path.c_str());
       return kExitOk;
     }
+  } catch (const Interrupted& e) {
+    return report_interrupted(e.signal_number());
   } catch (const InputError& e) {
+    if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const SimulationError& e) {
-    std::cerr << "phdlab: simulation failed: " << e.what() << "\n";
+    if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
+    std::cerr << "phdlab: simulation failed: " << e.what() << kDivergenceHint << "\n";
     return kExitSimulationFailed;
   } catch (const std::exception& e) {
+    if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: internal error: " << e.what() << "\n";
     return 1;
   }

@@ -732,6 +732,7 @@ void run_draco_experiment(RunContext& ctx) {
     opt.link_mass_kg[spec.payload_link] = nominal->links[li].inertial.mass_kg + m;
     plants[m] = std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
   }
+  ctx.input_checked();
 
   const bool record_csv = ctx.out != nullptr && spec.write_timeseries;
   const int nc = static_cast<int>(spec.cases.size());

@@ -23,6 +23,10 @@ std::vector<ExperimentInfo> list_experiments() {
   std::vector<ExperimentInfo> out;
   const fs::path dir = fs::path(data_dir()) / "experiments";
   std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir.string() + ": no such folder: the shipped experiments are missing (set PHDLAB_DATA_DIR to "
+                     "the folder that holds experiments/ and assets/)");
+  }
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     if (entry.path().extension() != ".toml") continue;
     ExperimentInfo info;
@@ -94,11 +98,24 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   if (seed < 0) config.fail("seed", "an integer >= 0");
 
   std::unique_ptr<OutputDir> out;
-  if (options.write_outputs) out = std::make_unique<OutputDir>(options.out_dir.empty() ? default_out_dir(name) : options.out_dir);
+  if (options.write_outputs) {
+    out = options.out_dir.empty() ? std::make_unique<OutputDir>(default_out_dir(name), OutputDir::Existing::kPickFreshName)
+                                  : std::make_unique<OutputDir>(options.out_dir);
+  }
 
   Progress progress(name, options.progress);
   RunContext ctx{config, out.get(), options, name, static_cast<std::uint64_t>(seed), progress};
-  find_runner(kind)(ctx);
+  try {
+    find_runner(kind)(ctx);
+  } catch (const InputError& e) {
+    // A write that failed inside the temporary folder (disk full...) names the real target.
+    if (!out || out->temp_path().empty()) throw;
+    std::string msg = e.what();
+    for (size_t at; (at = msg.find(out->temp_path())) != std::string::npos;) {
+      msg.replace(at, out->temp_path().size(), out->final_path());
+    }
+    throw InputError(msg);
+  }
 
   RunOutcome outcome;
   outcome.summary = nlohmann::json::object();

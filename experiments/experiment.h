@@ -29,6 +29,7 @@ std::string resolve_data_path(const Config& config, const std::string& key, cons
 struct ExperimentInfo {
   std::string name, description, path;
 };
+// Throws InputError when the data root has no experiments/ folder.
 std::vector<ExperimentInfo> list_experiments();
 
 struct RunOptions {
@@ -58,6 +59,12 @@ struct RunContext {
   std::uint64_t seed = 0;
   Progress& progress;
   nlohmann::json summary = nlohmann::json::object();  // the runner fills "cases" and anything else
+
+  // A runner calls this once every key is read and checked and its models load: only then is the
+  // output folder created (and locked). Bad input thus leaves nothing behind.
+  void input_checked() const {
+    if (out != nullptr) out->open();
+  }
 };
 
 using Runner = void (*)(RunContext&);

@@ -21,35 +21,66 @@ struct CsvTable {
   void write(const std::string& path, int decimate = 1) const;
 };
 
+// Where a run's results go, and the rules that keep a user's files safe:
+// - the run writes into "<out>.partial-<pid>" beside the target, renamed into place when complete;
+// - an existing target is replaced only when it is an earlier PHD Lab output: it carries the marker
+//   file (kMarkerFile, listing every file PHD Lab wrote there with its size) and holds nothing else,
+//   or it is an empty folder. Anything else (a user's folder, a file, a link, the current folder or
+//   one of its ancestors) is refused with InputError and left untouched;
+// - open() takes an exclusive lock (flock on "<parent>/.<name>.lock") held until the object dies: a
+//   second run to the same target refuses at once, naming the holder's PID;
+// - open() removes the partial folders that runs which died (their PID is gone) left for this target.
 class OutputDir {
  public:
-  // final_path: where the results go. Throws InputError if it exists and is not a PHD Lab output
-  // (a directory holding summary.json), or if its parent cannot be written.
-  explicit OutputDir(std::string final_path);
-  ~OutputDir();  // removes the temporary directory unless committed
+  static constexpr const char* kMarkerFile = "phdlab_output.json";
+  enum class Existing {
+    kReplaceOwn,     // --out DIR: replace an earlier PHD Lab output there, refuse anything else
+    kPickFreshName,  // default runs/<name>-<time>: never replace; take "<name>-2", "-3", ... instead
+  };
+
+  // Checks the target; creates nothing. Throws InputError when the target can never be written.
+  explicit OutputDir(std::string final_path, Existing existing = Existing::kReplaceOwn);
+  ~OutputDir();  // removes the temporary folder unless committed; releases the lock
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
+
+  // Creates the parent folders, takes the lock, removes stale partial folders and creates the
+  // temporary folder. Call it once the input is validated; path() calls it when it has not been.
+  void open() const;
+  bool is_open() const { return lock_fd_ >= 0; }
 
   // Path inside the temporary directory; creates the parent folders.
   std::string path(const std::string& relative) const;
   void write_text(const std::string& relative, std::string_view content) const;
   void write_csv(const std::string& relative, const CsvTable& table, int decimate = 1) const;
-  // Replaces an earlier PHD Lab output at final_path, then renames the temporary directory onto it.
+  // Writes the marker, checks the target again, then moves the temporary folder onto it (an earlier
+  // output is exchanged atomically and then removed) and releases the lock.
   void commit();
+  // The target (known once open() ran for kPickFreshName) and the temporary folder.
   const std::string& final_path() const { return final_; }
   const std::string& temp_path() const { return temp_; }
 
  private:
-  std::string final_, temp_;
+  void lock_and_prepare(const std::string& target) const;
+  bool try_lock(const std::string& target) const;
+  void remove_stale_partials() const;
+  void release_lock() const;
+
+  mutable std::string final_, temp_, lock_path_;
+  Existing existing_;
+  mutable int lock_fd_ = -1;
   bool committed_ = false;
 };
 
-// Writes a file through "<path>.partial" and a rename, so a reader never sees half a file.
-void write_file_atomically(const std::string& path, std::string_view content);
+// Throws InputError unless `target` may receive a run's results: absent, an empty folder, or an
+// earlier PHD Lab output holding only what PHD Lab wrote there; never the current folder or an
+// ancestor of it. `what` names the option ("--out").
+void check_replaceable_output(const std::string& target, const std::string& what);
 
-// Set by the SIGINT/SIGTERM handler that the application installs; long loops poll it.
-std::atomic<bool>& interrupt_flag();
-// Throws phd::SimulationError("interrupted") when the flag is set.
+// The signal (SIGINT, SIGTERM, SIGHUP) that asked the run to stop, or 0. Set by the handler that the
+// application installs; long loops poll it through throw_if_interrupted().
+std::atomic<int>& interrupt_signal();
+// Throws phd::Interrupted when a signal asked the run to stop.
 void throw_if_interrupted();
 
 // A progress line on stderr, shown only once the task has run for more than a second. Thread-safe.

@@ -17,8 +17,9 @@ inline int worker_count(int requested, size_t tasks) {
   return static_cast<int>(std::min<size_t>(tasks, static_cast<size_t>(requested > 0 ? requested : hw)));
 }
 
-// Calls fn(i) for every i in indices, on up to `jobs` threads. The first exception thrown by any call
-// is rethrown here after all threads have stopped (the others finish their current case and stop).
+// Calls fn(i) for every i in indices, on up to `jobs` threads. After a failure no new call starts (the
+// running ones finish); the exception of the failed call earliest in `indices` is rethrown, so which
+// error is reported does not depend on `jobs`: every call before a failed one had started, and ran.
 template <class Fn>
 void parallel_for(const std::vector<size_t>& indices, int jobs, Fn&& fn) {
   const int n = worker_count(jobs, indices.size());
@@ -29,6 +30,7 @@ void parallel_for(const std::vector<size_t>& indices, int jobs, Fn&& fn) {
   std::atomic<size_t> next{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;
+  size_t error_k = indices.size();  // position in indices of the reported error
   std::mutex error_mutex;
   auto worker = [&] {
     for (size_t k; !failed && (k = next.fetch_add(1)) < indices.size();) {
@@ -36,7 +38,10 @@ void parallel_for(const std::vector<size_t>& indices, int jobs, Fn&& fn) {
         fn(indices[k]);
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
+        if (k < error_k) {
+          error = std::current_exception();
+          error_k = k;
+        }
         failed = true;
       }
     }

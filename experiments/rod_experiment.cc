@@ -479,6 +479,7 @@ void run_rod_experiment(RunContext& ctx) {
     if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(spec, c.tip_mass_kg);
   }
   const double first_mass = spec.cases.front().tip_mass_kg;
+  ctx.input_checked();
 
   std::vector<RodCaseResult> results(spec.cases.size());
   const Chirp& chirp = spec.chirp;

@@ -20,4 +20,16 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A signal (Ctrl-C, SIGTERM, SIGHUP) asked the run to stop; nothing was written. Exit status 128 + signal.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal_number)
+      : std::runtime_error("interrupted by signal " + std::to_string(signal_number) + "; nothing written"),
+        signal_(signal_number) {}
+  int signal_number() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 }  // namespace phd

@@ -35,11 +35,12 @@ struct CliResult {
   std::string output;  // stdout and stderr
 };
 
-// Runs `phdlab ARGS` with the working directory `cwd` (empty: this process's). ARGS is shell text.
-inline CliResult phdlab_in(const fs::path& cwd, const std::string& args) {
+// Runs `phdlab ARGS` with the working directory `cwd` (empty: this process's). ARGS is shell text;
+// env (shell text too, e.g. "PHDLAB_DATA_DIR=/nowhere") is set for phdlab only.
+inline CliResult phdlab_in(const fs::path& cwd, const std::string& args, const std::string& env = "") {
   std::string cmd;
   if (!cwd.empty()) cmd = "cd '" + cwd.string() + "' && ";
-  cmd += "exec " + std::string(PHDLAB_BIN) + " " + args + " 2>&1 </dev/null";
+  cmd += env + (env.empty() ? "" : " ") + "exec " + std::string(PHDLAB_BIN) + " " + args + " 2>&1 </dev/null";
   CliResult r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -94,11 +95,12 @@ inline std::string describe_tree(const std::map<std::string, std::string>& t) {
 // One bad input: phdlab ARGS run in a fresh folder after setup(folder) must exit with `status`, print
 // exactly one line holding every fragment, and leave the folder as setup made it.
 struct BadInput {
-  std::string name;                              // names the case in failure messages and its folder
-  std::string args;                              // shell text; relative paths are inside the folder
+  std::string name{};                            // names the case in failure messages and its folder
+  std::string args{};                            // shell text; relative paths are inside the folder
   int status = 2;
-  std::vector<std::string> fragments;            // each must appear in the message
-  std::function<void(const fs::path&)> setup;    // may be empty
+  std::vector<std::string> fragments{};          // each must appear in the message
+  std::function<void(const fs::path&)> setup{};  // may be empty
+  std::string env{};                             // e.g. "PHDLAB_DATA_DIR=/nowhere"; may be empty
 };
 
 inline void expect_refused(const BadInput& c) {
@@ -106,7 +108,7 @@ inline void expect_refused(const BadInput& c) {
   const fs::path dir = scratch_dir(c.name);
   if (c.setup) c.setup(dir);
   const auto before = tree(dir);
-  const CliResult r = phdlab_in(dir, c.args);
+  const CliResult r = phdlab_in(dir, c.args, c.env);
   EXPECT_EQ(r.status, c.status) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "not one line:\n" << r.output;
   for (const auto& f : c.fragments) {

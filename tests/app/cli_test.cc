@@ -1,6 +1,7 @@
 // The phdlab executable as a user meets it: exit statuses, one-line messages, nothing left behind.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -30,7 +31,8 @@ Result phdlab(const std::string& args) {
 }
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "phdlab_cli_tests" / name;
+  // Per process: several checkouts may run this suite at once on one machine.
+  const fs::path d = fs::temp_directory_path() / ("phdlab_cli_tests_" + std::to_string(::getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

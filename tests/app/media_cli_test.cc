@@ -48,7 +48,9 @@ TEST(MediaCli, FiguresByDefaultVideoOnRequest) {
   }
   ASSERT_TRUE(fs::exists(out + "/video.mp4"));
   EXPECT_GT(fs::file_size(out + "/video.mp4"), 1000u);
-  EXPECT_FALSE(fs::exists(out + "/video.mp4.partial"));
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  }
   const Result n = run("run " + short_rod() + " --out " + out + " --quiet --no-figures");
   ASSERT_EQ(n.status, 0) << n.output;
   EXPECT_FALSE(fs::exists(out + "/figures"));
@@ -208,7 +210,7 @@ TEST(MediaCli, InterruptedVideoLeavesNothing) {
   pclose(p);
   const int status = std::atoi(buf);
   if (status == 0) GTEST_SKIP() << "the run finished before the interrupt (machine too fast for this test)";
-  EXPECT_EQ(status, 3);
+  EXPECT_EQ(status, 130) << "Ctrl-C exits 128 + SIGINT";
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(fs::path(out).parent_path())) {
     EXPECT_EQ(e.path().string().find(out + "."), std::string::npos) << "left behind: " << e.path();
