@@ -162,3 +162,25 @@ TEST(BadInputOutput, SignalsExitWith128PlusTheSignal) {
 
 }  // namespace
 }  // namespace phd::test
+
+namespace phd::test {
+namespace {
+
+// Every case diverges; the one reported is the first in case order, whatever --jobs.
+TEST(BadInputOutput, TheReportedDivergenceDoesNotDependOnJobs) {
+  const fs::path d = scratch_dir("diverge_jobs");
+  std::string first;
+  for (const char* jobs : {"1", "2", "4"}) {
+    const CliResult r = phdlab_in(d, std::string("run rod_chirp ") + kShort +
+                                         " --set controller.phd.k=1e8 --set controller.pd.k=1e8 --out o --jobs " + jobs);
+    EXPECT_EQ(r.status, 3) << r.output;
+    EXPECT_NE(r.output.find("case 'phd_m0.66kg'"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("dt"), std::string::npos) << "says what usually causes it: " << r.output;
+    if (first.empty()) first = r.output;
+    EXPECT_EQ(r.output, first) << "--jobs " << jobs;
+  }
+  EXPECT_TRUE(tree(d).empty()) << describe_tree(tree(d));
+}
+
+}  // namespace
+}  // namespace phd::test
