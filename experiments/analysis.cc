@@ -192,14 +192,14 @@ namespace {
 // Energy (spring part closed), RMS-equivalent amplitude and zeta of samples [begin, end).
 void fill_cycle(LoopCycle& c, const std::vector<double>& x, const std::vector<double>& tau, double k) {
   double e = 0.0, sum = 0.0, sum2 = 0.0;
-  for (int i = c.begin; i + 1 < c.end; ++i) {
+  for (std::int64_t i = c.begin; i + 1 < c.end; ++i) {
     e += 0.5 * (tau[i] + tau[i + 1]) * (x[i + 1] - x[i]);
     sum += x[i];
     sum2 += x[i] * x[i];
   }
   e -= 0.5 * k * (x[c.end - 1] * x[c.end - 1] - x[c.begin] * x[c.begin]);
   c.energy_J = e;
-  const double count = c.end - 1 - c.begin, mean = sum / count;
+  const double count = static_cast<double>(c.end - 1 - c.begin), mean = sum / count;
   c.amplitude_rad = std::sqrt(2.0 * std::max(0.0, sum2 / count - mean * mean));
   c.zeta = c.amplitude_rad > 0.0 ? e / (2.0 * M_PI * k * c.amplitude_rad * c.amplitude_rad) : 0.0;
 }
@@ -210,13 +210,14 @@ std::vector<LoopCycle> chirp_cycles(const Chirp& chirp, double dt, const std::ve
                                     const std::vector<double>& tau, double k) {
   if (x.size() != tau.size()) throw std::invalid_argument("chirp_cycles: size mismatch");
   std::vector<LoopCycle> out;
-  const int n = static_cast<int>(x.size());
-  for (int m = 0;; ++m) {
-    const double t0 = chirp.time_at_phase(2.0 * M_PI * m), t1 = chirp.time_at_phase(2.0 * M_PI * (m + 1));
+  const std::int64_t n = static_cast<std::int64_t>(x.size());
+  for (std::int64_t m = 0;; ++m) {
+    const double t0 = chirp.time_at_phase(2.0 * M_PI * static_cast<double>(m)),
+                 t1 = chirp.time_at_phase(2.0 * M_PI * static_cast<double>(m + 1));
     if (t1 > chirp.start_s + chirp.duration_s) break;
     LoopCycle c;
-    c.begin = static_cast<int>(std::lround(t0 / dt));
-    c.end = static_cast<int>(std::lround(t1 / dt)) + 1;
+    c.begin = std::llround(t0 / dt);
+    c.end = std::llround(t1 / dt) + 1;
     if (c.end > n) break;
     if (c.end - c.begin < 8) continue;  // too few samples per cycle to integrate
     c.f_hz = chirp.frequency_hz(0.5 * (t0 + t1));
@@ -229,13 +230,13 @@ std::vector<LoopCycle> chirp_cycles(const Chirp& chirp, double dt, const std::ve
 std::vector<LoopCycle> response_cycles(double dt, const std::vector<double>& x, const std::vector<double>& tau,
                                        double k, double min_swing) {
   if (x.size() != tau.size()) throw std::invalid_argument("response_cycles: size mismatch");
-  const int n = static_cast<int>(x.size());
+  const std::int64_t n = static_cast<std::int64_t>(x.size());
   double mean = 0.0;
   for (double v : x) mean += v;
-  mean /= std::max(1, n);
-  std::vector<int> ups;
+  mean /= static_cast<double>(std::max<std::int64_t>(1, n));
+  std::vector<std::int64_t> ups;
   bool armed = false;
-  for (int i = 1; i < n; ++i) {
+  for (std::int64_t i = 1; i < n; ++i) {
     const double a = x[i - 1] - mean, b = x[i] - mean;
     if (b < -min_swing) armed = true;
     if (armed && a < 0.0 && b >= 0.0) {
@@ -249,7 +250,7 @@ std::vector<LoopCycle> response_cycles(double dt, const std::vector<double>& x, 
     c.begin = ups[m];
     c.end = ups[m + 1] + 1;
     if (c.end - c.begin < 8) continue;
-    c.f_hz = 1.0 / ((ups[m + 1] - ups[m]) * dt);
+    c.f_hz = 1.0 / (static_cast<double>(ups[m + 1] - ups[m]) * dt);
     fill_cycle(c, x, tau, k);
     out.push_back(c);
   }
@@ -276,11 +277,11 @@ StepMetrics step_metrics(const std::vector<double>& y, double dt, double t_step,
   StepMetrics m;
   const double span = y1 - y0;
   if (y.empty() || span == 0.0) return m;
-  const int n = static_cast<int>(y.size());
-  const int i0 = std::clamp(static_cast<int>(std::lround(t_step / dt)), 0, n - 1);
+  const std::int64_t n = static_cast<std::int64_t>(y.size());
+  const std::int64_t i0 = std::clamp<std::int64_t>(std::llround(t_step / dt), 0, n - 1);
   double peak = 0.0;
-  int peak_i = i0, i10 = -1, i90 = -1, last_out = i0;
-  for (int i = i0; i < n; ++i) {
+  std::int64_t peak_i = i0, i10 = -1, i90 = -1, last_out = i0;
+  for (std::int64_t i = i0; i < n; ++i) {
     const double s = (y[i] - y0) / span;  // normalised progress
     if (s > peak) {
       peak = s;
@@ -291,9 +292,10 @@ StepMetrics step_metrics(const std::vector<double>& y, double dt, double t_step,
     if (std::abs(s - 1.0) > band) last_out = i;
   }
   m.overshoot_pct = std::max(0.0, 100.0 * (peak - 1.0));
-  m.peak_time_s = (peak_i - i0) * dt;
-  m.rise_time_s = (i10 >= 0 && i90 >= 0) ? (i90 - i10) * dt : std::numeric_limits<double>::quiet_NaN();
-  m.settling_time_s = last_out + 1 < n ? (last_out + 1 - i0) * dt : std::numeric_limits<double>::quiet_NaN();
+  m.peak_time_s = static_cast<double>(peak_i - i0) * dt;
+  m.rise_time_s = (i10 >= 0 && i90 >= 0) ? static_cast<double>(i90 - i10) * dt : std::numeric_limits<double>::quiet_NaN();
+  m.settling_time_s =
+      last_out + 1 < n ? static_cast<double>(last_out + 1 - i0) * dt : std::numeric_limits<double>::quiet_NaN();
   m.final_error = y1 - y.back();
   return m;
 }
@@ -301,26 +303,26 @@ StepMetrics step_metrics(const std::vector<double>& y, double dt, double t_step,
 ImpulseMetrics impulse_metrics(const std::vector<double>& y, double dt, double t_start, double baseline,
                                double band) {
   ImpulseMetrics m;
-  const int n = static_cast<int>(y.size());
-  const int i0 = std::clamp(static_cast<int>(std::lround(t_start / dt)), 0, std::max(0, n - 1));
-  int peak_i = i0;
-  for (int i = i0; i < n; ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(y.size());
+  const std::int64_t i0 = std::clamp<std::int64_t>(std::llround(t_start / dt), 0, std::max<std::int64_t>(0, n - 1));
+  std::int64_t peak_i = i0;
+  for (std::int64_t i = i0; i < n; ++i) {
     if (std::abs(y[i] - baseline) > std::abs(m.peak)) {
       m.peak = y[i] - baseline;
       peak_i = i;
     }
   }
-  m.peak_time_s = (peak_i - i0) * dt;
+  m.peak_time_s = static_cast<double>(peak_i - i0) * dt;
   if (m.peak == 0.0) return m;
   const double sgn = m.peak > 0.0 ? 1.0 : -1.0;
   double opposite = 0.0;
-  int last_out = peak_i;
-  for (int i = peak_i; i < n; ++i) {
+  std::int64_t last_out = peak_i;
+  for (std::int64_t i = peak_i; i < n; ++i) {
     opposite = std::max(opposite, -sgn * (y[i] - baseline));
     if (std::abs(y[i] - baseline) > band * std::abs(m.peak)) last_out = i;
   }
   m.overshoot = opposite / std::abs(m.peak);
-  m.settling_time_s = (last_out + 1 - i0) * dt;
+  m.settling_time_s = static_cast<double>(last_out + 1 - i0) * dt;
   return m;
 }
 

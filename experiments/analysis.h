@@ -9,6 +9,7 @@
 #pragma once
 
 #include <complex>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,7 @@ ComplexStiffnessFit fit_complex_stiffness(const Frf& frf, double f_lo_hz, double
 double match_pd_damping(const Frf& target, double k_Nm_per_rad, double J_kgm2, double f_lo_hz, double f_hi_hz);
 
 struct LoopCycle {
-  int begin = 0, end = 0;          // sample indices [begin, end)
+  std::int64_t begin = 0, end = 0; // sample indices [begin, end) (64 bits: long runs pass 2^31 samples)
   double f_hz = 0.0;               // excitation frequency at the cycle's centre
   double energy_J = 0.0;           // dissipated: loop integral of tau d(displacement), spring part closed
   // q_m = sqrt(2) * RMS of the displacement over the cycle: the peak of a steady sinusoid, and the

@@ -9,9 +9,11 @@
 #include <stdexcept>
 
 #include "experiments/analysis.h"
+#include "experiments/csv_stream.h"
 #include "experiments/draco_media.h"
 #include "experiments/output.h"
 #include "experiments/parallel.h"
+#include "experiments/resources.h"
 #include "physics/control_model.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
@@ -215,6 +217,7 @@ DracoSpec read_draco_spec(Config& c) {
       if (names[a] == names[b]) c.fail("cases.controllers", "distinct names ('" + names[a] + "' twice)");
     }
   }
+  check_case_count(c, "robot.payloads_kg", names.size(), "cases.controllers", s.payloads_kg.size(), "robot.payloads_kg");
   // Every [controller.*] table is read (a subset can be selected with cases.controllers, and match_to
   // may name a controller that is not run); the listed ones first, in their order.
   std::vector<std::string> all = names;
@@ -336,12 +339,10 @@ struct CaseResult {
   double fall_time_s = 0.0;
   std::string fall_reason;
   double simulated_s = 0.0;
-  int steps = 0;
-  // Full-rate signals for the analysis: [dof][steps].
+  std::int64_t steps = 0;
+  // Full-rate signals for the analysis: [dof][steps], only for the DoFs it reads (see DracoNeeds); the
+  // others stay empty. timeseries.csv is written while the case runs.
   std::vector<std::vector<double>> q, dq, tau_ll;
-  // CSV columns (decimated rows).
-  std::vector<std::string> col_names;
-  std::vector<std::vector<double>> cols;
   // Balance.
   double max_torso_height_error_m = 0.0, max_com_error_m = 0.0, max_foot_slip_m = 0.0, max_foot_tilt_deg = 0.0,
          max_torso_tilt_deg = 0.0, max_abs_tau_Nm = 0.0;
@@ -352,13 +353,42 @@ struct CaseResult {
   DracoPoseTrace poses;  // every tick, for video and snapshots (empty unless asked for)
 };
 
+// Which DoFs the analysis reads: q of the hip pitch and knee (torso_pitch_impulse), dq and tau_ll of the
+// loop joints (sine_push).
+struct DracoNeeds {
+  std::vector<bool> q, loop;  // [dof]
+  DracoNeeds(const DracoSpec& spec, const AnalysisJoints& aj, int n) : q(n, false), loop(n, false) {
+    if (spec.disturbance == "torso_pitch_impulse") q[aj.hip_dof] = q[aj.knee_dof] = true;
+    if (spec.disturbance == "sine_push") {
+      for (int d : aj.loop_dofs) loop[d] = true;
+    }
+  }
+  int q_dofs() const { return static_cast<int>(std::count(q.begin(), q.end(), true)); }
+  int loop_dofs() const { return static_cast<int>(std::count(loop.begin(), loop.end(), true)); }
+};
+
+// The ticks a video's frames (k / fps over the duration) and a snapshot show, sorted and unique.
+std::vector<std::int64_t> draco_frame_ticks(const DracoSpec& spec, const MediaSpec& media, const RunContext& ctx) {
+  std::vector<std::int64_t> ticks;
+  auto add = [&](double t_s) { ticks.push_back(std::max<std::int64_t>(0, std::llround(t_s / spec.dt_s))); };
+  if (ctx.options.snapshot_time_s) add(*ctx.options.snapshot_time_s);
+  if (ctx.out && ctx.options.video) {
+    const std::int64_t frames = static_cast<std::int64_t>(std::floor(spec.duration_s * media.video.fps + 1e-9));
+    for (std::int64_t k = 0; k < frames; ++k) add(static_cast<double>(k) / media.video.fps);
+  }
+  std::sort(ticks.begin(), ticks.end());
+  ticks.erase(std::unique(ticks.begin(), ticks.end()), ticks.end());
+  return ticks;
+}
+
 double tilt_deg(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg; }
 
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
-                         std::shared_ptr<const physics::RobotModel> nominal, Progress& progress, double progress_lo,
-                         double progress_hi, bool record_csv, bool record_poses = false) {
+                         std::shared_ptr<const physics::RobotModel> nominal, const DracoNeeds& needs, Progress& progress,
+                         double progress_lo, double progress_hi, const OutputDir* csv_out,
+                         const std::vector<std::int64_t>* pose_ticks = nullptr) {
   const int n = nominal->num_dofs;
-  const int steps = static_cast<int>(std::lround(spec.duration_s / spec.dt_s));
+  const std::int64_t steps = std::llround(spec.duration_s / spec.dt_s);
   physics::WorldOptions wo;
   wo.dt_s = spec.dt_s;
   wo.gravity_mps2 = Eigen::Vector3d(0.0, 0.0, -spec.gravity_mps2);
@@ -397,17 +427,23 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   CaseResult r;
   r.torso_z0 = st.frames[torso_frame].world_from_frame.translation().z();
   r.com_z_target = refs.com_position_m.z();
-  r.q.assign(n, std::vector<double>(steps));
-  r.dq.assign(n, std::vector<double>(steps));
-  r.tau_ll.assign(n, std::vector<double>(steps));
-  r.solve_time_us.reserve(steps);
+  r.q.assign(n, std::vector<double>());
+  r.dq.assign(n, std::vector<double>());
+  r.tau_ll.assign(n, std::vector<double>());
+  for (int d = 0; d < n; ++d) {
+    if (needs.q[d]) r.q[d].resize(static_cast<std::size_t>(steps));
+    if (needs.loop[d]) r.dq[d].resize(static_cast<std::size_t>(steps));
+    if (needs.loop[d]) r.tau_ll[d].resize(static_cast<std::size_t>(steps));
+  }
+  r.solve_time_us.reserve(static_cast<std::size_t>(steps));
   r.poses.dt_s = spec.dt_s;
-  if (record_poses) r.poses.reserve(steps, n);
+  if (pose_ticks) r.poses.start(*pose_ticks, n);
 
   // CSV columns.
+  std::vector<std::string> col_names;
   auto col = [&](const std::string& name) {
-    r.col_names.push_back(name);
-    return static_cast<int>(r.col_names.size()) - 1;
+    col_names.push_back(name);
+    return static_cast<int>(col_names.size()) - 1;
   };
   const int c_t = col("t_s");
   const int c_base = col("base_x_m");
@@ -416,12 +452,12 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   col("com_y_m"); col("com_z_m");
   const int c_pitch_ref = col("torso_pitch_ref_rad");
   const int c_push = col("push_force_z_N");
-  const int c_joint = static_cast<int>(r.col_names.size());
+  const int c_joint = static_cast<int>(col_names.size());
   for (int d = 0; d < n; ++d) {
     const std::string& jn = nominal->joints[nominal->dof_joints[d]].name;
     for (const char* what : {"q_rad", "q_des_rad", "tau_act_Nm", "tau_ll_Nm", "tau_wbc_Nm"}) col(jn + "_" + what);
   }
-  const int c_force = static_cast<int>(r.col_names.size());
+  const int c_force = static_cast<int>(col_names.size());
   for (int p = 0; p < k_contacts; ++p) {
     for (const char* a : {"fx_N", "fy_N", "fz_N"}) col("qp_" + st.contacts[p].name + "_" + a);
   }
@@ -431,9 +467,9 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   col("qp_iterations"); col("qp_failures_total");
   const int c_slip = col("foot_slip_m");
   col("left_foot_tilt_deg"); col("right_foot_tilt_deg");
-  const int rows = record_csv ? (steps + spec.decimate - 1) / spec.decimate : 0;
-  r.cols.assign(r.col_names.size(), std::vector<double>());
-  for (auto& v : r.cols) v.reserve(rows);
+  std::unique_ptr<CsvStream> csv;
+  if (csv_out) csv = open_csv_stream(*csv_out, dc.name + "/timeseries.csv", col_names);
+  std::vector<double> row(col_names.size());
 
   std::vector<Eigen::Vector2d> anchor(k_contacts);
   std::vector<bool> anchored(k_contacts, false);
@@ -442,9 +478,9 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
   const double period_s = 1.0 / spec.push_frequency_hz;
   const std::string where = "case '" + dc.name + "'";
 
-  int i = 0;
+  std::int64_t i = 0;
   for (; i < steps; ++i) {
-    const double t = i * spec.dt_s;
+    const double t = static_cast<double>(i) * spec.dt_s;
     try {
       world.check_state(body);
     } catch (const SimulationError& e) {
@@ -465,7 +501,7 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
       push = spec.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec.push_start_s) / period_s);
     }
 
-    if (record_poses) r.poses.push(st.world_from_base, st.q_joints, world.center_of_mass(body), push);  // true COM
+    if (pose_ticks) r.poses.push(i, st.world_from_base, st.q_joints, world.center_of_mass(body), push);  // true COM
 
     const ctrl::WbcOutput& out = wbc.update(st, refs);
     for (int d = 0; d < n; ++d) {
@@ -512,40 +548,43 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
 
     // Recording.
     for (int d = 0; d < n; ++d) {
-      r.q[d][i] = st.q_joints[d];
-      r.dq[d][i] = out.q_des_rad[d] - st.q_joints[d];
-      r.tau_ll[d][i] = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
+      if (needs.q[d]) r.q[d][i] = st.q_joints[d];
+      if (needs.loop[d]) {
+        r.dq[d][i] = out.q_des_rad[d] - st.q_joints[d];
+        r.tau_ll[d][i] = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
+      }
     }
-    if (record_csv && i % spec.decimate == 0) {
+    if (csv && i % spec.decimate == 0) {
       std::vector<double> lf(2, 0.0);
       for (const physics::ContactInfo& ci : world.contacts(body)) {
         if (ci.link == lfoot) lf[0] += ci.force_world_N.z();
         if (ci.link == rfoot) lf[1] += ci.force_world_N.z();
       }
-      r.cols[c_t].push_back(t);
+      row[c_t] = t;
       const Eigen::Quaterniond bq(st.world_from_base.linear());
       const double base[7] = {st.world_from_base.translation().x(), st.world_from_base.translation().y(),
                               st.world_from_base.translation().z(), bq.w(), bq.x(), bq.y(), bq.z()};
-      for (int k = 0; k < 7; ++k) r.cols[c_base + k].push_back(base[k]);
-      for (int k = 0; k < 3; ++k) r.cols[c_com + k].push_back(st.com_world_m[k]);
-      r.cols[c_pitch_ref].push_back(pitch_ref);
-      r.cols[c_push].push_back(push);
+      for (int k = 0; k < 7; ++k) row[c_base + k] = base[k];
+      for (int k = 0; k < 3; ++k) row[c_com + k] = st.com_world_m[k];
+      row[c_pitch_ref] = pitch_ref;
+      row[c_push] = push;
       for (int d = 0; d < n; ++d) {
-        r.cols[c_joint + 5 * d + 0].push_back(st.q_joints[d]);
-        r.cols[c_joint + 5 * d + 1].push_back(out.q_des_rad[d]);
-        r.cols[c_joint + 5 * d + 2].push_back(out.tau_act_Nm[d]);
-        r.cols[c_joint + 5 * d + 3].push_back(r.tau_ll[d][i]);
-        r.cols[c_joint + 5 * d + 4].push_back(out.tau_wbc_Nm[d]);
+        row[c_joint + 5 * d + 0] = st.q_joints[d];
+        row[c_joint + 5 * d + 1] = out.q_des_rad[d];
+        row[c_joint + 5 * d + 2] = out.tau_act_Nm[d];
+        row[c_joint + 5 * d + 3] = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
+        row[c_joint + 5 * d + 4] = out.tau_wbc_Nm[d];
       }
-      for (int p = 0; p < 3 * k_contacts; ++p) r.cols[c_force + p].push_back(out.contact_forces_N[p]);
-      r.cols[c_bullet].push_back(lf[0]);
-      r.cols[c_bullet + 1].push_back(lf[1]);
-      r.cols[c_qp].push_back(static_cast<double>(static_cast<int>(out.qp_status)));
-      r.cols[c_qp + 1].push_back(out.qp_iterations);
-      r.cols[c_qp + 2].push_back(static_cast<double>(out.qp_failures_total));
-      r.cols[c_slip].push_back(slip_now);
-      r.cols[c_slip + 1].push_back(ftilt[0]);
-      r.cols[c_slip + 2].push_back(ftilt[1]);
+      for (int p = 0; p < 3 * k_contacts; ++p) row[c_force + p] = out.contact_forces_N[p];
+      row[c_bullet] = lf[0];
+      row[c_bullet + 1] = lf[1];
+      row[c_qp] = static_cast<double>(static_cast<int>(out.qp_status));
+      row[c_qp + 1] = out.qp_iterations;
+      row[c_qp + 2] = static_cast<double>(out.qp_failures_total);
+      row[c_slip] = slip_now;
+      row[c_slip + 1] = ftilt[0];
+      row[c_slip + 2] = ftilt[1];
+      csv->row(row.data());
     }
 
     // Fall detection: stop the case, report it.
@@ -579,33 +618,39 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
     world.step();
     if ((i & 1023) == 0) {
       throw_if_interrupted();
-      progress.update(progress_lo + (progress_hi - progress_lo) * i / steps, "case " + dc.name);
+      progress.update(progress_lo + (progress_hi - progress_lo) * static_cast<double>(i) / static_cast<double>(steps),
+                      "case " + dc.name);
     }
   }
   r.steps = i;
-  r.simulated_s = i * spec.dt_s;
-  for (auto& v : r.q) v.resize(i);
-  for (auto& v : r.dq) v.resize(i);
-  for (auto& v : r.tau_ll) v.resize(i);
+  r.simulated_s = static_cast<double>(i) * spec.dt_s;
+  for (auto* signals : {&r.q, &r.dq, &r.tau_ll}) {
+    for (auto& v : *signals) {
+      if (!v.empty()) v.resize(static_cast<std::size_t>(i));
+    }
+  }
+  if (pose_ticks) r.poses.finish(i);
+  if (csv) csv->close();
   return r;
 }
 
 // Energy of one closed window [b, e) of tau over x (trapezoid, stored spring energy removed), as
 // LoopCycle (the formula of analysis.cc's cycles).
-LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& tau, double k, int b, int e, double f) {
+LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& tau, double k, std::int64_t b,
+                       std::int64_t e, double f) {
   LoopCycle c;
   c.begin = b;
   c.end = e;
   c.f_hz = f;
   double en = 0.0, sum = 0.0, sum2 = 0.0;
-  for (int i = b; i + 1 < e; ++i) {
+  for (std::int64_t i = b; i + 1 < e; ++i) {
     en += 0.5 * (tau[i] + tau[i + 1]) * (x[i + 1] - x[i]);
     sum += x[i];
     sum2 += x[i] * x[i];
   }
   en -= 0.5 * k * (x[e - 1] * x[e - 1] - x[b] * x[b]);
   c.energy_J = en;
-  const double count = e - 1 - b, mean = sum / count;
+  const double count = static_cast<double>(e - 1 - b), mean = sum / count;
   c.amplitude_rad = std::sqrt(2.0 * std::max(0.0, sum2 / count - mean * mean));
   c.zeta = c.amplitude_rad > 0.0 ? en / (2.0 * M_PI * k * c.amplitude_rad * c.amplitude_rad) : 0.0;
   return c;
@@ -617,32 +662,32 @@ LoopCycle window_cycle(const std::vector<double>& x, const std::vector<double>& 
 // the response is q - q_ref (+ q(t0)) instead: what the impulse changed, whatever the robot did anyway.
 ImpulseMetrics impulse_of(const DracoSpec& spec, const CaseResult& r, int d, double* slope_out = nullptr,
                           const CaseResult* ref = nullptr) {
-  const int i0 = static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s));
+  const std::int64_t i0 = std::llround(spec.impulse_time_s / spec.dt_s);
   if (i0 >= r.steps) return {};
   if (ref != nullptr) {
     std::vector<double> y(r.q[d].begin(), r.q[d].end());
-    const int m = std::min(r.steps, ref->steps);
-    y.resize(m);
-    for (int i = i0; i < m; ++i) y[i] = r.q[d][i] - ref->q[d][i] + r.q[d][i0];
+    const std::int64_t m = std::min(r.steps, ref->steps);
+    y.resize(static_cast<std::size_t>(m));
+    for (std::int64_t i = i0; i < m; ++i) y[i] = r.q[d][i] - ref->q[d][i] + r.q[d][i0];
     if (slope_out) *slope_out = 0.0;
     return impulse_metrics(y, spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
   }
-  const int w = std::min(i0, static_cast<int>(std::lround(spec.impulse_detrend_s / spec.dt_s)));
+  const std::int64_t w = std::min<std::int64_t>(i0, std::llround(spec.impulse_detrend_s / spec.dt_s));
   double slope = 0.0;
   if (w >= 2) {
     double st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
-    for (int i = i0 - w; i <= i0; ++i) {
-      const double t = (i - i0) * spec.dt_s, y = r.q[d][i];
+    for (std::int64_t i = i0 - w; i <= i0; ++i) {
+      const double t = static_cast<double>(i - i0) * spec.dt_s, y = r.q[d][i];
       st += t;
       sy += y;
       stt += t * t;
       sty += t * y;
     }
-    const double n = w + 1;
+    const double n = static_cast<double>(w + 1);
     slope = (n * sty - st * sy) / (n * stt - st * st);
   }
   std::vector<double> y(r.q[d].begin(), r.q[d].end());
-  for (int i = i0; i < r.steps; ++i) y[i] -= slope * (i - i0) * spec.dt_s;
+  for (std::int64_t i = i0; i < r.steps; ++i) y[i] -= slope * static_cast<double>(i - i0) * spec.dt_s;
   if (slope_out) *slope_out = slope;
   return impulse_metrics(y, spec.dt_s, spec.impulse_time_s, r.q[d][i0]);
 }
@@ -699,6 +744,19 @@ nlohmann::json controller_json(const DracoController& k) {
   return j;
 }
 
+// Peak memory of a DRACO run [bytes] (an estimate): every case keeps its analysis signals and the QP
+// solve times until the summary (the reference runs of an impulse too), plus the frame states.
+std::uint64_t draco_memory_bytes(const DracoSpec& spec, const DracoNeeds& needs, std::size_t frames, int dofs) {
+  const std::uint64_t steps = static_cast<std::uint64_t>(std::max<std::int64_t>(0, std::llround(spec.duration_s / spec.dt_s)));
+  const std::uint64_t per_case = steps * (8 + 8 * static_cast<std::uint64_t>(needs.q_dofs()) +
+                                          16 * static_cast<std::uint64_t>(needs.loop_dofs())) +
+                                 frames * (sizeof(Eigen::Isometry3d) + 8 * static_cast<std::uint64_t>(dofs) + 32);
+  const bool refs = spec.disturbance == "torso_pitch_impulse" && spec.impulse_reference;
+  const std::uint64_t per_ref = refs ? steps * (8 + 8 * static_cast<std::uint64_t>(needs.q_dofs())) : 0;
+  constexpr std::uint64_t kBase = 256ull << 20;  // the process, models (MuJoCo, DART), worlds, renderer
+  return kBase + spec.cases.size() * (per_case + per_ref);
+}
+
 }  // namespace
 
 void run_draco_experiment(RunContext& ctx) {
@@ -709,6 +767,7 @@ void run_draco_experiment(RunContext& ctx) {
   const MediaSpec media = read_media_spec(config, draco_media_defaults());
   config.check_unknown_keys();
   const bool record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
+  const DracoNeeds needs(spec, aj, nominal->num_dofs);
   if (ctx.options.snapshot_time_s.has_value()) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
   // A snapshot alone (nothing written) needs the cases only up to its time; the frame is the one a full
   // run shows at that time. Not when a PD's damping is matched on the whole impulse response.
@@ -733,7 +792,11 @@ void run_draco_experiment(RunContext& ctx) {
     plants[m] = std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
   }
 
-  const bool record_csv = ctx.out != nullptr && spec.write_timeseries;
+  const OutputDir* csv_out = spec.write_timeseries ? ctx.out : nullptr;  // timeseries.csv, written while a case runs
+  const std::vector<std::int64_t> pose_ticks = record_poses ? draco_frame_ticks(spec, media, ctx) : std::vector<std::int64_t>();
+  const std::vector<std::int64_t>* poses = record_poses ? &pose_ticks : nullptr;
+  check_memory(config.source(), draco_memory_bytes(spec, needs, pose_ticks.size(), nominal->num_dofs),
+               available_memory_bytes(), spec.cases.size(), spec.duration_s, "shorten sim.duration_s or run fewer cases");
   const int nc = static_cast<int>(spec.cases.size());
   auto controller_of = [&](const DracoCase& dc) -> DracoController& {
     for (auto& k : spec.controllers) {
@@ -750,8 +813,8 @@ void run_draco_experiment(RunContext& ctx) {
     if (controller_of(spec.cases[ci]).match_by != "impulse_overshoot") fixed.push_back(ci);
   }
   parallel_for(fixed, ctx.options.jobs, [&](size_t ci) {
-    results[ci] = simulate_case(run_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
-                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv, record_poses);
+    results[ci] = simulate_case(run_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, needs,
+                                ctx.progress, static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses);
   });
   for (int ci = 0; ci < nc; ++ci) {
     DracoController& k = controller_of(spec.cases[ci]);
@@ -769,8 +832,8 @@ void run_draco_experiment(RunContext& ctx) {
       for (int it = 0; it < 9; ++it) {
         const double mid = 0.5 * (lo + hi);
         const CaseResult tr = simulate_case(short_spec, with_damping_scale(spec.cases[ci], std::exp(mid)),
-                                            plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
-                                            static_cast<double>(ci) / nc, static_cast<double>(ci) / nc, false);
+                                            plants[spec.cases[ci].payload_kg], nominal, needs, ctx.progress,
+                                            static_cast<double>(ci) / nc, static_cast<double>(ci) / nc, nullptr);
         const double got = tr.fell ? kInf : impulse_of(short_spec, tr, aj.hip_dof).overshoot;
         (got > want ? lo : hi) = mid;
       }
@@ -781,8 +844,8 @@ void run_draco_experiment(RunContext& ctx) {
     const DracoController& k = controller_of(spec.cases[ci]);
     if (k.match_by != "impulse_overshoot") continue;
     spec.cases[ci] = with_damping_scale(spec.cases[ci], k.damping_scale);
-    results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, ctx.progress,
-                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, record_csv, record_poses);
+    results[ci] = simulate_case(spec, spec.cases[ci], plants[spec.cases[ci].payload_kg], nominal, needs, ctx.progress,
+                                static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses);
   }
 
   // Reference runs without the impulse (see impulse_of).
@@ -793,8 +856,8 @@ void run_draco_experiment(RunContext& ctx) {
     std::vector<size_t> all(nc);
     for (int ci = 0; ci < nc; ++ci) all[ci] = ci;
     parallel_for(all, ctx.options.jobs, [&](size_t ci) {
-      refs[ci] = simulate_case(ref_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, ctx.progress,
-                               static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, false);
+      refs[ci] = simulate_case(ref_spec, spec.cases[ci], plants.at(spec.cases[ci].payload_kg), nominal, needs,
+                               ctx.progress, static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, nullptr);
     });
   }
 
@@ -854,7 +917,7 @@ void run_draco_experiment(RunContext& ctx) {
     j["overshoot_hip_pitch"] = nullptr;
     j["overshoot_knee"] = nullptr;
     if (spec.disturbance == "torso_pitch_impulse") {
-      const int i0 = static_cast<int>(std::lround(spec.impulse_time_s / spec.dt_s));
+      const std::int64_t i0 = std::llround(spec.impulse_time_s / spec.dt_s);
       nlohmann::json imp = nlohmann::json::object();
       for (const auto& [name, d] : {std::pair{aj.hip_name, aj.hip_dof}, std::pair{aj.knee_name, aj.knee_dof}}) {
         if (i0 >= r.steps) break;
@@ -871,10 +934,10 @@ void run_draco_experiment(RunContext& ctx) {
       j["impulse"] = imp;
       // Fig. 7 curves: from 0.2 s before the impulse to 2 s after, q - q_ref (or q - q(t0)).
       const CaseResult* ref = refs.empty() ? nullptr : &refs[ci];
-      const int b = std::max(0, i0 - static_cast<int>(std::lround(0.2 / spec.dt_s)));
-      const int e = std::min(ref ? std::min(r.steps, ref->steps) : r.steps, i0 + static_cast<int>(std::lround(2.0 / spec.dt_s)));
-      for (int i = b; i < e; ++i) {
-        cv.t_s.push_back((i - i0) * spec.dt_s);
+      const std::int64_t b = std::max<std::int64_t>(0, i0 - std::llround(0.2 / spec.dt_s));
+      const std::int64_t e = std::min<std::int64_t>(ref ? std::min(r.steps, ref->steps) : r.steps, i0 + std::llround(2.0 / spec.dt_s));
+      for (std::int64_t i = b; i < e; ++i) {
+        cv.t_s.push_back(static_cast<double>(i - i0) * spec.dt_s);
         cv.hip_rad.push_back(ref ? r.q[aj.hip_dof][i] - ref->q[aj.hip_dof][i] : r.q[aj.hip_dof][i] - r.q[aj.hip_dof][i0]);
         cv.knee_rad.push_back(ref ? r.q[aj.knee_dof][i] - ref->q[aj.knee_dof][i] : r.q[aj.knee_dof][i] - r.q[aj.knee_dof][i0]);
       }
@@ -887,8 +950,8 @@ void run_draco_experiment(RunContext& ctx) {
     // Loops of the low level (Fig. 8): one window per push period after the skipped cycles.
     nlohmann::json loops = nlohmann::json::object();
     if (spec.disturbance == "sine_push") {
-      const int per = static_cast<int>(std::lround(1.0 / (spec.push_frequency_hz * spec.dt_s)));
-      const int first = static_cast<int>(std::lround(spec.push_start_s / spec.dt_s)) + spec.push_skip_cycles * per;
+      const std::int64_t per = std::llround(1.0 / (spec.push_frequency_hz * spec.dt_s));
+      const std::int64_t first = std::llround(spec.push_start_s / spec.dt_s) + spec.push_skip_cycles * per;
       std::vector<double> lt, ldof;
       std::vector<std::vector<double>> ldq(aj.loop_dofs.size()), ltau(aj.loop_dofs.size());
       for (size_t a = 0; a < aj.loop_dofs.size(); ++a) {
@@ -897,15 +960,15 @@ void run_draco_experiment(RunContext& ctx) {
         const double k = ctrl_spec->ll_k_Nm_per_rad[slot];
         double e_sum = 0.0, amp_sum = 0.0, z_sum = 0.0, bias_sum = 0.0;
         int cycles = 0;
-        for (int b = first; b + per <= r.steps; b += per) {
+        for (std::int64_t b = first; b + per <= r.steps; b += per) {
           const LoopCycle cy = window_cycle(r.dq[d], r.tau_ll[d], k, b, b + per + 1 <= r.steps ? b + per + 1 : b + per,
                                             spec.push_frequency_hz);
           e_sum += cy.energy_J;
           amp_sum += cy.amplitude_rad;
           z_sum += cy.zeta;
           double bias = 0.0;
-          for (int i = b; i < b + per; ++i) bias += r.tau_ll[d][i];
-          bias_sum += bias / per;
+          for (std::int64_t i = b; i < b + per; ++i) bias += r.tau_ll[d][i];
+          bias_sum += bias / static_cast<double>(per);
           ++cycles;
         }
         loops[aj.loop_names[a]] = {{"cycles", cycles},
@@ -914,10 +977,10 @@ void run_draco_experiment(RunContext& ctx) {
                                    {"zeta_loop", cycles ? json_number(z_sum / cycles) : 0.0},
                                    {"mean_torque_Nm", cycles ? bias_sum / cycles : 0.0}};
         // The last full cycle of each joint, for the Fig. 8 plot.
-        const int last_b = r.steps >= first + per ? first + ((r.steps - first) / per - 1) * per : -1;
+        const std::int64_t last_b = r.steps >= first + per ? first + ((r.steps - first) / per - 1) * per : -1;
         if (last_b >= 0) {
-          for (int i = last_b; i < last_b + per; ++i) {
-            if (a == 0) lt.push_back(i * spec.dt_s);
+          for (std::int64_t i = last_b; i < last_b + per; ++i) {
+            if (a == 0) lt.push_back(static_cast<double>(i) * spec.dt_s);
             ldq[a].push_back(r.dq[d][i]);
             ltau[a].push_back(r.tau_ll[d][i]);
           }
@@ -941,11 +1004,6 @@ void run_draco_experiment(RunContext& ctx) {
     j["loop_energy_J"] = energy;
     cases.push_back(j);
 
-    if (record_csv) {
-      CsvTable csv;
-      for (size_t k = 0; k < r.cols.size(); ++k) csv.add(r.col_names[k], r.cols[k]);
-      ctx.out->write_csv(dc.name + "/timeseries.csv", csv);
-    }
   }
   ctx.summary["cases"] = cases;
   ctx.summary["disturbance"] = spec.disturbance;

@@ -24,29 +24,60 @@ const Eigen::Vector4d kCaseColors[] = {{0.10, 0.35, 0.80, 1.0}, {0.80, 0.30, 0.1
 
 const Eigen::Vector4d& case_color(std::size_t i) { return kCaseColors[i % std::size(kCaseColors)]; }
 
-// The recorded tick shown at t_s (the nearest one; the last one after the case ended).
-std::size_t tick_at(const DracoPoseTrace& t, double t_s) {
-  if (t.ticks() == 0) return 0;
-  const double k = std::round(t_s / t.dt_s);
-  return static_cast<std::size_t>(std::clamp(k, 0.0, double(t.ticks() - 1)));
-}
 
 }  // namespace
 
-void DracoPoseTrace::reserve(std::size_t ticks, int dofs) {
+void DracoPoseTrace::start(const std::vector<std::int64_t>& wanted_ticks, int dofs) {
   n_dofs = dofs;
-  world_from_base.reserve(ticks);
-  q_rad.reserve(ticks * static_cast<std::size_t>(dofs));
-  com_m.reserve(ticks);
-  push_N.reserve(ticks);
+  wanted_ = wanted_ticks;
+  next_ = 0;
+  const std::size_t n = wanted_.size() + 1;  // and the last tick
+  tick.reserve(n);
+  world_from_base.reserve(n);
+  q_rad.reserve(n * static_cast<std::size_t>(dofs));
+  com_m.reserve(n);
+  push_N.reserve(n);
+  last_q_.resize(dofs);
 }
 
-void DracoPoseTrace::push(const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com,
-                          double push_N_now) {
+void DracoPoseTrace::record(std::int64_t i, const Eigen::Isometry3d& base, const Eigen::VectorXd& q,
+                            const Eigen::Vector3d& com, double push_N_now) {
+  tick.push_back(i);
   world_from_base.push_back(base);
   q_rad.insert(q_rad.end(), q.data(), q.data() + n_dofs);
   com_m.push_back(com);
   push_N.push_back(push_N_now);
+}
+
+void DracoPoseTrace::push(std::int64_t i, const Eigen::Isometry3d& base, const Eigen::VectorXd& q,
+                          const Eigen::Vector3d& com, double push_N_now) {
+  while (next_ < wanted_.size() && wanted_[next_] < i) ++next_;
+  if (next_ < wanted_.size() && wanted_[next_] == i) {
+    record(i, base, q, com, push_N_now);
+    ++next_;
+    last_tick_ = -1;
+    return;
+  }
+  last_tick_ = i;
+  last_base_ = base;
+  last_q_ = q.head(n_dofs);
+  last_com_ = com;
+  last_push_ = push_N_now;
+}
+
+void DracoPoseTrace::finish(std::int64_t steps_run) {
+  steps = steps_run;
+  if (last_tick_ >= 0 && (tick.empty() || tick.back() < last_tick_)) {
+    record(last_tick_, last_base_, last_q_, last_com_, last_push_);
+  }
+  last_tick_ = -1;
+}
+
+std::size_t DracoPoseTrace::index_at(double t_s) const {
+  if (steps <= 0 || tick.empty()) return 0;
+  const double k = std::clamp(std::round(t_s / dt_s), 0.0, double(steps - 1));
+  const auto it = std::lower_bound(tick.begin(), tick.end(), static_cast<std::int64_t>(k));
+  return static_cast<std::size_t>(std::min<std::ptrdiff_t>(it - tick.begin(), tick.size() - 1));
 }
 
 MediaDefaults draco_media_defaults() {
@@ -84,8 +115,8 @@ void DracoSceneBuilder::build(const std::vector<const DracoPoseTrace*>& traces, 
   scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(traces.size());
   for (std::size_t i = 0; i < traces.size() && i < link_poses.size(); ++i) {
     const DracoPoseTrace& tr = *traces[i];
-    if (tr.ticks() == 0) continue;
-    const std::size_t k = tick_at(tr, t_s);
+    if (tr.ticks() == 0 || tr.tick.empty()) continue;
+    const std::size_t k = tr.index_at(t_s);
     Eigen::Isometry3d root = tr.world_from_base[k];
     root.translation() += rig_offsets_m[i];
     q_scratch = Eigen::Map<const Eigen::VectorXd>(tr.q_rad.data() + k * tr.n_dofs, tr.n_dofs);
@@ -193,7 +224,7 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
     char buf[96];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
     render::draw_text(frame, font, buf, fs * 0.8, fs * 1.5, fs, {0.1, 0.1, 0.12, 1.0});
-    const double push = traces[0]->push_N.empty() ? 0.0 : traces[0]->push_N[tick_at(*traces[0], t_s)];
+    const double push = traces[0]->push_N.empty() ? 0.0 : traces[0]->push_N[traces[0]->index_at(t_s)];
     if (std::abs(push) > 1e-9) {
       std::snprintf(buf, sizeof buf, "push %+6.1f N", push);
       render::draw_text(frame, font, buf, fs * 0.8, fs * 2.9, fs, {0.75, 0.1, 0.1, 1.0});
@@ -205,7 +236,7 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
       if (px.z() < -1.0 || px.z() > 1.0) continue;
       std::string label = i < labels.size() ? labels[i] : "case " + std::to_string(i);
       const DracoPoseTrace& tr = *traces[i];
-      if (tr.ticks() > 0 && t_s > (tr.ticks() - 1) * tr.dt_s + 1e-9) label += " (fell)";
+      if (tr.ticks() > 0 && t_s > static_cast<double>(tr.ticks() - 1) * tr.dt_s + 1e-9) label += " (fell)";
       const int lfs = std::max(9, h / 40);
       render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, case_color(i));
     }

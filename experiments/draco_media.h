@@ -6,11 +6,12 @@
 // camera) with these DRACO defaults: rig_spacing_m = 1.0 (cases side by side along x),
 // push_arrow_m_per_N = 0.006 (arrow length per newton of push), camera.link = "torso" (track mode).
 // Frames are rendered at simulation time stamps k / fps from the recorded states (base pose and joint
-// angles at every tick, recorded only when a video or snapshot is asked for), so the video plays in
-// real time. A case that fell is shown up to its fall and then held, its label saying so.
+// angles at the ticks frames show, and the last one, recorded only when a video or snapshot is asked
+// for), so the video plays in real time. A case that fell is shown up to its fall and then held, its label saying so.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,17 +23,38 @@
 
 namespace phd::exp {
 
-// The simulated robot's state at every tick of one case: what a frame needs.
+// The simulated robot's state at the ticks frames show of one case (and at its last tick, where a case
+// that fell is held): what a frame needs, bounded by the number of frames rather than the run's length.
 struct DracoPoseTrace {
   double dt_s = 1e-3;
-  std::vector<Eigen::Isometry3d> world_from_base;  // [ticks]
+  std::int64_t steps = 0;                          // ticks simulated
+  std::vector<std::int64_t> tick;                  // [recorded] which ticks (sorted)
+  std::vector<Eigen::Isometry3d> world_from_base;  // [recorded]
   int n_dofs = 0;
-  std::vector<double> q_rad;                       // [ticks * n_dofs] joint angles, RobotModel DoF order
-  std::vector<Eigen::Vector3d> com_m;              // [ticks] centre of mass (world)
-  std::vector<double> push_N;                      // [ticks] vertical push on the torso (+z up)
-  void reserve(std::size_t ticks, int dofs);  // sets n_dofs; no allocation while recording afterwards
-  void push(const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com, double push);
-  std::size_t ticks() const { return world_from_base.size(); }
+  std::vector<double> q_rad;                       // [recorded * n_dofs] joint angles, RobotModel DoF order
+  std::vector<Eigen::Vector3d> com_m;              // [recorded] centre of mass (world)
+  std::vector<double> push_N;                      // [recorded] vertical push on the torso (+z up)
+  // Before the run: the ticks to record (sorted, unique) and the DoF count.
+  void start(const std::vector<std::int64_t>& wanted_ticks, int dofs);
+  // Tick i's state: recorded when wanted, else held as the latest until the next one.
+  void push(std::int64_t i, const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com,
+            double push);
+  // After the run of `steps` ticks: adds the last tick if it was not recorded.
+  void finish(std::int64_t steps_run);
+  std::int64_t ticks() const { return steps; }
+  // The recorded index of the tick shown at t_s: the nearest tick, the last one after the case ended.
+  std::size_t index_at(double t_s) const;
+
+ private:
+  std::vector<std::int64_t> wanted_;
+  std::size_t next_ = 0;
+  std::int64_t last_tick_ = -1;
+  Eigen::Isometry3d last_base_ = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd last_q_;
+  Eigen::Vector3d last_com_ = Eigen::Vector3d::Zero();
+  double last_push_ = 0.0;
+  void record(std::int64_t i, const Eigen::Isometry3d& base, const Eigen::VectorXd& q, const Eigen::Vector3d& com,
+              double push);
 };
 
 MediaDefaults draco_media_defaults();

@@ -9,6 +9,7 @@
 
 #include "experiments/rod_media.h"
 #include "experiments/parallel.h"
+#include "experiments/resources.h"
 #include "physics/errors.h"
 #include "physics/single_dof.h"
 #include "physics/world.h"
@@ -212,6 +213,7 @@ RodSpec read_rod_spec(Config& c) {
       }
     }
   }
+  check_case_count(c, "robot.tip_masses_kg", names.size(), "cases.controllers", masses.size(), "robot.tip_masses_kg");
   for (const std::string& n : names) {
     for (double m : masses) {
       RodCase rc;
@@ -227,27 +229,114 @@ RodSpec read_rod_spec(Config& c) {
   return s;
 }
 
-std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg) {
+std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg, bool load_meshes) {
   physics::UrdfLoadOptions opt;
   opt.link_mass_kg[spec.tip_link] = tip_mass_kg;
+  opt.load_meshes = load_meshes;
   return std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
 }
 
-RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_ptr<const physics::RobotModel> model,
-                           std::uint64_t seed) {
+std::int64_t rod_steps(const RodSpec& spec) { return std::llround(spec.duration_s / spec.dt_s); }
+
+double rod_sample_time(const RodSpec& spec, std::int64_t i) {
+  const double rate_hz = std::round(1.0 / spec.dt_s);
+  const bool whole_rate = std::abs(rate_hz * spec.dt_s - 1.0) < 1e-12;
+  return whole_rate ? static_cast<double>(i) / rate_hz : static_cast<double>(i) * spec.dt_s;
+}
+
+std::size_t RodMediaTrace::frame_at(double t_s, double dt_s) const {
+  if (steps <= 0 || frame_ticks.empty()) return 0;
+  const std::int64_t k = std::clamp<std::int64_t>(std::llround(t_s / dt_s), 0, steps - 1);
+  const auto it = std::lower_bound(frame_ticks.begin(), frame_ticks.end(), k);
+  return static_cast<std::size_t>(std::min<std::ptrdiff_t>(it - frame_ticks.begin(), frame_ticks.size() - 1));
+}
+
+namespace {
+
+// A figure series of n samples, fed one at a time: every sample while n <= kFigurePoints, else per bin
+// of ceil(n / (kFigurePoints / 4)) samples the first, the lowest, the highest (first of equals) and the
+// last, in sample order, each once.
+class FigureSeries {
+ public:
+  FigureSeries(std::int64_t n, std::vector<double>& x, std::vector<double>& y) : x_(x), y_(y) {
+    constexpr std::int64_t bins = RodMediaTrace::kFigurePoints / 4;
+    bin_ = n <= RodMediaTrace::kFigurePoints ? 1 : (n + bins - 1) / bins;
+    x_.reserve(static_cast<std::size_t>(std::min(n, RodMediaTrace::kFigurePoints)));
+    y_.reserve(x_.capacity());
+  }
+  void add(double x, double y) {
+    if (bin_ == 1) {
+      x_.push_back(x);
+      y_.push_back(y);
+      return;
+    }
+    if (count_ == 0) {
+      first_ = lo_ = hi_ = {x, y, 0};
+    } else {
+      if (y < lo_.y) lo_ = {x, y, count_};
+      if (y > hi_.y) hi_ = {x, y, count_};
+    }
+    last_ = {x, y, count_};
+    if (++count_ == bin_) finish();
+  }
+  void finish() {
+    if (count_ == 0) return;
+    emit(first_);
+    const Point& a = lo_.k < hi_.k ? lo_ : hi_;
+    const Point& b = lo_.k < hi_.k ? hi_ : lo_;
+    if (a.k != first_.k) emit(a);
+    if (b.k != a.k && b.k != last_.k) emit(b);
+    if (last_.k != first_.k && last_.k != a.k) emit(last_);
+    count_ = 0;
+  }
+
+ private:
+  struct Point {
+    double x = 0.0, y = 0.0;
+    std::int64_t k = 0;  // index in the bin
+  };
+  void emit(const Point& p) {
+    x_.push_back(p.x);
+    y_.push_back(p.y);
+  }
+  std::vector<double>& x_;
+  std::vector<double>& y_;
+  std::int64_t bin_ = 1, count_ = 0;
+  Point first_, lo_, hi_, last_;
+};
+
+}  // namespace
+
+RodSignals simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_ptr<const physics::RobotModel> model,
+                             std::uint64_t seed, const RodRecording& rec, RodCaseResult& r) {
   const Eigen::Vector3d g(0.0, 0.0, -spec.gravity_mps2);
   const physics::SingleDofDynamics truth = physics::single_dof_dynamics(*model, Eigen::Isometry3d::Identity(), g);
   const physics::SingleDofDynamics predicted = physics::single_dof_dynamics(
       *model, Eigen::Isometry3d::Identity(), g, {{spec.tip_link, 1.0 + spec.gcomp_mass_error}});
-  const int n = static_cast<int>(std::lround(spec.duration_s / spec.dt_s));
+  const std::int64_t n = rod_steps(spec);
 
-  RodTrace tr;
-  tr.inertia_kgm2 = truth.inertia_kgm2;
-  for (auto* v : {&tr.t_s, &tr.q_rad, &tr.qd_rad_s, &tr.q_meas_rad, &tr.qd_meas_rad_s, &tr.q_des_rad, &tr.dq_rad,
-                  &tr.dqd_rad_s, &tr.tau_spring_Nm, &tr.tau_damping_Nm, &tr.tau_controller_Nm, &tr.tau_gcomp_Nm,
-                  &tr.tau_gravity_Nm, &tr.tau_chirp_Nm, &tr.tau_applied_Nm}) {
-    v->resize(n);
+  const bool step_reference = spec.reference == "step";
+  const bool chirp = spec.excitation == "chirp", impulse = spec.excitation == "impulse";
+  r.inertia_kgm2 = truth.inertia_kgm2;
+  r.steps = n;
+  r.media.steps = n;
+  RodSignals sig;
+  if (chirp) {
+    sig.dq_rad.resize(static_cast<std::size_t>(n));
+    sig.tau_controller_Nm.resize(static_cast<std::size_t>(n));
   }
+  if (step_reference || impulse) sig.q_rad.resize(static_cast<std::size_t>(n));
+  std::optional<FigureSeries> fig_q, fig_tau, fig_chirp;
+  if (rec.figure) {
+    fig_q.emplace(n, r.media.q_t_s, r.media.q_rad);
+    fig_tau.emplace(n, r.media.tau_t_s, r.media.tau_controller_Nm);
+    if (rec.chirp_figure) fig_chirp.emplace(n, r.media.chirp_t_s, r.media.tau_chirp_Nm);
+  }
+  r.media.frame_ticks = rec.frame_ticks;
+  r.media.frame_q_rad.reserve(rec.frame_ticks.size());
+  r.media.frame_tau_chirp_Nm.reserve(rec.frame_ticks.size());
+  std::size_t next_frame = 0;
+  const std::int64_t decimate = spec.decimate;
 
   ctrl::SensorModel q_sensor(spec.q_sensor, seed * 2 + 0), qd_sensor(spec.qd_sensor, seed * 2 + 1);
   ctrl::SecondOrderLowPass vel_filter, tau_filter;
@@ -275,14 +364,8 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     rk4->q_rad = spec.q_des_rad;
   }
 
-  const bool step_reference = spec.reference == "step";
-  const bool chirp = spec.excitation == "chirp", impulse = spec.excitation == "impulse";
-  // t = i / rate when the rate is a whole number of hertz: the nearest double to the true time, which
-  // prints short ("0.006", not "0.006000000000000001") and is identical for every case and engine.
-  const double rate_hz = std::round(1.0 / spec.dt_s);
-  const bool whole_rate = std::abs(rate_hz * spec.dt_s - 1.0) < 1e-12;
-  for (int i = 0; i < n; ++i) {
-    const double t = whole_rate ? i / rate_hz : i * spec.dt_s;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double t = rod_sample_time(spec, i);
     double q, qd;
     if (world) {
       world->joint_positions(0, qv);
@@ -312,21 +395,29 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     double tau = tau_ctrl + tau_gcomp + tau_ext;
     if (spec.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec.torque_limit_Nm, spec.torque_limit_Nm);
 
-    tr.t_s[i] = t;
-    tr.q_rad[i] = q;
-    tr.qd_rad_s[i] = qd;
-    tr.q_meas_rad[i] = q_meas;
-    tr.qd_meas_rad_s[i] = qd_meas;
-    tr.q_des_rad[i] = q_des;
-    tr.dq_rad[i] = dq;
-    tr.dqd_rad_s[i] = dqd;
-    tr.tau_spring_Nm[i] = law.spring_Nm;
-    tr.tau_damping_Nm[i] = law.damping_Nm;
-    tr.tau_controller_Nm[i] = tau_ctrl;
-    tr.tau_gcomp_Nm[i] = tau_gcomp;
-    tr.tau_gravity_Nm[i] = truth.gravity_torque_Nm(q);
-    tr.tau_chirp_Nm[i] = tau_ext;
-    tr.tau_applied_Nm[i] = tau;
+    // Recording: timeseries.csv rows as they are produced, the analysis signals, the summary maxima,
+    // the figure series and the frame states.
+    if (rec.timeseries != nullptr && i % decimate == 0) {
+      rec.timeseries->row({t, q, qd, q_meas, qd_meas, q_des, dq, dqd, law.spring_Nm, law.damping_Nm, tau_ctrl, tau_gcomp,
+                           truth.gravity_torque_Nm(q), tau_ext, tau});
+    }
+    if (chirp) {
+      sig.dq_rad[i] = dq;
+      sig.tau_controller_Nm[i] = tau_ctrl;
+    }
+    if (!sig.q_rad.empty()) sig.q_rad[i] = q;
+    r.max_abs_displacement_rad = std::max(r.max_abs_displacement_rad, std::abs(q - spec.q_des_rad));
+    r.max_abs_torque_Nm = std::max(r.max_abs_torque_Nm, std::abs(tau));
+    if (fig_q) {
+      fig_q->add(t, q);
+      fig_tau->add(t, tau_ctrl);
+      if (fig_chirp) fig_chirp->add(t, tau_ext);
+    }
+    while (next_frame < rec.frame_ticks.size() && rec.frame_ticks[next_frame] == i) {
+      r.media.frame_q_rad.push_back(q);
+      r.media.frame_tau_chirp_Nm.push_back(tau_ext);
+      ++next_frame;
+    }
 
     if (world) {
       tauv[0] = tau;
@@ -337,7 +428,12 @@ RodTrace simulate_rod_case(const RodSpec& spec, const RodCase& c, std::shared_pt
     }
     if ((i & 4095) == 0) throw_if_interrupted();
   }
-  return tr;
+  if (fig_q) {
+    fig_q->finish();
+    fig_tau->finish();
+    if (fig_chirp) fig_chirp->finish();
+  }
+  return sig;
 }
 
 namespace {
@@ -371,67 +467,52 @@ nlohmann::json law_json(const ctrl::JointImpedance& law) {
 
 double json_number(double v) { return std::isfinite(v) ? v : 0.0; }
 
-void write_case_files(const RodSpec& spec, const RodCase& c, const RodCaseResult& r, OutputDir& out) {
-  const RodTrace& t = r.trace;
-  if (spec.write_timeseries) {
-    CsvTable csv;
-    csv.add("t_s", t.t_s);
-    csv.add("q_rad", t.q_rad);
-    csv.add("qd_rad_s", t.qd_rad_s);
-    csv.add("q_meas_rad", t.q_meas_rad);
-    csv.add("qd_meas_rad_s", t.qd_meas_rad_s);
-    csv.add("q_des_rad", t.q_des_rad);
-    csv.add("dq_rad", t.dq_rad);
-    csv.add("dqd_rad_s", t.dqd_rad_s);
-    csv.add("tau_spring_Nm", t.tau_spring_Nm);
-    csv.add("tau_damping_Nm", t.tau_damping_Nm);
-    csv.add("tau_controller_Nm", t.tau_controller_Nm);
-    csv.add("tau_gcomp_Nm", t.tau_gcomp_Nm);
-    csv.add("tau_gravity_Nm", t.tau_gravity_Nm);
-    csv.add("tau_chirp_Nm", t.tau_chirp_Nm);
-    csv.add("tau_applied_Nm", t.tau_applied_Nm);
-    out.write_csv(c.name + "/timeseries.csv", csv, spec.decimate);
-  }
-  if (r.frf) {
-    std::vector<double> f, mag, mag_db, phase, fit_mag, fit_phase;
-    for (size_t i = 0; i < r.frf->f_hz.size(); ++i) {
-      f.push_back(r.frf->f_hz[i]);
-      mag.push_back(std::abs(r.frf->h[i]));
-      mag_db.push_back(20.0 * std::log10(mag.back()));
-      phase.push_back(std::arg(r.frf->h[i]) * 180.0 / M_PI);
-      const std::complex<double> m = r.fit->model(f.back());
-      fit_mag.push_back(std::abs(m));
-      fit_phase.push_back(std::arg(m) * 180.0 / M_PI);
-    }
-    CsvTable csv;
-    csv.add("f_hz", f);
-    csv.add("mag_rad_per_Nm", mag);
-    csv.add("mag_db", mag_db);
-    csv.add("phase_deg", phase);
-    csv.add("fit_mag_rad_per_Nm", fit_mag);
-    csv.add("fit_phase_deg", fit_phase);
-    out.write_text(c.name + "/frf.csv", csv.to_string());
+const std::vector<std::string> kTimeseriesColumns{
+    "t_s",           "q_rad",          "qd_rad_s",          "q_meas_rad",   "qd_meas_rad_s",
+    "q_des_rad",     "dq_rad",         "dqd_rad_s",         "tau_spring_Nm", "tau_damping_Nm",
+    "tau_controller_Nm", "tau_gcomp_Nm", "tau_gravity_Nm", "tau_chirp_Nm", "tau_applied_Nm"};
 
-    std::vector<double> cf, ce, ca, cz;
-    for (const LoopCycle& cy : r.cycles) {
-      cf.push_back(cy.f_hz);
-      ce.push_back(cy.energy_J);
-      ca.push_back(cy.amplitude_rad);
-      cz.push_back(cy.zeta);
-    }
-    CsvTable cyc;
-    cyc.add("f_hz", cf);
-    cyc.add("energy_J", ce);
-    cyc.add("amplitude_rad", ca);
-    cyc.add("zeta", cz);
-    out.write_text(c.name + "/cycles.csv", cyc.to_string());
+void write_frf_files(const RodCase& c, const RodCaseResult& r, OutputDir& out) {
+  if (!r.frf) return;
+  std::vector<double> f, mag, mag_db, phase, fit_mag, fit_phase;
+  for (size_t i = 0; i < r.frf->f_hz.size(); ++i) {
+    f.push_back(r.frf->f_hz[i]);
+    mag.push_back(std::abs(r.frf->h[i]));
+    mag_db.push_back(20.0 * std::log10(mag.back()));
+    phase.push_back(std::arg(r.frf->h[i]) * 180.0 / M_PI);
+    const std::complex<double> m = r.fit->model(f.back());
+    fit_mag.push_back(std::abs(m));
+    fit_phase.push_back(std::arg(m) * 180.0 / M_PI);
   }
+  CsvTable csv;
+  csv.add("f_hz", f);
+  csv.add("mag_rad_per_Nm", mag);
+  csv.add("mag_db", mag_db);
+  csv.add("phase_deg", phase);
+  csv.add("fit_mag_rad_per_Nm", fit_mag);
+  csv.add("fit_phase_deg", fit_phase);
+  out.write_text(c.name + "/frf.csv", csv.to_string());
+
+  std::vector<double> cf, ce, ca, cz;
+  for (const LoopCycle& cy : r.cycles) {
+    cf.push_back(cy.f_hz);
+    ce.push_back(cy.energy_J);
+    ca.push_back(cy.amplitude_rad);
+    cz.push_back(cy.zeta);
+  }
+  CsvTable cyc;
+  cyc.add("f_hz", cf);
+  cyc.add("energy_J", ce);
+  cyc.add("amplitude_rad", ca);
+  cyc.add("zeta", cz);
+  out.write_text(c.name + "/cycles.csv", cyc.to_string());
 }
 
-// The single loop nearest each requested frequency (and the resonance), for Fig. 6 d-f.
-nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_res, OutputDir* out, const RodCase& c) {
-  nlohmann::json loops = nlohmann::json::array();
-  if (r.cycles.empty()) return loops;
+// The single loop nearest each requested frequency (and the resonance), for Fig. 6 d-f: fills r.loops
+// and r.loops_json from the case's signals; writes loops.csv.
+void select_loops(const RodSpec& spec, const RodSignals& sig, double f_res, RodCaseResult& r, OutputDir* out,
+                  const RodCase& c) {
+  if (r.cycles.empty()) return;
   std::vector<std::pair<std::string, double>> wanted;
   for (double f : spec.loop_frequencies_hz) wanted.emplace_back(f < f_res ? "low" : "high", f);
   wanted.emplace_back("resonance", f_res);
@@ -443,19 +524,27 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
     for (const LoopCycle& cy : r.cycles) {
       if (std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
     }
+    RodLoop loop;
+    loop.band = label;
+    loop.wanted_hz = f;
+    loop.cycle = *best;
     double mean_tau = 0.0;
-    for (int i = best->begin; i < best->end; ++i) mean_tau += r.trace.tau_controller_Nm[i];
-    mean_tau /= std::max(1, best->end - best->begin);
-    // zeta per loop: ~0 for a near-linear loop, beta/pi for a hysteretic one; mean torque: the bias.
-    loops.push_back({{"band", label}, {"index", w}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
-                     {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}, {"mean_torque_Nm", mean_tau}});
-    for (int i = best->begin; i < best->end; ++i) {
-      band_index.push_back(static_cast<double>(w));
-      band_f.push_back(best->f_hz);
-      t.push_back(r.trace.t_s[i]);
-      dq.push_back(r.trace.dq_rad[i]);
-      tau.push_back(r.trace.tau_controller_Nm[i]);
+    for (std::int64_t i = best->begin; i < best->end; ++i) {
+      mean_tau += sig.tau_controller_Nm[i];
+      loop.t_s.push_back(rod_sample_time(spec, i));
+      loop.dq_rad.push_back(sig.dq_rad[i]);
+      loop.tau_controller_Nm.push_back(sig.tau_controller_Nm[i]);
     }
+    mean_tau /= static_cast<double>(std::max<std::int64_t>(1, best->end - best->begin));
+    // zeta per loop: ~0 for a near-linear loop, beta/pi for a hysteretic one; mean torque: the bias.
+    r.loops_json.push_back({{"band", label}, {"index", w}, {"f_hz", best->f_hz}, {"energy_J", best->energy_J},
+                            {"amplitude_rad", best->amplitude_rad}, {"zeta", best->zeta}, {"mean_torque_Nm", mean_tau}});
+    band_index.insert(band_index.end(), loop.t_s.size(), static_cast<double>(w));
+    band_f.insert(band_f.end(), loop.t_s.size(), best->f_hz);
+    t.insert(t.end(), loop.t_s.begin(), loop.t_s.end());
+    dq.insert(dq.end(), loop.dq_rad.begin(), loop.dq_rad.end());
+    tau.insert(tau.end(), loop.tau_controller_Nm.begin(), loop.tau_controller_Nm.end());
+    r.loops.push_back(std::move(loop));
   }
   CsvTable csv;  // band: index into summary "loops" (sorted by frequency: low, resonance, high)
   csv.add("band", band_index);
@@ -464,16 +553,104 @@ nlohmann::json loops_json(const RodSpec& spec, const RodCaseResult& r, double f_
   csv.add("dq_rad", dq);
   csv.add("tau_controller_Nm", tau);
   if (out) out->write_text(c.name + "/loops.csv", csv.to_string());
-  return loops;
+}
+
+// The analysis of one case right after its simulation, while its signals are alive: FRF, eq. 13 fit,
+// cycles, eq. 14 zeta, the single loops; step or impulse metrics.
+void analyse_case(const RodSpec& spec, const RodCase& c, RodSignals& sig, RodCaseResult& r, OutputDir* out) {
+  if (spec.excitation == "chirp") {
+    const Chirp& chirp = spec.chirp;
+    // The FRF of the displacement q_meas - q_des = -dq (an exact negation in IEEE arithmetic, so dq's
+    // storage serves both) over the chirp torque (recomputed: a function of t alone).
+    std::vector<double> tau_chirp(sig.dq_rad.size());
+    for (size_t k = 0; k < tau_chirp.size(); ++k) tau_chirp[k] = chirp.value(rod_sample_time(spec, static_cast<std::int64_t>(k)));
+    for (double& v : sig.dq_rad) v = -v;
+    r.frf = compute_frf(tau_chirp, sig.dq_rad, spec.dt_s, chirp.f0_hz, chirp.f1_hz);
+    for (double& v : sig.dq_rad) v = -v;
+    std::vector<double>().swap(tau_chirp);
+    r.fit = fit_complex_stiffness(*r.frf, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
+    r.cycles = chirp_cycles(chirp, spec.dt_s, sig.dq_rad, sig.tau_controller_Nm, c.law.stiffness_Nm_per_rad());
+    // Eq. 14 on the loops the rod really made near its natural frequency (its own cycles, not the
+    // chirp's: a lightly damped rod keeps ringing at f_n while the sweep moves on).
+    double peak = 0.0;
+    for (double v : sig.dq_rad) peak = std::max(peak, std::abs(v));
+    const std::vector<LoopCycle> own = response_cycles(spec.dt_s, sig.dq_rad, sig.tau_controller_Nm,
+                                                       c.law.stiffness_Nm_per_rad(), 0.05 * peak);
+    r.zeta_loop = loop_zeta(own, r.fit->natural_frequency_hz(), spec.loop_band, 0.5, &r.loop_cycles_used);
+    select_loops(spec, sig, r.fit->natural_frequency_hz(), r, out, c);
+  }
+  if (spec.reference == "step") {
+    r.step = step_metrics(sig.q_rad, spec.dt_s, spec.step_time_s, spec.q_des_rad, spec.q_des_rad + spec.step_rad);
+  }
+  if (spec.excitation == "impulse") {
+    r.impulse = impulse_metrics(sig.q_rad, spec.dt_s, spec.pulse.start_s, spec.q_des_rad);
+  }
+}
+
+// The ticks frames show: the snapshot's and every video frame's (k / fps), clamped to the run.
+std::vector<std::int64_t> frame_ticks(const RodSpec& spec, const MediaSpec& media, const RunContext& ctx) {
+  std::vector<std::int64_t> ticks;
+  const std::int64_t n = rod_steps(spec);
+  if (n <= 0) return ticks;
+  auto add = [&](double t_s) { ticks.push_back(std::clamp<std::int64_t>(std::llround(t_s / spec.dt_s), 0, n - 1)); };
+  if (ctx.options.snapshot_time_s) add(*ctx.options.snapshot_time_s);
+  if (ctx.out && ctx.options.video) {
+    const std::int64_t frames = static_cast<std::int64_t>(std::floor(spec.duration_s * media.video.fps + 1e-9));
+    for (std::int64_t k = 0; k < frames; ++k) add(static_cast<double>(k) / media.video.fps);
+  }
+  std::sort(ticks.begin(), ticks.end());
+  ticks.erase(std::unique(ticks.begin(), ticks.end()), ticks.end());
+  return ticks;
 }
 
 }  // namespace
+
+std::uint64_t rod_memory_bytes(const RodSpec& spec, int running, bool figures, std::int64_t frames) {
+  const std::uint64_t n = static_cast<std::uint64_t>(std::max<std::int64_t>(0, rod_steps(spec)));
+  // Per running case, bytes per sample: chirp runs keep dq and tau_controller and, while the FRF is
+  // computed, the chirp torque, a copy of each record and the two transforms (40); step and impulse
+  // runs keep q.
+  std::uint64_t per_sample = 0;
+  if (spec.excitation == "chirp") per_sample += 16 + 40;
+  if (spec.reference == "step" || spec.excitation == "impulse") per_sample += 8;
+  // Per case kept: FRF bins (f and complex h), chirp cycles, figure series, frame states.
+  const double band_hz = spec.excitation == "chirp" ? spec.chirp.f1_hz - spec.chirp.f0_hz : 0.0;
+  const std::uint64_t bins = static_cast<std::uint64_t>(band_hz * spec.duration_s) + 1;
+  const std::uint64_t cycles = static_cast<std::uint64_t>(spec.chirp.f1_hz * spec.duration_s) + 1;
+  const std::uint64_t figure_points =
+      std::min<std::uint64_t>(n, static_cast<std::uint64_t>(RodMediaTrace::kFigurePoints));
+  std::uint64_t kept = bins * 48 + (spec.excitation == "chirp" ? cycles * sizeof(LoopCycle) : 0) +
+                       static_cast<std::uint64_t>(frames) * 24 + (figures ? figure_points * 48 : 0);
+  constexpr std::uint64_t kBase = 64ull << 20;  // the process, models, FFTW plans, renderer
+  const std::uint64_t cases = spec.cases.size();
+  return kBase + static_cast<std::uint64_t>(running) * n * per_sample + cases * kept;
+}
 
 void run_rod_experiment(RunContext& ctx) {
   RodSpec spec = read_rod_spec(ctx.config);
   const MediaSpec media = read_media_spec(ctx.config);
   ctx.config.check_unknown_keys();
 
+  // Fixed laws first; PD "match" cases then take b from their target's FRF at the first tip mass.
+  // Cases are independent (own World, own seed, own result slot), so they may run on several threads.
+  std::vector<size_t> fixed, matched;
+  for (size_t i = 0; i < spec.cases.size(); ++i) (spec.cases[i].match_pd_damping ? matched : fixed).push_back(i);
+
+  // Refuse up front what cannot fit: the FRF's transform length is an int, and the machine's memory.
+  const std::int64_t steps = rod_steps(spec);
+  if (spec.excitation == "chirp" && steps > std::numeric_limits<int>::max()) {
+    ctx.config.fail("sim.duration_s", "at most 2^31 - 1 samples for the FRF (sim.duration_s / sim.dt_s = " +
+                                          std::to_string(steps) + ")");
+  }
+  const bool figures = ctx.out && ctx.options.figures;
+  RodRecording rec;
+  rec.frame_ticks = frame_ticks(spec, media, ctx);
+  const int running = std::max(worker_count(ctx.options.jobs, fixed.size()), worker_count(ctx.options.jobs, matched.size()));
+  check_memory(ctx.config.source(), rod_memory_bytes(spec, running, figures, static_cast<std::int64_t>(rec.frame_ticks.size())),
+               available_memory_bytes(), spec.cases.size(), spec.duration_s,
+               "shorten sim.duration_s, lower --jobs or run fewer cases");
+
+  // The simulation models need no meshes (only the video and snapshot draw them).
   std::map<double, std::shared_ptr<const physics::RobotModel>> models;
   for (const RodCase& c : spec.cases) {
     if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(spec, c.tip_mass_kg);
@@ -481,34 +658,23 @@ void run_rod_experiment(RunContext& ctx) {
   const double first_mass = spec.cases.front().tip_mass_kg;
 
   std::vector<RodCaseResult> results(spec.cases.size());
-  const Chirp& chirp = spec.chirp;
   std::atomic<size_t> done{0};
   auto simulate = [&](size_t i) {
     RodCase& c = spec.cases[i];
     ctx.progress.update(static_cast<double>(done++) / spec.cases.size(), "case " + c.name);
     RodCaseResult& r = results[i];
-    r.trace = simulate_rod_case(spec, c, models[c.tip_mass_kg], ctx.seed * 1000 + i);
-    if (spec.excitation == "chirp") {
-      std::vector<double> disp(r.trace.q_meas_rad.size());
-      for (size_t k = 0; k < disp.size(); ++k) disp[k] = r.trace.q_meas_rad[k] - r.trace.q_des_rad[k];
-      r.frf = compute_frf(r.trace.tau_chirp_Nm, disp, spec.dt_s, chirp.f0_hz, chirp.f1_hz);
-      r.fit = fit_complex_stiffness(*r.frf, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
-      r.cycles = chirp_cycles(chirp, spec.dt_s, r.trace.dq_rad, r.trace.tau_controller_Nm,
-                              c.law.stiffness_Nm_per_rad());
-      // Eq. 14 on the loops the rod really made near its natural frequency (its own cycles, not the
-      // chirp's: a lightly damped rod keeps ringing at f_n while the sweep moves on).
-      double peak = 0.0;
-      for (double v : r.trace.dq_rad) peak = std::max(peak, std::abs(v));
-      const std::vector<LoopCycle> own = response_cycles(spec.dt_s, r.trace.dq_rad, r.trace.tau_controller_Nm,
-                                                         c.law.stiffness_Nm_per_rad(), 0.05 * peak);
-      r.zeta_loop = loop_zeta(own, r.fit->natural_frequency_hz(), spec.loop_band, 0.5, &r.loop_cycles_used);
-    }
-    if (ctx.out) write_case_files(spec, c, r, *ctx.out);
+    RodRecording case_rec;
+    case_rec.figure = figures;
+    case_rec.chirp_figure = figures && i == 0 && spec.excitation != "none";
+    case_rec.frame_ticks = rec.frame_ticks;
+    std::unique_ptr<CsvStream> csv;
+    if (ctx.out && spec.write_timeseries) csv = open_csv_stream(*ctx.out, c.name + "/timeseries.csv", kTimeseriesColumns);
+    case_rec.timeseries = csv.get();
+    RodSignals sig = simulate_rod_case(spec, c, models[c.tip_mass_kg], ctx.seed * 1000 + i, case_rec, r);
+    if (csv) csv->close();
+    analyse_case(spec, c, sig, r, ctx.out);
+    if (ctx.out) write_frf_files(c, r, *ctx.out);
   };
-  // Fixed laws first; PD "match" cases then take b from their target's FRF at the first tip mass.
-  // Cases are independent (own World, own seed, own result slot), so they may run on several threads.
-  std::vector<size_t> fixed, matched;
-  for (size_t i = 0; i < spec.cases.size(); ++i) (spec.cases[i].match_pd_damping ? matched : fixed).push_back(i);
   parallel_for(fixed, ctx.options.jobs, simulate);
   for (size_t i : matched) {
     RodCase& c = spec.cases[i];
@@ -517,7 +683,7 @@ void run_rod_experiment(RunContext& ctx) {
       if (spec.cases[j].controller == c.match_to && spec.cases[j].tip_mass_kg == first_mass) target = j;
     }
     if (target == spec.cases.size() || !results[target].frf) throw std::logic_error("PD match target missing");
-    const double J1 = results[target].trace.inertia_kgm2;
+    const double J1 = results[target].inertia_kgm2;
     c.law.pd.b_Nms_per_rad =
         match_pd_damping(*results[target].frf, c.law.pd.k_Nm_per_rad, J1, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
   }
@@ -535,16 +701,11 @@ void run_rod_experiment(RunContext& ctx) {
     j["law"] = law_json(c.law);
     if (c.match_pd_damping) j["law"]["b_matched_to"] = c.match_to;
     j["tip_mass_kg"] = c.tip_mass_kg;
-    j["inertia_kgm2"] = r.trace.inertia_kgm2;
-    j["nominal_zeta"] = c.law.nominal_zeta(r.trace.inertia_kgm2);
-    j["model_natural_frequency_hz"] = std::sqrt(c.law.stiffness_Nm_per_rad() / r.trace.inertia_kgm2) / (2.0 * M_PI);
-    double max_q = 0.0, max_tau = 0.0;
-    for (size_t k = 0; k < r.trace.q_rad.size(); ++k) {
-      max_q = std::max(max_q, std::abs(r.trace.q_rad[k] - spec.q_des_rad));
-      max_tau = std::max(max_tau, std::abs(r.trace.tau_applied_Nm[k]));
-    }
-    j["max_abs_displacement_rad"] = max_q;
-    j["max_abs_torque_Nm"] = max_tau;
+    j["inertia_kgm2"] = r.inertia_kgm2;
+    j["nominal_zeta"] = c.law.nominal_zeta(r.inertia_kgm2);
+    j["model_natural_frequency_hz"] = std::sqrt(c.law.stiffness_Nm_per_rad() / r.inertia_kgm2) / (2.0 * M_PI);
+    j["max_abs_displacement_rad"] = r.max_abs_displacement_rad;
+    j["max_abs_torque_Nm"] = r.max_abs_torque_Nm;
     if (r.fit) {
       const ComplexStiffnessFit& f = *r.fit;
       j["zeta_frf"] = f.zeta();
@@ -564,19 +725,18 @@ void run_rod_experiment(RunContext& ctx) {
       j["frf"] = {{"band_hz", {r.frf->f_lo_hz, r.frf->f_hi_hz}},
                   {"resolution_hz", r.frf->resolution_hz},
                   {"bins", r.frf->f_hz.size()}};
-      j["loops"] = loops_json(spec, r, f.natural_frequency_hz(), ctx.out, c);
+      j["loops"] = r.loops_json;
     }
-    if (spec.reference == "step") {
-      const StepMetrics m = step_metrics(r.trace.q_rad, spec.dt_s, spec.step_time_s, spec.q_des_rad,
-                                         spec.q_des_rad + spec.step_rad);
+    if (r.step) {
+      const StepMetrics& m = *r.step;
       j["step"] = {{"overshoot_pct", m.overshoot_pct},
                    {"rise_time_s", json_number(m.rise_time_s)},
                    {"settling_time_s", json_number(m.settling_time_s)},
                    {"peak_time_s", m.peak_time_s},
                    {"final_error_rad", m.final_error}};
     }
-    if (spec.excitation == "impulse") {
-      const ImpulseMetrics m = impulse_metrics(r.trace.q_rad, spec.dt_s, spec.pulse.start_s, spec.q_des_rad);
+    if (r.impulse) {
+      const ImpulseMetrics& m = *r.impulse;
       j["impulse"] = {{"peak_rad", m.peak},
                       {"peak_time_s", m.peak_time_s},
                       {"overshoot", m.overshoot},
@@ -593,7 +753,7 @@ void run_rod_experiment(RunContext& ctx) {
       for (size_t j = i + 1; j < spec.cases.size(); ++j) {
         const RodCase &a = spec.cases[i], &b = spec.cases[j];
         if (a.controller != b.controller || a.tip_mass_kg != first_mass) continue;
-        const double J1 = results[i].trace.inertia_kgm2, J2 = results[j].trace.inertia_kgm2;
+        const double J1 = results[i].inertia_kgm2, J2 = results[j].inertia_kgm2;
         cmp[a.controller] = {{"tip_masses_kg", {a.tip_mass_kg, b.tip_mass_kg}},
                              {"zeta_frf_ratio", results[j].fit->zeta() / results[i].fit->zeta()},
                              {"zeta_loop_ratio", json_number(results[j].zeta_loop / results[i].zeta_loop)},

@@ -54,19 +54,13 @@ std::string case_label(const RodCase& c) {
   return buf;
 }
 
-size_t tick_at(const RodTrace& t, double time_s, double dt_s) {
-  if (t.t_s.empty()) return 0;
-  const long k = std::lround(time_s / dt_s);
-  return static_cast<size_t>(std::clamp<long>(k, 0, static_cast<long>(t.t_s.size()) - 1));
-}
-
-// The cycle nearest each wanted frequency (same selection as loops.csv, Fig. 6 d-f).
-const LoopCycle* nearest_cycle(const std::vector<LoopCycle>& cycles, double f) {
-  const LoopCycle* best = nullptr;
-  for (const LoopCycle& cy : cycles) {
-    if (!best || std::abs(std::log(cy.f_hz / f)) < std::abs(std::log(best->f_hz / f))) best = &cy;
+// The loop the run selected (select_loops in rod_experiment.cc: the cycle nearest each wanted frequency)
+// for `band` "resonance", else for the wanted frequency f_hz.
+const RodLoop* find_loop(const RodCaseResult& r, const std::string& band, double f_hz) {
+  for (const RodLoop& l : r.loops) {
+    if (band.empty() ? l.band != "resonance" && l.wanted_hz == f_hz : l.band == band) return &l;
   }
-  return best;
+  return nullptr;
 }
 
 // A receptance of a damped oscillator lags by 0..180 deg; measured noise near -180 deg would wrap to
@@ -147,17 +141,15 @@ render::Figure loops_figure(const RodSpec& spec, const MediaSpec& media, const s
     for (size_t i = 0; i < results.size(); ++i) {
       const RodCaseResult& r = results[i];
       if (r.cycles.empty() || !r.fit) continue;
-      const LoopCycle* cy = nearest_cycle(r.cycles, fq > 0.0 ? fq : r.fit->natural_frequency_hz());
-      if (!cy) continue;
+      const RodLoop* loop = find_loop(r, label == "resonance" ? "resonance" : "", fq);
+      if (!loop) continue;
       render::Series s;
       char buf[64];
-      std::snprintf(buf, sizeof buf, ", %.2f Hz", cy->f_hz);
+      std::snprintf(buf, sizeof buf, ", %.2f Hz", loop->cycle.f_hz);
       s.label = case_label(spec.cases[i]) + buf;
       s.rgba = case_color(spec, i);
-      for (int k = cy->begin; k < cy->end; ++k) {
-        s.x.push_back(r.trace.dq_rad[k]);
-        s.y.push_back(r.trace.tau_controller_Nm[k]);
-      }
+      s.x = loop->dq_rad;
+      s.y = loop->tau_controller_Nm;
       ax.series.push_back(std::move(s));
     }
     f.axes.push_back(std::move(ax));
@@ -179,14 +171,14 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
   f.axes[1].y = {"controller torque (colours as above) [N m]", false, std::nullopt, std::nullopt};
   f.axes[1].legend_pos = render::Axes::LegendPos::BottomLeft;
   for (size_t i = 0; i < results.size(); ++i) {
-    const RodTrace& t = results[i].trace;
+    const RodMediaTrace& t = results[i].media;
     render::Series q, tau;
     q.label = case_label(spec.cases[i]);
     q.rgba = tau.rgba = case_color(spec, i);
     q.width_px = tau.width_px = 1.1;
-    q.x = t.t_s;
+    q.x = t.q_t_s;
     q.y = t.q_rad;
-    tau.x = t.t_s;
+    tau.x = t.tau_t_s;
     tau.y = t.tau_controller_Nm;
     f.axes[0].series.push_back(std::move(q));
     f.axes[1].series.push_back(std::move(tau));
@@ -196,8 +188,8 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
     ext.label = spec.excitation + " torque (applied to every case)";
     ext.rgba = {0.45, 0.45, 0.48, 1.0};
     ext.width_px = 1.0;
-    ext.x = results[0].trace.t_s;
-    ext.y = results[0].trace.tau_chirp_Nm;
+    ext.x = results[0].media.chirp_t_s;
+    ext.y = results[0].media.tau_chirp_Nm;
     f.axes[1].series.insert(f.axes[1].series.begin(), std::move(ext));
   }
 
@@ -309,7 +301,7 @@ RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const MediaSpec& m,
   default_camera.eye_m = Eigen::Vector3d(cx - 0.1 * dist, -dist, 0.3 + 0.25 * dist);
 }
 
-void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene) {
+void RodSceneBuilder::build(const std::vector<const RodMediaTrace*>& traces, double t_s, render::Scene& scene) {
   scene.items.clear();
   scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(models.size());
   scene.markers.clear();
@@ -317,9 +309,9 @@ void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t
   Eigen::VectorXd q(1);
   for (size_t i = 0; i < models.size(); ++i) {
     const physics::RobotModel& model = *models[i];
-    const RodTrace& tr = *traces[i];
-    const size_t k = tick_at(tr, t_s, spec.dt_s);
-    q[0] = tr.q_rad.empty() ? 0.0 : tr.q_rad[k];
+    const RodMediaTrace& tr = *traces[i];
+    const size_t k = tr.frame_at(t_s, spec.dt_s);
+    q[0] = tr.frame_q_rad.empty() ? 0.0 : tr.frame_q_rad[k];
     physics::forward_kinematics(model, rig_poses[i], q, link_poses[i]);
     render::add_robot(scene, model, link_poses[i]);
     // Centre of mass of the moving links (rod and tip), as a ball.
@@ -333,7 +325,7 @@ void RodSceneBuilder::build(const std::vector<const RodTrace*>& traces, double t
     if (m_sum > 0.0) scene.markers.push_back({com / m_sum, 0.022, {0.15, 0.8, 0.25, 1.0}});
     // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
     const int tip = model.link_index(spec.tip_link);
-    const double tau = tr.tau_chirp_Nm.empty() ? 0.0 : tr.tau_chirp_Nm[k];
+    const double tau = tr.frame_tau_chirp_Nm.empty() ? 0.0 : tr.frame_tau_chirp_Nm[k];
     if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.arrow_scale > 0.0) {
       const physics::Joint& j = model.joints[model.dof_joints[0]];
       const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
@@ -378,10 +370,10 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   if (!video && !snapshot) return;
 
   std::vector<std::shared_ptr<const physics::RobotModel>> models;
-  std::vector<const RodTrace*> traces;
+  std::vector<const RodMediaTrace*> traces;
   for (size_t i = 0; i < spec.cases.size(); ++i) {
-    models.push_back(load_rod_model(spec, spec.cases[i].tip_mass_kg));
-    traces.push_back(&results[i].trace);
+    models.push_back(load_rod_model(spec, spec.cases[i].tip_mass_kg, /*load_meshes=*/true));
+    traces.push_back(&results[i].media);
   }
   RodSceneBuilder builder(spec, media, models);
   const int w = media.video.width, h = media.video.height;

@@ -14,7 +14,7 @@
 //                   an offset from the link origin), case = 0 (track: which case's rig)
 // Outputs (run directory): figures/bode.{png,svg} (Fig. 5), figures/loops.{png,svg} (Fig. 6 d-f),
 // figures/timeseries.{png,svg}; video.mp4 with --video. Frames are rendered at simulation time stamps
-// k / fps from the recorded q (forward kinematics), so the video plays in real time.
+// k / fps from q recorded at those ticks only (forward kinematics), so the video plays in real time.
 #pragma once
 
 #include <functional>
@@ -82,8 +82,8 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
 struct RodSceneBuilder {
   RodSceneBuilder(const RodSpec& spec, const MediaSpec& media,
                   std::vector<std::shared_ptr<const physics::RobotModel>> models);
-  // Fills `scene` (reusing its storage) for time t_s of the recorded traces.
-  void build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene);
+  // Fills `scene` (reusing its storage) for time t_s of the recorded frame states.
+  void build(const std::vector<const RodMediaTrace*>& traces, double t_s, render::Scene& scene);
 
   const RodSpec& spec;
   const MediaSpec& media;

@@ -130,7 +130,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
   exp::RodSpec spec;
   spec.dt_s = 1e-3;
   spec.urdf_path = std::string(PHDLAB_SOURCE_DATA_DIR) + "/assets/rod/rod.urdf";
-  std::vector<exp::RodTrace> traces(4);
+  std::vector<exp::RodMediaTrace> traces(4);
   std::vector<std::shared_ptr<const physics::RobotModel>> models;
   for (int i = 0; i < 4; ++i) {
     exp::RodCase c;
@@ -138,10 +138,11 @@ void BM_RenderRodVideo(benchmark::State& state) {
     c.tip_mass_kg = i % 2 ? 4.56 : 0.66;
     spec.cases.push_back(c);
     models.push_back(exp::load_rod_model(spec, c.tip_mass_kg));
-    for (int k = 0; k < kVideoSeconds * 1000 + 100; ++k) {
-      traces[i].t_s.push_back(k * 1e-3);
-      traces[i].q_rad.push_back(0.08 * std::sin(2 * M_PI * 1.5 * k * 1e-3 + i));
-      traces[i].tau_chirp_Nm.push_back(0.3 * std::sin(2 * M_PI * 1.5 * k * 1e-3));
+    traces[i].steps = kVideoSeconds * 1000 + 100;
+    for (int k = 0; k < traces[i].steps; ++k) {
+      traces[i].frame_ticks.push_back(k);
+      traces[i].frame_q_rad.push_back(0.08 * std::sin(2 * M_PI * 1.5 * k * 1e-3 + i));
+      traces[i].frame_tau_chirp_Nm.push_back(0.3 * std::sin(2 * M_PI * 1.5 * k * 1e-3));
     }
   }
   exp::MediaSpec media;
@@ -151,7 +152,7 @@ void BM_RenderRodVideo(benchmark::State& state) {
   const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   media.camera.base.eye_m = media.camera.base.target_m = nan;
   exp::RodSceneBuilder builder(spec, media, models);
-  std::vector<const exp::RodTrace*> tp;
+  std::vector<const exp::RodMediaTrace*> tp;
   for (auto& t : traces) tp.push_back(&t);
   auto ctx = render::create_osmesa_context();
   const render::RenderSettings rs = settings_for(state.range(2), state.range(3));

@@ -1,0 +1,54 @@
+// Writing a CSV file row by row while a simulation produces it, so a long run never holds its time
+// series in memory. The bytes are those of CsvTable::write for the same rows (header, then every number
+// in shortest round-trip form, comma-separated, one line per row).
+//
+//   auto csv = open_csv_stream(out, "case/timeseries.csv", {"t_s", "q_rad"});
+//   for (...) csv->row({t, q});      // buffered: one write per ~64 KB
+//   csv->close();                    // flushes; throws InputError naming the target on a write error
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <initializer_list>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace phd::exp {
+
+class OutputDir;
+
+class CsvStream {
+ public:
+  // path: the file written (inside a run's temporary folder); target: the name a write error gives (the
+  // file's final place, which the user knows). Writes the header line. Throws InputError if it cannot open.
+  CsvStream(const std::string& path, std::string target, const std::vector<std::string>& names);
+  // Closes the file without reporting (an unfinished stream belongs to a failed run, whose folder goes).
+  ~CsvStream();
+  CsvStream(const CsvStream&) = delete;
+  CsvStream& operator=(const CsvStream&) = delete;
+
+  // One row of columns() values. Throws InputError naming the target when a flush fails.
+  void row(const double* values);
+  void row(std::initializer_list<double> values) { row(values.begin()); }
+  // Flushes and closes. Throws InputError naming the target on any write error.
+  void close();
+
+  std::size_t columns() const { return columns_; }
+  const std::string& target() const { return target_; }
+
+ private:
+  void flush();
+  [[noreturn]] void fail();
+
+  std::string target_;
+  std::FILE* file_ = nullptr;
+  std::size_t columns_ = 0;
+  std::vector<char> buffer_;
+  std::size_t used_ = 0;
+};
+
+// The stream for `relative` in out's temporary folder, errors naming its final path.
+std::unique_ptr<CsvStream> open_csv_stream(const OutputDir& out, const std::string& relative, const std::vector<std::string>& names);
+
+}  // namespace phd::exp
