@@ -768,6 +768,8 @@ void run_draco_experiment(RunContext& ctx) {
   config.check_unknown_keys();
   const bool record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
   const DracoNeeds needs(spec, aj, nominal->num_dofs);
+  // Meshes only when a scene is drawn, read before the run (a mesh that cannot be read is refused first).
+  const auto drawn_model = record_poses ? physics::draco::load(spec.urdf_path, /*load_meshes=*/true) : nullptr;
   if (ctx.options.snapshot_time_s.has_value()) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
   // A snapshot alone (nothing written) needs the cases only up to its time; the frame is the one a full
   // run shows at that time. Not when a PD's damping is matched on the whole impulse response.
@@ -1032,7 +1034,7 @@ void run_draco_experiment(RunContext& ctx) {
       labels.push_back(spec.cases[ci].name);
       traces.push_back(&results[ci].poses);
     }
-    write_draco_media(ctx, media, spec.duration_s, spec.urdf_path, labels, traces);
+    write_draco_media(ctx, media, spec.duration_s, drawn_model, labels, traces);
   }
 }
 

@@ -202,14 +202,14 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
   }
 }
 
-void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,
+void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,
+                       std::shared_ptr<const physics::RobotModel> model,
                        const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces) {
   const bool video = ctx.out && ctx.options.video;
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
   if (!video && !snapshot) return;
   if (snapshot) check_snapshot_time(*ctx.options.snapshot_time_s, duration_s);
   if (traces.empty()) return;
-  const auto model = physics::draco::load(urdf_path, /*load_meshes=*/true);
   if (media.camera.mode == render::CameraRig::Mode::Track) {
     if (media.camera_case >= static_cast<int>(traces.size())) {
       throw InputError("render.camera.case: expected a case index below " + std::to_string(traces.size()));

@@ -93,7 +93,9 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
 
 // After the simulation: video (ctx.options.video) and snapshot (ctx.options.snapshot_time_s, which must
 // lie in [0, duration_s]). labels[i] names case i in the frames.
-void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s, const std::string& urdf_path,
+// model: DRACO with its meshes (physics::draco::load(urdf, true)), read before the run.
+void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,
+                       std::shared_ptr<const physics::RobotModel> model,
                        const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces);
 
 }  // namespace phd::exp

@@ -650,10 +650,15 @@ void run_rod_experiment(RunContext& ctx) {
                available_memory_bytes(), spec.cases.size(), spec.duration_s,
                "shorten sim.duration_s, lower --jobs or run fewer cases");
 
-  // The simulation models need no meshes (only the video and snapshot draw them).
-  std::map<double, std::shared_ptr<const physics::RobotModel>> models;
+  // The simulation models need no meshes; the video and snapshot draw them (read now, so that a mesh
+  // that cannot be read is refused before anything runs).
+  std::map<double, std::shared_ptr<const physics::RobotModel>> models, drawn;
+  std::vector<std::shared_ptr<const physics::RobotModel>> drawn_models;
+  const bool draws_scene = (ctx.out && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
   for (const RodCase& c : spec.cases) {
     if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(spec, c.tip_mass_kg);
+    if (draws_scene && !drawn.count(c.tip_mass_kg)) drawn[c.tip_mass_kg] = load_rod_model(spec, c.tip_mass_kg, true);
+    if (draws_scene) drawn_models.push_back(drawn[c.tip_mass_kg]);
   }
   const double first_mass = spec.cases.front().tip_mass_kg;
 
@@ -762,7 +767,7 @@ void run_rod_experiment(RunContext& ctx) {
     }
     ctx.summary["inertia_sensitivity"] = cmp;
   }
-  write_rod_media(ctx, spec, media, results);
+  write_rod_media(ctx, spec, media, results, drawn_models);
 }
 
 }  // namespace phd::exp

@@ -348,7 +348,8 @@ void RodSceneBuilder::build(const std::vector<const RodMediaTrace*>& traces, dou
 }
 
 void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& media,
-                     const std::vector<RodCaseResult>& results) {
+                     const std::vector<RodCaseResult>& results,
+                     const std::vector<std::shared_ptr<const physics::RobotModel>>& drawn_models) {
   const bool figures = ctx.out && ctx.options.figures;
   const bool video = ctx.out && ctx.options.video;
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
@@ -369,12 +370,9 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   }
   if (!video && !snapshot) return;
 
-  std::vector<std::shared_ptr<const physics::RobotModel>> models;
+  const std::vector<std::shared_ptr<const physics::RobotModel>>& models = drawn_models;
   std::vector<const RodMediaTrace*> traces;
-  for (size_t i = 0; i < spec.cases.size(); ++i) {
-    models.push_back(load_rod_model(spec, spec.cases[i].tip_mass_kg, /*load_meshes=*/true));
-    traces.push_back(&results[i].media);
-  }
+  for (size_t i = 0; i < spec.cases.size(); ++i) traces.push_back(&results[i].media);
   RodSceneBuilder builder(spec, media, models);
   const int w = media.video.width, h = media.video.height;
   auto caption = [&](double t_s, const render::Scene& scene, render::Image& frame) {

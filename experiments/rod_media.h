@@ -73,9 +73,11 @@ render::Camera media_camera(const MediaSpec& media, const render::Camera& defaul
                             const Eigen::Vector3d& track_eye_offset_m, const Eigen::Vector3d& track_target_offset_m);
 
 // After the simulation: figures (when ctx.out and ctx.options.figures), video (ctx.options.video),
-// snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment.
+// snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment. drawn_models[i]:
+// case i's model with its meshes (read before the run, only when a video or snapshot is drawn).
 void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& media,
-                     const std::vector<RodCaseResult>& results);
+                     const std::vector<RodCaseResult>& results,
+                     const std::vector<std::shared_ptr<const physics::RobotModel>>& drawn_models);
 
 // The scene at sample index `tick` of every case: rigs side by side, centre-of-mass balls, torque arrows.
 // models[i]: the rod model of case i. Exposed for tests and benchmarks.

@@ -92,9 +92,16 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
       out.kind = Geometry::Kind::Mesh;
       out.mesh_path = resolve_mesh_path(urdf_path, m.filename);
       out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
-      if (!fs::exists(out.mesh_path)) {
+      // Checked even when the meshes are not read (they are read only when a scene is drawn), so a bad
+      // path is refused before anything runs.
+      std::error_code ec;
+      if (!fs::exists(out.mesh_path, ec)) {
         throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "' not found (looked for " +
                          out.mesh_path + ")");
+      }
+      if (!fs::is_regular_file(out.mesh_path, ec)) {
+        throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "': expected a regular file (" +
+                         out.mesh_path + " is not)");
       }
       if (load_meshes) {
         try {

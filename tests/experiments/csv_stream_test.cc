@@ -1,0 +1,132 @@
+// CsvStream: the bytes of CsvTable::write for the same rows, and write errors named by the final target.
+#include "experiments/csv_stream.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+#include "experiments/output.h"
+#include "physics/errors.h"
+
+namespace phd::exp {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("phdlab_csv_stream_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// Columns of awkward numbers: shortest round-trip forms of every size, signs, zeros, subnormals, NaN, inf.
+std::vector<std::vector<double>> columns(size_t rows, size_t cols) {
+  std::vector<std::vector<double>> c(cols, std::vector<double>(rows));
+  for (size_t j = 0; j < cols; ++j) {
+    for (size_t i = 0; i < rows; ++i) {
+      const double x = static_cast<double>(i) * 1e-3;
+      switch ((i + j) % 7) {
+        case 0: c[j][i] = x; break;
+        case 1: c[j][i] = -std::sin(x * (j + 1)) * 1e-7; break;
+        case 2: c[j][i] = std::exp(x) * 1e12; break;
+        case 3: c[j][i] = i % 11 == 0 ? -0.0 : 1.0 / 3.0; break;
+        case 4: c[j][i] = std::numeric_limits<double>::denorm_min() * static_cast<double>(i); break;
+        case 5: c[j][i] = i % 13 == 0 ? std::numeric_limits<double>::quiet_NaN() : 0.1 * static_cast<double>(i); break;
+        default: c[j][i] = i % 17 == 0 ? -std::numeric_limits<double>::infinity() : std::cos(x) * 123.456; break;
+      }
+    }
+  }
+  return c;
+}
+
+std::string streamed(const fs::path& p, const std::vector<std::string>& names,
+                     const std::vector<std::vector<double>>& cols, int decimate) {
+  CsvStream s(p.string(), "target", names);
+  const size_t rows = cols.empty() ? 0 : cols.front().size();
+  std::vector<double> row(cols.size());
+  for (size_t i = 0; i < rows; ++i) {
+    if (i % decimate != 0) continue;
+    for (size_t j = 0; j < cols.size(); ++j) row[j] = cols[j][i];
+    s.row(row.data());
+  }
+  s.close();
+  return slurp(p);
+}
+
+std::string tabled(const fs::path& p, const std::vector<std::string>& names,
+                   const std::vector<std::vector<double>>& cols, int decimate) {
+  CsvTable t;
+  for (size_t j = 0; j < cols.size(); ++j) t.add(names[j], cols[j]);
+  t.write(p.string(), decimate);
+  return slurp(p);
+}
+
+TEST(CsvStream, SameBytesAsCsvTableWrite) {
+  const fs::path d = scratch("same");
+  const std::vector<std::string> names{"t_s", "q_rad", "tau_Nm", "x", "y", "z", "w", "v", "u", "a", "b", "c", "d", "e", "f"};
+  // 30000 rows x 15 columns: several buffer flushes, and a last partial buffer.
+  for (int decimate : {1, 3, 10}) {
+    SCOPED_TRACE("decimate " + std::to_string(decimate));
+    const auto cols = columns(30000, names.size());
+    const std::string a = streamed(d / "a.csv", names, cols, decimate);
+    const std::string b = tabled(d / "b.csv", names, cols, decimate);
+    EXPECT_GT(a.size(), 100000u);
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(CsvStream, HeaderOnlyAndOneColumnMatchCsvTable) {
+  const fs::path d = scratch("small");
+  EXPECT_EQ(streamed(d / "a.csv", {"t_s", "q_rad"}, columns(0, 2), 1), tabled(d / "b.csv", {"t_s", "q_rad"}, columns(0, 2), 1));
+  EXPECT_EQ(streamed(d / "c.csv", {"t_s"}, columns(5, 1), 1), tabled(d / "d.csv", {"t_s"}, columns(5, 1), 1));
+  EXPECT_EQ(slurp(d / "a.csv"), "t_s,q_rad\n");
+}
+
+TEST(CsvStream, WriteErrorNamesTheTargetNotTheTemporaryFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  CsvStream s("/dev/full", "runs/x/case/timeseries.csv", {"a", "b"});
+  try {
+    for (int i = 0; i < 100000; ++i) s.row({1.0 * i, 2.0});
+    s.close();
+    FAIL() << "no error on a full device";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("runs/x/case/timeseries.csv"), std::string::npos) << m;
+    EXPECT_NE(m.find("cannot write"), std::string::npos) << m;
+    EXPECT_EQ(m.find("/dev/full"), std::string::npos) << m;
+  }
+}
+
+TEST(CsvStream, OpenErrorNamesTheTarget) {
+  const fs::path d = scratch("open");
+  try {
+    CsvStream s((d / "no" / "such" / "folder.csv").string(), "out/case/timeseries.csv", {"a"});
+    FAIL() << "opened a file in a missing folder";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("out/case/timeseries.csv"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CsvStream, OpenedForAnOutputDirNamesTheFinalPath) {
+  const fs::path d = scratch("outdir");
+  OutputDir out((d / "run").string());
+  auto s = open_csv_stream(out, "case/timeseries.csv", {"t_s"});
+  EXPECT_EQ(s->target(), out.final_path() + "/case/timeseries.csv");
+  s->row({0.5});
+  s->close();
+  EXPECT_EQ(slurp(out.path("case/timeseries.csv")), "t_s\n0.5\n");
+}
+
+}  // namespace
+}  // namespace phd::exp
