@@ -150,7 +150,9 @@ TEST(MediaCli, BadInputIsOneLineAndExitTwo) {
        "render.msaa_samples"},
       {"run " + short_rod() + " --out " + out + " --set render.video_preset=turbo", "render.video_preset"},
       {"run " + short_rod() + " --out " + out + " --set render.video_preset=true", "render.video_preset"},
-      {"run " + short_rod() + " --out " + out + " --set robot.urdf=" + bad_mesh, "not_a_mesh.xyz"},
+      // Meshes are read only when a scene is drawn (video, snapshot), before the run starts.
+      {"run " + short_rod() + " --out " + out + " --video --set robot.urdf=" + bad_mesh, "not_a_mesh.xyz"},
+      {"snapshot " + short_rod() + " --time 1 --out " + out + ".png --set robot.urdf=" + bad_mesh, "not_a_mesh.xyz"},
       {"snapshot " + short_rod() + " --time 1 --out /nonexistent_dir/x.png", "/nonexistent_dir/x.png"},
       {"run " + short_rod() + " --out " + file + "/run", file},
       {"snapshot " + short_rod() + " --time 1 --out " + file + "/x.png", file},
