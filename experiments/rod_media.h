@@ -14,7 +14,7 @@
 //                   an offset from the link origin), case = 0 (track: which case's rig)
 // Outputs (run directory): figures/bode.{png,svg} (Fig. 5), figures/loops.{png,svg} (Fig. 6 d-f),
 // figures/timeseries.{png,svg}; video.mp4 with --video. Frames are rendered at simulation time stamps
-// k / fps from the recorded q (forward kinematics), so the video plays in real time.
+// k / fps from q recorded at those ticks only (forward kinematics), so the video plays in real time.
 #pragma once
 
 #include <functional>
@@ -73,17 +73,19 @@ render::Camera media_camera(const MediaSpec& media, const render::Camera& defaul
                             const Eigen::Vector3d& track_eye_offset_m, const Eigen::Vector3d& track_target_offset_m);
 
 // After the simulation: figures (when ctx.out and ctx.options.figures), video (ctx.options.video),
-// snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment.
+// snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment. drawn_models[i]:
+// case i's model with its meshes (read before the run, only when a video or snapshot is drawn).
 void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& media,
-                     const std::vector<RodCaseResult>& results);
+                     const std::vector<RodCaseResult>& results,
+                     const std::vector<std::shared_ptr<const physics::RobotModel>>& drawn_models);
 
 // The scene at sample index `tick` of every case: rigs side by side, centre-of-mass balls, torque arrows.
 // models[i]: the rod model of case i. Exposed for tests and benchmarks.
 struct RodSceneBuilder {
   RodSceneBuilder(const RodSpec& spec, const MediaSpec& media,
                   std::vector<std::shared_ptr<const physics::RobotModel>> models);
-  // Fills `scene` (reusing its storage) for time t_s of the recorded traces.
-  void build(const std::vector<const RodTrace*>& traces, double t_s, render::Scene& scene);
+  // Fills `scene` (reusing its storage) for time t_s of the recorded frame states.
+  void build(const std::vector<const RodMediaTrace*>& traces, double t_s, render::Scene& scene);
 
   const RodSpec& spec;
   const MediaSpec& media;
