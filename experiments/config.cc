@@ -1,11 +1,16 @@
 #include "experiments/config.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
 
 #include "physics/errors.h"
+#include "physics/input_file.h"
 
 namespace phd::exp {
 namespace {
@@ -25,23 +30,92 @@ std::vector<std::string> split_key(const std::string& key) {
   return parts;
 }
 
-std::string describe(const toml::node& n) {
-  std::ostringstream s;
-  if (n.is_string()) {
-    s << '"' << *n.value<std::string>() << '"';
-  } else if (n.is_table()) {
-    s << "a table";
-  } else if (n.is_array()) {
-    s << "an array";
-  } else {
-    n.visit([&](auto&& v) { s << v; });
+std::string format_double(double v) { return Config::format_number(v); }
+
+// A TOML basic string: quotes, backslashes and control characters escaped (UTF-8 passes through).
+std::string quote(std::string_view text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto u = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\t': out += "\\t"; break;
+      case '\n': out += "\\n"; break;
+      case '\f': out += "\\f"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (u < 0x20 || u == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04X", u);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
   }
+  return out + "\"";
+}
+
+std::string toml_key(std::string_view k) {
+  const bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  return bare ? std::string(k) : quote(k);
+}
+
+std::string toml_float(double v) {  // shortest round-trip, and still a float when read back: 2.0, 1e+300
+  std::string t = Config::format_number(v);
+  if (t.find_first_of(".eEni") == std::string::npos) t += ".0";
+  return t;
+}
+
+std::string toml_value(const toml::node& n) {
+  if (const auto* s = n.as_string()) return quote(s->get());
+  if (const auto* f = n.as_floating_point()) return toml_float(f->get());
+  if (const auto* i = n.as_integer()) return std::to_string(i->get());
+  if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (const auto* a = n.as_array()) {
+    std::string out = "[";
+    for (size_t k = 0; k < a->size(); ++k) out += (k ? ", " : "") + toml_value(*a->get(k));
+    return out + "]";
+  }
+  if (const auto* t = n.as_table()) {
+    std::string out = "{";
+    bool first = true;
+    for (const auto& [k, v] : *t) {
+      out += (first ? " " : ", ") + toml_key(k.str()) + " = " + toml_value(v);
+      first = false;
+    }
+    return out + (first ? "}" : " }");
+  }
+  std::ostringstream s;  // dates and times: toml++ writes them in TOML syntax
+  n.visit([&](auto&& v) { s << v; });
   return s.str();
 }
 
-std::string format_double(double v) {  // shortest form that reads back as v: 1e-06, 0.01, 3138.45...
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+// Plain keys first, then each sub-table under its [header] (omitted for a table holding only tables).
+void write_table(std::string& out, const toml::table& t, const std::string& path) {
+  for (const auto& [k, v] : t) {
+    if (!v.is_table()) out += toml_key(k.str()) + " = " + toml_value(v) + "\n";
+  }
+  for (const auto& [k, v] : t) {
+    const toml::table* sub = v.as_table();
+    if (sub == nullptr) continue;
+    const std::string sub_path = (path.empty() ? "" : path + ".") + toml_key(k.str());
+    const bool has_plain = sub->empty() || std::any_of(sub->begin(), sub->end(), [](const auto& kv) {
+      return !kv.second.is_table();
+    });
+    if (has_plain) out += (out.empty() ? "[" : "\n[") + sub_path + "]\n";
+    write_table(out, *sub, sub_path);
+  }
+}
+
+std::string describe(const toml::node& n) {
+  if (n.is_table()) return "a table";
+  if (n.is_array()) return "an array";
+  return toml_value(n);
 }
 
 // Inserts value at a dotted path, creating tables on the way. Returns false if a non-table is in the way.
@@ -71,21 +145,61 @@ void collect_leaves(const toml::table& t, const std::string& prefix, std::vector
   }
 }
 
+// One line whatever the text holds: control characters shown escaped.
+std::string printable(const std::string& text) {
+  const std::string q = quote(text);
+  return q.substr(1, q.size() - 2);
+}
+
+bool is_key_part(const std::string& part) {
+  return !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+// A word given unquoted, taken as a string: match, from_current, ../my_rod.urdf. Text holding spaces,
+// quotes, brackets, braces, commas, '=' or '#' is meant as TOML syntax and must parse as such.
+bool is_bare_word(const std::string& text) {
+  return !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("._/~+-:@%^!*?&$").find(c) != std::string_view::npos;
+  });
+}
+
 void apply_overrides(toml::table& table, const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
+    const std::string shown = "--set '" + printable(o) + "'";
+    for (const char ch : o) {
+      const auto u = static_cast<unsigned char>(ch);
+      if (u < 0x20 || u == 0x7f) {
+        throw InputError(shown + ": the value holds a newline or another control character (expected one TOML value "
+                                 "on one line)");
+      }
+    }
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw InputError("--set '" + o + "': expected key=value, e.g. --set controller.phd.beta=0.3");
+      throw InputError(shown + ": expected key=value, e.g. --set controller.phd.beta=0.3");
     }
     const std::string key = o.substr(0, eq), text = o.substr(eq + 1);
+    for (const std::string& part : split_key(key)) {
+      if (!is_key_part(part)) {
+        throw InputError(shown + ": key '" + key + "' is not a dotted key of letters, digits, '_' and '-' (e.g. sim.dt_s)");
+      }
+    }
     toml::table parsed;
     try {
       parsed = toml::parse("v = " + text);
-    } catch (const toml::parse_error&) {
+    } catch (const toml::parse_error& e) {
+      if (!is_bare_word(text)) {
+        throw InputError(shown + ": '" + text + "' is not one TOML value (" + std::string(e.description()) +
+                         "); write numbers as 0.5, arrays as [1, 2], strings as '\"text\"'");
+      }
       parsed = toml::table{{"v", text}};  // a bare word: a string
     }
+    if (parsed.size() != 1 || parsed.get("v") == nullptr) {
+      throw InputError(shown + ": expected one TOML value after '='");
+    }
     if (!insert_path(table, split_key(key), std::move(*parsed.get("v")))) {
-      throw InputError("--set '" + o + "': key '" + key + "' goes through a value that is not a table");
+      throw InputError(shown + ": key '" + key + "' goes through a value that is not a table");
     }
   }
 }
@@ -93,12 +207,11 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
 }  // namespace
 
 Config Config::load_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": cannot open experiment file");
+  const std::string text = physics::read_regular_file(path, physics::kMaxExperimentFileBytes, "experiment file");
   Config c;
   c.source_ = path;
   try {
-    c.table_ = toml::parse_file(path);
+    c.table_ = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << path << ":" << e.source().begin.line << ": malformed TOML: " << e.description();
@@ -140,6 +253,43 @@ void Config::fail(const std::string& key, const std::string& expected) const {
   std::string got;
   if (const toml::node* n = find(key)) got = ", got " + describe(*n);
   throw InputError(source_ + ": key '" + key + "': expected " + expected + got);
+}
+
+void Config::fail_element(const std::string& key, size_t index, const std::string& expected) const {
+  std::string got;
+  if (const toml::node* n = find(key)) {
+    if (const toml::array* a = n->as_array(); a != nullptr && index < a->size()) got = ", got " + describe(*a->get(index));
+  }
+  throw InputError(source_ + ": key '" + key + "[" + std::to_string(index) + "]': expected " + expected + got);
+}
+
+void Config::check_name(const std::string& key, const std::string& name) const {
+  const bool ok = !name.empty() && name.size() <= kMaxNameLength && name[0] != '.' &&
+                  std::all_of(name.begin(), name.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+                  });
+  if (!ok) {
+    throw InputError(source_ + ": key '" + key + "': expected a name of 1 to " + std::to_string(kMaxNameLength) +
+                     " letters, digits, '.', '_' or '-', not starting with '.' (it names a folder), got " + quote(name));
+  }
+}
+
+std::string Config::get_name(const std::string& key, std::optional<std::string> def) {
+  const std::string v = get_string(key, def);
+  check_name(key, v);
+  return v;
+}
+
+std::string exact_label(double v) {
+  char buf[400];  // fixed-point of up to 1e308
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  if (std::strtod(buf, nullptr) == v) return buf;
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed).ptr);
+}
+
+std::string Config::format_number(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
 void Config::record(const std::string& key, const toml::node& value) {
@@ -206,6 +356,13 @@ std::int64_t Config::get_int(const std::string& key, std::optional<std::int64_t>
   return get_scalar<std::int64_t>(key, def, [](const toml::node& n) { return n.is_integer(); }, "an integer");
 }
 
+std::int64_t Config::get_int_in(const std::string& key, std::optional<std::int64_t> def, std::int64_t min,
+                                std::int64_t max) {
+  const std::int64_t v = get_int(key, def);
+  if (v < min || v > max) fail(key, "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return v;
+}
+
 bool Config::get_bool(const std::string& key, std::optional<bool> def) {
   return get_scalar<bool>(key, def, [](const toml::node& n) { return n.is_boolean(); }, "true or false");
 }
@@ -239,12 +396,32 @@ std::vector<double> Config::get_doubles(const std::string& key, std::optional<st
   const toml::array* arr = n->as_array();
   if (arr == nullptr) fail(key, "an array of numbers");
   std::vector<double> out;
-  for (const auto& e : *arr) {
-    if (!e.is_number() || !std::isfinite(*e.value<double>())) fail(key, "an array of finite numbers");
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    if (!e.is_number() || !std::isfinite(*e.value<double>())) fail_element(key, i, "a finite number");
     out.push_back(*e.value<double>());
   }
   record(key, *n);
   return out;
+}
+
+std::vector<double> Config::get_doubles_in(const std::string& key, std::optional<std::vector<double>> def,
+                                           double min, double max, size_t min_count, bool distinct) {
+  const std::vector<double> v = get_doubles(key, def);
+  const std::string range = std::isinf(max) ? "a number >= " + format_double(min)
+                                            : "a number in [" + format_double(min) + ", " + format_double(max) + "]";
+  if (v.size() < min_count) {
+    fail(key, min_count == 1 ? "at least one number" : "at least " + std::to_string(min_count) + " numbers");
+  }
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!(v[i] >= min && v[i] <= max)) fail_element(key, i, range);
+    if (distinct) {
+      for (size_t j = 0; j < i; ++j) {
+        if (v[j] == v[i]) fail_element(key, i, "distinct values (" + format_double(v[i]) + " is also at [" + std::to_string(j) + "])");
+      }
+    }
+  }
+  return v;
 }
 
 std::vector<std::string> Config::get_strings(const std::string& key, std::optional<std::vector<std::string>> def) {
@@ -259,8 +436,9 @@ std::vector<std::string> Config::get_strings(const std::string& key, std::option
   const toml::array* arr = n->as_array();
   if (arr == nullptr) fail(key, "an array of strings");
   std::vector<std::string> out;
-  for (const auto& e : *arr) {
-    if (!e.is_string()) fail(key, "an array of strings");
+  for (size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    if (!e.is_string()) fail_element(key, i, "a string");
     out.push_back(*e.value<std::string>());
   }
   record(key, *n);
@@ -310,9 +488,14 @@ std::string Config::resolved_toml() const {
   std::ostringstream s;
   s << "# Resolved experiment: every key used, with its value (defaults and --set overrides included).\n";
   s << "# Source: " << source_ << "\n\n";
-  s << toml::toml_formatter(resolved_);
-  s << "\n";
+  s << to_toml(resolved_);
   return s.str();
+}
+
+std::string Config::to_toml(const toml::table& table) {
+  std::string out;
+  write_table(out, table, "");
+  return out;
 }
 
 }  // namespace phd::exp

@@ -16,6 +16,11 @@
 
 namespace phd::exp {
 
+// A number as a part of a file or folder name: two decimals when they give back v exactly (0.66, 4.56,
+// 0.00: the names of the shipped cases), else the shortest fixed-point text that reads back as v (1.001,
+// 1.004). Distinct values give distinct labels, since each label reads back as its own value.
+std::string exact_label(double v);
+
 class Config {
  public:
   // Parses a file, then applies overrides "dotted.key=value" (value in TOML syntax; bare words are strings).
@@ -31,17 +36,29 @@ class Config {
   // Read and check min <= value <= max (inclusive); use +-infinity for an open side.
   double get_double_in(const std::string& key, std::optional<double> def, double min, double max);
   std::int64_t get_int(const std::string& key, std::optional<std::int64_t> def = std::nullopt);
+  // Read and check min <= value <= max, so that narrowing to int afterwards cannot truncate.
+  std::int64_t get_int_in(const std::string& key, std::optional<std::int64_t> def, std::int64_t min, std::int64_t max);
   bool get_bool(const std::string& key, std::optional<bool> def = std::nullopt);
   std::string get_string(const std::string& key, std::optional<std::string> def = std::nullopt);
   // One of the allowed words.
   std::string get_choice(const std::string& key, const std::vector<std::string>& allowed,
                          std::optional<std::string> def = std::nullopt);
   std::vector<double> get_doubles(const std::string& key, std::optional<std::vector<double>> def = std::nullopt);
+  // Every element in [min, max] (a bad one is named by its index: "key 'robot.tip_masses_kg[1]'"), at
+  // least min_count of them; distinct: no value twice.
+  std::vector<double> get_doubles_in(const std::string& key, std::optional<std::vector<double>> def, double min,
+                                     double max, size_t min_count = 1, bool distinct = false);
   std::vector<std::string> get_strings(const std::string& key,
                                        std::optional<std::vector<std::string>> def = std::nullopt);
   // A number or a word (e.g. pd.b = "match").
   std::variant<double, std::string> get_double_or_string(const std::string& key,
                                                           std::optional<std::variant<double, std::string>> def);
+  // A name that becomes a path component (experiment, controller, case): see check_name.
+  std::string get_name(const std::string& key, std::optional<std::string> def = std::nullopt);
+  // Throws "<file>: key '<key>': expected a name of letters, digits, '.', '_' or '-' ..." unless name is
+  // 1..kMaxNameLength characters of [A-Za-z0-9._-] not starting with '.'.
+  void check_name(const std::string& key, const std::string& name) const;
+  static constexpr size_t kMaxNameLength = 64;
   // Names of the sub-tables/keys of a table ("controller" -> {"pd", "phd"}); empty if absent.
   std::vector<std::string> table_keys(const std::string& key) const;
 
@@ -49,9 +66,17 @@ class Config {
   void check_unknown_keys() const;
   // Throws InputError "<file>: key '<key>': expected <expected>".
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
+  // Throws InputError "<file>: key '<key>[<index>]': expected <expected>, got <element>".
+  [[noreturn]] void fail_element(const std::string& key, size_t index, const std::string& expected) const;
 
-  // The resolved experiment as TOML text: every key read, with the value used.
+  // The resolved experiment as TOML text: every key read, with the value used. Numbers are written in
+  // their shortest round-trip form (0.3, not 0.29999999999999999); floats keep a '.' or an exponent so
+  // that they read back as floats (2.0, not 2).
   std::string resolved_toml() const;
+  // A TOML table written the same way (for tests: the text reads back to an equal table).
+  static std::string to_toml(const toml::table& table);
+  // A number as resolved_toml and the messages print it: the shortest text that reads back as v.
+  static std::string format_number(double v);
 
  private:
   Config() = default;

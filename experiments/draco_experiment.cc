@@ -77,12 +77,6 @@ DracoController read_controller(Config& c, const std::string& name) {
   return s;
 }
 
-std::string mass_label(double m) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", m);
-  return buf;
-}
-
 // Index 0..4 of a DoF within its leg (hip_yaw ... ankle), from its joint name.
 std::vector<int> leg_slot_of_dof(const physics::RobotModel& model) {
   std::vector<int> slot(model.num_dofs, -1);
@@ -130,6 +124,38 @@ int dof_of_joint(Config& c, const physics::RobotModel& model, const std::string&
   c.fail("controller." + controller, "valid whole-body controller parameters (" + what + ")");
 }
 
+// The WBC's model of the robot, updated at q0 into st. This is where a URDF first meets MuJoCo or DART:
+// what they refuse (a message about the MJCF generated from the URDF, over several lines) is the user's
+// URDF's fault, so it is rephrased as one line naming that file.
+void build_control_model(const std::string& urdf_path, physics::ControlModelLibrary library,
+                         const std::shared_ptr<const physics::RobotModel>& model, const Eigen::VectorXd& q0,
+                         ctrl::FloatingBaseState& st) {
+  auto refuse = [&](const std::string& why) {
+    std::string w = why;
+    if (w.rfind(urdf_path + ": ", 0) == 0) w = w.substr(urdf_path.size() + 2);
+    std::string line;
+    for (char ch : w) {
+      if (ch == '\n' || ch == '\r') {
+        if (!line.empty() && line.back() != ' ') line += "; ";
+      } else {
+        line += ch;
+      }
+    }
+    while (!line.empty() && (line.back() == ' ' || line.back() == ';')) line.pop_back();
+    throw InputError(urdf_path + ": the whole-body controller's " + physics::to_string(library) +
+                     " model cannot be built from this URDF: " + line);
+  };
+  try {
+    const auto cmodel = physics::make_control_model(library, model, physics::draco::control_model_options(*model));
+    cmodel->set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
+    cmodel->update(st);
+  } catch (const InputError& e) {
+    refuse(e.what());
+  } catch (const std::invalid_argument& e) {
+    refuse(e.what());
+  }
+}
+
 }  // namespace
 
 DracoSpec read_draco_spec(Config& c) {
@@ -138,17 +164,13 @@ DracoSpec read_draco_spec(Config& c) {
   s.duration_s = c.get_double_in("sim.duration_s", 30.0, 1e-2, 3600.0);
   s.gravity_mps2 = c.get_double_in("sim.gravity_mps2", 9.81, 0.0, 100.0);
   s.ground_friction = c.get_double_in("sim.ground_friction", 0.7, 0.0, 10.0);
-  s.solver_iterations = static_cast<int>(c.get_int("sim.solver_iterations", 10));
-  if (s.solver_iterations < 1 || s.solver_iterations > 1000) c.fail("sim.solver_iterations", "an integer in [1, 1000]");
+  s.solver_iterations = static_cast<int>(c.get_int_in("sim.solver_iterations", 10, 1, 1000));
 
   s.urdf_path = resolve_data_path(c, "robot.urdf", c.get_string("robot.urdf", std::string(physics::draco::kUrdfPath)));
   s.payload_link = c.get_string("robot.payload_link", std::string("torso"));
   s.knee_rad = c.get_double_in("robot.knee_rad", physics::draco::kNominalKnee_rad, 0.2, 2.1);
-  s.payloads_kg = c.get_doubles("robot.payloads_kg", std::vector<double>{0.0});
-  if (s.payloads_kg.empty()) c.fail("robot.payloads_kg", "at least one payload (kg, 0: nominal)");
-  for (double m : s.payloads_kg) {
-    if (!(m >= 0.0 && m <= 200.0)) c.fail("robot.payloads_kg", "payloads in [0, 200] kg (extra mass on robot.payload_link)");
-  }
+  // kg of extra mass on robot.payload_link (0: nominal); distinct: each payload names a case folder.
+  s.payloads_kg = c.get_doubles_in("robot.payloads_kg", std::vector<double>{0.0}, 0.0, 200.0, 1, true);
   s.control_model = c.get_choice("robot.control_model", {"mujoco", "dart"}, "mujoco") == "dart"
                         ? physics::ControlModelLibrary::Dart
                         : physics::ControlModelLibrary::Mujoco;
@@ -159,16 +181,18 @@ DracoSpec read_draco_spec(Config& c) {
 
   // [wbc]: weights and limits of the QP, KinWBC, task gains. Weights are checked by WbcParams::validate.
   ctrl::WbcParams& w = s.wbc_base;
-  w.dyn.qdd_weight = c.get_double("wbc.qdd_weight", 100.0);
-  w.dyn.tangential_force_weight = c.get_double("wbc.tangential_force_weight", 1.0);
-  w.dyn.normal_force_weight = c.get_double("wbc.normal_force_weight", 0.01);
-  w.dyn.contact_acceleration_weight = c.get_double("wbc.contact_acceleration_weight", 1000.0);
-  w.dyn.friction_coefficient = c.get_double("wbc.friction_coefficient", 0.5);
-  w.dyn.normal_force_max_N = c.get_double("wbc.normal_force_max_N", 500.0);
-  w.dyn.torque_min_Nm = c.get_double("wbc.torque_min_Nm", -100.0);
-  w.dyn.torque_max_Nm = c.get_double("wbc.torque_max_Nm", 100.0);
+  // QP weights > 0 (convexity) within 12 decades of each other; WbcParams::validate checks the rest.
+  w.dyn.qdd_weight = c.get_double_in("wbc.qdd_weight", 100.0, 1e-6, 1e6);
+  w.dyn.tangential_force_weight = c.get_double_in("wbc.tangential_force_weight", 1.0, 1e-6, 1e6);
+  w.dyn.normal_force_weight = c.get_double_in("wbc.normal_force_weight", 0.01, 1e-6, 1e6);
+  w.dyn.contact_acceleration_weight = c.get_double_in("wbc.contact_acceleration_weight", 1000.0, 1e-6, 1e6);
+  w.dyn.friction_coefficient = c.get_double_in("wbc.friction_coefficient", 0.5, 1e-3, 10.0);
+  w.dyn.normal_force_max_N = c.get_double_in("wbc.normal_force_max_N", 500.0, 1.0, 1e5);
+  w.dyn.torque_min_Nm = c.get_double_in("wbc.torque_min_Nm", -100.0, -1e4, 1e4);
+  w.dyn.torque_max_Nm = c.get_double_in("wbc.torque_max_Nm", 100.0, -1e4, 1e4);
+  if (!(w.dyn.torque_max_Nm > w.dyn.torque_min_Nm)) c.fail("wbc.torque_max_Nm", "a number > wbc.torque_min_Nm");
   w.dyn.eliminate_contact_accelerations = c.get_bool("wbc.eliminate_contact_accelerations", true);
-  w.kin.singular_value_threshold = c.get_double("wbc.singular_value_threshold", 1e-4);
+  w.kin.singular_value_threshold = c.get_double_in("wbc.singular_value_threshold", 1e-4, 0.0, 1.0);
   const std::string integ = c.get_choice("wbc.q_des_integration", {"from_current", "from_previous"}, std::string("from_current"));
   w.q_des_integration = integ == "from_current" ? ctrl::QdesIntegration::FromCurrent : ctrl::QdesIntegration::FromPrevious;
   w.contact_consistent_base_feedback = c.get_bool("wbc.contact_consistent_base_feedback", true);
@@ -181,13 +205,13 @@ DracoSpec read_draco_spec(Config& c) {
 
   s.disturbance = c.get_choice("disturbance.type", {"none", "sine_push", "torso_pitch_impulse"}, std::string("none"));
   if (s.disturbance == "sine_push") {
-    s.push_amplitude_N = c.get_double_in("disturbance.amplitude_N", 40.0, 0.0, 1e4);
+    s.push_amplitude_N = c.get_double_in("disturbance.amplitude_N", 40.0, 1e-3, 1e4);  // > 0: loops to measure
     s.push_frequency_hz = c.get_double_in("disturbance.frequency_hz", 1.0, 0.01, 0.1 / s.dt_s);
     s.push_start_s = c.get_double_in("disturbance.start_s", 1.0, 0.0, s.duration_s);
-    s.push_skip_cycles = static_cast<int>(c.get_int("disturbance.skip_cycles", 2));
-    if (s.push_skip_cycles < 0) c.fail("disturbance.skip_cycles", "an integer >= 0");
+    s.push_skip_cycles = static_cast<int>(c.get_int_in("disturbance.skip_cycles", 2, 0, 1000000));
   } else if (s.disturbance == "torso_pitch_impulse") {
     s.impulse_rad_s = c.get_double_in("disturbance.impulse_rad_s", 0.005, -1.0, 1.0);
+    if (s.impulse_rad_s == 0.0) c.fail("disturbance.impulse_rad_s", "a non-zero impulse (rad s): the metrics measure its response");
     s.impulse_time_s = c.get_double_in("disturbance.time_s", 1.0, 0.0, s.duration_s);
     s.impulse_width_s = c.get_double_in("disturbance.width_s", 0.05, s.dt_s, s.duration_s);
     s.impulse_detrend_s = c.get_double_in("disturbance.detrend_s", 0.5, 0.0, 3600.0);  // clipped to time_s
@@ -204,8 +228,7 @@ DracoSpec read_draco_spec(Config& c) {
   s.balance_tilt_deg = c.get_double_in("balance.foot_tilt_deg", 2.0, 0.0, 90.0);
   s.contact_height_m = c.get_double_in("balance.contact_height_m", 0.005, 1e-4, 0.1);
   s.write_timeseries = c.get_bool("output.timeseries", true);
-  s.decimate = static_cast<int>(c.get_int("output.decimate", 10));
-  if (s.decimate < 1) c.fail("output.decimate", "an integer >= 1");
+  s.decimate = static_cast<int>(c.get_int_in("output.decimate", 10, 1, 1000000));
 
   // Controllers; PD dampings synced to a PHD controller (see the header).
   std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
@@ -221,12 +244,13 @@ DracoSpec read_draco_spec(Config& c) {
   for (const std::string& n : c.table_keys("controller")) {
     if (std::find(all.begin(), all.end(), n) == all.end()) all.push_back(n);
   }
-  for (const std::string& n : all) s.controllers.push_back(read_controller(c, n));
-  const auto cmodel = physics::make_control_model(s.control_model, model, physics::draco::control_model_options(*model));
+  for (const std::string& n : all) {
+    c.check_name("controller." + n, n);  // it names the case folders
+    s.controllers.push_back(read_controller(c, n));
+  }
   const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad);
   ctrl::FloatingBaseState st;
-  cmodel->set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
-  cmodel->update(st);
+  build_control_model(s.urdf_path, s.control_model, model, q0, st);
   const std::vector<int> slot = leg_slot_of_dof(*model);
   LegValues m_jj(5, 0.0);
   for (int d = 0; d < model->num_dofs; ++d) m_jj[slot[d]] = st.M(6 + d, 6 + d);  // legs are symmetric
@@ -299,7 +323,7 @@ DracoSpec read_draco_spec(Config& c) {
     for (double m : s.payloads_kg) {
       DracoCase dc;
       dc.controller = k.name;
-      dc.name = k.name + "_p" + mass_label(m) + "kg";
+      dc.name = k.name + "_p" + exact_label(m) + "kg";
       dc.payload_kg = m;
       dc.wbc = p;
       s.cases.push_back(std::move(dc));

@@ -42,7 +42,8 @@ std::vector<ExperimentInfo> list_experiments() {
 
 std::string resolve_experiment(const std::string& name_or_path) {
   std::error_code ec;
-  if (fs::is_regular_file(name_or_path, ec)) return name_or_path;
+  // Any existing non-folder: Config::load_file refuses FIFOs and devices with a message saying so.
+  if (fs::exists(name_or_path, ec) && !fs::is_directory(name_or_path, ec)) return name_or_path;
   const bool looks_like_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".toml");
   if (!looks_like_path) {
     const fs::path shipped = fs::path(data_dir()) / "experiments" / (name_or_path + ".toml");
@@ -58,14 +59,19 @@ std::string resolve_experiment(const std::string& name_or_path) {
 std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path) {
   const fs::path p(path);
   std::error_code ec;
+  // Found, but not a regular file (a FIFO would block, /dev/zero never ends): refused, naming the key.
+  auto regular = [&](const fs::path& found) {
+    if (!fs::is_regular_file(found, ec)) config.fail(key, "a regular file (" + found.string() + " is not one)");
+    return found.string();
+  };
   if (p.is_absolute()) {
     if (!fs::exists(p, ec)) config.fail(key, "an existing file (" + path + " not found)");
-    return path;
+    return regular(p);
   }
   const fs::path beside = fs::path(config.source()).parent_path() / p;
-  if (fs::exists(beside, ec)) return beside.string();
+  if (fs::exists(beside, ec)) return regular(beside);
   const fs::path in_data = fs::path(data_dir()) / p;
-  if (fs::exists(in_data, ec)) return in_data.string();
+  if (fs::exists(in_data, ec)) return regular(in_data);
   config.fail(key, "an existing file (looked for " + beside.string() + " and " + in_data.string() + ")");
 }
 
@@ -87,7 +93,7 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   std::vector<std::string> overrides = options.overrides;
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));  // --seed wins over the file
   Config config = Config::load_file(path, overrides);
-  const std::string name = config.get_string("name", fs::path(path).stem().string());
+  const std::string name = config.get_name("name", fs::path(path).stem().string());  // a folder name
   config.get_string("description", std::string());
   const std::string kind = config.get_choice("kind", runner_kinds());
   const std::int64_t seed = config.get_int("seed", 1);

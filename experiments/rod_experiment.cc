@@ -19,6 +19,12 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<std::string> kLawTypes{"pd", "phd", "hyperbola", "reid"};
 
+// Ranges of the rod's keys: inside them a run produces an answer (a resonance the chirp can find, a
+// finite FRF, loops to measure). The stiffness must be > 0 (k = 0 has no resonance: zeta is null).
+constexpr double kMinStiffness_Nm_per_rad = 1e-2, kMaxStiffness_Nm_per_rad = 1e5;
+constexpr double kMaxDamping_Nms_per_rad = 1e4;
+constexpr double kMinTipMass_kg = 1e-3, kMaxTipMass_kg = 100.0;
+
 struct ControllerSpec {
   ctrl::JointImpedance law;
   bool match = false;           // PD: b = "match"
@@ -49,7 +55,7 @@ ControllerSpec read_controller(Config& c, const std::string& name) {
   ControllerSpec s;
   if (type == "pd") {
     s.law.type = ctrl::ImpedanceType::Pd;
-    s.law.pd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    s.law.pd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, kMinStiffness_Nm_per_rad, kMaxStiffness_Nm_per_rad);
     const auto b = c.get_double_or_string(p + ".b", std::string("match"));
     s.match_to = c.get_string(p + ".match_to", std::string("phd"));  // used when b = "match"
     if (std::holds_alternative<std::string>(b)) {
@@ -57,7 +63,9 @@ ControllerSpec read_controller(Config& c, const std::string& name) {
       s.match = true;
     } else {
       s.law.pd.b_Nms_per_rad = std::get<double>(b);
-      if (s.law.pd.b_Nms_per_rad < 0.0) c.fail(p + ".b", "a number >= 0 (N m s/rad) or \"match\"");
+      if (!(s.law.pd.b_Nms_per_rad >= 0.0 && s.law.pd.b_Nms_per_rad <= kMaxDamping_Nms_per_rad)) {
+        c.fail(p + ".b", "a number in [0, 10000] (N m s/rad) or \"match\"");
+      }
     }
   } else if (type == "phd") {
     s.law.type = ctrl::ImpedanceType::Phd;
@@ -67,28 +75,22 @@ ControllerSpec read_controller(Config& c, const std::string& name) {
       s.matched_stiffness = true;
       s.matched_to = c.get_string(p + ".matched_to", std::string("pd"));
     } else {
-      s.law.phd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+      s.law.phd.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, kMinStiffness_Nm_per_rad, kMaxStiffness_Nm_per_rad);
     }
-    s.law.phd.n_Nm = c.get_double_in(p + ".n", 0.0, 0.0, kInf);
-    s.law.phd.d_rad_s = c.get_double_in(p + ".d", 1e-3, 0.0, kInf);
+    s.law.phd.n_Nm = c.get_double_in(p + ".n", 0.0, 0.0, 1e4);
+    s.law.phd.d_rad_s = c.get_double_in(p + ".d", 1e-3, 0.0, 1e3);
   } else if (type == "hyperbola") {
     s.law.type = ctrl::ImpedanceType::Hyperbola;
-    s.law.hyperbola.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    s.law.hyperbola.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, kMinStiffness_Nm_per_rad, kMaxStiffness_Nm_per_rad);
     s.law.hyperbola.beta = read_beta(c, p, 0.3);
-    s.law.hyperbola.lambda_Nm2 = c.get_double_in(p + ".lambda", 0.0, 0.0, kInf);
+    s.law.hyperbola.lambda_Nm2 = c.get_double_in(p + ".lambda", 0.0, 0.0, 1e4);
   } else {
     s.law.type = ctrl::ImpedanceType::Reid;
-    s.law.reid.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, 0.0, kInf);
+    s.law.reid.k_Nm_per_rad = c.get_double_in(p + ".k", 20.0, kMinStiffness_Nm_per_rad, kMaxStiffness_Nm_per_rad);
     s.law.reid.eta = c.get_double(p + ".eta", 0.6 / M_PI);
     if (!(s.law.reid.eta >= 0.0 && s.law.reid.eta * M_PI / 2.0 < 1.0)) c.fail(p + ".eta", "a number in [0, 2/pi)");
   }
   return s;
-}
-
-std::string mass_label(double m) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", m);
-  return buf;
 }
 
 }  // namespace
@@ -106,17 +108,35 @@ RodSpec read_rod_spec(Config& c) {
     physics::UrdfLoadOptions probe_options;
     probe_options.load_meshes = false;
     const physics::RobotModel probe = physics::load_urdf(s.urdf_path, probe_options);
-    if (probe.link_index(s.tip_link) < 0) {
+    physics::single_dof_dynamics(probe, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0.0, 0.0, -s.gravity_mps2));
+    const int tip = probe.link_index(s.tip_link);
+    if (tip < 0) {
       std::string names;
       for (const auto& l : probe.links) names += (names.empty() ? "" : ", ") + l.name;
       c.fail("robot.tip_link", "a link of " + s.urdf_path + " (it has " + names + ")");
     }
+    // Its mass must load the joint: the link hangs below the moving joint, not on the fixed base.
+    bool moved = false;
+    for (int l = tip; probe.links[l].parent_joint >= 0; l = probe.joints[probe.links[l].parent_joint].parent_link) {
+      if (probe.joints[probe.links[l].parent_joint].moves()) moved = true;
+    }
+    if (!moved) {
+      std::string names;
+      for (size_t l = 0; l < probe.links.size(); ++l) {
+        for (int k = static_cast<int>(l); probe.links[k].parent_joint >= 0;
+             k = probe.joints[probe.links[k].parent_joint].parent_link) {
+          if (probe.joints[probe.links[k].parent_joint].moves()) {
+            names += (names.empty() ? "" : ", ") + probe.links[l].name;
+            break;
+          }
+        }
+      }
+      c.fail("robot.tip_link", "a link moved by the joint of " + s.urdf_path + " (" + names + "), not one fixed to the base");
+    }
   }
-  const std::vector<double> masses = c.get_doubles("robot.tip_masses_kg", std::vector<double>{0.66, 4.56});
-  if (masses.empty()) c.fail("robot.tip_masses_kg", "at least one mass");
-  for (double m : masses) {
-    if (!(m > 0.0)) c.fail("robot.tip_masses_kg", "masses > 0 kg");
-  }
+  // Distinct: each mass names a case folder.
+  const std::vector<double> masses =
+      c.get_doubles_in("robot.tip_masses_kg", std::vector<double>{0.66, 4.56}, kMinTipMass_kg, kMaxTipMass_kg, 1, true);
 
   s.reference = c.get_choice("reference.type", {"constant", "step"}, std::string("constant"));
   s.q_des_rad = c.get_double_in("reference.q_des_rad", 0.0, -M_PI, M_PI);
@@ -127,16 +147,20 @@ RodSpec read_rod_spec(Config& c) {
 
   s.excitation = c.get_choice("excitation.type", {"chirp", "impulse", "none"}, std::string("chirp"));
   {
-    s.chirp.f0_hz = c.get_double_in("excitation.f0_hz", 0.05, 1e-4, kInf);
+    s.chirp.f0_hz = c.get_double_in("excitation.f0_hz", 0.05, 1e-4, 0.5 / s.dt_s);
     s.chirp.f1_hz = c.get_double_in("excitation.f1_hz", 5.0, 1e-4, 0.5 / s.dt_s);
     if (!(s.chirp.f1_hz > s.chirp.f0_hz)) c.fail("excitation.f1_hz", "a frequency above excitation.f0_hz");
-    s.chirp.amplitude = c.get_double_in("excitation.amplitude_Nm", 0.5, 0.0, kInf);
+    // > 0: the FRF divides by the chirp's spectrum.
+    s.chirp.amplitude = c.get_double_in("excitation.amplitude_Nm", 0.5, 1e-6, 1e4);
     s.chirp.start_s = c.get_double_in("excitation.start_s", 0.0, 0.0, s.duration_s);
     s.chirp.duration_s =
         c.get_double_in("excitation.duration_s", s.duration_s - s.chirp.start_s, 1e-3, s.duration_s - s.chirp.start_s);
   }
   {
-    s.pulse.impulse = c.get_double("excitation.impulse_Nms", 0.05);
+    s.pulse.impulse = c.get_double_in("excitation.impulse_Nms", 0.05, -100.0, 100.0);
+    if (s.excitation == "impulse" && s.pulse.impulse == 0.0) {
+      c.fail("excitation.impulse_Nms", "a non-zero impulse (N m s): the response metrics measure what it causes");
+    }
     s.pulse.start_s = c.get_double_in("excitation.time_s", 0.5, 0.0, s.duration_s);
     s.pulse.width_s = c.get_double_in("excitation.width_s", 0.01, s.dt_s, s.duration_s);
   }
@@ -144,20 +168,20 @@ RodSpec read_rod_spec(Config& c) {
   s.gravity_compensation = c.get_bool("gravity_compensation.enabled", true);
   s.gcomp_mass_error = c.get_double_in("gravity_compensation.mass_error", 0.0, -1.0, 10.0);
 
-  s.q_sensor.noise_std = c.get_double_in("sensor.q_noise_rad", 0.0, 0.0, kInf);
-  s.q_sensor.quantum = c.get_double_in("sensor.q_quantum_rad", 0.0, 0.0, kInf);
-  s.qd_sensor.noise_std = c.get_double_in("sensor.qd_noise_rad_s", 0.0, 0.0, kInf);
+  s.q_sensor.noise_std = c.get_double_in("sensor.q_noise_rad", 0.0, 0.0, 1.0);
+  s.q_sensor.quantum = c.get_double_in("sensor.q_quantum_rad", 0.0, 0.0, 1.0);
+  s.qd_sensor.noise_std = c.get_double_in("sensor.qd_noise_rad_s", 0.0, 0.0, 100.0);
   s.filter_velocity = c.get_bool("filter.velocity", false);
   s.filter_torque = c.get_bool("filter.torque", false);
   {
     s.filter.cutoff_rad_s = c.get_double_in("filter.cutoff_rad_s", 120.0, 1e-3, M_PI / s.dt_s * 0.999);
     s.filter.damping = c.get_double_in("filter.damping", 0.7071067811865476, 1e-3, 10.0);
   }
-  s.torque_limit_Nm = c.get_double_in("actuator.torque_limit_Nm", 0.0, 0.0, kInf);
+  s.torque_limit_Nm = c.get_double_in("actuator.torque_limit_Nm", 0.0, 0.0, 1e6);
 
   {
-    const std::vector<double> band = c.get_doubles("analysis.fit_band_hz", std::vector<double>{0.1, 4.0});
-    if (band.size() != 2 || !(band[0] > 0.0 && band[1] > band[0])) {
+    const std::vector<double> band = c.get_doubles_in("analysis.fit_band_hz", std::vector<double>{0.1, 4.0}, 1e-4, 0.5 / s.dt_s);
+    if (band.size() != 2 || !(band[1] > band[0])) {
       c.fail("analysis.fit_band_hz", "[f_lo, f_hi] with 0 < f_lo < f_hi (Hz)");
     }
     s.fit_f_lo_hz = band[0];
@@ -173,21 +197,23 @@ RodSpec read_rod_spec(Config& c) {
       c.fail("analysis.fit_band_hz", why);
     }
     s.loop_band = c.get_double_in("analysis.loop_band", 0.15, 0.01, 0.9);
-    s.loop_frequencies_hz = c.get_doubles("analysis.loop_frequencies_hz", s.loop_frequencies_hz);
-    for (double f : s.loop_frequencies_hz) {
-      if (!(f > 0.0)) c.fail("analysis.loop_frequencies_hz", "frequencies > 0 Hz");
-    }
+    // The loops are the chirp's cycles: a frequency outside the sweep has none near it.
+    s.loop_frequencies_hz = s.excitation == "chirp"
+        ? c.get_doubles_in("analysis.loop_frequencies_hz", s.loop_frequencies_hz, s.chirp.f0_hz, s.chirp.f1_hz, 0)
+        : c.get_doubles_in("analysis.loop_frequencies_hz", s.loop_frequencies_hz, 1e-4, 0.5 / s.dt_s, 0);
   }
   s.write_timeseries = c.get_bool("output.timeseries", true);
-  s.decimate = static_cast<int>(c.get_int("output.decimate", 1));
-  if (s.decimate < 1) c.fail("output.decimate", "an integer >= 1");
+  s.decimate = static_cast<int>(c.get_int_in("output.decimate", 1, 1, 1000000));
 
   // Controllers and cases.
   std::vector<std::string> names = c.get_strings("cases.controllers", c.table_keys("controller"));
   if (names.empty()) c.fail("cases.controllers", "at least one controller");
   // Every controller table is read and checked; the cases use the listed ones.
   std::map<std::string, ControllerSpec> specs;
-  for (const std::string& n : c.table_keys("controller")) specs[n] = read_controller(c, n);
+  for (const std::string& n : c.table_keys("controller")) {
+    c.check_name("controller." + n, n);  // it names the case folders
+    specs[n] = read_controller(c, n);
+  }
   for (size_t i = 0; i < names.size(); ++i) {
     if (!specs.count(names[i])) specs[names[i]] = read_controller(c, names[i]);  // fails: no such table
     for (size_t j = 0; j < i; ++j) {
@@ -216,7 +242,7 @@ RodSpec read_rod_spec(Config& c) {
     for (double m : masses) {
       RodCase rc;
       rc.controller = n;
-      rc.name = n + "_m" + mass_label(m) + "kg";
+      rc.name = n + "_m" + exact_label(m) + "kg";
       rc.law = specs[n].law;
       rc.tip_mass_kg = m;
       rc.match_pd_damping = specs[n].match;

@@ -13,6 +13,8 @@
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
 #include "render/text_overlay.h"
+#include "physics/errors.h"
+#include "physics/input_file.h"
 
 namespace phd::exp {
 namespace {
@@ -20,11 +22,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Eigen::Vector3d read_vec3(Config& c, const std::string& key, const Eigen::Vector3d& def) {
-  const std::vector<double> v = c.get_doubles(key, std::vector<double>{def.x(), def.y(), def.z()});
+  // Within 1 km of the origin: the scenes are a few metres across, farther is a typo.
+  const std::vector<double> v = c.get_doubles_in(key, std::vector<double>{def.x(), def.y(), def.z()}, -1e3, 1e3);
   if (v.size() != 3) c.fail(key, "[x, y, z] in metres");
-  for (double d : v) {
-    if (!std::isfinite(d)) c.fail(key, "[x, y, z] in metres (finite)");
-  }
   return {v[0], v[1], v[2]};
 }
 
@@ -232,17 +232,14 @@ render::Camera media_camera(const MediaSpec& media, const render::Camera& defaul
 
 MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
   MediaSpec m;
-  m.video.width = static_cast<int>(c.get_int("render.width", 1280));
-  m.video.height = static_cast<int>(c.get_int("render.height", 720));
-  if (m.video.width <= 0 || m.video.height <= 0 || m.video.width % 2 || m.video.height % 2 || m.video.width > 7680 ||
-      m.video.height > 4320) {
-    c.fail(m.video.width <= 0 || m.video.width % 2 || m.video.width > 7680 ? "render.width" : "render.height",
-           "an even size in pixels, 2..7680 x 2..4320 (got " + std::to_string(m.video.width) + "x" +
-               std::to_string(m.video.height) + ")");
-  }
-  const std::int64_t fps = c.get_int("render.fps", 30);
-  if (fps < 1 || fps > 240) c.fail("render.fps", "frames per second in 1..240");
-  m.video.fps = static_cast<int>(fps);
+  // Checked as 64-bit integers before narrowing to int (2^32 + 1280 must not pass as 1280).
+  const std::int64_t width = c.get_int_in("render.width", 1280, 2, 7680);
+  const std::int64_t height = c.get_int_in("render.height", 720, 2, 4320);
+  if (width % 2) c.fail("render.width", "an even size in pixels (the H.264 video needs it)");
+  if (height % 2) c.fail("render.height", "an even size in pixels (the H.264 video needs it)");
+  m.video.width = static_cast<int>(width);
+  m.video.height = static_cast<int>(height);
+  m.video.fps = static_cast<int>(c.get_int_in("render.fps", 30, 1, 240));
   // Anti-aliasing: FXAA by default (on llvmpipe 4x MSAA costs several times more for the video); an
   // msaa_samples key alone keeps its old meaning (multisampling, 1 = none).
   const bool has_aa = c.has("render.antialiasing"), has_msaa = c.has("render.msaa_samples");
@@ -251,9 +248,7 @@ MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
   m.fxaa = aa == "fxaa";
   m.msaa_samples = 1;
   if (aa == "msaa") {
-    const std::int64_t msaa = c.get_int("render.msaa_samples", 4);
-    if (msaa < 1 || msaa > 16) c.fail("render.msaa_samples", "1 (off) to 16");
-    m.msaa_samples = static_cast<int>(msaa);
+    m.msaa_samples = static_cast<int>(c.get_int_in("render.msaa_samples", 4, 1, 16));  // 1: off
   } else if (has_msaa) {
     c.fail("render.msaa_samples", "no value with render.antialiasing = \"" + aa + "\" (it applies only to \"msaa\")");
   }
@@ -262,15 +257,18 @@ MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
   m.video.preset = c.get_choice("render.video_preset", presets, std::string("veryfast"));
   m.font_path = c.get_string("render.font", std::string(render::kDefaultFontPath));
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(m.font_path, ec)) {
+  if (!std::filesystem::exists(m.font_path, ec)) {
     c.fail("render.font", "an existing TrueType font file (" + m.font_path + " not found; install fonts-dejavu-core)");
+  }
+  try {
+    physics::check_regular_file(m.font_path, physics::kMaxFontFileBytes, "font file");
+  } catch (const InputError& e) {
+    c.fail("render.font", std::string("a TrueType font file (") + e.what() + ")");
   }
   m.arrow_scale = c.get_double_in(d.arrow_key, d.arrow_scale, 0.0, 100.0);
   m.rig_spacing_m = c.get_double_in("render.rig_spacing_m", d.rig_spacing_m, 0.0, 100.0);
-  m.figure_width_px = static_cast<int>(c.get_int("render.figure_width", 1100));
-  m.figure_height_px = static_cast<int>(c.get_int("render.figure_height", 800));
-  if (m.figure_width_px < 320 || m.figure_width_px > 4096) c.fail("render.figure_width", "pixels in 320..4096");
-  if (m.figure_height_px < 240 || m.figure_height_px > 4096) c.fail("render.figure_height", "pixels in 240..4096");
+  m.figure_width_px = static_cast<int>(c.get_int_in("render.figure_width", 1100, 320, 4096));
+  m.figure_height_px = static_cast<int>(c.get_int_in("render.figure_height", 800, 240, 4096));
 
   const std::string mode = c.get_choice("render.camera.mode", {"fixed", "orbit", "track"}, std::string("fixed"));
   m.camera.mode = mode == "fixed" ? render::CameraRig::Mode::Fixed
@@ -282,12 +280,12 @@ MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
   m.camera.base.target_m = c.has("render.camera.target_m") ? read_vec3(c, "render.camera.target_m", Eigen::Vector3d::Zero()) : nan;
   m.camera.base.fov_y_deg = c.get_double_in("render.camera.fov_deg", 40.0, 5.0, 150.0);
   if (m.camera.mode == render::CameraRig::Mode::Orbit) {
-    m.camera.orbit_period_s = c.get_double_in("render.camera.orbit_period_s", 20.0, 1e-3, kInf);
+    m.camera.orbit_period_s = c.get_double_in("render.camera.orbit_period_s", 20.0, 1e-3, 1e6);
   }
   if (m.camera.mode == render::CameraRig::Mode::Track) {
     m.camera_link = c.get_string("render.camera.link", d.camera_link);
-    m.camera_case = static_cast<int>(c.get_int("render.camera.case", 0));
-    if (m.camera_case < 0) c.fail("render.camera.case", "a case index >= 0");
+    // Up to the case-count bound; an index past the last case is refused where the cases are known.
+    m.camera_case = static_cast<int>(c.get_int_in("render.camera.case", 0, 0, 1000000));
   }
   return m;
 }

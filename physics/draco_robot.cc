@@ -21,7 +21,14 @@ std::shared_ptr<const RobotModel> load(const std::string& urdf_path, bool load_m
                      std::to_string(model->num_dofs));
   }
   for (const char* side : {"l", "r"}) {
-    for (const auto& name : leg_joint_names(side)) model->require_joint(name, urdf_path);
+    for (const auto& name : leg_joint_names(side)) {
+      const Joint& joint = model->joints[model->require_joint(name, urdf_path)];
+      if (joint.type != JointType::Revolute && joint.type != JointType::Continuous) {
+        throw InputError(urdf_path + ": joint '" + name + "' is " +
+                         (joint.type == JointType::Prismatic ? "prismatic" : "fixed") +
+                         ": DRACO's leg joints must be revolute (or continuous)");
+      }
+    }
     model->require_link(std::string(side) + "_foot", urdf_path);
   }
   model->require_link("torso", urdf_path);

@@ -9,11 +9,12 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <sstream>
 
 #include "physics/errors.h"
+#include "physics/input_file.h"
+#include "physics/urdf_check.h"
 
 namespace fs = std::filesystem;
 
@@ -24,7 +25,12 @@ namespace {
 class CapturingHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) {
+      first_error = text;
+      for (char& c : first_error) {
+        if (c == '\n' || c == '\r') c = ' ';  // one line
+      }
+    }
   }
   std::string first_error;
 };
@@ -92,9 +98,15 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
       out.kind = Geometry::Kind::Mesh;
       out.mesh_path = resolve_mesh_path(urdf_path, m.filename);
       out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
-      if (!fs::exists(out.mesh_path)) {
+      std::error_code ec;
+      if (!fs::exists(out.mesh_path, ec)) {
         throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "' not found (looked for " +
                          out.mesh_path + ")");
+      }
+      try {
+        check_regular_file(out.mesh_path, kMaxMeshFileBytes, "mesh file");
+      } catch (const InputError& e) {
+        throw InputError(urdf_path + ": " + where + ": " + e.what());
       }
       if (load_meshes) {
         try {
@@ -128,7 +140,9 @@ void check_inertial(const Inertial& in, const std::string& urdf_path, const std:
 }  // namespace
 
 std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path + ": mesh file not found");
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path + ": mesh file not found");
+  check_regular_file(path, kMaxMeshFileBytes, "mesh file");
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
@@ -213,16 +227,15 @@ double RobotModel::total_mass_kg() const {
 }
 
 RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
-  std::ifstream file(path);
-  if (!file) throw InputError(path + ": cannot open URDF file");
-  std::stringstream buffer;
-  buffer << file.rdbuf();
+  const std::string text = read_regular_file(path, kMaxUrdfFileBytes, "URDF file");
+  check_urdf_xml(text, path);  // urdfdom silently drops some malformed elements: check them first
 
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
-  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(buffer.str());
+  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(text);
   console_bridge::restorePreviousOutputHandler();
-  if (!urdf_model) {
+  // An error urdfdom logs is a refusal even when it still returned a model (it then dropped something).
+  if (!urdf_model || !handler.first_error.empty()) {
     throw InputError(path + ": malformed URDF: " + (handler.first_error.empty() ? "parse failed" : handler.first_error));
   }
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();

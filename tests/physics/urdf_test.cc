@@ -1,7 +1,13 @@
 // URDF loading: structure, overrides, and one clear error per kind of bad input.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "physics/draco_robot.h"
 #include "physics/errors.h"
+#include "physics/input_file.h"
 #include "physics/robot_model.h"
 #include "test_util.h"
 
@@ -97,6 +103,106 @@ TEST(Urdf, BadInputs) {
   expect_input_error(source_path("assets/rod/rod.urdf"), {"nosuch"}, opt);
   opt.link_mass_kg = {{"tip", -2.0}};
   expect_input_error(source_path("assets/rod/rod.urdf"), {"tip", ">= 0"}, opt);
+}
+
+
+// A one-joint rig: fixed base, revolute joint, link 'rod' with the given <inertial> (or any other body).
+std::string rig(const std::string& rod_body, const std::string& joint_extra = "") {
+  return std::string(R"(<robot name="x"><link name="base"/>
+    <joint name="j" type="revolute"><parent link="base"/><child link="rod"/><axis xyz="0 1 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/>)") + joint_extra + R"(</joint>
+    <link name="rod">)" + rod_body + R"(</link></robot>)";
+}
+std::string inertial(const std::string& mass, const std::string& origin = "0.25 0 0", const std::string& ixx = "1e-3",
+                     const std::string& iyy = "1e-3") {
+  return R"(<inertial><origin xyz=")" + origin + R"("/><mass value=")" + mass + R"("/><inertia ixx=")" + ixx +
+         R"(" ixy="0" ixz="0" iyy=")" + iyy + R"(" iyz="0" izz="1e-3"/></inertial>)";
+}
+
+// urdfdom drops these inertials silently (the link then has no mass, or a wrong one): they are refused.
+TEST(Urdf, MalformedNumbersAreRefusedNotDropped) {
+  struct Row {
+    const char* name;
+    std::string body, joint_extra;
+    std::vector<std::string> words;
+  };
+  const Row rows[] = {
+      {"mass_abc", inertial("abc"), "", {"link 'rod'", "<inertial><mass value>", "got \"abc\""}},
+      {"mass_nan", inertial("nan"), "", {"link 'rod'", "<inertial><mass value>", "finite"}},
+      {"mass_trailing", inertial("0.3kg"), "", {"link 'rod'", "<inertial><mass value>"}},
+      {"mass_negative", inertial("-0.3"), "", {"link 'rod'", "<inertial><mass value>", ">= 0"}},
+      {"origin_nan", inertial("0.3", "nan 0 0"), "", {"link 'rod'", "<inertial><origin xyz>", "3 finite numbers"}},
+      {"origin_short", inertial("0.3", "0.25 0"), "", {"link 'rod'", "<inertial><origin xyz>"}},
+      {"inertia_negative", inertial("0.3", "0 0 0", "-1e-3"), "", {"link 'rod'", "<inertial><inertia ixx>", ">= 0"}},
+      {"inertia_inf", inertial("0.3", "0 0 0", "1e-3", "inf"), "", {"link 'rod'", "<inertial><inertia iyy>"}},
+      {"inertia_missing", R"(<inertial><mass value="1"/></inertial>)", "", {"link 'rod'", "<inertia"}},
+      {"two_inertials", inertial("1") + inertial("1"), "", {"link 'rod'", "more than one <inertial>"}},
+      {"box_size", inertial("1") + R"(<visual><geometry><box size="0.1 0.1"/></geometry></visual>)", "",
+       {"link 'rod'", "<visual><geometry><box size>"}},
+      {"cylinder_zero", inertial("1") + R"(<collision><geometry><cylinder radius="0" length="1"/></geometry></collision>)", "",
+       {"link 'rod'", "<collision><geometry><cylinder radius>", "> 0"}},
+      {"rgba_range", inertial("1") + R"(<visual><geometry><sphere radius="0.1"/></geometry><material name="m"><color rgba="2 0 0 1"/></material></visual>)",
+       "", {"link 'rod'", "<visual><material><color rgba>", "[0, 1]"}},
+      {"axis_nan", inertial("1"), "", {"joint 'j'", "<axis xyz>"}},  // joint_extra below
+      {"limit_effort", inertial("1"), "", {"joint 'j'", "<limit effort>"}},
+      {"dynamics_nan", inertial("1"), R"(<dynamics damping="nan"/>)", {"joint 'j'", "<dynamics damping>"}},
+  };
+  for (const Row& r : rows) {
+    SCOPED_TRACE(r.name);
+    std::string text = rig(r.body, r.joint_extra);
+    if (std::string(r.name) == "axis_nan") text.replace(text.find("0 1 0"), 5, "0 nan 0");
+    if (std::string(r.name) == "limit_effort") text.replace(text.find("effort=\"1\""), 10, "effort=\"x\"");
+    expect_input_error(write_temp(std::string(r.name) + ".urdf", text), r.words);
+  }
+  // Valid spellings still load: exponents, a leading '+', extra spaces between numbers.
+  const RobotModel m = load_urdf(write_temp("ok.urdf", rig(inertial("3E-1", " +0.25  0 0 "))));
+  EXPECT_DOUBLE_EQ(m.links[1].inertial.mass_kg, 0.3);
+}
+
+TEST(Urdf, OnlyRegularFilesOfBoundedSizeAreRead) {
+  const std::filesystem::path dir = std::filesystem::path(write_temp("probe", "")).parent_path();
+  const std::string fifo = (dir / "fifo.urdf").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_input_error(fifo, {"URDF file is not a regular file", "FIFO"});  // at once: never opened
+  expect_input_error("/dev/zero", {"not a regular file", "character device"});
+  expect_input_error(dir.string(), {"not a regular file", "folder"});
+  const std::string big = (dir / "big.urdf").string();
+  std::ofstream(big).put('<');
+  std::filesystem::resize_file(big, kMaxUrdfFileBytes + 1);
+  expect_input_error(big, {"more than the 16 MiB accepted"});
+  // Meshes: the same, named through the link that uses them (with or without loading them).
+  const std::string mesh_fifo = (dir / "m.stl").string();
+  ASSERT_EQ(::mkfifo(mesh_fifo.c_str(), 0600), 0);
+  for (const std::string& mesh : {mesh_fifo, std::string("/dev/zero")}) {
+    const std::string urdf = write_temp("meshfifo.urdf", rig(inertial("1") + R"(<visual><geometry><mesh filename=")" +
+                                                           mesh + R"("/></geometry></visual>)"));
+    for (bool load : {false, true}) {
+      UrdfLoadOptions opt;
+      opt.load_meshes = load;
+      expect_input_error(urdf, {"link 'rod'", mesh, "mesh file is not a regular file"}, opt);
+    }
+  }
+  EXPECT_THROW(load_mesh(mesh_fifo), InputError);
+}
+
+// The shipped DRACO with one joint changed: refused as input, naming the joint.
+TEST(Urdf, DracoWithAPrismaticLegJointIsAnInputError) {
+  std::ifstream f(source_path("assets/draco/draco.urdf"));
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  for (size_t p = 0; (p = text.find("filename=\"meshes/", p)) != std::string::npos; ++p) {
+    text.replace(p, 17, "filename=\"" + source_path("assets/draco/meshes/"));
+  }
+  const size_t knee = text.find("<joint name=\"l_knee\"");
+  ASSERT_NE(knee, std::string::npos);
+  text.replace(text.find("type=\"revolute\"", knee), 15, "type=\"prismatic\"");
+  const std::string path = write_temp("draco_prismatic.urdf", text);
+  try {
+    draco::load(path, false);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path + ": joint 'l_knee' is prismatic"), std::string::npos) << msg;
+  }
 }
 
 }  // namespace
