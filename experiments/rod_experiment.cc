@@ -21,7 +21,7 @@ const std::vector<std::string> kLawTypes{"pd", "phd", "hyperbola", "reid"};
 
 // Ranges of the rod's keys: inside them a run produces an answer (a resonance the chirp can find, a
 // finite FRF, loops to measure). The stiffness must be > 0 (k = 0 has no resonance: zeta is null).
-constexpr double kMinStiffness_Nm_per_rad = 1e-2, kMaxStiffness_Nm_per_rad = 1e5;
+constexpr double kMinStiffness_Nm_per_rad = 1e-2, kMaxStiffness_Nm_per_rad = 1e9;  // stiff for dt: diverges, exit 3 (an answer)
 constexpr double kMaxDamping_Nms_per_rad = 1e4;
 constexpr double kMinTipMass_kg = 1e-3, kMaxTipMass_kg = 100.0;
 

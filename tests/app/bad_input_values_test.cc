@@ -103,7 +103,7 @@ TEST(BadInputValues, MalformedUrdfElementsAreRefusedNamingLinkAndElement) {
 
 TEST(BadInputValues, MeaninglessValuesAreRefused) {
   const BadInput cases[] = {
-      {"phd_k_zero", "run rod_chirp --out o --set controller.phd.k=0", 2, {"controller.phd.k", "[0.01, 1e+05]", "got 0"}, {}},
+      {"phd_k_zero", "run rod_chirp --out o --set controller.phd.k=0", 2, {"controller.phd.k", "[0.01, 1e+09]", "got 0"}, {}},
       {"tip_mass_1e300", "run rod_chirp --out o --set robot.tip_masses_kg=[1e300]", 2,
        {"robot.tip_masses_kg[0]", "[0.001, 100]", "got 1e+300"}, {}},
       {"loop_frequency_outside_chirp", "run rod_chirp --out o --set analysis.loop_frequencies_hz=[0.2,1e6]", 2,

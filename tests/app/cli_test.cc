@@ -88,8 +88,8 @@ TEST(Cli, BadExperimentFiles) {
 
 TEST(Cli, BadValuesThroughSet) {
   const fs::path out = scratch("bad_values") / "out";
-  expect_bad_input("run rod_chirp --set robot.tip_masses_kg=[0.66,-4.56]", {"rod_chirp.toml", "'robot.tip_masses_kg'", "> 0"}, out);
-  expect_bad_input("run rod_chirp --set controller.phd.d=-1", {"'controller.phd.d'", ">= 0", "got -1"}, out);
+  expect_bad_input("run rod_chirp --set robot.tip_masses_kg=[0.66,-4.56]", {"rod_chirp.toml", "'robot.tip_masses_kg[1]'", "got -4.56"}, out);
+  expect_bad_input("run rod_chirp --set controller.phd.d=-1", {"'controller.phd.d'", "[0, 1000]", "got -1"}, out);
   expect_bad_input("run rod_chirp --set controller.phd.beta=1.5", {"'controller.phd.beta'", "[0, 1)"}, out);
   expect_bad_input("run rod_chirp --set controller.phd.epsilon=-2", {"either beta or epsilon"}, out);
   expect_bad_input("run rod_chirp --set nokeyvalue", {"--set 'nokeyvalue'", "key=value"}, out);

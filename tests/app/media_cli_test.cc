@@ -185,8 +185,8 @@ TEST(MediaCli, AntiAliasingChoicesRenderAndAreRecorded) {
       resolved.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     }
   }
-  EXPECT_NE(resolved.find("antialiasing = 'fxaa'"), std::string::npos) << resolved;
-  EXPECT_NE(resolved.find("video_preset = 'ultrafast'"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("antialiasing = \"fxaa\""), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("video_preset = \"ultrafast\""), std::string::npos) << resolved;
   EXPECT_EQ(resolved.find("msaa_samples"), std::string::npos) << "msaa_samples is not used with FXAA";
   fs::remove_all(out);
 }

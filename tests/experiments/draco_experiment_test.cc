@@ -85,7 +85,7 @@ TEST(DracoExperiment, BadInputIsAnInputErrorNamingFileAndKey) {
   expect_input_error("draco_sine_push", "analysis.loop_joints=[\"l_knee\", \"l_elbow\"]", "analysis.loop_joints");
   expect_input_error("draco_hip_impulse", "analysis.knee_joint=\"knee\"", "analysis.knee_joint");
   expect_input_error("draco_stand", "robot.payload_link=\"backpack\"", "robot.payload_link");
-  expect_input_error("draco_hip_impulse", "robot.payloads_kg=[0.0, -5.0]", "robot.payloads_kg");
+  expect_input_error("draco_hip_impulse", "robot.payloads_kg=[0.0, -5.0]", "robot.payloads_kg[1]");  // the bad element
   expect_input_error("draco_stand", "wbc.qdd_weight=0.0", "wbc.qdd_weight");
   expect_input_error("draco_stand", "wbc.normal_force_weight=-0.01", "wbc.normal_force_weight");
   expect_input_error("draco_stand", "wbc.torque_max_Nm=-200.0", "wbc.torque_max_Nm");
