@@ -10,12 +10,12 @@
 namespace phd::test {
 namespace {
 
+// n distinct masses in the allowed range [0.001, 100] kg: 0.1, 0.2, ...
 std::string masses(int n) {
   std::string s = "[";
   for (int i = 0; i < n; ++i) {
     if (i > 0) s += ',';
-    s += std::to_string(1 + i);
-    s += ".0";
+    s += std::to_string(1 + i) + "e-1";
   }
   return s + "]";
 }
