@@ -14,6 +14,8 @@
 #include <variant>
 #include <vector>
 
+#include "experiments/key_table.h"
+
 namespace phd::exp {
 
 // A number as a part of a file or folder name: two decimals when they give back v exactly (0.66, 4.56,
@@ -61,6 +63,17 @@ class Config {
   static constexpr size_t kMaxNameLength = 64;
   // Names of the sub-tables/keys of a table ("controller" -> {"pd", "phd"}); empty if absent.
   std::vector<std::string> table_keys(const std::string& key) const;
+
+  // Reads through a key table (experiments/key_table.h): the entry for `key` gives the type, default,
+  // range and choices; `bounds` narrows the range (bounds set by other keys) or gives a computed
+  // default. A key the table lacks is a bug of the reader (std::logic_error). Defined in config_keys.cc.
+  double number(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});
+  std::int64_t integer(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});
+  bool flag(const KeyTable& table, const std::string& key);
+  std::string text(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});  // string, name, choice
+  std::vector<double> numbers(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});  // also triples
+  std::vector<std::string> texts(const KeyTable& table, const std::string& key);
+  std::variant<double, std::string> number_or_word(const KeyTable& table, const std::string& key);
 
   // Throws InputError naming the first key present in the file and never read.
   void check_unknown_keys() const;

@@ -1,0 +1,184 @@
+#include "experiments/key_table.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include "experiments/config.h"
+
+namespace phd::exp {
+namespace {
+
+std::vector<std::string_view> split(std::string_view s) {
+  std::vector<std::string_view> out;
+  for (size_t start = 0;;) {
+    const size_t dot = s.find('.', start);
+    out.push_back(s.substr(start, dot == std::string_view::npos ? std::string_view::npos : dot - start));
+    if (dot == std::string_view::npos) return out;
+    start = dot + 1;
+  }
+}
+
+std::string num(double v) { return Config::format_number(v); }
+
+std::string quoted_list(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "\"" : ", \"") + w + "\"";
+  return s;
+}
+
+std::string toml_text(const KeyDefault& d) {
+  struct V {
+    std::string operator()(std::monostate) const { return ""; }
+    std::string operator()(double v) const {
+      std::string s = num(v);
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // a float reads back as a float
+      return s;
+    }
+    std::string operator()(std::int64_t v) const { return std::to_string(v); }
+    std::string operator()(bool v) const { return v ? "true" : "false"; }
+    std::string operator()(const std::string& v) const { return "\"" + v + "\""; }
+    std::string operator()(const std::vector<double>& v) const {
+      std::string s = "[";
+      for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + (*this)(v[i]);
+      return s + "]";
+    }
+    std::string operator()(const std::vector<std::string>& v) const {
+      std::string s = "[";
+      for (size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + v[i] + "\"";
+      return s + "]";
+    }
+  };
+  return std::visit(V{}, d);
+}
+
+}  // namespace
+
+bool key_matches(std::string_view pattern, std::string_view key) {
+  const auto p = split(pattern), k = split(key);
+  if (p.size() != k.size()) return false;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p[i] == "<name>") {
+      if (k[i].empty()) return false;
+    } else if (p[i] != k[i]) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string KeySpec::check(double v) const {
+  const bool ok = std::isfinite(v) && (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
+  if (ok) return "";
+  const std::string r = range_text();
+  return r.empty() ? "a finite number" : "a number " + (r[0] == '[' || r[0] == '(' ? "in " + r : r);
+}
+
+std::string KeySpec::range_text() const {
+  switch (type) {
+    case KeyType::kBool:
+    case KeyType::kString:
+    case KeyType::kName:
+      return range_note;
+    case KeyType::kChoice:
+      return quoted_list(choices);
+    case KeyType::kStrings:
+      return choices.empty() ? range_note : "each of " + quoted_list(choices);
+    default:
+      break;
+  }
+  std::string r;
+  const bool lo = std::isfinite(min), hi = std::isfinite(max);
+  if (lo && hi) {
+    r.push_back(min_open ? '(' : '[');  // piece by piece: GCC 12 warns falsely (-Wrestrict) otherwise
+    r += num(min);
+    r += ", ";
+    r += num(max);
+    r.push_back(max_open ? ')' : ']');
+  } else if (lo) {
+    r.push_back('>');
+    if (!min_open) r.push_back('=');
+    r.push_back(' ');
+    r += num(min);
+  } else if (hi) {
+    r.push_back('<');
+    if (!max_open) r.push_back('=');
+    r.push_back(' ');
+    r += num(max);
+  }
+  if (type == KeyType::kNumberOrChoice) {
+    if (!r.empty() && r[0] != '[' && r[0] != '(') r.insert(0, "number ");  // not ">= 0 or \"match\""
+    r += (r.empty() ? "" : " or ") + quoted_list(choices);
+  }
+  if (!range_note.empty()) r += (r.empty() ? "" : "; ") + range_note;
+  return r;
+}
+
+std::string KeySpec::type_text() const {
+  switch (type) {
+    case KeyType::kNumber: return "number";
+    case KeyType::kInteger: return "integer";
+    case KeyType::kBool: return "bool";
+    case KeyType::kString: return "string";
+    case KeyType::kName: return "name";
+    case KeyType::kChoice: return "choice";
+    case KeyType::kNumbers: return "numbers";
+    case KeyType::kStrings: return "strings";
+    case KeyType::kNumberOrChoice: return "number|word";
+    case KeyType::kNumberTriple: return "[x, y, z]";
+  }
+  return "";
+}
+
+std::string KeySpec::default_text() const {
+  if (!default_note.empty()) return default_note;
+  if (std::holds_alternative<std::monostate>(def)) return "required";
+  return toml_text(def);
+}
+
+KeyTable::KeyTable(std::string kind, std::vector<KeySpec> keys) : kind_(std::move(kind)), keys_(std::move(keys)) {
+  for (size_t i = 0; i < keys_.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (keys_[i].key == keys_[j].key) throw std::logic_error("key table '" + kind_ + "': " + keys_[i].key + " twice");
+    }
+    if (keys_[i].description.empty()) throw std::logic_error("key table: " + keys_[i].key + " has no description");
+  }
+}
+
+const KeySpec* KeyTable::find(std::string_view key) const {
+  for (const KeySpec& k : keys_) {
+    if (k.key == key) return &k;
+  }
+  for (const KeySpec& k : keys_) {
+    if (key_matches(k.key, key)) return &k;
+  }
+  return nullptr;
+}
+
+const KeySpec& KeyTable::at(std::string_view key) const {
+  const KeySpec* k = find(key);
+  if (k == nullptr) throw std::logic_error("key table '" + kind_ + "' has no entry for '" + std::string(key) + "'");
+  return *k;
+}
+
+std::string KeyTable::to_text() const {
+  const char* head[] = {"key", "type", "default", "allowed", "unit", "description"};
+  std::vector<std::array<std::string, 6>> rows;
+  rows.push_back({head[0], head[1], head[2], head[3], head[4], head[5]});
+  for (const KeySpec& k : keys_) {
+    rows.push_back({k.key, k.type_text(), k.default_text(), k.range_text(), k.unit.empty() ? "-" : k.unit, k.description});
+  }
+  std::array<size_t, 5> width{};
+  for (const auto& r : rows) {
+    for (size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], r[c].size());
+  }
+  std::string out;
+  for (const auto& r : rows) {
+    for (size_t c = 0; c < width.size(); ++c) out += r[c] + std::string(width[c] - r[c].size() + 2, ' ');
+    out += r[5] + "\n";
+  }
+  return out;
+}
+
+}  // namespace phd::exp
