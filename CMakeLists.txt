@@ -19,6 +19,21 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(PHDLAB_BUILD_TESTS "Build GoogleTest tests and benchmarks" ON)
+# Sanitizer build (tests/sanitize.sh): AddressSanitizer + UndefinedBehaviorSanitizer on everything we
+# compile. PHDLAB_FUZZ adds the libFuzzer targets of tests/fuzz (clang only) and coverage instrumentation
+# for them, so that one build directory serves both the sanitizer test run and the fuzzers.
+option(PHDLAB_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(PHDLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies PHDLAB_SANITIZE)" OFF)
+if(PHDLAB_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "PHDLAB_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+if(PHDLAB_SANITIZE OR PHDLAB_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PHDLAB_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Warnings apply to our targets only (not to third-party headers, which are SYSTEM).
 add_library(phd_warnings INTERFACE)
@@ -65,4 +80,7 @@ if(PHDLAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
+endif()
+if(PHDLAB_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -5,7 +5,9 @@
 #   bash setup.sh test   install what is missing, build, run the whole test suite (CTest)
 #   bash setup.sh build  install what is missing and build only
 #
-# Everything comes from Debian packages; nothing is downloaded from anywhere else.
+# Everything comes from Debian packages; nothing is downloaded from anywhere else. clang-14, its sanitizer
+# and libFuzzer runtimes (libclang-rt-14-dev) and llvm-14 (llvm-symbolizer) are for the sanitizer build and
+# the fuzz targets that .ci/run also runs (tests/sanitize.sh, tests/fuzz/run.sh).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -20,6 +22,7 @@ packages=(
   libosmesa6-dev libfreetype-dev fonts-dejavu-core libpng-dev
   libavcodec-dev libavformat-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()

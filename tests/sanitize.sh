@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Sanitizer run of the test suite (called by .ci/run after the Release `bash setup.sh test`):
+# one clang build directory, build-asan, with AddressSanitizer + UndefinedBehaviorSanitizer on all our
+# code (and libFuzzer coverage, so that tests/fuzz/run.sh uses the same build), then CTest in it.
+#
+#   bash tests/sanitize.sh          configure + build build-asan, run the suite under the sanitizers
+#   bash tests/sanitize.sh build    configure + build only (the fuzz targets included)
+#
+# -O1: sanitizer reports stay exact and the build and the run fit the CI budget (README, "Fuzzing and
+# sanitizers"). Tests that only repeat long simulations the Release run already checks are excluded
+# here (SANITIZE_EXCLUDE below); everything else runs. Third-party reports that are not ours are
+# suppressed in tests/sanitizers/*.supp, each with its reason.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode="${1:-test}"
+build="${PHDLAB_ASAN_BUILD:-build-asan}"
+jobs="$(nproc)"
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DPHDLAB_FUZZ=ON
+# The test binaries, the CLI they run, and the fuzz targets; not the benchmarks.
+cmake --build "$build" -j "$jobs" --target phdlab controllers_tests physics_tests render_tests \
+  experiments_tests app_tests experiment_reader_fuzz urdf_loader_fuzz
+[ "$mode" = build ] && exit 0
+
+source tests/sanitizers/env.sh
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E "${SANITIZE_EXCLUDE:-^$}"
