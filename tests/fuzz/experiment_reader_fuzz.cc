@@ -3,10 +3,13 @@
 // Input: TOML text, then up to four `--set` strings, separated by NUL bytes. The file is read through
 // Config::load_string and the same readers run_experiment uses (top-level keys, then the rod or DRACO
 // spec, the [render] keys and the unknown-key check), and the resolved file is formatted. Bad input must
-// give phd::InputError; any other exception, a crash or a sanitizer report is a finding.
+// give phd::InputError; any other exception, a crash or a sanitizer report is a finding, and so is an
+// accepted file whose resolved form (experiment.toml of the run) does not read back as TOML.
 // Relative data paths (robot.urdf) resolve in the shipped tree (or $PHDLAB_DATA_DIR).
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -39,7 +42,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       phd::exp::read_media_spec(c, phd::exp::draco_media_defaults());
     }
     c.check_unknown_keys();
-    c.resolved_toml();
+    const std::string resolved = c.resolved_toml();
+    try {
+      phd::exp::Config::load_string(resolved, "experiment.toml");
+    } catch (const phd::InputError& e) {
+      std::fprintf(stderr, "experiment_reader_fuzz: the resolved file does not read back: %s\n%s\n", e.what(),
+                   resolved.c_str());
+      std::abort();
+    }
   } catch (const phd::InputError&) {
     // The expected outcome for bad input.
   }

@@ -3,10 +3,12 @@
 // Input: URDF text, then up to three mesh files, separated by NUL bytes. They are written to a private
 // temporary folder as robot.urdf and meshes/fuzz.obj, meshes/fuzz.stl, meshes/fuzz.dae; meshes/ also
 // links every shipped mesh (assets/*/meshes/*), so the shipped URDFs load unchanged. Bad input must give
-// phd::InputError; any other exception, a crash or a sanitizer report is a finding.
+// phd::InputError; any other exception, a crash or a sanitizer report is a finding, and so is a model
+// that loads but breaks what robot_model.h promises (the ordering invariant, mesh indices in range).
 #include <unistd.h>
 
 #include <cstddef>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -41,6 +43,45 @@ const fs::path& work_dir() {
   return dir;
 }
 
+[[noreturn]] void broken(const char* what) {
+  std::fprintf(stderr, "urdf_loader_fuzz: loaded model breaks its invariant: %s\n", what);
+  std::abort();
+}
+
+void check_mesh(const phd::physics::MeshData& mesh) {
+  for (const auto& part : mesh.parts) {
+    if (part.normals.size() != part.positions.size()) broken("a mesh part has not one normal per vertex");
+    if (part.indices.empty() || part.indices.size() % 3 != 0) broken("a mesh part is not whole triangles");
+    for (unsigned i : part.indices) {
+      if (i >= part.positions.size()) broken("a mesh index past the part's vertices");
+    }
+  }
+}
+
+// What robot_model.h states about a loaded model.
+void check_model(const phd::physics::RobotModel& m) {
+  if (m.links.empty() || m.joints.size() != m.links.size() - 1) broken("joints.size() != links.size() - 1");
+  if (static_cast<int>(m.dof_joints.size()) != m.num_dofs) broken("dof_joints.size() != num_dofs");
+  for (std::size_t j = 0; j < m.joints.size(); ++j) {
+    const auto& joint = m.joints[j];
+    if (joint.child_link != static_cast<int>(j) + 1) broken("joints[j] is not the parent joint of links[j + 1]");
+    if (joint.parent_link < 0 || joint.parent_link >= static_cast<int>(j) + 1) broken("joints[j].parent_link >= j + 1");
+    if (m.links[j + 1].parent_joint != static_cast<int>(j)) broken("links[j + 1].parent_joint != j");
+    if (joint.moves() && (joint.dof_index < 0 || joint.dof_index >= m.num_dofs ||
+                          m.dof_joints[joint.dof_index] != static_cast<int>(j))) {
+      broken("a moving joint's dof_index does not map back to it");
+    }
+  }
+  for (const auto& link : m.links) {
+    for (const auto& v : link.visuals) {
+      if (v.geometry.mesh) check_mesh(*v.geometry.mesh);
+    }
+    for (const auto& c : link.collisions) {
+      if (c.geometry.mesh) check_mesh(*c.geometry.mesh);
+    }
+  }
+}
+
 void write_file(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
@@ -62,12 +103,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string urdf = (dir / "robot.urdf").string();
   write_file(urdf, parts.front());
   try {
-    phd::physics::load_urdf(urdf);
+    check_model(phd::physics::load_urdf(urdf));
   } catch (const phd::InputError&) {
     // The expected outcome for bad input.
   }
   try {
-    phd::physics::draco::load(urdf, false);
+    check_model(*phd::physics::draco::load(urdf, false));
   } catch (const phd::InputError&) {
   }
   return 0;
