@@ -39,6 +39,13 @@ std::string describe(const toml::node& n) {
   return s.str();
 }
 
+// A TOML number as a double. Integers beyond 2^53 are rounded to the nearest double (toml++'s
+// value<double>() gives an empty optional for them, which was then read as a value).
+double number_of(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.as_floating_point()->get();
+}
+
 std::string format_double(double v) {  // shortest form that reads back as v: 1e-06, 0.01, 3138.45...
   char buf[32];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
@@ -167,7 +174,7 @@ double Config::get_double(const std::string& key, std::optional<double> def) {
     return *def;
   }
   if (!n->is_number()) fail(key, "a number");
-  const double v = *n->value<double>();
+  const double v = number_of(*n);
   if (!std::isfinite(v)) fail(key, "a finite number");
   record(key, *n);
   return v;
@@ -240,8 +247,8 @@ std::vector<double> Config::get_doubles(const std::string& key, std::optional<st
   if (arr == nullptr) fail(key, "an array of numbers");
   std::vector<double> out;
   for (const auto& e : *arr) {
-    if (!e.is_number() || !std::isfinite(*e.value<double>())) fail(key, "an array of finite numbers");
-    out.push_back(*e.value<double>());
+    if (!e.is_number() || !std::isfinite(number_of(e))) fail(key, "an array of finite numbers");
+    out.push_back(number_of(e));
   }
   record(key, *n);
   return out;

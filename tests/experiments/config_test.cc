@@ -60,5 +60,17 @@ TEST(Config, MalformedInputs) {
   EXPECT_NE(e.find("not a table"), std::string::npos) << e;
 }
 
+// Found by tests/fuzz/experiment_reader_fuzz: an integer beyond 2^53 has no exact double, and the
+// reader took toml++'s empty answer for a value (0 in a Release build, an assertion with checks on).
+TEST(Config, IntegersBeyondTwoToThe53AreReadAsTheNearestNumber) {
+  Config c = Config::load_string("big = 9007199254740993\nlist = [1, -9223372036854775807]\n", "big.toml");
+  EXPECT_EQ(c.get_double("big"), 9007199254740992.0);
+  const std::vector<double> list = c.get_doubles("list");
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[1], -9223372036854775807.0);
+  const std::string e = error_of([&] { c.get_double_in("big", std::nullopt, 0.0, 1.0); });
+  EXPECT_NE(e.find("big.toml: key 'big': expected a number in [0, 1], got 9007199254740993"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace phd::exp
