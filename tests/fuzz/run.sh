@@ -18,19 +18,26 @@ bash tests/sanitize.sh build > "$build.fuzz-build.log" 2>&1 || { cat "$build.fuz
 source tests/sanitizers/env.sh
 bash tests/fuzz/make_seeds.sh "$build/fuzz/seeds"
 mkdir -p "$build/fuzz/findings"
-status=0
+# The targets run side by side (one process each, as many as the machine has cores for).
+pids=()
 for t in "${targets[@]}"; do
   mkdir -p "$build/fuzz/corpus/$t"
   echo "fuzz: $t for $seconds s" >&2
-  # One process, -O1 instrumented; per-input limits: 30 s and 2 GB.
-  if ! nice -n 10 "$build/bin/${t}_fuzz" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
-       -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/fuzz/findings/$t-" \
-       "$build/fuzz/corpus/$t" "$build/fuzz/seeds/$t" > "$build/fuzz/$t.log" 2>&1; then
+  # -O1 instrumented; per-input limits: 30 s and 2 GB.
+  nice -n 10 "$build/bin/${t}_fuzz" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/fuzz/findings/$t-" \
+    "$build/fuzz/corpus/$t" "$build/fuzz/seeds/$t" > "$build/fuzz/$t.log" 2>&1 &
+  pids+=($!)
+done
+status=0
+for i in "${!targets[@]}"; do
+  t="${targets[$i]}"
+  if ! wait "${pids[$i]}"; then
     echo "fuzz: $t FOUND A PROBLEM; log $build/fuzz/$t.log, input in $build/fuzz/findings/" >&2
     tail -n 40 "$build/fuzz/$t.log" >&2
     status=1
   else
-    grep -E "^stat::number_of_executed_units|Done [0-9]+ runs" "$build/fuzz/$t.log" | tail -n 2 >&2 || true
+    echo "fuzz: $t: $(grep -E "^Done [0-9]+ runs" "$build/fuzz/$t.log" | tail -n 1)" >&2
   fi
 done
 exit "$status"
