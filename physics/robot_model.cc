@@ -227,6 +227,27 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   }
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw InputError(path + ": malformed URDF: no root link");
+  // urdfdom links a parent to its children by shared_ptr, so a joint loop (found by urdf_loader_fuzz) is a
+  // reference cycle: unlink every link when done, or the parsed model outlives this call.
+  struct UnlinkOnExit {
+    urdf::ModelInterface& m;
+    ~UnlinkOnExit() {
+      for (auto& [name, link] : m.links_) link->child_links.clear();
+    }
+  } unlink_on_exit{*urdf_model};
+  // urdfdom accepts what is not a tree: a link that is the child of two joints (visited twice below, or
+  // without end when the joints form a loop through the root's subtree) and links on a loop of their own
+  // (never reached from the root, silently dropped).
+  {
+    std::map<std::string, std::string> parent_joint_of;
+    for (const auto& [name, joint] : urdf_model->joints_) {
+      const auto [it, first] = parent_joint_of.emplace(joint->child_link_name, name);
+      if (!first) {
+        throw InputError(path + ": link '" + joint->child_link_name + "' is the child of two joints ('" + it->second +
+                         "' and '" + name + "'); a URDF must be a tree");
+      }
+    }
+  }
 
   RobotModel model;
   model.name = urdf_model->getName();
@@ -335,6 +356,12 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
     }
   };
   visit(root, -1);
+  for (const auto& [name, link] : urdf_model->links_) {
+    if (model.link_index(name) < 0) {
+      throw InputError(path + ": link '" + name + "' is not connected to the root link '" + root->name +
+                       "' (its joints form a loop)");
+    }
+  }
 
   for (size_t j = 0; j < model.joints.size(); ++j) {
     const Link& child = model.links[model.joints[j].child_link];

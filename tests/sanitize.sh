@@ -6,10 +6,9 @@
 #   bash tests/sanitize.sh          configure + build build-asan, run the suite under the sanitizers
 #   bash tests/sanitize.sh build    configure + build only (the fuzz targets included)
 #
-# -O1: sanitizer reports stay exact and the build and the run fit the CI budget (README, "Fuzzing and
-# sanitizers"). Tests that only repeat long simulations the Release run already checks are excluded
-# here (SANITIZE_EXCLUDE below); everything else runs. Third-party reports that are not ours are
-# suppressed in tests/sanitizers/*.supp, each with its reason.
+# -O1 keeps the build and the whole suite inside the CI budget (README, "Fuzzing and sanitizers"); no test
+# is left out. Reports from uninstrumented third-party libraries that are not ours are suppressed in
+# tests/sanitizers/*.supp, each with its reason; any other report fails the test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-test}"
@@ -25,4 +24,6 @@ cmake --build "$build" -j "$jobs" --target phdlab controllers_tests physics_test
 [ "$mode" = build ] && exit 0
 
 source tests/sanitizers/env.sh
-ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E "${SANITIZE_EXCLUDE:-^$}"
+# The longest tests (30 s DRACO simulations) take ~150 s each here, 10x Release: CTest's default 1500 s
+# timeout is ample, 900 s says so.
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900

@@ -99,5 +99,29 @@ TEST(Urdf, BadInputs) {
   expect_input_error(source_path("assets/rod/rod.urdf"), {"tip", ">= 0"}, opt);
 }
 
+// Found by tests/fuzz/urdf_loader_fuzz: urdfdom parses joint graphs that are not trees. A joint from a
+// link to itself dropped the link and its subtree without a word (and leaked the parsed model); a link
+// with two parent joints was loaded twice, and a loop through the root's subtree recursed without end.
+TEST(Urdf, JointsThatDoNotMakeATreeAreRefused) {
+  const std::string tip = R"(<link name="c"><inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)";
+  const std::string hinge = R"(type="revolute"><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>)";
+  auto joint = [&](const std::string& name, const std::string& parent, const std::string& child) {
+    return "<joint name=\"" + name + "\" " + hinge + "<parent link=\"" + parent + "\"/><child link=\"" + child +
+           "\"/></joint>";
+  };
+  const std::string head = std::string(R"(<robot name="x">)") + kLink + tip;
+  expect_input_error(write_temp("selfloop.urdf", head + joint("j", "a", "b") + joint("k", "c", "c") +
+                                                     R"(<link name="b"><inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>)"),
+                     {"link 'c'", "not connected to the root link 'a'", "loop"});
+  expect_input_error(write_temp("twoparents.urdf", head + R"(<link name="b"/>)" + joint("j", "a", "b") +
+                                                       joint("k", "a", "c") + joint("l", "b", "c") + "</robot>"),
+                     {"link 'c'", "child of two joints", "'k'", "'l'", "tree"});
+  expect_input_error(write_temp("rootloop.urdf", head + R"(<link name="b"/>)" + joint("j", "a", "b") +
+                                                     joint("k", "b", "c") + joint("l", "c", "b") + "</robot>"),
+                     {"link 'b'", "child of two joints", "tree"});
+}
+
 }  // namespace
 }  // namespace phd::physics
