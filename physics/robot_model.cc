@@ -125,6 +125,25 @@ void check_inertial(const Inertial& in, const std::string& urdf_path, const std:
   }
 }
 
+// urdfdom's XML parser (TinyXML 2.6) takes a UTF-8 lead byte's word for the length of its character and
+// reads past the end of the text when the sequence is cut short (found by urdf_loader_fuzz: a file ending
+// in byte 0xE0); a NUL byte would end the file early without a word. So a URDF must be UTF-8 text.
+void check_utf8_text(const std::string& text, const std::string& path) {
+  int line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const int more = c < 0x80 ? 0 : (c >= 0xC2 && c <= 0xDF) ? 1 : (c >= 0xE0 && c <= 0xEF) ? 2 : (c >= 0xF0 && c <= 0xF4) ? 3 : -1;
+    bool ok = c != 0 && more >= 0 && i + more < text.size();
+    for (int k = 1; ok && k <= more; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    if (!ok) {
+      throw InputError(path + ":" + std::to_string(line) + ": malformed URDF: byte " + std::to_string(i + 1) +
+                       (c == 0 ? " is a NUL" : " is not UTF-8 text") + " (a URDF is UTF-8 XML)");
+    }
+    if (c == '\n') ++line;
+    i += more + 1;
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
@@ -217,6 +236,7 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   if (!file) throw InputError(path + ": cannot open URDF file");
   std::stringstream buffer;
   buffer << file.rdbuf();
+  check_utf8_text(buffer.str(), path);
 
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);

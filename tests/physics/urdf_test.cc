@@ -123,5 +123,16 @@ TEST(Urdf, JointsThatDoNotMakeATreeAreRefused) {
                      {"link 'b'", "child of two joints", "tree"});
 }
 
+// Found by tests/fuzz/urdf_loader_fuzz: TinyXML (under urdfdom) read past the end of a text that ends in
+// a cut-short UTF-8 sequence (a heap over-read under AddressSanitizer); a NUL ended the file silently.
+TEST(Urdf, TextThatIsNotUtf8IsRefused) {
+  const std::string robot = std::string(R"(<robot name="x">)") + kLink + "</robot>\n";
+  EXPECT_NO_THROW(load_urdf(write_temp("utf8.urdf", "<!-- caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x99\x82 -->\n" + robot)));
+  expect_input_error(write_temp("cut.urdf", robot + "\xe0"), {"cut.urdf:2:", "byte", "not UTF-8"});
+  expect_input_error(write_temp("latin1.urdf", "<!-- caf\xe9 -->\n" + robot), {"latin1.urdf:1:", "byte 9", "not UTF-8"});
+  expect_input_error(write_temp("nul.urdf", robot + std::string(1, '\0') + "<robot name=\"y\"/>"),
+                     {"nul.urdf:2:", "NUL"});
+}
+
 }  // namespace
 }  // namespace phd::physics
