@@ -8,7 +8,7 @@
 #
 # -O1 keeps the build and the whole suite inside the CI budget (README, "Fuzzing and sanitizers"); no test
 # is left out. Reports from uninstrumented third-party libraries that are not ours are suppressed in
-# tests/sanitizers/*.supp, each with its reason; any other report fails the test.
+# tests/sanitizers/lsan.supp, each with its reason; any other report fails the test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-test}"
