@@ -14,7 +14,8 @@ targets=("$@")
 ((${#targets[@]})) || targets=(experiment_reader urdf_loader)
 build="${PHDLAB_ASAN_BUILD:-build-asan}"
 
-bash tests/sanitize.sh build > "$build.fuzz-build.log" 2>&1 || { cat "$build.fuzz-build.log" >&2; exit 1; }
+mkdir -p "$build"
+bash tests/sanitize.sh build > "$build/fuzz-build.log" 2>&1 || { cat "$build/fuzz-build.log" >&2; exit 1; }
 source tests/sanitizers/env.sh
 bash tests/fuzz/make_seeds.sh "$build/fuzz/seeds"
 mkdir -p "$build/fuzz/findings"
