@@ -95,6 +95,13 @@ std::string toml_value(const toml::node& n) {
   return s.str();
 }
 
+// A TOML number as a double. Integers beyond 2^53 are rounded to the nearest double (toml++'s
+// value<double>() gives an empty optional for them, which was then read as a value).
+double number_of(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.as_floating_point()->get();
+}
+
 // Plain keys first, then each sub-table under its [header] (omitted for a table holding only tables).
 void write_table(std::string& out, const toml::table& t, const std::string& path) {
   for (const auto& [k, v] : t) {
@@ -317,7 +324,7 @@ double Config::get_double(const std::string& key, std::optional<double> def) {
     return *def;
   }
   if (!n->is_number()) fail(key, "a number");
-  const double v = *n->value<double>();
+  const double v = number_of(*n);
   if (!std::isfinite(v)) fail(key, "a finite number");
   record(key, *n);
   return v;
@@ -398,8 +405,8 @@ std::vector<double> Config::get_doubles(const std::string& key, std::optional<st
   std::vector<double> out;
   for (size_t i = 0; i < arr->size(); ++i) {
     const toml::node& e = *arr->get(i);
-    if (!e.is_number() || !std::isfinite(*e.value<double>())) fail_element(key, i, "a finite number");
-    out.push_back(*e.value<double>());
+    if (!e.is_number() || !std::isfinite(number_of(e))) fail_element(key, i, "a finite number");
+    out.push_back(number_of(e));
   }
   record(key, *n);
   return out;

@@ -139,6 +139,25 @@ void check_inertial(const Inertial& in, const std::string& urdf_path, const std:
   }
 }
 
+// urdfdom's XML parser (TinyXML 2.6) takes a UTF-8 lead byte's word for the length of its character and
+// reads past the end of the text when the sequence is cut short (found by urdf_loader_fuzz: a file ending
+// in byte 0xE0); a NUL byte would end the file early without a word. So a URDF must be UTF-8 text.
+void check_utf8_text(const std::string& text, const std::string& path) {
+  int line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const int more = c < 0x80 ? 0 : (c >= 0xC2 && c <= 0xDF) ? 1 : (c >= 0xE0 && c <= 0xEF) ? 2 : (c >= 0xF0 && c <= 0xF4) ? 3 : -1;
+    bool ok = c != 0 && more >= 0 && i + more < text.size();
+    for (int k = 1; ok && k <= more; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    if (!ok) {
+      throw InputError(path + ":" + std::to_string(line) + ": malformed URDF: byte " + std::to_string(i + 1) +
+                       (c == 0 ? " is a NUL" : " is not UTF-8 text") + " (a URDF is UTF-8 XML)");
+    }
+    if (c == '\n') ++line;
+    i += more + 1;
+  }
+}
+
 }  // namespace
 
 std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
@@ -230,7 +249,8 @@ double RobotModel::total_mass_kg() const {
 
 RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   const std::string text = read_regular_file(path, kMaxUrdfFileBytes, "URDF file");
-  check_urdf_xml(text, path);  // urdfdom silently drops some malformed elements: check them first
+  check_utf8_text(text, path);  // before any XML parser reads it (TinyXML trusts UTF-8 lead bytes)
+  check_urdf_xml(text, path);   // urdfdom silently drops some malformed elements: check them first
 
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
@@ -242,6 +262,27 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   }
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw InputError(path + ": malformed URDF: no root link");
+  // urdfdom links a parent to its children by shared_ptr, so a joint loop (found by urdf_loader_fuzz) is a
+  // reference cycle: unlink every link when done, or the parsed model outlives this call.
+  struct UnlinkOnExit {
+    urdf::ModelInterface& m;
+    ~UnlinkOnExit() {
+      for (auto& [name, link] : m.links_) link->child_links.clear();
+    }
+  } unlink_on_exit{*urdf_model};
+  // urdfdom accepts what is not a tree: a link that is the child of two joints (visited twice below, or
+  // without end when the joints form a loop through the root's subtree) and links on a loop of their own
+  // (never reached from the root, silently dropped).
+  {
+    std::map<std::string, std::string> parent_joint_of;
+    for (const auto& [name, joint] : urdf_model->joints_) {
+      const auto [it, first] = parent_joint_of.emplace(joint->child_link_name, name);
+      if (!first) {
+        throw InputError(path + ": link '" + joint->child_link_name + "' is the child of two joints ('" + it->second +
+                         "' and '" + name + "'); a URDF must be a tree");
+      }
+    }
+  }
 
   RobotModel model;
   model.name = urdf_model->getName();
@@ -350,6 +391,12 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
     }
   };
   visit(root, -1);
+  for (const auto& [name, link] : urdf_model->links_) {
+    if (model.link_index(name) < 0) {
+      throw InputError(path + ": link '" + name + "' is not connected to the root link '" + root->name +
+                       "' (its joints form a loop)");
+    }
+  }
 
   for (size_t j = 0; j < model.joints.size(); ++j) {
     const Link& child = model.links[model.joints[j].child_link];

@@ -205,5 +205,40 @@ TEST(Urdf, DracoWithAPrismaticLegJointIsAnInputError) {
   }
 }
 
+// Found by tests/fuzz/urdf_loader_fuzz: urdfdom parses joint graphs that are not trees. A joint from a
+// link to itself dropped the link and its subtree without a word (and leaked the parsed model); a link
+// with two parent joints was loaded twice, and a loop through the root's subtree recursed without end.
+TEST(Urdf, JointsThatDoNotMakeATreeAreRefused) {
+  const std::string tip = R"(<link name="c"><inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)";
+  const std::string hinge = R"(type="revolute"><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>)";
+  auto joint = [&](const std::string& name, const std::string& parent, const std::string& child) {
+    return "<joint name=\"" + name + "\" " + hinge + "<parent link=\"" + parent + "\"/><child link=\"" + child +
+           "\"/></joint>";
+  };
+  const std::string head = std::string(R"(<robot name="x">)") + kLink + tip;
+  expect_input_error(write_temp("selfloop.urdf", head + joint("j", "a", "b") + joint("k", "c", "c") +
+                                                     R"(<link name="b"><inertial><mass value="1"/>
+      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>)"),
+                     {"link 'c'", "not connected to the root link 'a'", "loop"});
+  expect_input_error(write_temp("twoparents.urdf", head + R"(<link name="b"/>)" + joint("j", "a", "b") +
+                                                       joint("k", "a", "c") + joint("l", "b", "c") + "</robot>"),
+                     {"link 'c'", "child of two joints", "'k'", "'l'", "tree"});
+  expect_input_error(write_temp("rootloop.urdf", head + R"(<link name="b"/>)" + joint("j", "a", "b") +
+                                                     joint("k", "b", "c") + joint("l", "c", "b") + "</robot>"),
+                     {"link 'b'", "child of two joints", "tree"});
+}
+
+// Found by tests/fuzz/urdf_loader_fuzz: TinyXML (under urdfdom) read past the end of a text that ends in
+// a cut-short UTF-8 sequence (a heap over-read under AddressSanitizer); a NUL ended the file silently.
+TEST(Urdf, TextThatIsNotUtf8IsRefused) {
+  const std::string robot = std::string(R"(<robot name="x">)") + kLink + "</robot>\n";
+  EXPECT_NO_THROW(load_urdf(write_temp("utf8.urdf", "<!-- caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x99\x82 -->\n" + robot)));
+  expect_input_error(write_temp("cut.urdf", robot + "\xe0"), {"cut.urdf:2:", "byte", "not UTF-8"});
+  expect_input_error(write_temp("latin1.urdf", "<!-- caf\xe9 -->\n" + robot), {"latin1.urdf:1:", "byte 9", "not UTF-8"});
+  expect_input_error(write_temp("nul.urdf", robot + std::string(1, '\0') + "<robot name=\"y\"/>"),
+                     {"nul.urdf:2:", "NUL"});
+}
+
 }  // namespace
 }  // namespace phd::physics
