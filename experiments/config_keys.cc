@@ -89,15 +89,18 @@ std::vector<double> Config::numbers(const KeyTable& table, const std::string& ke
     if (const std::string why = k.check(v[i]); !why.empty()) fail_element(key, i, why);
     if (k.distinct) {
       for (size_t j = 0; j < i; ++j) {
-        if (v[j] == v[i]) fail_element(key, i, "a value not given before (it repeats element " + std::to_string(j) + ")");
+        if (v[j] == v[i]) {  // the words of get_doubles_in's message, which users and tests know
+          fail_element(key, i, "distinct values (" + format_number(v[i]) + " is also at [" + std::to_string(j) +
+                                   "]: it repeats element " + std::to_string(j) + ")");
+        }
       }
     }
   }
   return v;
 }
 
-std::vector<std::string> Config::texts(const KeyTable& table, const std::string& key) {
-  const KeySpec& k = entry(table, key, {KeyType::kStrings});
+std::vector<std::string> Config::texts(const KeyTable& table, const std::string& key, const KeyBounds& bounds) {
+  const KeySpec k = narrowed(entry(table, key, {KeyType::kStrings}), bounds);  // bounds.def: a computed default
   std::vector<std::string> v = get_strings(key, default_of<std::vector<std::string>>(k));
   if (v.size() < k.min_items || v.size() > k.max_items) {
     fail(key, "an array of " + std::to_string(k.min_items) + (k.max_items == k.min_items ? "" : " or more") + " strings");
@@ -110,7 +113,9 @@ std::vector<std::string> Config::texts(const KeyTable& table, const std::string&
     }
     if (k.distinct) {
       for (size_t j = 0; j < i; ++j) {
-        if (v[j] == v[i]) fail_element(key, i, "a name not given before (it repeats element " + std::to_string(j) + ")");
+        if (v[j] == v[i]) {
+          fail_element(key, i, "distinct names ('" + v[i] + "' twice: it repeats element " + std::to_string(j) + ")");
+        }
       }
     }
   }

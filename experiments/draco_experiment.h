@@ -37,87 +37,16 @@
 // toe/heel point while it stays below contact_height_m (re-anchored at each touchdown), max foot and
 // torso tilt from the vertical, QP failures; fall: torso drop, torso tilt, or a foot tilted/lifted for
 // longer than fall.foot_time_s -> the case stops and reports fell = true.
+//
+// Files: draco_keys (the key table), draco_spec (reading, physics derivation), draco_session (a case as
+// a steppable object, and the Session of every case), draco_summary (recorder, metrics, CSV, JSON,
+// the overshoot match), this runner.
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <string>
-#include <vector>
-
-#include "controllers/whole_body_controller.h"
-#include "experiments/config.h"
+#include "experiments/draco_spec.h"
 #include "experiments/experiment.h"
-#include "physics/control_model.h"
 
 namespace phd::exp {
-
-// Gains per leg joint (hip_yaw, hip_roll, hip_pitch, knee, ankle), the same for both legs.
-using LegValues = std::vector<double>;  // [5]
-
-struct DracoController {
-  std::string name;
-  std::string acceleration = "pd";       // "pd" (eq. 21) or "phd" (eq. 23)
-  LegValues acc_k_per_s2, acc_b_per_s;   // PD: kp, kd; PHD: k (acc_b unused)
-  LegValues acc_beta, acc_n_radps2, acc_d_radps;  // PHD
-  std::string low_level = "pd";          // "pd", "phd" or "mass_dependent" (eq. 25)
-  LegValues ll_k_Nm_per_rad, ll_b_Nms_per_rad;
-  LegValues ll_beta, ll_n_Nm, ll_d_radps;
-  double ll_zeta = 0.2;                  // mass_dependent: damping ratio of eq. 6
-  std::string match_to;                  // PD dampings synced to this PHD controller (empty: as given)
-  // "inertia": zeta = beta/pi at M_jj(q0) (see top); "impulse_overshoot": those dampings times one common
-  // scale s, found by bisection so that this PD's hip-pitch impulse overshoot at the first payload equals
-  // the match_to controller's (the "equivalent overshoot" of Fig. 7 a-b), torso_pitch_impulse only.
-  std::string match_by = "inertia";
-  double damping_scale = 1.0;            // s (1 for "inertia")
-};
-
-struct DracoCase {
-  std::string name;        // e.g. "pd_pd_p0.00kg"
-  std::string controller;  // name of the controller table
-  double payload_kg = 0.0; // extra mass on the payload link (plant only)
-  ctrl::WbcParams wbc;     // complete parameters (gains per DoF)
-};
-
-struct DracoSpec {
-  // [sim]
-  double dt_s = 1e-3;
-  double duration_s = 30.0;
-  double gravity_mps2 = 9.81;
-  double ground_friction = 0.7;
-  int solver_iterations = 10;
-  // [robot]
-  std::string urdf_path;
-  std::string payload_link = "torso";
-  double knee_rad = 1.6;
-  std::vector<double> payloads_kg{0.0};
-  physics::ControlModelLibrary control_model = physics::ControlModelLibrary::Mujoco;  // the WBC's model
-  // [wbc]
-  ctrl::WbcParams wbc_base;  // weights, limits, task gains; laws filled per controller
-  // [disturbance]
-  std::string disturbance = "none";  // none, sine_push, torso_pitch_impulse
-  double push_amplitude_N = 0.0, push_frequency_hz = 1.0, push_start_s = 1.0;
-  int push_skip_cycles = 2;           // cycles left out of the loop energy (transient)
-  double impulse_rad_s = 0.0, impulse_time_s = 1.0, impulse_width_s = 0.05;
-  double impulse_detrend_s = 0.5;     // the baseline's drift is fitted over this window before the impulse
-  bool impulse_reference = true;      // response = run - the same run without the impulse (overrides detrend)
-  // [fall]
-  double fall_height_drop_m = 0.15;   // torso origin below its initial height by this much
-  double fall_tilt_deg = 30.0;        // torso tilt from the vertical
-  double fall_foot_tilt_deg = 15.0;   // a foot tilted beyond this ...
-  double fall_foot_lift_m = 0.03;     // ... or its lowest contact point above the ground by this ...
-  double fall_foot_time_s = 0.2;      // ... for longer than this
-  // [balance] (criteria reported as pass/fail in the summary; the run never stops for them)
-  double balance_height_m = 0.03, balance_slip_m = 0.01, balance_tilt_deg = 2.0;
-  double contact_height_m = 0.005;    // a toe/heel point counts as in contact below this height
-  // [output]
-  bool write_timeseries = true;
-  int decimate = 10;
-
-  std::vector<DracoController> controllers;
-  std::vector<DracoCase> cases;
-};
-
-// Reads every draco key of the experiment file (fails on bad values; call check_unknown_keys after).
-DracoSpec read_draco_spec(Config& config);
 
 // Runs the cases and fills ctx.summary["cases"]. Throws InputError / SimulationError.
 void run_draco_experiment(RunContext& ctx);

@@ -400,6 +400,54 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
   return static_cast<int>(w.bodies.size()) - 1;
 }
 
+void World::set_link_mass(int body, int link, double mass_kg) {
+  Impl::Body& b = impl_->body(body);
+  const RobotModel& model = *b.model;
+  const std::string where = "World::set_link_mass: ";
+  if (link < 0 || link >= static_cast<int>(model.links.size())) {
+    throw std::invalid_argument(where + "no link " + std::to_string(link));
+  }
+  if (!std::isfinite(mass_kg) || !(mass_kg > 0.0)) {
+    throw std::invalid_argument(where + "link '" + model.links[link].name + "': expected a mass > 0 kg, got " +
+                                std::to_string(mass_kg));
+  }
+  auto changed = std::make_shared<RobotModel>(model);
+  Inertial& in = changed->links[link].inertial;
+  if (in.mass_kg > 0.0) in.inertia_kgm2 *= mass_kg / in.mass_kg;
+  in.mass_kg = mass_kg;
+  const int o = b.owner[link];
+  const Inertial c = composite_inertial(*changed, b.owner, b.owner_from_link, o);
+  const Eigen::Isometry3d& link_from_bt = b.link_from_bt[o];
+  if ((c.link_from_com.translation() - link_from_bt.translation()).norm() > 1e-12) {
+    throw std::invalid_argument(where + "link '" + model.links[link].name +
+                                "': the centre of mass of the links fixed to it would move");
+  }
+  Eigen::Matrix3d inertia = c.inertia_kgm2;  // in the com frame, plus the armature as add_body adds it
+  const int pj = model.links[o].parent_joint;
+  if (pj >= 0 && !b.options.armature_kgm2.empty()) {
+    const Eigen::Vector3d a = c.link_from_com.linear().transpose() * model.joints[pj].axis;
+    inertia += b.options.armature_kgm2[model.joints[pj].dof_index] * a * a.transpose();
+  }
+  // The Bullet link keeps its principal frame: the new tensor must be diagonal in it.
+  const Eigen::Matrix3d v = c.link_from_com.linear().transpose() * link_from_bt.linear();
+  const Eigen::Matrix3d d = v.transpose() * inertia * v;
+  if ((d - Eigen::Matrix3d(d.diagonal().asDiagonal())).cwiseAbs().maxCoeff() > 1e-9 * std::max(1e-12, d.trace())) {
+    throw std::invalid_argument(where + "link '" + model.links[link].name + "': its principal axes would turn");
+  }
+  const btVector3 moments = bt(Eigen::Vector3d(d.diagonal().cwiseMax(0.0)));
+  if (o == 0) {
+    if (!b.options.fixed_base) {
+      b.mb->setBaseMass(c.mass_kg);
+      b.mb->setBaseInertia(moments);
+    }
+  } else {
+    btMultibodyLink& l = b.mb->getLink(b.bt_index[o]);
+    l.m_mass = c.mass_kg;
+    l.m_inertiaLocal = moments;
+  }
+  b.model = std::move(changed);
+}
+
 const RobotModel& World::model(int body) const { return *impl_->body(body).model; }
 double World::time_s() const { return impl_->time_s; }
 double World::dt_s() const { return impl_->options.dt_s; }

@@ -88,6 +88,13 @@ class World {
 
   void step();
 
+  // Changes a link's mass between two steps, the state kept: its inertia tensor scales with the mass
+  // about the same centre of mass (as UrdfLoadOptions::link_mass_kg does when a model is loaded), so a
+  // World whose link mass is set equals one built from the model loaded with that mass. model(body)
+  // then reports the new mass. Throws std::invalid_argument for a bad link or mass, and when the link
+  // shares its Bullet body with links fixed to it whose combined centre of mass would move.
+  void set_link_mass(int body, int link, double mass_kg);
+
   Eigen::Isometry3d link_pose(int body, int link) const;   // world_from_link, URDF frame
   void link_poses(int body, std::vector<Eigen::Isometry3d>& out) const;
   Eigen::Vector3d center_of_mass(int body) const;          // world, m

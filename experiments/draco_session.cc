@@ -1,0 +1,463 @@
+#include "experiments/draco_session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <optional>
+
+#include "experiments/draco_keys.h"
+#include "experiments/draco_media.h"
+#include "experiments/draco_summary.h"
+#include "experiments/experiment.h"
+#include "physics/draco_robot.h"
+#include "physics/errors.h"
+
+namespace phd::exp {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+double tilt_deg(const Eigen::Matrix3d& R) { return std::acos(std::clamp(R(2, 2), -1.0, 1.0)) * kRadToDeg; }
+
+physics::WorldOptions world_options(const DracoSpec& spec) {
+  physics::WorldOptions wo;
+  wo.dt_s = spec.dt_s;
+  wo.gravity_mps2 = Eigen::Vector3d(0.0, 0.0, -spec.gravity_mps2);
+  wo.solver_iterations = spec.solver_iterations;
+  wo.ground_plane = true;
+  wo.ground_friction = spec.ground_friction;
+  return wo;
+}
+
+// The spec without its per-case lists (a case keeps only its own parameters).
+DracoSpec case_parameters(const DracoSpec& spec) {
+  DracoSpec s = spec;
+  s.controllers.clear();
+  s.cases.clear();
+  return s;
+}
+
+}  // namespace
+
+DracoCaseSim::DracoCaseSim(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
+                           std::shared_ptr<const physics::RobotModel> nominal)
+    : spec_(case_parameters(spec)), case_(dc), nominal_(std::move(nominal)) {
+  const int n = nominal_->num_dofs;
+  steps_ = spec_.steps();
+  const physics::WorldOptions wo = world_options(spec_);
+  world_ = std::make_unique<physics::World>(wo);
+  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*nominal_, spec_.knee_rad);
+  const Eigen::Isometry3d root0 = physics::draco::standing_root_pose(*nominal_, q0);
+  body_ = world_->add_body(plant, physics::draco::body_options(*plant, root0));
+  world_->set_joint_state(body_, q0, Eigen::VectorXd::Zero(n));
+  torso_link_ = plant->link_index("torso");
+  lfoot_ = plant->link_index("l_foot");
+  rfoot_ = plant->link_index("r_foot");
+  payload_link_ = plant->link_index(spec_.payload_link);
+  payload_link_mass0_kg_ = nominal_->links[payload_link_].inertial.mass_kg;
+
+  physics::ControlModelOptions mo = physics::draco::control_model_options(*nominal_);
+  mo.gravity_mps2 = wo.gravity_mps2;
+  cmodel_ = physics::make_control_model(spec_.control_model, nominal_, mo);  // nominal: payload unknown
+  wbc_ = std::make_unique<ctrl::WholeBodyController>(case_.wbc, n);
+  cmodel_->set_state_from_world(*world_, body_);
+  cmodel_->update(st_);
+  for (size_t f = 0; f < st_.frames.size(); ++f) {
+    if (st_.frames[f].name == "torso") torso_frame_ = static_cast<int>(f);
+    if (st_.frames[f].name == "left_foot") lf_frame_ = static_cast<int>(f);
+    if (st_.frames[f].name == "right_foot") rf_frame_ = static_cast<int>(f);
+  }
+  k_contacts_ = static_cast<int>(st_.contacts.size());
+  refs_.com_position_m = st_.com_world_m;
+  torso_q0_ = Eigen::Quaterniond(st_.frames[torso_frame_].world_from_frame.linear());
+  refs_.torso_orientation = torso_q0_;
+  refs_.posture_rad = q0;
+  torso_z0_ = st_.frames[torso_frame_].world_from_frame.translation().z();
+  anchor_.assign(k_contacts_, Eigen::Vector2d::Zero());
+  anchored_.assign(k_contacts_, 0);
+  tau_.resize(n);
+  where_ = "case '" + case_.name + "'";
+  tick_.state = &st_;
+  tick_.com_target_m = &refs_.com_position_m;
+}
+
+void DracoCaseSim::update(const DracoSpec& spec, const DracoCase& dc, bool restart_controller) {
+  spec_ = case_parameters(spec);
+  steps_ = spec_.steps();
+  if (dc.payload_kg != case_.payload_kg) {
+    world_->set_link_mass(body_, payload_link_, payload_link_mass0_kg_ + dc.payload_kg);
+  }
+  case_ = dc;
+  if (restart_controller) wbc_ = std::make_unique<ctrl::WholeBodyController>(case_.wbc, nominal_->num_dofs);
+  where_ = "case '" + case_.name + "'";
+}
+
+void DracoCaseSim::compute_disturbance(double t) {
+  double pitch_ref = 0.0, push = 0.0;
+  if (spec_.disturbance == DracoDisturbance::kTorsoPitchImpulse && t >= spec_.impulse_time_s &&
+      t < spec_.impulse_time_s + spec_.impulse_width_s) {
+    pitch_ref = spec_.impulse_rad_s / spec_.impulse_width_s;
+  }
+  refs_.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0_;
+  if (spec_.disturbance == DracoDisturbance::kSinePush && t >= spec_.push_start_s) {
+    const double period_s = 1.0 / spec_.push_frequency_hz;
+    push = spec_.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec_.push_start_s) / period_s);
+  }
+  tick_.pitch_ref_rad = pitch_ref;
+  tick_.push_N = push;
+}
+
+void DracoCaseSim::check_torques(double t) const {
+  const ctrl::WbcOutput& out = wbc_->output();
+  for (int d = 0; d < nominal_->num_dofs; ++d) {
+    if (!std::isfinite(out.tau_act_Nm[d])) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "%s: controller torque not finite at t = %.3f s, joint '%s'", where_.c_str(), t,
+                    nominal_->joints[nominal_->dof_joints[d]].name.c_str());
+      throw SimulationError(buf);
+    }
+  }
+}
+
+// Torso height and tilt, the slip of contact points anchored at touchdown, the feet's tilt and height.
+void DracoCaseSim::measure_balance() {
+  const Eigen::Isometry3d& Xt = st_.frames[torso_frame_].world_from_frame;
+  tick_.torso_z_m = Xt.translation().z();
+  tick_.torso_tilt_deg = tilt_deg(Xt.linear());
+  double slip_now = 0.0;
+  foot_low_m_[0] = foot_low_m_[1] = std::numeric_limits<double>::infinity();
+  for (int p = 0; p < k_contacts_; ++p) {
+    const Eigen::Vector3d& x = st_.contacts[p].position_world_m;
+    const int foot = st_.contacts[p].name.rfind("left", 0) == 0 ? 0 : 1;
+    foot_low_m_[foot] = std::min(foot_low_m_[foot], x.z());
+    if (x.z() < spec_.contact_height_m) {
+      if (!anchored_[p]) {
+        anchor_[p] = x.head<2>();
+        anchored_[p] = 1;
+      }
+      slip_now = std::max(slip_now, (x.head<2>() - anchor_[p]).norm());
+    } else {
+      anchored_[p] = 0;
+    }
+  }
+  tick_.slip_m = slip_now;
+  tick_.foot_tilt_deg[0] = tilt_deg(st_.frames[lf_frame_].world_from_frame.linear());
+  tick_.foot_tilt_deg[1] = tilt_deg(st_.frames[rf_frame_].world_from_frame.linear());
+}
+
+void DracoCaseSim::check_fall(double t) {
+  std::string reason;
+  if (tick_.torso_z_m < torso_z0_ - spec_.fall_height_drop_m) {
+    reason = "torso height dropped by more than fall.height_drop_m";
+  } else if (tick_.torso_tilt_deg > spec_.fall_tilt_deg) {
+    reason = "torso tilt beyond fall.torso_tilt_deg";
+  }
+  for (int f = 0; f < 2 && reason.empty(); ++f) {
+    const bool fault = tick_.foot_tilt_deg[f] > spec_.fall_foot_tilt_deg || foot_low_m_[f] > spec_.fall_foot_lift_m;
+    foot_fault_s_[f] = fault ? foot_fault_s_[f] + spec_.dt_s : 0.0;
+    if (foot_fault_s_[f] > spec_.fall_foot_time_s) {
+      reason = std::string(f == 0 ? "left" : "right") + " foot lifted or tilted beyond fall limits for longer than fall.foot_time_s";
+    }
+  }
+  if (!reason.empty()) {
+    fell_ = true;
+    fall_time_s_ = t;
+    fall_reason_ = reason;
+  }
+  tick_.fell = fell_;
+}
+
+void DracoCaseSim::apply_and_step() {
+  world_->set_joint_torques(body_, tau_);
+  if (tick_.push_N != 0.0) {
+    const Eigen::Vector3d& com = tick_.com_true_m;  // the true (plant) COM, this tick's state
+    world_->add_external_force(body_, torso_link_, Eigen::Vector3d(0.0, 0.0, tick_.push_N),
+                               Eigen::Vector3d(com.x(), com.y(), tick_.torso_z_m));
+  }
+  world_->step();
+}
+
+const DracoTick& DracoCaseSim::step() {
+  const std::int64_t i = i_;
+  const double t = static_cast<double>(i) * spec_.dt_s;
+  try {
+    world_->check_state(body_);
+  } catch (const SimulationError& e) {
+    throw SimulationError(where_ + ": " + e.what());
+  }
+  cmodel_->set_state_from_world(*world_, body_);
+  cmodel_->set_time(t);
+  cmodel_->update(st_);
+  tick_.i = i;
+  tick_.t_s = t;
+  compute_disturbance(t);
+  tick_.com_true_m = world_->center_of_mass(body_);
+  tick_.out = &wbc_->update(st_, refs_);
+  check_torques(t);
+  tau_ = tick_.out->tau_act_Nm;
+  measure_balance();
+  tick_.contacts_read = contacts_every_ > 0 && i % contacts_every_ == 0;
+  tick_.foot_fz_N[0] = tick_.foot_fz_N[1] = 0.0;
+  if (tick_.contacts_read) {
+    for (const physics::ContactInfo& ci : world_->contacts(body_)) {
+      if (ci.link == lfoot_) tick_.foot_fz_N[0] += ci.force_world_N.z();
+      if (ci.link == rfoot_) tick_.foot_fz_N[1] += ci.force_world_N.z();
+    }
+  }
+  check_fall(t);
+  ++i_;
+  if (!fell_) apply_and_step();
+  return tick_;
+}
+
+std::vector<std::string> draco_columns(const physics::RobotModel& nominal, const ctrl::FloatingBaseState& state) {
+  std::vector<std::string> c{"t_s", "base_x_m", "base_y_m", "base_z_m", "base_qw", "base_qx", "base_qy", "base_qz",
+                             "com_x_m", "com_y_m", "com_z_m", "torso_pitch_ref_rad", "push_force_z_N"};
+  for (int d = 0; d < nominal.num_dofs; ++d) {
+    const std::string& jn = nominal.joints[nominal.dof_joints[d]].name;
+    for (const char* what : {"q_rad", "q_des_rad", "tau_act_Nm", "tau_ll_Nm", "tau_wbc_Nm"}) c.push_back(jn + "_" + what);
+  }
+  for (const auto& contact : state.contacts) {
+    for (const char* a : {"fx_N", "fy_N", "fz_N"}) c.push_back("qp_" + contact.name + "_" + a);
+  }
+  for (const char* s : {"sim_left_foot_fz_N", "sim_right_foot_fz_N", "qp_status", "qp_iterations", "qp_failures_total",
+                        "foot_slip_m", "left_foot_tilt_deg", "right_foot_tilt_deg"}) {
+    c.push_back(s);
+  }
+  return c;
+}
+
+void draco_row(const DracoTick& tk, double* row) {
+  const ctrl::FloatingBaseState& st = *tk.state;
+  const ctrl::WbcOutput& out = *tk.out;
+  double* r = row;
+  *r++ = tk.t_s;
+  const Eigen::Quaterniond bq(st.world_from_base.linear());
+  const Eigen::Vector3d& x = st.world_from_base.translation();
+  for (double v : {x.x(), x.y(), x.z(), bq.w(), bq.x(), bq.y(), bq.z()}) *r++ = v;
+  for (int k = 0; k < 3; ++k) *r++ = st.com_world_m[k];
+  *r++ = tk.pitch_ref_rad;
+  *r++ = tk.push_N;
+  for (int d = 0; d < st.q_joints.size(); ++d) {
+    *r++ = st.q_joints[d];
+    *r++ = out.q_des_rad[d];
+    *r++ = out.tau_act_Nm[d];
+    *r++ = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
+    *r++ = out.tau_wbc_Nm[d];
+  }
+  for (Eigen::Index p = 0; p < 3 * static_cast<Eigen::Index>(st.contacts.size()); ++p) *r++ = out.contact_forces_N[p];
+  *r++ = tk.foot_fz_N[0];
+  *r++ = tk.foot_fz_N[1];
+  *r++ = static_cast<double>(static_cast<int>(out.qp_status));
+  *r++ = out.qp_iterations;
+  *r++ = static_cast<double>(out.qp_failures_total);
+  *r++ = tk.slip_m;
+  *r++ = tk.foot_tilt_deg[0];
+  *r++ = tk.foot_tilt_deg[1];
+}
+
+}  // namespace phd::exp
+
+// ---- DracoSession -------------------------------------------------------------------------------------
+
+namespace phd::exp {
+namespace {
+
+// A file read with overrides: every draco key, checked, with the models it names.
+struct DracoFile {
+  std::optional<Config> config;
+  DracoSpec spec;
+  std::shared_ptr<const physics::RobotModel> nominal;
+  AnalysisJoints aj;
+  MediaSpec media;
+  DracoPlants plants;
+};
+
+DracoFile read_file(const std::string& path, const std::vector<std::string>& overrides) {
+  DracoFile f;
+  f.config.emplace(Config::load_file(path, overrides));
+  Config& c = *f.config;
+  const KeyTable& t = draco_keys();
+  c.text(t, "name", {.def = KeyDefault(std::filesystem::path(path).stem().string())});
+  c.text(t, "description");
+  c.text(t, "kind");
+  c.integer(t, "seed");
+  f.spec = read_draco_spec(c);
+  f.nominal = physics::draco::load(f.spec.urdf_path, false);
+  f.aj = read_analysis(c, *f.nominal);
+  f.media = read_media_spec(c, draco_media_defaults());
+  c.check_unknown_keys();
+  f.plants = load_plants(f.spec, f.nominal);
+  return f;
+}
+
+// PD dampings matched by impulse overshoot, as the batch runner finds them (the match targets run first).
+void tune(DracoFile& f) {
+  if (!f.spec.matched_by_overshoot()) return;
+  Progress quiet("draco", false);
+  const DracoNeeds needs(f.spec, f.aj, f.nominal->num_dofs);
+  std::map<int, CaseResult> targets;
+  auto target = [&](int ci) -> const CaseResult& {
+    auto it = targets.find(ci);
+    if (it == targets.end()) {
+      const DracoCase& dc = f.spec.cases[ci];
+      it = targets.emplace(ci, simulate_case(f.spec, dc, f.plants.at(dc.payload_kg), f.nominal, needs, quiet, 0, 0, nullptr)).first;
+    }
+    return it->second;
+  };
+  tune_overshoot_matches(f.spec, target, f.plants, f.nominal, needs, f.aj.hip_dof, quiet);
+  for (DracoCase& dc : f.spec.cases) {
+    const DracoController& k = f.spec.controller_of(dc);
+    if (k.match_by == MatchBy::kImpulseOvershoot) dc = with_damping_scale(dc, k.damping_scale);
+  }
+}
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// Keys a running case takes between two ticks.
+bool live_key(const std::string& key) {
+  for (const char* p : {"controller.", "wbc.", "disturbance.", "fall.", "balance."}) {
+    if (starts_with(key, p)) return true;
+  }
+  return key == "robot.payloads_kg";
+}
+
+class DracoSession final : public Session {
+ public:
+  DracoSession(std::string path, std::vector<std::string> overrides)
+      : path_(std::move(path)), overrides_(std::move(overrides)), file_(read_file(path_, overrides_)) {
+    tune(file_);
+    build();
+  }
+
+  const std::string& kind() const override { return kind_; }
+  const KeyTable& keys() const override { return draco_keys(); }
+  int num_cases() const override { return static_cast<int>(sims_.size()); }
+  const std::string& case_name(int c) const override { return file_.spec.cases.at(c).name; }
+  double dt_s() const override { return file_.spec.dt_s; }
+  std::int64_t total_ticks() const override { return file_.spec.steps(); }
+  std::int64_t tick() const override { return tick_; }
+  double time_s() const override { return tick_ > 0 ? static_cast<double>(tick_ - 1) * file_.spec.dt_s : 0.0; }
+  const std::vector<std::string>& channels() const override { return channels_; }
+  std::span<const double> sample(int c) const override { return samples_.at(c); }
+  std::string resolved_toml() const override { return file_.config->resolved_toml(); }
+
+  void step(std::int64_t n) override {
+    for (std::int64_t k = 0; k < n && tick_ < total_ticks(); ++k) {
+      for (std::size_t c = 0; c < sims_.size(); ++c) {
+        if (sims_[c]->done()) continue;
+        const DracoTick& t = sims_[c]->step();
+        draco_row(t, samples_[c].data());
+        samples_[c].back() = t.fell ? 1.0 : 0.0;
+        poses_[c] = {t.state->world_from_base, t.state->q_joints, t.com_true_m, t.push_N, t.i};
+      }
+      ++tick_;
+    }
+  }
+
+  void reset() override { build(); }
+
+  void set(const std::string& key, const std::string& value) override {
+    if (draco_keys().find(key) == nullptr && !starts_with(key, "render.")) {
+      throw InputError(file_.config->source() + ": key '" + key +
+                       "': not a key of a draco experiment (`phdlab keys draco_stand` lists them)");
+    }
+    const bool live = live_key(key);
+    if (!live && tick_ > 0) {
+      throw InputError(file_.config->source() + ": key '" + key +
+                       "' cannot change while the session runs: reset, then set it before the first step");
+    }
+    std::vector<std::string> overrides = overrides_;
+    overrides.push_back(key + "=" + value);
+    DracoFile next = read_file(path_, overrides);
+    if (live && next.spec.cases.size() != file_.spec.cases.size()) {
+      throw InputError(file_.config->source() + ": key '" + key + "': expected as many values as now (" +
+                       std::to_string(file_.spec.payloads_kg.size()) + ") while the session runs: reset to change the cases");
+    }
+    if (live && !starts_with(key, "fall.") && !starts_with(key, "balance.")) tune(next);
+    else if (live) next.spec = with_scales_of(file_.spec, std::move(next.spec));
+    overrides_ = std::move(overrides);
+    file_ = std::move(next);
+    if (!live) return build();
+    const bool restart = starts_with(key, "controller.") || starts_with(key, "wbc.");
+    for (std::size_t c = 0; c < sims_.size(); ++c) sims_[c]->update(file_.spec, file_.spec.cases[c], restart);
+  }
+
+  render::Scene scene() const override {
+    if (!drawn_model_) {
+      drawn_model_ = physics::draco::load(file_.spec.urdf_path, /*load_meshes=*/true);
+      builder_ = std::make_unique<DracoSceneBuilder>(file_.media, drawn_model_, sims_.size());
+    }
+    std::vector<DracoPoseTrace> traces(sims_.size());
+    std::vector<const DracoPoseTrace*> ptrs;
+    for (std::size_t c = 0; c < sims_.size(); ++c) {
+      const Pose& p = poses_[c];
+      traces[c].dt_s = file_.spec.dt_s;
+      traces[c].start({}, static_cast<int>(p.q_rad.size()));
+      traces[c].push(p.tick, p.base, p.q_rad, p.com_m, p.push_N);
+      traces[c].finish(p.tick + 1);
+      ptrs.push_back(&traces[c]);
+    }
+    render::Scene scene;
+    builder_->build(ptrs, time_s(), scene);
+    return scene;
+  }
+
+ private:
+  struct Pose {
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    Eigen::VectorXd q_rad;
+    Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
+    double push_N = 0.0;
+    std::int64_t tick = 0;
+  };
+
+  // Fall and balance limits change no damping: the matched scales stay.
+  static DracoSpec with_scales_of(const DracoSpec& now, DracoSpec next) {
+    next.controllers = now.controllers;
+    next.cases = now.cases;
+    return next;
+  }
+
+  // Every case at t = 0 with the current parameters.
+  void build() {
+    sims_.clear();
+    samples_.clear();
+    poses_.clear();
+    for (const DracoCase& dc : file_.spec.cases) {
+      sims_.push_back(std::make_unique<DracoCaseSim>(file_.spec, dc, file_.plants.at(dc.payload_kg), file_.nominal));
+      sims_.back()->read_contacts_every(1);
+      const DracoCaseSim& s = *sims_.back();
+      poses_.push_back({s.state().world_from_base, s.state().q_joints, s.world().center_of_mass(s.body()), 0.0, 0});
+    }
+    channels_ = draco_columns(*file_.nominal, sims_.front()->state());
+    channels_.push_back("fell");
+    samples_.assign(sims_.size(), std::vector<double>(channels_.size(), 0.0));
+    tick_ = 0;
+    drawn_model_.reset();
+    builder_.reset();
+  }
+
+  const std::string kind_ = "draco";
+  std::string path_;
+  std::vector<std::string> overrides_;
+  DracoFile file_;
+  std::vector<std::unique_ptr<DracoCaseSim>> sims_;
+  std::vector<std::string> channels_;
+  std::vector<std::vector<double>> samples_;
+  std::vector<Pose> poses_;
+  std::int64_t tick_ = 0;
+  mutable std::shared_ptr<const physics::RobotModel> drawn_model_;
+  mutable std::unique_ptr<DracoSceneBuilder> builder_;
+};
+
+}  // namespace
+
+std::unique_ptr<Session> open_draco_session(const std::string& name_or_path, const RunOptions& options) {
+  return std::make_unique<DracoSession>(resolve_experiment(name_or_path), options.overrides);
+}
+
+}  // namespace phd::exp
