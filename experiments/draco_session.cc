@@ -379,11 +379,17 @@ class DracoSession final : public Session {
     }
     if (live && !starts_with(key, "fall.") && !starts_with(key, "balance.")) tune(next);
     else if (live) next.spec = with_scales_of(file_.spec, std::move(next.spec));
+    std::vector<double> scales;
+    for (const DracoCase& dc : file_.spec.cases) scales.push_back(file_.spec.controller_of(dc).damping_scale);
     overrides_ = std::move(overrides);
     file_ = std::move(next);
     if (!live) return build();
-    const bool restart = starts_with(key, "controller.") || starts_with(key, "wbc.");
-    for (std::size_t c = 0; c < sims_.size(); ++c) sims_[c]->update(file_.spec, file_.spec.cases[c], restart);
+    const bool laws = starts_with(key, "controller.") || starts_with(key, "wbc.");
+    for (std::size_t c = 0; c < sims_.size(); ++c) {
+      const DracoCase& dc = file_.spec.cases[c];
+      const bool rescaled = file_.spec.controller_of(dc).damping_scale != scales[c];  // a new overshoot match
+      sims_[c]->update(file_.spec, dc, laws || rescaled);
+    }
   }
 
   render::Scene scene() const override {

@@ -98,6 +98,27 @@ TEST(DracoSession, SteppedTicksAreTheBatchRunsTimeseriesRows) {
   fs::remove_all(out);
 }
 
+// PD dampings matched by impulse overshoot are searched when the session opens, as the batch run does.
+TEST(DracoSession, OvershootMatchedCasesAreBuiltAsTheBatchRunBuildsThem) {
+  const fs::path out = fs::temp_directory_path() / ("draco_session_match-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::vector<std::string> overrides{"sim.duration_s=3.5", "robot.payloads_kg=[0.0]"};
+  RunOptions o = with(overrides);
+  o.out_dir = out.string();
+  o.figures = false;
+  const nlohmann::json summary = run_experiment("draco_hip_impulse", o).summary;
+  EXPECT_NE(summary["cases"][0]["law"]["pd_damping_scale"].get<double>(), 1.0);  // a scale was searched
+  auto s = open_draco_session("draco_hip_impulse", with(overrides));
+  ASSERT_EQ(s->case_name(0), "pd_pd_p0.00kg");
+  std::vector<std::string> header;
+  const auto rows = read_csv(out / s->case_name(0) / "timeseries.csv", header);
+  for (int i = 0; i < 200; ++i) {
+    s->step();
+    for (std::size_t k = 0; k < header.size(); ++k) ASSERT_EQ(s->sample(0)[k], rows[i][k]) << i << " " << header[k];
+  }
+  fs::remove_all(out);
+}
+
 double weight_on_feet_N(Session& s, int ticks) {
   double sum = 0.0;
   for (int i = 0; i < ticks; ++i) {
@@ -249,6 +270,14 @@ TEST(DracoKeys, TheTablesConstantBoundsAreTheOnesTheReaderEnforces) {
       const std::string e = error_of([&] { read_all(o); });
       EXPECT_NE(e.find(key), std::string::npos) << key << " = " << text << ": " << e;
       ++checked;
+      if (!k.range_note.empty()) continue;  // other keys narrow the range: the bound itself may be refused
+      // The bound itself is allowed: the reader enforces no narrower range than the table's.
+      text = k.type == KeyType::kInteger ? std::to_string(static_cast<long long>(bound)) : Config::format_number(bound);
+      if (k.type != KeyType::kInteger && text.find_first_of(".eE") == std::string::npos) text += ".0";
+      if (k.type == KeyType::kNumbers) text = "[" + text + "]";
+      o.back() = key + "=" + text;
+      const std::string at = error_of([&] { read_all(o); });
+      EXPECT_EQ(at.find("key '" + key), std::string::npos) << key << " = " << text << ": " << at;
     }
     EXPECT_EQ(error_of([&] { read_all(base); }), "") << k.key;  // the defaults are allowed
   }
