@@ -72,7 +72,7 @@ class Config {
   bool flag(const KeyTable& table, const std::string& key);
   std::string text(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});  // string, name, choice
   std::vector<double> numbers(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});  // also triples
-  std::vector<std::string> texts(const KeyTable& table, const std::string& key);
+  std::vector<std::string> texts(const KeyTable& table, const std::string& key, const KeyBounds& bounds = {});  // bounds: a computed default
   std::variant<double, std::string> number_or_word(const KeyTable& table, const std::string& key);
 
   // Throws InputError naming the first key present in the file and never read.

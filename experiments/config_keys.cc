@@ -96,8 +96,8 @@ std::vector<double> Config::numbers(const KeyTable& table, const std::string& ke
   return v;
 }
 
-std::vector<std::string> Config::texts(const KeyTable& table, const std::string& key) {
-  const KeySpec& k = entry(table, key, {KeyType::kStrings});
+std::vector<std::string> Config::texts(const KeyTable& table, const std::string& key, const KeyBounds& bounds) {
+  const KeySpec k = narrowed(entry(table, key, {KeyType::kStrings}), bounds);
   std::vector<std::string> v = get_strings(key, default_of<std::vector<std::string>>(k));
   if (v.size() < k.min_items || v.size() > k.max_items) {
     fail(key, "an array of " + std::to_string(k.min_items) + (k.max_items == k.min_items ? "" : " or more") + " strings");

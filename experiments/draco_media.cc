@@ -86,6 +86,7 @@ MediaDefaults draco_media_defaults() {
   d.rig_spacing_m = 1.0;
   d.arrow_key = "render.push_arrow_m_per_N";
   d.arrow_scale = 0.006;
+  d.arrow_unit = "m/N";
   return d;
 }
 

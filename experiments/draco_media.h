@@ -2,7 +2,7 @@
 // the cases stand side by side, each with its centre of mass as a ball and the sinusoidal push as an
 // arrow along the vertical through the centre of mass.
 //
-// Experiment-file keys: the [render] keys of rod_media.h (size, fps, antialiasing, shadows, preset, font,
+// Experiment-file keys: the [render] keys of media.h (size, fps, antialiasing, shadows, preset, font,
 // camera) with these DRACO defaults: rig_spacing_m = 1.0 (cases side by side along x),
 // push_arrow_m_per_N = 0.006 (arrow length per newton of push), camera.link = "torso" (track mode).
 // Frames are rendered at simulation time stamps k / fps from the recorded states (base pose and joint
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "experiments/experiment.h"
-#include "experiments/rod_media.h"
+#include "experiments/media.h"
 #include "physics/robot_model.h"
 #include "render/scene.h"
 

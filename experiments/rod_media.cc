@@ -19,15 +19,6 @@
 namespace phd::exp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Eigen::Vector3d read_vec3(Config& c, const std::string& key, const Eigen::Vector3d& def) {
-  // Within 1 km of the origin: the scenes are a few metres across, farther is a typo.
-  const std::vector<double> v = c.get_doubles_in(key, std::vector<double>{def.x(), def.y(), def.z()}, -1e3, 1e3);
-  if (v.size() != 3) c.fail(key, "[x, y, z] in metres");
-  return {v[0], v[1], v[2]};
-}
-
 // Case colours: one hue per controller (PHD blue, PD red, then green, purple), lighter per tip mass.
 Eigen::Vector4d case_color(const RodSpec& spec, size_t i) {
   std::vector<std::string> controllers;
@@ -183,9 +174,9 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
     f.axes[0].series.push_back(std::move(q));
     f.axes[1].series.push_back(std::move(tau));
   }
-  if (!results.empty() && spec.excitation != "none") {
+  if (!results.empty() && spec.excitation != RodExcitation::kNone) {
     render::Series ext;
-    ext.label = spec.excitation + " torque (applied to every case)";
+    ext.label = std::string(to_string(spec.excitation)) + " torque (applied to every case)";
     ext.rgba = {0.45, 0.45, 0.48, 1.0};
     ext.width_px = 1.0;
     ext.x = results[0].media.chirp_t_s;
@@ -198,89 +189,7 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
 
 }  // namespace
 
-void check_snapshot_time(double t_s, double duration_s) {
-  if (!(t_s >= 0.0 && t_s <= duration_s)) {
-    throw InputError("--time " + std::to_string(t_s) + ": expected a time in [0, " + std::to_string(duration_s) +
-                     "] s (sim.duration_s)");
-  }
-}
-
-std::string media_progress_bar(double fraction) {
-  const int n = 24, full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
-  return "[" + std::string(full, '#') + std::string(n - full, '.') + "]";
-}
-
-render::Camera media_camera(const MediaSpec& media, const render::Camera& default_camera, double t_s, int track_link,
-                            const std::vector<Eigen::Isometry3d>& tracked_link_poses,
-                            const Eigen::Vector3d& track_eye_offset_m, const Eigen::Vector3d& track_target_offset_m) {
-  const bool track = media.camera.mode == render::CameraRig::Mode::Track;
-  render::CameraRig rig = media.camera;
-  if (!rig.base.eye_m.allFinite()) rig.base.eye_m = track ? track_eye_offset_m : default_camera.eye_m;
-  if (!rig.base.target_m.allFinite()) rig.base.target_m = track ? track_target_offset_m : default_camera.target_m;
-  if (!track) return rig.at(t_s, {});
-  rig.track_link = track_link;
-  return rig.at(t_s, tracked_link_poses);
-}
-
-MediaSpec read_media_spec(Config& c, const MediaDefaults& d) {
-  MediaSpec m;
-  // Checked as 64-bit integers before narrowing to int (2^32 + 1280 must not pass as 1280).
-  const std::int64_t width = c.get_int_in("render.width", 1280, 2, 7680);
-  const std::int64_t height = c.get_int_in("render.height", 720, 2, 4320);
-  if (width % 2) c.fail("render.width", "an even size in pixels (the H.264 video needs it)");
-  if (height % 2) c.fail("render.height", "an even size in pixels (the H.264 video needs it)");
-  m.video.width = static_cast<int>(width);
-  m.video.height = static_cast<int>(height);
-  m.video.fps = static_cast<int>(c.get_int_in("render.fps", 30, 1, 240));
-  // Anti-aliasing: FXAA by default (on llvmpipe 4x MSAA costs several times more for the video); an
-  // msaa_samples key alone keeps its old meaning (multisampling, 1 = none).
-  const bool has_aa = c.has("render.antialiasing"), has_msaa = c.has("render.msaa_samples");
-  const std::string aa = c.get_choice("render.antialiasing", {"fxaa", "msaa", "none"},
-                                      std::string(has_msaa && !has_aa ? "msaa" : "fxaa"));
-  m.fxaa = aa == "fxaa";
-  m.msaa_samples = 1;
-  if (aa == "msaa") {
-    m.msaa_samples = static_cast<int>(c.get_int_in("render.msaa_samples", 4, 1, 16));  // 1: off
-  } else if (has_msaa) {
-    c.fail("render.msaa_samples", "no value with render.antialiasing = \"" + aa + "\" (it applies only to \"msaa\")");
-  }
-  m.shadows = c.get_bool("render.shadows", true);
-  std::vector<std::string> presets(std::begin(render::VideoWriter::kH264Presets), std::end(render::VideoWriter::kH264Presets));
-  m.video.preset = c.get_choice("render.video_preset", presets, std::string("veryfast"));
-  m.font_path = c.get_string("render.font", std::string(render::kDefaultFontPath));
-  std::error_code ec;
-  if (!std::filesystem::exists(m.font_path, ec)) {
-    c.fail("render.font", "an existing TrueType font file (" + m.font_path + " not found; install fonts-dejavu-core)");
-  }
-  try {
-    physics::check_regular_file(m.font_path, physics::kMaxFontFileBytes, "font file");
-  } catch (const InputError& e) {
-    c.fail("render.font", std::string("a TrueType font file (") + e.what() + ")");
-  }
-  m.arrow_scale = c.get_double_in(d.arrow_key, d.arrow_scale, 0.0, 100.0);
-  m.rig_spacing_m = c.get_double_in("render.rig_spacing_m", d.rig_spacing_m, 0.0, 100.0);
-  m.figure_width_px = static_cast<int>(c.get_int_in("render.figure_width", 1100, 320, 4096));
-  m.figure_height_px = static_cast<int>(c.get_int_in("render.figure_height", 800, 240, 4096));
-
-  const std::string mode = c.get_choice("render.camera.mode", {"fixed", "orbit", "track"}, std::string("fixed"));
-  m.camera.mode = mode == "fixed" ? render::CameraRig::Mode::Fixed
-                  : mode == "orbit" ? render::CameraRig::Mode::Orbit
-                                    : render::CameraRig::Mode::Track;
-  // eye/target default to a view framing all rigs (set when the rigs are known: NaN marks "default").
-  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  m.camera.base.eye_m = c.has("render.camera.eye_m") ? read_vec3(c, "render.camera.eye_m", Eigen::Vector3d::Zero()) : nan;
-  m.camera.base.target_m = c.has("render.camera.target_m") ? read_vec3(c, "render.camera.target_m", Eigen::Vector3d::Zero()) : nan;
-  m.camera.base.fov_y_deg = c.get_double_in("render.camera.fov_deg", 40.0, 5.0, 150.0);
-  if (m.camera.mode == render::CameraRig::Mode::Orbit) {
-    m.camera.orbit_period_s = c.get_double_in("render.camera.orbit_period_s", 20.0, 1e-3, 1e6);
-  }
-  if (m.camera.mode == render::CameraRig::Mode::Track) {
-    m.camera_link = c.get_string("render.camera.link", d.camera_link);
-    // Up to the case-count bound; an index past the last case is refused where the cases are known.
-    m.camera_case = static_cast<int>(c.get_int_in("render.camera.case", 0, 0, 1000000));
-  }
-  return m;
-}
+MediaDefaults rod_media_defaults() { return MediaDefaults{}; }
 
 RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const MediaSpec& m,
                                  std::vector<std::shared_ptr<const physics::RobotModel>> mods)
@@ -299,7 +208,46 @@ RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const MediaSpec& m,
   default_camera.eye_m = Eigen::Vector3d(cx - 0.1 * dist, -dist, 0.3 + 0.25 * dist);
 }
 
+// Centre-of-mass ball and excitation arrow of case i (link_poses[i] set).
+void RodSceneBuilder::add_markers(size_t i, double tau, render::Scene& scene) const {
+  const physics::RobotModel& model = *models[i];
+  // Centre of mass of the moving links (rod and tip), as a ball.
+  double m_sum = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  for (size_t l = 1; l < model.links.size(); ++l) {
+    const double m = model.links[l].inertial.mass_kg;
+    com += m * (link_poses[i][l] * model.links[l].inertial.link_from_com.translation());
+    m_sum += m;
+  }
+  if (m_sum > 0.0) scene.markers.push_back({com / m_sum, 0.022, {0.15, 0.8, 0.25, 1.0}});
+  // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
+  const int tip = model.link_index(spec.tip_link);
+  if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.arrow_scale > 0.0) {
+    const physics::Joint& j = model.joints[model.dof_joints[0]];
+    const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
+    const Eigen::Vector3d axis = world_from_joint.linear() * j.axis;
+    const Eigen::Vector3d r = link_poses[i][tip].translation() - world_from_joint.translation();
+    const Eigen::Vector3d tangent = axis.cross(r).normalized();
+    const Eigen::Vector3d v = tangent * (tau * media.arrow_scale);
+    const Eigen::Vector3d dir = v.normalized();
+    scene.arrows.push_back({link_poses[i][tip].translation() - v - dir * 0.05, v, 0.007, {0.9, 0.1, 0.1, 1.0}});
+  }
+}
+
 void RodSceneBuilder::build(const std::vector<const RodMediaTrace*>& traces, double t_s, render::Scene& scene) {
+  q_scratch.assign(models.size(), 0.0);
+  tau_scratch.assign(models.size(), 0.0);
+  for (size_t i = 0; i < models.size(); ++i) {
+    const RodMediaTrace& tr = *traces[i];
+    const size_t k = tr.frame_at(t_s, spec.dt_s);
+    q_scratch[i] = tr.frame_q_rad.empty() ? 0.0 : tr.frame_q_rad[k];
+    tau_scratch[i] = tr.frame_tau_chirp_Nm.empty() ? 0.0 : tr.frame_tau_chirp_Nm[k];
+  }
+  build_state(q_scratch, tau_scratch, t_s, scene);
+}
+
+void RodSceneBuilder::build_state(const std::vector<double>& q_rad, const std::vector<double>& tau_ext_Nm, double t_s,
+                                  render::Scene& scene) {
   scene.items.clear();
   scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(models.size());
   scene.markers.clear();
@@ -307,33 +255,10 @@ void RodSceneBuilder::build(const std::vector<const RodMediaTrace*>& traces, dou
   Eigen::VectorXd q(1);
   for (size_t i = 0; i < models.size(); ++i) {
     const physics::RobotModel& model = *models[i];
-    const RodMediaTrace& tr = *traces[i];
-    const size_t k = tr.frame_at(t_s, spec.dt_s);
-    q[0] = tr.frame_q_rad.empty() ? 0.0 : tr.frame_q_rad[k];
+    q[0] = q_rad[i];
     physics::forward_kinematics(model, rig_poses[i], q, link_poses[i]);
     render::add_robot(scene, model, link_poses[i]);
-    // Centre of mass of the moving links (rod and tip), as a ball.
-    double m_sum = 0.0;
-    Eigen::Vector3d com = Eigen::Vector3d::Zero();
-    for (size_t l = 1; l < model.links.size(); ++l) {
-      const double m = model.links[l].inertial.mass_kg;
-      com += m * (link_poses[i][l] * model.links[l].inertial.link_from_com.translation());
-      m_sum += m;
-    }
-    if (m_sum > 0.0) scene.markers.push_back({com / m_sum, 0.022, {0.15, 0.8, 0.25, 1.0}});
-    // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
-    const int tip = model.link_index(spec.tip_link);
-    const double tau = tr.frame_tau_chirp_Nm.empty() ? 0.0 : tr.frame_tau_chirp_Nm[k];
-    if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.arrow_scale > 0.0) {
-      const physics::Joint& j = model.joints[model.dof_joints[0]];
-      const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
-      const Eigen::Vector3d axis = world_from_joint.linear() * j.axis;
-      const Eigen::Vector3d r = link_poses[i][tip].translation() - world_from_joint.translation();
-      const Eigen::Vector3d tangent = axis.cross(r).normalized();
-      const Eigen::Vector3d v = tangent * (tau * media.arrow_scale);
-      const Eigen::Vector3d dir = v.normalized();
-      scene.arrows.push_back({link_poses[i][tip].translation() - v - dir * 0.05, v, 0.007, {0.9, 0.1, 0.1, 1.0}});
-    }
+    add_markers(i, tau_ext_Nm[i], scene);
   }
   if (media.camera.mode == render::CameraRig::Mode::Track) {
     const size_t ci = std::min<size_t>(static_cast<size_t>(media.camera_case), models.size() - 1);
@@ -360,7 +285,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
     const std::string dir = ctx.out->path("figures/x");  // creates figures/
     const std::string stem = dir.substr(0, dir.size() - 1);
     render::FigureRenderer fr(*gl, font, 4);
-    if (spec.excitation == "chirp") {
+    if (spec.excitation == RodExcitation::kChirp) {
       render::write_figure(fr, font, bode_figure(spec, media, results), stem + "bode");
       render::write_figure(fr, font, loops_figure(spec, media, results), stem + "loops");
     }
@@ -378,7 +303,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
     char buf[64];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t_s);
     render::draw_text(frame, font, buf, fs * 0.8, fs * 1.5, fs, {0.1, 0.1, 0.12, 1.0});
-    if (spec.excitation == "chirp" && t_s >= spec.chirp.start_s && t_s <= spec.chirp.start_s + spec.chirp.duration_s) {
+    if (spec.excitation == RodExcitation::kChirp && t_s >= spec.chirp.start_s && t_s <= spec.chirp.start_s + spec.chirp.duration_s) {
       std::snprintf(buf, sizeof buf, "chirp %.2f Hz", spec.chirp.frequency_hz(t_s));
       render::draw_text(frame, font, buf, fs * 0.8, fs * 2.9, fs, {0.75, 0.1, 0.1, 1.0});
     }
@@ -395,48 +320,6 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   };
   render_media(ctx, media, spec.duration_s, *gl, [&](double t, render::Scene& scene) { builder.build(traces, t, scene); },
                caption);
-}
-
-void render_media(RunContext& ctx, const MediaSpec& media, double duration_s, render::GlContext& gl,
-                  const std::function<void(double, render::Scene&)>& build,
-                  const std::function<void(double, const render::Scene&, render::Image&)>& overlay) {
-  render::RenderSettings rs;
-  rs.msaa_samples = media.msaa_samples;
-  rs.fxaa = media.fxaa;
-  rs.shadows = media.shadows;
-  render::SceneRenderer renderer(gl, rs);
-  render::Scene scene;
-  render::Image frame;
-  const int w = media.video.width, h = media.video.height;
-  if (ctx.options.snapshot_time_s.has_value()) {
-    const double t = *ctx.options.snapshot_time_s;
-    build(t, scene);
-    renderer.render(scene, w, h, frame);
-    overlay(t, scene, frame);
-    render::write_png(ctx.options.snapshot_path, frame);
-  }
-  if (ctx.out && ctx.options.video) {
-    const std::string path = ctx.out->path("video.mp4");
-    render::VideoWriter writer(path, media.video);
-    if (!writer.is_h264()) std::fprintf(stderr, "phdlab: no H.264 encoder in this FFmpeg; video.mp4 is MPEG-4 part 2\n");
-    const long frames = static_cast<long>(std::floor(duration_s * media.video.fps + 1e-9));
-    Progress progress("video", ctx.options.progress);
-    for (long n = 0; n < frames; ++n) {
-      const double t = double(n) / media.video.fps;  // simulation time of the frame
-      build(t, scene);
-      renderer.render(scene, w, h, frame);
-      overlay(t, scene, frame);
-      writer.add_frame_swap(frame);  // no copy: the encoder thread takes these pixels, `frame` gets a free buffer
-      if ((n & 7) == 0) {
-        throw_if_interrupted();
-        progress.update(double(n) / frames, media_progress_bar(double(n) / frames) + " frame " + std::to_string(n) + "/" +
-                                                std::to_string(frames) + " (" + writer.codec_name() + ")");
-      }
-    }
-    throw_if_interrupted();
-    writer.finish();
-    progress.update(1.0, media_progress_bar(1.0) + " " + std::to_string(frames) + " frames");
-  }
 }
 
 }  // namespace phd::exp

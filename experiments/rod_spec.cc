@@ -1,0 +1,281 @@
+#include "experiments/rod_spec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "experiments/experiment.h"
+#include "experiments/resources.h"
+#include "experiments/rod_keys.h"
+#include "physics/single_dof.h"
+
+namespace phd::exp {
+namespace {
+
+struct ControllerSpec {
+  ctrl::JointImpedance law;
+  bool match = false;           // PD: b = "match"
+  std::string match_to;         // PD: controller whose FRF PD is synced to
+  bool matched_stiffness = false;  // PHD: k = k_PD / (1 - beta), eq. 26
+  std::string matched_to;       // PHD: the PD controller giving k_PD
+};
+
+ctrl::ImpedanceType law_type(const std::string& word) {
+  if (word == "pd") return ctrl::ImpedanceType::Pd;
+  if (word == "phd") return ctrl::ImpedanceType::Phd;
+  if (word == "hyperbola") return ctrl::ImpedanceType::Hyperbola;
+  return ctrl::ImpedanceType::Reid;
+}
+
+double read_beta(Config& c, const std::string& p) {
+  const KeyTable& t = rod_keys();
+  if (c.has(p + ".epsilon")) {
+    if (c.has(p + ".beta")) c.fail(p + ".beta", "either beta or epsilon, not both");
+    const double beta = ctrl::beta_from_epsilon(c.number(t, p + ".epsilon"));
+    if (!(beta < 1.0)) c.fail(p + ".epsilon", "a number in (0, 1] (epsilon <= 0 gives beta >= 1: no proactive stiffness)");
+    return beta;
+  }
+  return c.number(t, p + ".beta");
+}
+
+ControllerSpec read_controller(Config& c, const std::string& name) {
+  const KeyTable& t = rod_keys();
+  const std::string p = "controller." + name;
+  if (!c.has(p)) c.fail(p, "a [" + p + "] table for the controller listed in cases.controllers");
+  const std::vector<std::string>& laws = t.at(p + ".type").choices;
+  const bool known = std::find(laws.begin(), laws.end(), name) != laws.end();
+  const std::string type = c.text(t, p + ".type", {.def = known ? KeyDefault(name) : KeyDefault()});
+  ControllerSpec s;
+  s.law.type = law_type(type);
+  switch (s.law.type) {
+    case ctrl::ImpedanceType::Pd: {
+      s.law.pd.k_Nm_per_rad = c.number(t, p + ".k");
+      const auto b = c.number_or_word(t, p + ".b");
+      s.match_to = c.text(t, p + ".match_to");  // used when b = "match"
+      s.match = std::holds_alternative<std::string>(b);
+      if (!s.match) s.law.pd.b_Nms_per_rad = std::get<double>(b);
+      break;
+    }
+    case ctrl::ImpedanceType::Phd:
+      s.matched_stiffness = c.text(t, p + ".stiffness") == "matched";
+      s.law.phd.beta = read_beta(c, p);
+      if (s.matched_stiffness) {
+        s.matched_to = c.text(t, p + ".matched_to");
+      } else {
+        s.law.phd.k_Nm_per_rad = c.number(t, p + ".k");
+      }
+      s.law.phd.n_Nm = c.number(t, p + ".n");
+      s.law.phd.d_rad_s = c.number(t, p + ".d");
+      break;
+    case ctrl::ImpedanceType::Hyperbola:
+      s.law.hyperbola.k_Nm_per_rad = c.number(t, p + ".k");
+      s.law.hyperbola.beta = read_beta(c, p);
+      s.law.hyperbola.lambda_Nm2 = c.number(t, p + ".lambda");
+      break;
+    case ctrl::ImpedanceType::Reid:
+      s.law.reid.k_Nm_per_rad = c.number(t, p + ".k");
+      s.law.reid.eta = c.number(t, p + ".eta");
+      break;
+  }
+  return s;
+}
+
+// The tip link must exist and load the joint: it hangs below the moving joint, not on the fixed base.
+void check_tip_link(Config& c, const RodSpec& s) {
+  physics::UrdfLoadOptions probe_options;
+  probe_options.load_meshes = false;
+  const physics::RobotModel probe = physics::load_urdf(s.urdf_path, probe_options);
+  physics::single_dof_dynamics(probe, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0.0, 0.0, -s.gravity_mps2));
+  const int tip = probe.link_index(s.tip_link);
+  if (tip < 0) {
+    std::string names;
+    for (const auto& l : probe.links) names += (names.empty() ? "" : ", ") + l.name;
+    c.fail("robot.tip_link", "a link of " + s.urdf_path + " (it has " + names + ")");
+  }
+  auto moved_by_joint = [&](int link) {
+    for (int l = link; probe.links[l].parent_joint >= 0; l = probe.joints[probe.links[l].parent_joint].parent_link) {
+      if (probe.joints[probe.links[l].parent_joint].moves()) return true;
+    }
+    return false;
+  };
+  if (!moved_by_joint(tip)) {
+    std::string names;
+    for (size_t l = 0; l < probe.links.size(); ++l) {
+      if (moved_by_joint(static_cast<int>(l))) names += (names.empty() ? "" : ", ") + probe.links[l].name;
+    }
+    c.fail("robot.tip_link", "a link moved by the joint of " + s.urdf_path + " (" + names + "), not one fixed to the base");
+  }
+}
+
+void read_sim_and_robot(Config& c, RodSpec& s) {
+  const KeyTable& t = rod_keys();
+  s.dt_s = c.number(t, "sim.dt_s");
+  s.duration_s = c.number(t, "sim.duration_s");
+  s.gravity_mps2 = c.number(t, "sim.gravity_mps2");
+  s.engine = c.text(t, "sim.engine") == "rk4" ? RodEngine::kRk4 : RodEngine::kBullet;
+  s.urdf_path = resolve_data_path(c, "robot.urdf", c.text(t, "robot.urdf"));
+  s.tip_link = c.text(t, "robot.tip_link");
+  check_tip_link(c, s);
+}
+
+// Keys of the variants not chosen are still read (and checked), so that switching a type with --set
+// keeps the file valid; they simply have no effect.
+void read_reference_and_excitation(Config& c, RodSpec& s) {
+  const KeyTable& t = rod_keys();
+  const std::string reference = c.text(t, "reference.type");
+  s.reference = reference == "step" ? RodReference::kStep : RodReference::kConstant;
+  s.q_des_rad = c.number(t, "reference.q_des_rad");
+  s.step_rad = c.number(t, "reference.step_rad");
+  s.step_time_s = c.number(t, "reference.step_time_s", {.max = s.duration_s});
+
+  const std::string excitation = c.text(t, "excitation.type");
+  s.excitation = excitation == "chirp" ? RodExcitation::kChirp
+                 : excitation == "impulse" ? RodExcitation::kImpulse
+                                           : RodExcitation::kNone;
+  const double nyquist_hz = 0.5 / s.dt_s;
+  s.chirp.f0_hz = c.number(t, "excitation.f0_hz", {.max = nyquist_hz});
+  s.chirp.f1_hz = c.number(t, "excitation.f1_hz", {.max = nyquist_hz});
+  if (!(s.chirp.f1_hz > s.chirp.f0_hz)) c.fail("excitation.f1_hz", "a frequency above excitation.f0_hz");
+  s.chirp.amplitude = c.number(t, "excitation.amplitude_Nm");
+  s.chirp.start_s = c.number(t, "excitation.start_s", {.max = s.duration_s});
+  const double left_s = s.duration_s - s.chirp.start_s;
+  s.chirp.duration_s = c.number(t, "excitation.duration_s", {.max = left_s, .def = left_s});
+
+  s.pulse.impulse = c.number(t, "excitation.impulse_Nms");
+  if (s.excitation == RodExcitation::kImpulse && s.pulse.impulse == 0.0) {
+    c.fail("excitation.impulse_Nms", "a non-zero impulse (N m s): the response metrics measure what it causes");
+  }
+  s.pulse.start_s = c.number(t, "excitation.time_s", {.max = s.duration_s});
+  s.pulse.width_s = c.number(t, "excitation.width_s", {.min = s.dt_s, .max = s.duration_s});
+}
+
+void read_plant(Config& c, RodSpec& s) {
+  const KeyTable& t = rod_keys();
+  s.gravity_compensation = c.flag(t, "gravity_compensation.enabled");
+  s.gcomp_mass_error = c.number(t, "gravity_compensation.mass_error");
+  s.q_sensor.noise_std = c.number(t, "sensor.q_noise_rad");
+  s.q_sensor.quantum = c.number(t, "sensor.q_quantum_rad");
+  s.qd_sensor.noise_std = c.number(t, "sensor.qd_noise_rad_s");
+  s.filter_velocity = c.flag(t, "filter.velocity");
+  s.filter_torque = c.flag(t, "filter.torque");
+  s.filter.cutoff_rad_s = c.number(t, "filter.cutoff_rad_s", {.max = M_PI / s.dt_s * 0.999});
+  s.filter.damping = c.number(t, "filter.damping");
+  s.torque_limit_Nm = c.number(t, "actuator.torque_limit_Nm");
+}
+
+void read_analysis_and_output(Config& c, RodSpec& s) {
+  const KeyTable& t = rod_keys();
+  const std::vector<double> band = c.numbers(t, "analysis.fit_band_hz", {.max = 0.5 / s.dt_s});
+  if (!(band[1] > band[0])) c.fail("analysis.fit_band_hz", "[f_lo, f_hi] with 0 < f_lo < f_hi (Hz)");
+  s.fit_f_lo_hz = band[0];
+  s.fit_f_hi_hz = band[1];
+  // The FRF resolution is 1 / duration: the eq. 13 fit needs a handful of bins inside its band.
+  const double bins = (std::min(band[1], s.chirp.f1_hz) - std::max(band[0], s.chirp.f0_hz)) * s.duration_s;
+  if (s.excitation == RodExcitation::kChirp && bins < 8.0) {
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "at least 8 FRF bins in the band (a %g s record resolves %g Hz: %.1f bins; widen the band or "
+                  "lengthen sim.duration_s)",
+                  s.duration_s, 1.0 / s.duration_s, bins);
+    c.fail("analysis.fit_band_hz", why);
+  }
+  s.loop_band = c.number(t, "analysis.loop_band");
+  // The loops are the chirp's cycles: a frequency outside the sweep has none near it.
+  s.loop_frequencies_hz = s.excitation == RodExcitation::kChirp
+      ? c.numbers(t, "analysis.loop_frequencies_hz", {.min = s.chirp.f0_hz, .max = s.chirp.f1_hz})
+      : c.numbers(t, "analysis.loop_frequencies_hz", {.max = 0.5 / s.dt_s});
+  s.write_timeseries = c.flag(t, "output.timeseries");
+  s.decimate = static_cast<int>(c.integer(t, "output.decimate"));
+}
+
+// Every controller table is read and checked; the cases use the listed ones. Eq. 26 stiffness and the
+// "match" targets are resolved against the other tables.
+std::map<std::string, ControllerSpec> read_controllers(Config& c, const RodSpec& s, const std::vector<std::string>& names) {
+  std::map<std::string, ControllerSpec> specs;
+  for (const std::string& n : c.table_keys("controller")) {
+    c.check_name("controller." + n, n);  // it names the case folders
+    specs[n] = read_controller(c, n);
+  }
+  for (const std::string& n : names) {
+    if (!specs.count(n)) specs[n] = read_controller(c, n);  // fails: no such table
+  }
+  for (auto& [n, sp] : specs) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) continue;
+    if (sp.matched_stiffness) {
+      auto it = specs.find(sp.matched_to);
+      if (it == specs.end() || it->second.law.type != ctrl::ImpedanceType::Pd) {
+        c.fail("controller." + n + ".matched_to", "the name of a PD controller of this file");
+      }
+      sp.law.phd.k_Nm_per_rad = ctrl::matched_phd_stiffness(it->second.law.pd.k_Nm_per_rad, sp.law.phd.beta);
+    }
+    if (sp.match) {
+      if (s.excitation != RodExcitation::kChirp) c.fail("controller." + n + ".b", "a number: \"match\" needs excitation.type = \"chirp\"");
+      auto it = specs.find(sp.match_to);
+      const bool listed = std::find(names.begin(), names.end(), sp.match_to) != names.end();
+      if (it == specs.end() || it->second.match || !listed) {
+        c.fail("controller." + n + ".match_to", "a controller listed in cases.controllers with a fixed law");
+      }
+    }
+  }
+  return specs;
+}
+
+void read_cases(Config& c, RodSpec& s, const std::vector<double>& masses) {
+  const KeyTable& t = rod_keys();
+  const std::vector<std::string> names = c.texts(t, "cases.controllers", {.def = c.table_keys("controller")});
+  std::map<std::string, ControllerSpec> specs = read_controllers(c, s, names);
+  check_case_count(c, "robot.tip_masses_kg", names.size(), "cases.controllers", masses.size(), "robot.tip_masses_kg");
+  for (const std::string& n : names) {
+    for (double m : masses) {
+      RodCase rc;
+      rc.controller = n;
+      rc.name = n + "_m" + exact_label(m) + "kg";
+      rc.law = specs[n].law;
+      rc.tip_mass_kg = m;
+      rc.match_pd_damping = specs[n].match;
+      rc.match_to = specs[n].match_to;
+      s.cases.push_back(rc);
+    }
+  }
+}
+
+}  // namespace
+
+const char* to_string(RodExcitation e) {
+  switch (e) {
+    case RodExcitation::kChirp: return "chirp";
+    case RodExcitation::kImpulse: return "impulse";
+    case RodExcitation::kNone: return "none";
+  }
+  return "";
+}
+
+RodSpec read_rod_spec(Config& c) {
+  RodSpec s;
+  read_sim_and_robot(c, s);
+  // Distinct: each mass names a case folder.
+  const std::vector<double> masses = c.numbers(rod_keys(), "robot.tip_masses_kg");
+  read_reference_and_excitation(c, s);
+  read_plant(c, s);
+  read_analysis_and_output(c, s);
+  read_cases(c, s, masses);
+  return s;
+}
+
+std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg, bool load_meshes) {
+  physics::UrdfLoadOptions opt;
+  opt.link_mass_kg[spec.tip_link] = tip_mass_kg;
+  opt.load_meshes = load_meshes;
+  return std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
+}
+
+std::int64_t rod_steps(const RodSpec& spec) { return std::llround(spec.duration_s / spec.dt_s); }
+
+double rod_sample_time(const RodSpec& spec, std::int64_t i) {
+  const double rate_hz = std::round(1.0 / spec.dt_s);
+  const bool whole_rate = std::abs(rate_hz * spec.dt_s - 1.0) < 1e-12;
+  return whole_rate ? static_cast<double>(i) / rate_hz : static_cast<double>(i) * spec.dt_s;
+}
+
+}  // namespace phd::exp
