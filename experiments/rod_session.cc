@@ -4,8 +4,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <map>
+#include <stdexcept>
 
+#include "experiments/media.h"
 #include "experiments/output.h"
+#include "experiments/rod_keys.h"
+#include "experiments/rod_media.h"
+#include "experiments/rod_summary.h"
 #include "physics/errors.h"
 
 namespace phd::exp {
@@ -174,6 +181,203 @@ void RodCaseSim::set_model(std::shared_ptr<const physics::RobotModel> model, dou
   model_ = std::move(model);
   case_.tip_mass_kg = tip_mass_kg;
   build_plant(q, qd);
+}
+
+void resolve_matched_damping(RodSpec& spec, std::uint64_t seed) {
+  if (spec.cases.empty()) return;
+  const double first_mass = spec.cases.front().tip_mass_kg;
+  std::map<std::size_t, std::pair<Frf, double>> identified;  // target case: its FRF and J
+  for (RodCase& c : spec.cases) {
+    if (!c.match_pd_damping) continue;
+    std::size_t target = spec.cases.size();
+    for (std::size_t j = 0; j < spec.cases.size(); ++j) {
+      if (spec.cases[j].controller == c.match_to && spec.cases[j].tip_mass_kg == first_mass) target = j;
+    }
+    if (target == spec.cases.size()) throw std::logic_error("PD match target missing");
+    if (!identified.count(target)) {
+      RodCaseResult r;
+      RodSignals sig = simulate_rod_case(spec, spec.cases[target], load_rod_model(spec, first_mass), seed * 1000 + target,
+                                         RodRecording{}, r);
+      identified.emplace(target, std::make_pair(rod_chirp_frf(spec, sig), r.inertia_kgm2));
+    }
+    const auto& [frf, J1] = identified.at(target);
+    c.law.pd.b_Nms_per_rad = match_pd_damping(frf, c.law.pd.k_Nm_per_rad, J1, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
+  }
+}
+
+namespace {
+
+// Keys fixed while a session runs (they shape the cases, the plant or the clock); at t = 0 any key can change.
+bool fixed_while_running(const std::string& key) {
+  for (const char* prefix : {"sim.", "cases.", "output."}) {
+    if (key.rfind(prefix, 0) == 0) return true;
+  }
+  return key == "robot.urdf" || key == "robot.tip_link" || key == "seed" || key == "name" || key == "kind";
+}
+
+// Every case of a rod file stepped in lockstep; set() re-reads the file with the change through the
+// same reader and hands the new parameters to each case at the next tick.
+class RodSession final : public Session {
+ public:
+  RodSession(std::string path, std::vector<std::string> overrides)
+      : path_(std::move(path)), overrides_(std::move(overrides)), loaded_(load(overrides_)) {
+    build();
+  }
+
+  const std::string& kind() const override { return kind_; }
+  const KeyTable& keys() const override { return rod_keys(); }
+  int num_cases() const override { return static_cast<int>(sims_.size()); }
+  const std::string& case_name(int c) const override { return loaded_.spec.cases.at(static_cast<std::size_t>(c)).name; }
+  double dt_s() const override { return loaded_.spec.dt_s; }
+  std::int64_t total_ticks() const override { return rod_steps(loaded_.spec); }
+  std::int64_t tick() const override { return tick_; }
+  double time_s() const override { return tick_ == 0 ? 0.0 : sims_.front()->last().t_s; }
+
+  void step(std::int64_t n) override {
+    for (std::int64_t k = 0; k < n && !done(); ++k) {
+      for (std::size_t c = 0; c < sims_.size(); ++c) values_[c] = sims_[c]->step().values();
+      ++tick_;
+    }
+  }
+
+  void reset() override {
+    for (auto& sim : sims_) sim->reset();
+    clear_values();
+  }
+
+  const std::vector<std::string>& channels() const override { return rod_sample_channels(); }
+  std::span<const double> sample(int c) const override { return values_.at(static_cast<std::size_t>(c)); }
+
+  void set(const std::string& key, const std::string& value) override {
+    std::vector<std::string> next = overrides_;
+    next.push_back(key + "=" + value);
+    if (tick_ > 0 && fixed_while_running(key)) {
+      throw InputError(path_ + ": key '" + key + "': cannot change while the session runs; reset() it first (at t = 0 "
+                       "every key can change)");
+    }
+    Loaded l = load(next);  // the reader's checks and messages
+    if (tick_ == 0) {
+      loaded_ = std::move(l);
+      overrides_ = std::move(next);
+      build();
+      return;
+    }
+    apply_live(key, l);
+    loaded_ = std::move(l);
+    overrides_ = std::move(next);
+  }
+
+  std::string resolved_toml() const override { return loaded_.resolved_toml; }
+
+  render::Scene scene() const override {
+    std::vector<std::shared_ptr<const physics::RobotModel>> models;
+    std::vector<double> q, tau;
+    for (std::size_t c = 0; c < sims_.size(); ++c) {
+      const double m = sims_[c]->rod_case().tip_mass_kg;
+      if (!drawn_.count(m)) drawn_[m] = load_rod_model(loaded_.spec, m, true);
+      models.push_back(drawn_[m]);
+      q.push_back(tick_ == 0 ? sims_[c]->q_rad() : sims_[c]->last().q_rad);
+      tau.push_back(tick_ == 0 ? 0.0 : sims_[c]->last().tau_ext_Nm);
+    }
+    RodSceneBuilder builder(loaded_.spec, loaded_.media, models);
+    render::Scene scene;
+    builder.build_state(q, tau, time_s(), scene);
+    return scene;
+  }
+
+ private:
+  struct Loaded {
+    RodSpec spec;
+    MediaSpec media;
+    std::uint64_t seed = 0;
+    std::string resolved_toml;
+  };
+
+  // The file with the overrides, read as `phdlab run` reads it; PD "match" damping identified.
+  Loaded load(const std::vector<std::string>& overrides) const {
+    const KeyTable& t = rod_keys();
+    Config c = Config::load_file(path_, overrides);
+    c.text(t, "name", {.def = std::filesystem::path(path_).stem().string()});
+    c.text(t, "description");
+    if (c.text(t, "kind") != "rod") c.fail("kind", "\"rod\" (this is a rod session)");
+    Loaded l;
+    l.seed = static_cast<std::uint64_t>(c.integer(t, "seed"));
+    l.spec = read_rod_spec(c);
+    l.media = read_media_spec(c, t, rod_media_defaults());
+    c.check_unknown_keys();
+    if (l.spec.excitation == RodExcitation::kChirp && rod_steps(l.spec) > std::numeric_limits<int>::max()) {
+      c.fail("sim.duration_s", "at most 2^31 - 1 samples for the FRF (sim.duration_s / sim.dt_s = " +
+                                   std::to_string(rod_steps(l.spec)) + ")");
+    }
+    l.resolved_toml = c.resolved_toml();
+    return l;
+  }
+
+  // Every case afresh at t = 0, seeded as the batch runner seeds it.
+  void build() {
+    resolve_matched_damping(loaded_.spec, loaded_.seed);
+    sims_.clear();
+    std::map<double, std::shared_ptr<const physics::RobotModel>> models;
+    for (std::size_t i = 0; i < loaded_.spec.cases.size(); ++i) {
+      const RodCase& c = loaded_.spec.cases[i];
+      if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(loaded_.spec, c.tip_mass_kg);
+      sims_.push_back(std::make_unique<RodCaseSim>(loaded_.spec, c, models[c.tip_mass_kg], loaded_.seed * 1000 + i));
+    }
+    values_.assign(sims_.size(), {});
+    clear_values();
+  }
+
+  void clear_values() {
+    tick_ = 0;
+    for (std::size_t c = 0; c < sims_.size(); ++c) values_[c].fill(0.0);
+  }
+
+  // A change between two ticks: same cases; laws, masses and the other parameters handed to each case.
+  void apply_live(const std::string& key, Loaded& l) {
+    std::vector<RodCase>& now = loaded_.spec.cases;
+    std::vector<RodCase>& next = l.spec.cases;
+    bool same_cases = now.size() == next.size();
+    for (std::size_t i = 0; same_cases && i < now.size(); ++i) same_cases = now[i].controller == next[i].controller;
+    if (!same_cases) {
+      throw InputError(path_ + ": key '" + key + "': changes the cases (controllers x tip masses) while the session "
+                       "runs; reset() it first");
+    }
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      if (!next[i].match_pd_damping) continue;
+      // "match" is identified when the session starts: a running case keeps the b found then.
+      if (!now[i].match_pd_damping) {
+        throw InputError(path_ + ": key '" + key + "': b = \"match\" is identified when the session starts; reset() "
+                         "it first, or give a number");
+      }
+      next[i].law.pd.b_Nms_per_rad = now[i].law.pd.b_Nms_per_rad;
+    }
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      RodCaseSim& sim = *sims_[i];
+      sim.set_spec(l.spec);
+      sim.set_law(next[i].law);
+      if (next[i].tip_mass_kg != now[i].tip_mass_kg) {
+        sim.set_model(load_rod_model(l.spec, next[i].tip_mass_kg), next[i].tip_mass_kg);
+      }
+      next[i].name = now[i].name;  // a case keeps its name (and folder) when its mass changes
+    }
+  }
+
+  const std::string kind_ = "rod";
+  std::string path_;
+  std::vector<std::string> overrides_;
+  Loaded loaded_;
+  std::vector<std::unique_ptr<RodCaseSim>> sims_;
+  std::vector<std::array<double, 15>> values_;
+  std::int64_t tick_ = 0;
+  mutable std::map<double, std::shared_ptr<const physics::RobotModel>> drawn_;  // with meshes, per tip mass
+};
+
+}  // namespace
+
+std::unique_ptr<Session> open_rod_session(const std::string& path, const RunOptions& options) {
+  std::vector<std::string> overrides = options.overrides;
+  if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));  // --seed wins over the file
+  return std::make_unique<RodSession>(path, std::move(overrides));
 }
 
 }  // namespace phd::exp
