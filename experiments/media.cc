@@ -103,7 +103,11 @@ void check_snapshot_time(double t_s, double duration_s) {
 
 std::string media_progress_bar(double fraction) {
   const int n = 24, full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * n));
-  return "[" + std::string(full, '#') + std::string(n - full, '.') + "]";
+  std::string bar(1, '[');  // piece by piece: GCC 12 warns falsely (-Wrestrict) on "[" + std::string(...)
+  bar.append(static_cast<std::size_t>(full), '#');
+  bar.append(static_cast<std::size_t>(n - full), '.');
+  bar.push_back(']');
+  return bar;
 }
 
 std::vector<std::int64_t> media_frame_ticks(const MediaSpec& media, const RunContext& ctx, double dt_s,

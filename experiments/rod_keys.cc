@@ -8,7 +8,6 @@ namespace phd::exp {
 namespace {
 
 using T = KeyType;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Ranges: inside them a run produces an answer (a resonance the chirp can find, a finite FRF, loops to
 // measure). The stiffness must be > 0 (k = 0 has no resonance: zeta is null); up to 1e9 N m/rad, where

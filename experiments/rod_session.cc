@@ -220,8 +220,9 @@ bool fixed_while_running(const std::string& key) {
 class RodSession final : public Session {
  public:
   RodSession(std::string path, std::vector<std::string> overrides)
-      : path_(std::move(path)), overrides_(std::move(overrides)), loaded_(load(overrides_)) {
-    build();
+      : path_(std::move(path)), overrides_(std::move(overrides)), loaded_(load(overrides_)), sims_(build(loaded_)),
+        values_(sims_.size()) {
+    clear_values();
   }
 
   const std::string& kind() const override { return kind_; }
@@ -257,9 +258,11 @@ class RodSession final : public Session {
     }
     Loaded l = load(next);  // the reader's checks and messages
     if (tick_ == 0) {
+      sims_ = build(l);  // first: a case that fails to build leaves the session as it was
       loaded_ = std::move(l);
       overrides_ = std::move(next);
-      build();
+      values_.assign(sims_.size(), {});
+      clear_values();
       return;
     }
     apply_live(key, l);
@@ -313,18 +316,17 @@ class RodSession final : public Session {
     return l;
   }
 
-  // Every case afresh at t = 0, seeded as the batch runner seeds it.
-  void build() {
-    resolve_matched_damping(loaded_.spec, loaded_.seed);
-    sims_.clear();
+  // Every case afresh at t = 0, seeded as the batch runner seeds it; l's PD "match" damping identified.
+  static std::vector<std::unique_ptr<RodCaseSim>> build(Loaded& l) {
+    resolve_matched_damping(l.spec, l.seed);
+    std::vector<std::unique_ptr<RodCaseSim>> sims;
     std::map<double, std::shared_ptr<const physics::RobotModel>> models;
-    for (std::size_t i = 0; i < loaded_.spec.cases.size(); ++i) {
-      const RodCase& c = loaded_.spec.cases[i];
-      if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(loaded_.spec, c.tip_mass_kg);
-      sims_.push_back(std::make_unique<RodCaseSim>(loaded_.spec, c, models[c.tip_mass_kg], loaded_.seed * 1000 + i));
+    for (std::size_t i = 0; i < l.spec.cases.size(); ++i) {
+      const RodCase& c = l.spec.cases[i];
+      if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(l.spec, c.tip_mass_kg);
+      sims.push_back(std::make_unique<RodCaseSim>(l.spec, c, models[c.tip_mass_kg], l.seed * 1000 + i));
     }
-    values_.assign(sims_.size(), {});
-    clear_values();
+    return sims;
   }
 
   void clear_values() {
