@@ -89,7 +89,7 @@ std::vector<double> Config::numbers(const KeyTable& table, const std::string& ke
     if (const std::string why = k.check(v[i]); !why.empty()) fail_element(key, i, why);
     if (k.distinct) {
       for (size_t j = 0; j < i; ++j) {
-        if (v[j] == v[i]) fail_element(key, i, "a value not given before (it repeats element " + std::to_string(j) + ")");
+        if (v[j] == v[i]) fail_element(key, i, "distinct values (" + format_number(v[i]) + " is also at [" + std::to_string(j) + "])");
       }
     }
   }
@@ -110,7 +110,7 @@ std::vector<std::string> Config::texts(const KeyTable& table, const std::string&
     }
     if (k.distinct) {
       for (size_t j = 0; j < i; ++j) {
-        if (v[j] == v[i]) fail_element(key, i, "a name not given before (it repeats element " + std::to_string(j) + ")");
+        if (v[j] == v[i]) fail_element(key, i, "distinct names ('" + v[i] + "' twice)");
       }
     }
   }

@@ -151,11 +151,13 @@ std::vector<KeySpec> analysis_and_output_keys() {
 
 }  // namespace
 
+MediaDefaults rod_media_defaults() { return MediaDefaults{}; }
+
 const KeyTable& rod_keys() {
   static const KeyTable table = [] {
     std::vector<KeySpec> keys;
     for (auto part : {top_and_sim_keys(), reference_and_excitation_keys(), plant_keys(), controller_keys(),
-                      analysis_and_output_keys(), media_keys(MediaDefaults{})}) {
+                      analysis_and_output_keys(), media_keys(rod_media_defaults())}) {
       keys.insert(keys.end(), part.begin(), part.end());
     }
     return KeyTable("rod", std::move(keys));

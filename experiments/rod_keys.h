@@ -3,9 +3,12 @@
 #pragma once
 
 #include "experiments/key_table.h"
+#include "experiments/media_keys.h"
 
 namespace phd::exp {
 
 const KeyTable& rod_keys();
+// The rod's [render] defaults (arrow per N m of chirp torque, rigs 0.8 m apart, camera on the tip).
+MediaDefaults rod_media_defaults();
 
 }  // namespace phd::exp

@@ -189,8 +189,6 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
 
 }  // namespace
 
-MediaDefaults rod_media_defaults() { return MediaDefaults{}; }
-
 RodSceneBuilder::RodSceneBuilder(const RodSpec& s, const MediaSpec& m,
                                  std::vector<std::shared_ptr<const physics::RobotModel>> mods)
     : spec(s), media(m), models(std::move(mods)) {

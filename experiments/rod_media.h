@@ -15,11 +15,10 @@
 #include "experiments/experiment.h"
 #include "experiments/media.h"
 #include "experiments/rod_experiment.h"
+#include "experiments/rod_keys.h"
 #include "render/scene.h"
 
 namespace phd::exp {
-
-MediaDefaults rod_media_defaults();  // the MediaDefaults defaults
 
 // After the simulation: figures (when ctx.out and ctx.options.figures), video (ctx.options.video),
 // snapshot (ctx.options.snapshot_time_s). Called once at the end of run_rod_experiment. drawn_models[i]:

@@ -90,7 +90,7 @@ TEST(KeyTable, TheTablesRangeIsTheOneEnforced) {
                 .find("'robot.tip_masses_kg[1]'"),
             std::string::npos);
   EXPECT_NE(error_of("[robot]\ntip_masses_kg = [1.0, 1.0]\n", [](Config& c) { c.numbers(table(), "robot.tip_masses_kg"); })
-                .find("repeats element 0"),
+                .find("distinct values (1 is also at [0])"),
             std::string::npos);
   EXPECT_NE(error_of("[controller.pd]\nb = \"auto\"\n", [](Config& c) { c.number_or_word(table(), "controller.pd.b"); })
                 .find("expected a number [0, 10000] or \"match\""),
