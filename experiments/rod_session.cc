@@ -1,0 +1,385 @@
+#include "experiments/rod_session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include "experiments/media.h"
+#include "experiments/output.h"
+#include "experiments/rod_keys.h"
+#include "experiments/rod_media.h"
+#include "experiments/rod_summary.h"
+#include "physics/errors.h"
+
+namespace phd::exp {
+
+std::array<double, 15> RodSample::values() const {
+  return {t_s,           q_rad,          qd_rad_s,          q_meas_rad,   qd_meas_rad_s,
+          q_des_rad,     dq_rad,         dqd_rad_s,         tau_spring_Nm, tau_damping_Nm,
+          tau_controller_Nm, tau_gcomp_Nm, tau_gravity_Nm, tau_ext_Nm,   tau_applied_Nm};
+}
+
+const std::vector<std::string>& rod_sample_channels() {
+  static const std::vector<std::string> names{
+      "t_s",           "q_rad",          "qd_rad_s",          "q_meas_rad",   "qd_meas_rad_s",
+      "q_des_rad",     "dq_rad",         "dqd_rad_s",         "tau_spring_Nm", "tau_damping_Nm",
+      "tau_controller_Nm", "tau_gcomp_Nm", "tau_gravity_Nm", "tau_chirp_Nm", "tau_applied_Nm"};
+  return names;
+}
+
+RodCaseSim::RodCaseSim(const RodSpec& spec, const RodCase& c, std::shared_ptr<const physics::RobotModel> model,
+                       std::uint64_t seed)
+    : spec_(spec), case_(c), model_(std::move(model)), seed_(seed), steps_(rod_steps(spec)) {
+  spec_.cases.clear();  // a case needs only its own
+  reset();
+}
+
+void RodCaseSim::reset() {
+  tick_ = 0;
+  sample_ = RodSample{};
+  start_signal_chain();
+  build_plant(spec_.q_des_rad, 0.0);
+}
+
+// Sensor models seeded per case; filters when switched on.
+void RodCaseSim::start_signal_chain() {
+  q_sensor_.emplace(spec_.q_sensor, seed_ * 2 + 0);
+  qd_sensor_.emplace(spec_.qd_sensor, seed_ * 2 + 1);
+  vel_filter_ = spec_.filter_velocity ? ctrl::SecondOrderLowPass(spec_.filter, spec_.dt_s) : ctrl::SecondOrderLowPass();
+  tau_filter_ = spec_.filter_torque ? ctrl::SecondOrderLowPass(spec_.filter, spec_.dt_s) : ctrl::SecondOrderLowPass();
+}
+
+// Plant: Bullet, or the RK4 reference over the same equation of motion, at the given state.
+void RodCaseSim::build_plant(double q_rad, double qd_rad_s) {
+  const Eigen::Vector3d g(0.0, 0.0, -spec_.gravity_mps2);
+  truth_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(), g);
+  predicted_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(), g,
+                                            {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}});
+  world_.reset();
+  rk4_.reset();
+  if (spec_.engine == RodEngine::kBullet) {
+    physics::WorldOptions wo;
+    wo.dt_s = spec_.dt_s;
+    wo.gravity_mps2 = g;
+    world_ = std::make_unique<physics::World>(wo);
+    physics::BodyOptions bo;
+    bo.fixed_base = true;
+    bo.collisions = false;  // nothing to touch: the rig stands alone
+    world_->add_body(model_, bo);
+    qv_[0] = q_rad;
+    qdv_[0] = qd_rad_s;
+    world_->set_joint_state(0, qv_, qdv_);
+  } else {
+    rk4_ = std::make_unique<physics::Rk4SingleDof>(truth_);
+    rk4_->q_rad = q_rad;
+    rk4_->qd_rad_s = qd_rad_s;
+  }
+}
+
+double RodCaseSim::q_rad() const {
+  if (world_) return world_->joint_positions(0)[0];
+  return rk4_->q_rad;
+}
+
+void RodCaseSim::check_state(double t_s, double q, double qd) const {
+  if (!std::isfinite(q) || !std::isfinite(qd) || std::abs(qd) > 1e3) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "case '%s': simulation diverged at t = %.3f s, joint '%s': q = %g rad, qd = %g rad/s",
+                  case_.name.c_str(), t_s, model_->joints[model_->dof_joints[0]].name.c_str(), q, qd);
+    throw SimulationError(buf);
+  }
+}
+
+const RodSample& RodCaseSim::step() {
+  const std::int64_t i = tick_;
+  const double t = rod_sample_time(spec_, i);
+  double q, qd;
+  if (world_) {
+    world_->joint_positions(0, qv_);
+    world_->joint_velocities(0, qdv_);
+    q = qv_[0];
+    qd = qdv_[0];
+  } else {
+    q = rk4_->q_rad;
+    qd = rk4_->qd_rad_s;
+  }
+  check_state(t, q, qd);
+  RodSample& s = sample_;
+  s.t_s = t;
+  s.q_rad = q;
+  s.qd_rad_s = qd;
+  s.q_meas_rad = q_sensor_->measure(q);
+  s.qd_meas_rad_s = qd_sensor_->measure(qd);
+  if (spec_.filter_velocity) s.qd_meas_rad_s = vel_filter_.step(s.qd_meas_rad_s);
+  const bool stepped = spec_.reference == RodReference::kStep && t >= spec_.step_time_s;
+  s.q_des_rad = stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad;
+  s.dq_rad = s.q_des_rad - s.q_meas_rad;
+  s.dqd_rad_s = -s.qd_meas_rad_s;
+  const ctrl::ImpedanceTorque law = case_.law.torque(s.dq_rad, s.dqd_rad_s);
+  s.tau_spring_Nm = law.spring_Nm;
+  s.tau_damping_Nm = law.damping_Nm;
+  s.tau_controller_Nm = law.total_Nm();
+  if (spec_.filter_torque) s.tau_controller_Nm = tau_filter_.step(s.tau_controller_Nm);
+  s.tau_gcomp_Nm = spec_.gravity_compensation ? -predicted_.gravity_torque_Nm(s.q_meas_rad) : 0.0;
+  s.tau_gravity_Nm = truth_.gravity_torque_Nm(q);
+  s.tau_ext_Nm = spec_.excitation == RodExcitation::kChirp     ? spec_.chirp.value(t)
+                 : spec_.excitation == RodExcitation::kImpulse ? spec_.pulse.value(t)
+                                                               : 0.0;
+  double tau = s.tau_controller_Nm + s.tau_gcomp_Nm + s.tau_ext_Nm;
+  if (spec_.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec_.torque_limit_Nm, spec_.torque_limit_Nm);
+  s.tau_applied_Nm = tau;
+  if (world_) {
+    tauv_[0] = tau;
+    world_->set_joint_torques(0, tauv_);
+    world_->step();
+  } else {
+    rk4_->step(spec_.dt_s, tau);
+  }
+  ++tick_;
+  return s;
+}
+
+void RodCaseSim::set_spec(const RodSpec& spec) {
+  const bool sensors_changed = spec.q_sensor.noise_std != spec_.q_sensor.noise_std ||
+                               spec.q_sensor.quantum != spec_.q_sensor.quantum ||
+                               spec.qd_sensor.noise_std != spec_.qd_sensor.noise_std;
+  const bool filter_changed = spec.filter.cutoff_rad_s != spec_.filter.cutoff_rad_s ||
+                              spec.filter.damping != spec_.filter.damping;
+  const bool vel_on = spec.filter_velocity && (!spec_.filter_velocity || filter_changed);
+  const bool tau_on = spec.filter_torque && (!spec_.filter_torque || filter_changed);
+  const bool gcomp_changed = spec.gcomp_mass_error != spec_.gcomp_mass_error;
+  spec_ = spec;
+  spec_.cases.clear();
+  if (sensors_changed) {
+    q_sensor_.emplace(spec_.q_sensor, seed_ * 2 + 0);
+    qd_sensor_.emplace(spec_.qd_sensor, seed_ * 2 + 1);
+  }
+  if (vel_on) vel_filter_ = ctrl::SecondOrderLowPass(spec_.filter, spec_.dt_s);
+  if (tau_on) tau_filter_ = ctrl::SecondOrderLowPass(spec_.filter, spec_.dt_s);
+  if (gcomp_changed) {
+    predicted_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(),
+                                              Eigen::Vector3d(0.0, 0.0, -spec_.gravity_mps2),
+                                              {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}});
+  }
+}
+
+void RodCaseSim::set_model(std::shared_ptr<const physics::RobotModel> model, double tip_mass_kg) {
+  double q = spec_.q_des_rad, qd = 0.0;
+  if (world_) {
+    world_->joint_positions(0, qv_);
+    world_->joint_velocities(0, qdv_);
+    q = qv_[0];
+    qd = qdv_[0];
+  } else if (rk4_) {
+    q = rk4_->q_rad;
+    qd = rk4_->qd_rad_s;
+  }
+  model_ = std::move(model);
+  case_.tip_mass_kg = tip_mass_kg;
+  build_plant(q, qd);
+}
+
+void resolve_matched_damping(RodSpec& spec, std::uint64_t seed) {
+  if (spec.cases.empty()) return;
+  const double first_mass = spec.cases.front().tip_mass_kg;
+  std::map<std::size_t, std::pair<Frf, double>> identified;  // target case: its FRF and J
+  for (RodCase& c : spec.cases) {
+    if (!c.match_pd_damping) continue;
+    std::size_t target = spec.cases.size();
+    for (std::size_t j = 0; j < spec.cases.size(); ++j) {
+      if (spec.cases[j].controller == c.match_to && spec.cases[j].tip_mass_kg == first_mass) target = j;
+    }
+    if (target == spec.cases.size()) throw std::logic_error("PD match target missing");
+    if (!identified.count(target)) {
+      RodCaseResult r;
+      RodSignals sig = simulate_rod_case(spec, spec.cases[target], load_rod_model(spec, first_mass), seed * 1000 + target,
+                                         RodRecording{}, r);
+      identified.emplace(target, std::make_pair(rod_chirp_frf(spec, sig), r.inertia_kgm2));
+    }
+    const auto& [frf, J1] = identified.at(target);
+    c.law.pd.b_Nms_per_rad = match_pd_damping(frf, c.law.pd.k_Nm_per_rad, J1, spec.fit_f_lo_hz, spec.fit_f_hi_hz);
+  }
+}
+
+namespace {
+
+// Keys fixed while a session runs (they shape the cases, the plant or the clock); at t = 0 any key can change.
+bool fixed_while_running(const std::string& key) {
+  for (const char* prefix : {"sim.", "cases.", "output."}) {
+    if (key.rfind(prefix, 0) == 0) return true;
+  }
+  return key == "robot.urdf" || key == "robot.tip_link" || key == "seed" || key == "name" || key == "kind";
+}
+
+// Every case of a rod file stepped in lockstep; set() re-reads the file with the change through the
+// same reader and hands the new parameters to each case at the next tick.
+class RodSession final : public Session {
+ public:
+  RodSession(std::string path, std::vector<std::string> overrides)
+      : path_(std::move(path)), overrides_(std::move(overrides)), loaded_(load(overrides_)), sims_(build(loaded_)),
+        values_(sims_.size()) {
+    clear_values();
+  }
+
+  const std::string& kind() const override { return kind_; }
+  const KeyTable& keys() const override { return rod_keys(); }
+  int num_cases() const override { return static_cast<int>(sims_.size()); }
+  const std::string& case_name(int c) const override { return loaded_.spec.cases.at(static_cast<std::size_t>(c)).name; }
+  double dt_s() const override { return loaded_.spec.dt_s; }
+  std::int64_t total_ticks() const override { return rod_steps(loaded_.spec); }
+  std::int64_t tick() const override { return tick_; }
+  double time_s() const override { return tick_ == 0 ? 0.0 : sims_.front()->last().t_s; }
+
+  void step(std::int64_t n) override {
+    for (std::int64_t k = 0; k < n && !done(); ++k) {
+      for (std::size_t c = 0; c < sims_.size(); ++c) values_[c] = sims_[c]->step().values();
+      ++tick_;
+    }
+  }
+
+  void reset() override {
+    for (auto& sim : sims_) sim->reset();
+    clear_values();
+  }
+
+  const std::vector<std::string>& channels() const override { return rod_sample_channels(); }
+  std::span<const double> sample(int c) const override { return values_.at(static_cast<std::size_t>(c)); }
+
+  void set(const std::string& key, const std::string& value) override {
+    std::vector<std::string> next = overrides_;
+    next.push_back(key + "=" + value);
+    if (tick_ > 0 && fixed_while_running(key)) {
+      throw InputError(path_ + ": key '" + key + "': cannot change while the session runs; reset() it first (at t = 0 "
+                       "every key can change)");
+    }
+    Loaded l = load(next);  // the reader's checks and messages
+    if (tick_ == 0) {
+      sims_ = build(l);  // first: a case that fails to build leaves the session as it was
+      loaded_ = std::move(l);
+      overrides_ = std::move(next);
+      values_.assign(sims_.size(), {});
+      clear_values();
+      return;
+    }
+    apply_live(key, l);
+    loaded_ = std::move(l);
+    overrides_ = std::move(next);
+  }
+
+  std::string resolved_toml() const override { return loaded_.resolved_toml; }
+
+  render::Scene scene() const override {
+    std::vector<std::shared_ptr<const physics::RobotModel>> models;
+    std::vector<double> q, tau;
+    for (std::size_t c = 0; c < sims_.size(); ++c) {
+      const double m = sims_[c]->rod_case().tip_mass_kg;
+      if (!drawn_.count(m)) drawn_[m] = load_rod_model(loaded_.spec, m, true);
+      models.push_back(drawn_[m]);
+      q.push_back(tick_ == 0 ? sims_[c]->q_rad() : sims_[c]->last().q_rad);
+      tau.push_back(tick_ == 0 ? 0.0 : sims_[c]->last().tau_ext_Nm);
+    }
+    RodSceneBuilder builder(loaded_.spec, loaded_.media, models);
+    render::Scene scene;
+    builder.build_state(q, tau, time_s(), scene);
+    return scene;
+  }
+
+ private:
+  struct Loaded {
+    RodSpec spec;
+    MediaSpec media;
+    std::uint64_t seed = 0;
+    std::string resolved_toml;
+  };
+
+  // The file with the overrides, read as `phdlab run` reads it; PD "match" damping identified.
+  Loaded load(const std::vector<std::string>& overrides) const {
+    const KeyTable& t = rod_keys();
+    Config c = Config::load_file(path_, overrides);
+    c.text(t, "name", {.def = std::filesystem::path(path_).stem().string()});
+    c.text(t, "description");
+    if (c.text(t, "kind") != "rod") c.fail("kind", "\"rod\" (this is a rod session)");
+    Loaded l;
+    l.seed = static_cast<std::uint64_t>(c.integer(t, "seed"));
+    l.spec = read_rod_spec(c);
+    l.media = read_media_spec(c, t, rod_media_defaults());
+    c.check_unknown_keys();
+    if (l.spec.excitation == RodExcitation::kChirp && rod_steps(l.spec) > std::numeric_limits<int>::max()) {
+      c.fail("sim.duration_s", "at most 2^31 - 1 samples for the FRF (sim.duration_s / sim.dt_s = " +
+                                   std::to_string(rod_steps(l.spec)) + ")");
+    }
+    l.resolved_toml = c.resolved_toml();
+    return l;
+  }
+
+  // Every case afresh at t = 0, seeded as the batch runner seeds it; l's PD "match" damping identified.
+  static std::vector<std::unique_ptr<RodCaseSim>> build(Loaded& l) {
+    resolve_matched_damping(l.spec, l.seed);
+    std::vector<std::unique_ptr<RodCaseSim>> sims;
+    std::map<double, std::shared_ptr<const physics::RobotModel>> models;
+    for (std::size_t i = 0; i < l.spec.cases.size(); ++i) {
+      const RodCase& c = l.spec.cases[i];
+      if (!models.count(c.tip_mass_kg)) models[c.tip_mass_kg] = load_rod_model(l.spec, c.tip_mass_kg);
+      sims.push_back(std::make_unique<RodCaseSim>(l.spec, c, models[c.tip_mass_kg], l.seed * 1000 + i));
+    }
+    return sims;
+  }
+
+  void clear_values() {
+    tick_ = 0;
+    for (std::size_t c = 0; c < sims_.size(); ++c) values_[c].fill(0.0);
+  }
+
+  // A change between two ticks: same cases; laws, masses and the other parameters handed to each case.
+  void apply_live(const std::string& key, Loaded& l) {
+    std::vector<RodCase>& now = loaded_.spec.cases;
+    std::vector<RodCase>& next = l.spec.cases;
+    bool same_cases = now.size() == next.size();
+    for (std::size_t i = 0; same_cases && i < now.size(); ++i) same_cases = now[i].controller == next[i].controller;
+    if (!same_cases) {
+      throw InputError(path_ + ": key '" + key + "': changes the cases (controllers x tip masses) while the session "
+                       "runs; reset() it first");
+    }
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      if (!next[i].match_pd_damping) continue;
+      // "match" is identified when the session starts: a running case keeps the b found then.
+      if (!now[i].match_pd_damping) {
+        throw InputError(path_ + ": key '" + key + "': b = \"match\" is identified when the session starts; reset() "
+                         "it first, or give a number");
+      }
+      next[i].law.pd.b_Nms_per_rad = now[i].law.pd.b_Nms_per_rad;
+    }
+    for (std::size_t i = 0; i < next.size(); ++i) {
+      RodCaseSim& sim = *sims_[i];
+      sim.set_spec(l.spec);
+      sim.set_law(next[i].law);
+      if (next[i].tip_mass_kg != now[i].tip_mass_kg) {
+        sim.set_model(load_rod_model(l.spec, next[i].tip_mass_kg), next[i].tip_mass_kg);
+      }
+      next[i].name = now[i].name;  // a case keeps its name (and folder) when its mass changes
+    }
+  }
+
+  const std::string kind_ = "rod";
+  std::string path_;
+  std::vector<std::string> overrides_;
+  Loaded loaded_;
+  std::vector<std::unique_ptr<RodCaseSim>> sims_;
+  std::vector<std::array<double, 15>> values_;
+  std::int64_t tick_ = 0;
+  mutable std::map<double, std::shared_ptr<const physics::RobotModel>> drawn_;  // with meshes, per tip mass
+};
+
+}  // namespace
+
+std::unique_ptr<Session> open_rod_session(const std::string& path, const RunOptions& options) {
+  std::vector<std::string> overrides = options.overrides;
+  if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));  // --seed wins over the file
+  return std::make_unique<RodSession>(path, std::move(overrides));
+}
+
+}  // namespace phd::exp
