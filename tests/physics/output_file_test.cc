@@ -68,8 +68,9 @@ TEST(OutputFile, NeverReplacesAFolderDeviceFifoOrLink) {
            {(d / "fifo").string(), "a FIFO"},
            {(d / "link").string(), "a symbolic link"},
            {"/dev/null", "a device"}}) {
-    EXPECT_NE(input_error_of([&] { check_output_target(target, "--out"); }).find(kind), std::string::npos) << target;
-    EXPECT_NE(input_error_of([&] { write_file_atomically(target, "x"); }).find(kind), std::string::npos) << target;
+    const std::string t = target;  // a structured binding cannot be captured before C++20's clang 16
+    EXPECT_NE(input_error_of([&] { check_output_target(t, "--out"); }).find(kind), std::string::npos) << t;
+    EXPECT_NE(input_error_of([&] { write_file_atomically(t, "x"); }).find(kind), std::string::npos) << t;
   }
   struct stat st{};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
