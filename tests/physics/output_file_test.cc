@@ -68,7 +68,7 @@ TEST(OutputFile, NeverReplacesAFolderDeviceFifoOrLink) {
            {(d / "fifo").string(), "a FIFO"},
            {(d / "link").string(), "a symbolic link"},
            {"/dev/null", "a device"}}) {
-    const std::string t = target;  // a structured binding cannot be captured before C++20's clang 16
+    const std::string t = target;  // clang 14 cannot capture a structured binding in a lambda
     EXPECT_NE(input_error_of([&] { check_output_target(t, "--out"); }).find(kind), std::string::npos) << t;
     EXPECT_NE(input_error_of([&] { write_file_atomically(t, "x"); }).find(kind), std::string::npos) << t;
   }
