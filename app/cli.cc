@@ -75,6 +75,10 @@ int run_cli(int argc, char** argv) {
   run->add_flag("--video", options.video, "Also write DIR/video.mp4 (frames at simulation time, [render] size and fps)");
   run->add_flag("--no-figures", no_figures, "Skip DIR/figures/*.png and *.svg");
 
+  CLI::App* keys = app.add_subcommand("keys", "Print every key of an experiment's kind: type, default, range, unit, description");
+  std::string keys_experiment;
+  keys->add_option("EXPERIMENT", keys_experiment, "Shipped experiment name or path to a TOML file")->required();
+
   CLI::App* snap = app.add_subcommand("snapshot", "Render one frame of an experiment's scene at a simulation time");
   std::string snap_experiment;
   exp::RunOptions snap_options;
@@ -106,6 +110,13 @@ int run_cli(int argc, char** argv) {
   try {
     if (list->parsed()) {
       for (const auto& e : exp::list_experiments()) std::printf("%-22s %s\n", e.name.c_str(), e.description.c_str());
+      return kExitOk;
+    }
+    if (keys->parsed()) {
+      const std::string path = exp::resolve_experiment(keys_experiment);
+      const std::string kind = exp::experiment_kind(path);
+      std::printf("# Keys of %s experiments (kind = \"%s\", e.g. %s). A segment <name> stands for any table name.\n%s",
+                  kind.c_str(), kind.c_str(), path.c_str(), exp::key_table(kind).to_text().c_str());
       return kExitOk;
     }
     if (run->parsed()) {

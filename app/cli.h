@@ -3,6 +3,7 @@
 // 143 SIGTERM, 129 SIGHUP; nothing written).
 //
 //   phdlab list
+//   phdlab keys EXPERIMENT
 //   phdlab run EXPERIMENT [--out DIR] [--set key=value]... [--seed N] [--quiet]
 #pragma once
 

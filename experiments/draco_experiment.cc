@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "experiments/draco_keys.h"
 #include "experiments/draco_media.h"
 #include "experiments/draco_summary.h"
 #include "experiments/parallel.h"
@@ -47,7 +48,7 @@ DracoRun read_run(RunContext& ctx) {
   DracoSpec& spec = run.spec;
   run.nominal = physics::draco::load(spec.urdf_path, false);
   run.aj = read_analysis(config, *run.nominal);
-  run.media = read_media_spec(config, draco_media_defaults());
+  run.media = read_media_spec(config, draco_keys(), draco_media_defaults());
   config.check_unknown_keys();
   run.record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
   // Meshes only when a scene is drawn, read before the run (a mesh that cannot be read is refused first).

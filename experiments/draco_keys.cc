@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "experiments/draco_media.h"
+#include "experiments/media_keys.h"
 #include "physics/draco_robot.h"
 
 namespace phd::exp {
@@ -161,7 +163,7 @@ std::vector<KeySpec> controller() {
 const KeyTable& draco_keys() {
   static const KeyTable table = [] {
     std::vector<KeySpec> keys;
-    for (auto part : {top_and_sim(), wbc(), disturbance_and_checks(), controller()}) {
+    for (auto part : {top_and_sim(), wbc(), disturbance_and_checks(), controller(), media_keys(draco_media_defaults())}) {
       for (KeySpec& k : part) keys.push_back(std::move(k));
     }
     return KeyTable("draco", std::move(keys));

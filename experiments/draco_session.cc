@@ -288,7 +288,7 @@ DracoFile read_file(const std::string& path, const std::vector<std::string>& ove
   f.spec = read_draco_spec(c);
   f.nominal = physics::draco::load(f.spec.urdf_path, false);
   f.aj = read_analysis(c, *f.nominal);
-  f.media = read_media_spec(c, draco_media_defaults());
+  f.media = read_media_spec(c, draco_keys(), draco_media_defaults());
   c.check_unknown_keys();
   f.plants = load_plants(f.spec, f.nominal);
   return f;

@@ -71,6 +71,10 @@ using Runner = void (*)(RunContext&);
 // The runner for an experiment kind ("rod", ...), or null. Defined in registry.cc.
 Runner find_runner(const std::string& kind);
 std::vector<std::string> runner_kinds();
+// The key table of a kind (throws std::logic_error for an unknown kind: check with runner_kinds()).
+const KeyTable& key_table(const std::string& kind);
+// The `kind` of an experiment file (InputError when it is missing or unknown).
+std::string experiment_kind(const std::string& path);
 
 // Throws InputError (exit 2) for bad input and SimulationError (exit 3) when a simulation fails.
 RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& options);
