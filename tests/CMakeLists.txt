@@ -31,3 +31,12 @@ if(bench_sources)
     mujoco::mujoco PkgConfig::BENCH_OSMESA phd_warnings)
   target_compile_definitions(phdlab_bench PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}" PHDLAB_HAVE_MUJOCO=1)
 endif()
+
+# The desktop app: unit tests of its parts (gui_tests) and the real window under Xvfb (tests/gui/*.sh),
+# driven first through phdlab_gui_fake (the window over a fake session of these tests).
+file(GLOB gui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gui/*_test.cc)
+add_executable(gui_tests ${gui_tests})
+target_link_libraries(gui_tests PRIVATE phd_gui GTest::gtest GTest::gtest_main phd_warnings)
+gtest_discover_tests(gui_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+add_executable(phdlab_gui_fake ${CMAKE_CURRENT_SOURCE_DIR}/gui/fake_gui_main.cc)
+target_link_libraries(phdlab_gui_fake PRIVATE phd_gui phd_warnings)

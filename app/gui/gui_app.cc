@@ -1,0 +1,940 @@
+#include "app/gui/gui_app.h"
+
+#include <imgui.h>
+#include <imgui_internal.h>  // ImGuiSettingsHandler: the window size kept in imgui.ini
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include "render/gl_context.h"  // glcorearb.h before GLFW (GLFW_INCLUDE_NONE)
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "app/gui/case_law.h"
+#include "app/gui/controls.h"
+#include "app/gui/live_signals.h"
+#include "app/gui/params_panel.h"
+#include "app/gui/plots.h"
+#include "app/gui/realtime_sync.h"
+#include "app/gui/script.h"
+#include "app/gui/view_camera.h"
+#include "physics/errors.h"
+#include "physics/output_file.h"
+#include "render/glfw_context.h"
+#include "render/font.h"
+#include "render/image.h"
+#include "render/scene_renderer.h"
+#include "render/video_writer.h"
+
+namespace phd::gui {
+
+std::string settings_path() {
+  const char* xdg = std::getenv("XDG_CONFIG_HOME");
+  if (xdg != nullptr && *xdg == '/') return std::string(xdg) + "/phdlab/imgui.ini";
+  const char* home = std::getenv("HOME");
+  if (home != nullptr && *home == '/') return std::string(home) + "/.config/phdlab/imgui.ini";
+  return "";
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+double wall_s() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+std::string glfw_error_text;
+void on_glfw_error(int, const char* text) { glfw_error_text = text ? text : "?"; }
+
+// The window size kept in imgui.ini under [Phdlab][Window].
+struct SavedWindow {
+  int width = 0, height = 0;
+};
+SavedWindow saved_window;
+
+void register_window_settings() {
+  ImGuiSettingsHandler h;
+  h.TypeName = "Phdlab";
+  h.TypeHash = ImHashStr("Phdlab");
+  h.ReadOpenFn = [](ImGuiContext*, ImGuiSettingsHandler*, const char* name) -> void* {
+    return std::string_view(name) == "Window" ? &saved_window : nullptr;
+  };
+  h.ReadLineFn = [](ImGuiContext*, ImGuiSettingsHandler*, void* entry, const char* line) {
+    int w = 0, hh = 0;
+    if (std::sscanf(line, "Size=%d,%d", &w, &hh) == 2 && w >= 320 && hh >= 240 && w <= 16384 && hh <= 16384) {
+      static_cast<SavedWindow*>(entry)->width = w, static_cast<SavedWindow*>(entry)->height = hh;
+    }
+  };
+  h.WriteAllFn = [](ImGuiContext*, ImGuiSettingsHandler*, ImGuiTextBuffer* buf) {
+    if (saved_window.width > 0) buf->appendf("[Phdlab][Window]\nSize=%d,%d\n\n", saved_window.width, saved_window.height);
+  };
+  ImGui::GetCurrentContext()->SettingsHandlers.push_back(h);
+}
+
+// Which channels the plots show: the joint angle, the controller's torque and the desired angle.
+struct PlotChannels {
+  int q = -1, tau = -1, q_des = -1;
+};
+
+int find_channel(const std::vector<std::string>& names, std::initializer_list<const char*> wanted) {
+  for (const char* w : wanted) {
+    const auto it = std::find(names.begin(), names.end(), w);
+    if (it != names.end()) return static_cast<int>(it - names.begin());
+  }
+  return -1;
+}
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return buf;
+}
+
+// The window, its GL context, ImGui and the renderer, torn down in reverse order.
+class Window {
+ public:
+  Window(int width, int height, const std::string& title, bool vsync) {
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit()) {
+      throw InputError("gui: cannot open a window (" + glfw_error_text +
+                       "): use `phdlab run` or `phdlab snapshot` for headless output, or run the gui under xvfb-run");
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+    if (window_ == nullptr) {
+      glfwTerminate();
+      throw InputError("gui: cannot create an OpenGL 3.3 core window (" + glfw_error_text +
+                       "): use `phdlab run` or `phdlab snapshot` for headless output, or run under xvfb-run");
+    }
+    context_ = render::create_glfw_context(window_);
+    glfwSwapInterval(vsync ? 1 : 0);
+  }
+  ~Window() {
+    context_.reset();
+    glfwDestroyWindow(window_);
+    glfwTerminate();
+  }
+  Window(const Window&) = delete;
+  Window& operator=(const Window&) = delete;
+  GLFWwindow* get() const { return window_; }
+  render::GlContext& context() { return *context_; }
+
+ private:
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<render::GlContext> context_;
+};
+
+// An offscreen colour texture the renderer draws the 3D view into; shown by ImGui as an image.
+class ViewTarget {
+ public:
+  explicit ViewTarget(const render::GlApi& gl) : gl_(gl) {}
+  ~ViewTarget() { release(); }
+  ViewTarget(const ViewTarget&) = delete;
+  ViewTarget& operator=(const ViewTarget&) = delete;
+  void ensure(int w, int h) {
+    if (w == width_ && h == height_ && fbo_ != 0) return;
+    release();
+    width_ = w, height_ = h;
+    gl_.GenTextures(1, &texture_);
+    gl_.BindTexture(GL_TEXTURE_2D, texture_);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl_.GenFramebuffers(1, &fbo_);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture_, 0);
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("gui: the 3D view's framebuffer is incomplete");
+    }
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  }
+  GLuint fbo() const { return fbo_; }
+  GLuint texture() const { return texture_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  void release() {
+    if (fbo_) gl_.DeleteFramebuffers(1, &fbo_);
+    if (texture_) gl_.DeleteTextures(1, &texture_);
+    fbo_ = texture_ = 0;
+  }
+  const render::GlApi& gl_;
+  GLuint fbo_ = 0, texture_ = 0;
+  int width_ = 0, height_ = 0;
+};
+
+class GuiApp {
+ public:
+  GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session, std::vector<ScriptStep> script);
+  ~GuiApp();
+  int run();
+
+ private:
+  // Stages of a frame.
+  void handle_shortcuts();
+  void advance_physics();
+  void build_ui();
+  void draw_view();
+  // Panels.
+  void panel_controls();
+  void panel_view();
+  void panel_params();
+  void panel_plots();
+  void overlay_help();
+  void popup_error();
+  struct Rect {
+    float x, y, w, h;
+  };
+  struct Layout {
+    Rect controls{}, params{}, view{}, plots{};
+    ImGuiCond cond = ImGuiCond_FirstUseEver;
+  };
+  void layout(bool force);
+  void place(const Rect& r) const;
+  // Actions and helpers.
+  void act(Action a);
+  bool tick_once();                           // false when the session diverged
+  void record_tick();
+  void refresh_scene();
+  void update_damping();
+  void reset_session();
+  void screenshot(const std::string& path);
+  void window_screenshot(const std::string& path);
+  void start_or_stop_recording();
+  void finish_recording();
+  nlohmann::json state() const;
+  bool run_script_step();                     // false while the current step waits
+  std::string media_path(const std::string& ext) const;
+
+  GuiOptions options_;
+  std::unique_ptr<exp::Session> session_;
+  std::vector<ScriptStep> script_;
+  std::size_t script_pos_ = 0;
+  std::int64_t script_frames_left_ = -1;
+  double script_wait_start_s_ = -1.0;
+
+  std::unique_ptr<Window> window_;
+  std::unique_ptr<render::SceneRenderer> renderer_;
+  std::unique_ptr<ViewTarget> view_;
+  std::string ini_path_;
+
+  RealtimeSync sync_;
+  LiveSignals live_;
+  PlotChannels channels_;
+  std::vector<CaseLaw> laws_;
+  ParamsPanel params_;
+  ViewCamera camera_;
+  render::Scene scene_;
+  bool running_ = false, follow_ = false, help_ = false, quit_ = false, dirty_layout_ = true;
+  std::string error_;                         // the session's SimulationError, while not reset
+  double error_time_s_ = 0.0;
+  std::string message_;                       // last screenshot / video / refusal, shown in the status line
+  double next_damping_s_ = 0.0;
+  int view_w_ = 640, view_h_ = 480;
+  int last_display_w_ = 0, last_display_h_ = 0;
+  Layout layout_;
+  // Frame statistics.
+  double fps_ = 0.0, fps_window_start_s_ = 0.0;
+  long fps_frames_ = 0, frames_ = 0;
+  // Recording.
+  std::unique_ptr<render::VideoWriter> video_;
+  std::string video_path_;
+  render::Image video_frame_;
+  int video_w_ = 0, video_h_ = 0, video_fps_ = 30;
+  double video_next_s_ = 0.0;
+};
+
+
+// ---- Set-up and tear-down ----
+
+GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session, std::vector<ScriptStep> script)
+    : options_(options), session_(std::move(session)), script_(std::move(script)),
+      live_(session_->num_cases(), session_->dt_s()) {
+  // Stage 1: ImGui and its settings file (read before the window, which takes the remembered size).
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  register_window_settings();
+  ini_path_ = settings_path();
+  io.IniFilename = nullptr;  // never the working directory; saved explicitly below
+  if (!ini_path_.empty()) {
+    std::error_code ec;
+    fs::create_directories(fs::path(ini_path_).parent_path(), ec);
+    if (fs::exists(ini_path_, ec)) ImGui::LoadIniSettingsFromDisk(ini_path_.c_str());
+    io.IniFilename = ini_path_.c_str();
+  }
+  const int w = saved_window.width > 0 ? saved_window.width : options_.width;
+  const int h = saved_window.height > 0 ? saved_window.height : options_.height;
+  // Stage 2: the window, its GL 3.3 core context, the ImGui back ends and the renderer.
+  const bool vsync = options_.benchmark_s <= 0.0 && script_.empty();
+  window_ = std::make_unique<Window>(w, h, "PHD Lab - " + options_.experiment, vsync);
+  ImGui_ImplGlfw_InitForOpenGL(window_->get(), true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  if (fs::exists(render::kDefaultFontPath)) io.Fonts->AddFontFromFileTTF(render::kDefaultFontPath, 15.0f);
+  ImGui::StyleColorsLight();
+  renderer_ = std::make_unique<render::SceneRenderer>(window_->context());
+  view_ = std::make_unique<ViewTarget>(window_->context().gl());
+  if (saved_window.width > 0) glfwGetWindowSize(window_->get(), &last_display_w_, &last_display_h_);  // keep the ini's layout
+  if (const GLFWvidmode* mode = glfwGetVideoMode(glfwGetPrimaryMonitor())) sync_.set_refresh_hz(mode->refreshRate);
+  // Stage 3: the session's channels, laws and scene.
+  const auto& names = session_->channels();
+  channels_.q = find_channel(names, {"q_rad"});
+  channels_.tau = find_channel(names, {"tau_controller_Nm", "tau_impedance_Nm", "tau_applied_Nm", "tau_Nm"});
+  channels_.q_des = find_channel(names, {"q_des_rad"});
+  if (channels_.q < 0 && !names.empty()) channels_.q = 0;
+  if (channels_.tau < 0 && names.size() > 1) channels_.tau = 1;
+  params_.refresh(*session_);
+  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  scene_ = session_->scene();
+  camera_.reset(scene_.camera);
+  running_ = script_.empty();  // a script starts paused: only its steps move the simulation
+}
+
+GuiApp::~GuiApp() {
+  finish_recording();
+  view_.reset();
+  renderer_.reset();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  if (!ini_path_.empty()) ImGui::SaveIniSettingsToDisk(ini_path_.c_str());
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::DestroyContext();
+  window_.reset();
+}
+
+// ---- The frame loop ----
+
+int GuiApp::run() {
+  const double start_s = wall_s();
+  const double start_sim_s = session_->time_s();
+  fps_window_start_s_ = start_s;
+  if (options_.benchmark_s > 0.0) running_ = true;
+  while (!quit_) {
+    const double frame_start_s = wall_s();
+    glfwPollEvents();
+    if (glfwWindowShouldClose(window_->get())) break;
+    if (!script_.empty() && script_pos_ < script_.size()) {
+      while (script_pos_ < script_.size() && run_script_step()) ++script_pos_;
+      if (script_pos_ >= script_.size() && !quit_) quit_ = true;  // a script ends by quitting
+    }
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handle_shortcuts();
+    advance_physics();
+    build_ui();
+    ImGui::Render();
+    draw_view();
+    int dw = 0, dh = 0;
+    glfwGetFramebufferSize(window_->get(), &dw, &dh);
+    const render::GlApi& gl = window_->context().gl();
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl.Viewport(0, 0, dw, dh);
+    gl.ClearColor(0.94f, 0.94f, 0.95f, 1.0f);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (script_pos_ < script_.size() && script_[script_pos_].kind == ScriptStep::Kind::kWindowScreenshot) {
+      window_screenshot(script_[script_pos_].path);  // the frame just drawn, before the swap
+      ++script_pos_;
+    }
+    glfwSwapBuffers(window_->get());
+    // Statistics and pacing.
+    ++frames_, ++fps_frames_;
+    const double now_s = wall_s();
+    if (now_s - fps_window_start_s_ >= 0.5) {
+      fps_ = fps_frames_ / (now_s - fps_window_start_s_);
+      fps_frames_ = 0, fps_window_start_s_ = now_s;
+    }
+    if (options_.benchmark_s > 0.0) {
+      if (now_s - start_s >= options_.benchmark_s) break;
+    } else if (now_s - frame_start_s < 1.0 / 60.0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / 60.0 - (now_s - frame_start_s)));
+    }
+  }
+  glfwGetWindowSize(window_->get(), &saved_window.width, &saved_window.height);
+  if (options_.benchmark_s > 0.0) {
+    const double elapsed_s = wall_s() - start_s;
+    std::printf("benchmark %s: %.1f fps, real-time factor %.3f (requested %s), %ld frames in %.2f s, view %dx%d, %d cases\n",
+                options_.experiment.c_str(), frames_ / elapsed_s, (session_->time_s() - start_sim_s) / elapsed_s,
+                sync_.speed_text().c_str(), frames_, elapsed_s, view_w_, view_h_, session_->num_cases());
+  }
+  return 0;
+}
+
+void GuiApp::handle_shortcuts() {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;  // typing into a field
+  const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
+  auto pressed = [](int key, bool repeat = false) { return ImGui::IsKeyPressed(key, repeat); };
+  if (pressed(GLFW_KEY_SPACE)) act(Action::kRunPause);
+  if (pressed(GLFW_KEY_RIGHT, true)) act(shift ? Action::kStep10 : Action::kStep1);
+  if (pressed(GLFW_KEY_BACKSPACE)) act(Action::kReset);
+  if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) act(Action::kSlower);
+  if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) act(Action::kFaster);
+  if (ctrl && pressed(GLFW_KEY_P)) act(Action::kScreenshot);
+  if (ctrl && pressed(GLFW_KEY_V)) act(Action::kRecord);
+  if (!ctrl && pressed(GLFW_KEY_F)) act(Action::kFollow);
+  if (pressed(GLFW_KEY_HOME)) act(Action::kResetCamera);
+  if (pressed(GLFW_KEY_F1)) act(Action::kHelp);
+  if (pressed(GLFW_KEY_ESCAPE) || (ctrl && pressed(GLFW_KEY_Q))) act(Action::kQuit);
+}
+
+void GuiApp::act(Action a) {
+  switch (a) {
+    case Action::kRunPause:
+      if (!error_.empty()) break;  // a diverged run is reset first
+      running_ = !running_;
+      sync_.restart();
+      break;
+    case Action::kStep1:
+    case Action::kStep10:
+      running_ = false;
+      sync_.restart();
+      for (int i = 0; i < (a == Action::kStep1 ? 1 : 10) && error_.empty(); ++i) tick_once();
+      refresh_scene();
+      update_damping();
+      break;
+    case Action::kReset: reset_session(); break;
+    case Action::kSlower: sync_.slower(); break;
+    case Action::kFaster: sync_.faster(); break;
+    case Action::kScreenshot: screenshot(media_path(".png")); break;
+    case Action::kRecord: start_or_stop_recording(); break;
+    case Action::kFollow: follow_ = !follow_; break;
+    case Action::kResetCamera: camera_.reset(session_->scene().camera); break;
+    case Action::kHelp: help_ = !help_; break;
+    case Action::kQuit: quit_ = true; break;
+  }
+}
+
+// ---- Physics ----
+
+bool GuiApp::tick_once() {
+  if (session_->done()) {
+    running_ = false;
+    return false;
+  }
+  try {
+    session_->step(1);
+  } catch (const SimulationError& e) {
+    error_ = e.what();
+    error_time_s_ = session_->time_s();
+    running_ = false;
+    return false;
+  }
+  record_tick();
+  if (video_ && session_->time_s() + 1e-12 >= video_next_s_) {
+    // A video frame at simulation time: the scene of this tick, with the view's camera.
+    render::Scene frame = session_->scene();
+    frame.camera = camera_.camera();
+    try {
+      renderer_->render(frame, video_w_, video_h_, video_frame_);
+      video_->add_frame_swap(video_frame_);
+    } catch (const std::exception& e) {
+      message_ = std::string("recording stopped: ") + e.what();
+      video_.reset();  // the partial file is removed: no broken video
+    }
+    video_next_s_ += 1.0 / video_fps_;
+  }
+  return true;
+}
+
+void GuiApp::record_tick() {
+  const double t = session_->time_s();
+  for (int c = 0; c < session_->num_cases(); ++c) {
+    const std::span<const double> v = session_->sample(c);
+    const double q = channels_.q >= 0 ? v[channels_.q] : NAN;
+    const double tau = channels_.tau >= 0 ? v[channels_.tau] : NAN;
+    const double q_des = channels_.q_des >= 0 ? v[channels_.q_des] : 0.0;
+    live_.record(c, t, q, tau, q_des - q);
+  }
+}
+
+void GuiApp::advance_physics() {
+  const double now_s = wall_s();
+  if (!running_ || !error_.empty()) {
+    sync_.restart();
+    return;
+  }
+  sync_.begin_frame(now_s, session_->time_s());
+  bool exhausted = false;
+  while (running_ && sync_.want_tick(session_->time_s())) {
+    if (wall_s() - now_s >= sync_.budget_s()) {
+      exhausted = true;
+      break;
+    }
+    // A few ticks between clock reads: a tick is microseconds, the clock read is not free.
+    for (int i = 0; i < 8 && running_ && sync_.want_tick(session_->time_s()); ++i)
+      if (!tick_once()) break;
+  }
+  sync_.end_frame(wall_s(), session_->time_s(), exhausted);
+  refresh_scene();
+  if (session_->time_s() >= next_damping_s_) update_damping();
+}
+
+void GuiApp::refresh_scene() {
+  if (!error_.empty()) return;  // the last good scene stays: nothing non-finite is drawn
+  scene_ = session_->scene();
+}
+
+void GuiApp::update_damping() {
+  for (int c = 0; c < session_->num_cases(); ++c) live_.update_damping(c, laws_[c].k_Nm_per_rad);
+  next_damping_s_ = session_->time_s() + 0.25;
+}
+
+void GuiApp::reset_session() {
+  finish_recording();
+  session_->reset();
+  error_.clear();
+  live_.clear();
+  params_.refresh(*session_);
+  laws_.clear();
+  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  scene_ = session_->scene();
+  next_damping_s_ = 0.0;
+  sync_.restart();
+}
+
+// ---- Output: screenshots, video, state ----
+
+std::string GuiApp::media_path(const std::string& ext) const {
+  const std::string stem = fs::path(options_.experiment).stem().string();
+  return (fs::path(options_.media_dir) / ("phdlab-" + stem + "-" + timestamp() + "-t" +
+                                          std::to_string(session_->tick()) + ext)).string();
+}
+
+void GuiApp::screenshot(const std::string& path) {
+  render::Scene s = scene_;
+  s.camera = camera_.camera();
+  try {
+    write_png(path, renderer_->render(s, view_w_, view_h_));
+    message_ = "screenshot " + path;
+  } catch (const InputError& e) {
+    message_ = e.what();
+  }
+}
+
+void GuiApp::window_screenshot(const std::string& path) {
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window_->get(), &w, &h);
+  const render::GlApi& gl = window_->context().gl();
+  render::Image img(w, h);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  gl.ReadBuffer(GL_BACK);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
+  for (int y = 0; y < h / 2; ++y) std::swap_ranges(img.pixel(0, y), img.pixel(0, y) + 4 * w, img.pixel(0, h - 1 - y));
+  try {
+    write_png(path, img);
+    message_ = "window screenshot " + path;
+  } catch (const InputError& e) {
+    message_ = e.what();
+  }
+}
+
+void GuiApp::start_or_stop_recording() {
+  if (video_) {
+    finish_recording();
+    return;
+  }
+  render::VideoSettings vs;
+  vs.width = std::max(16, view_w_ & ~1), vs.height = std::max(16, view_h_ & ~1);
+  vs.fps = video_fps_;
+  video_path_ = media_path(".mp4");
+  try {
+    video_ = std::make_unique<render::VideoWriter>(video_path_, vs);
+  } catch (const std::exception& e) {
+    message_ = std::string("cannot record: ") + e.what();
+    return;
+  }
+  video_w_ = vs.width, video_h_ = vs.height;
+  video_frame_ = render::Image(video_w_, video_h_);
+  video_next_s_ = session_->time_s();
+  message_ = "recording " + video_path_;
+}
+
+void GuiApp::finish_recording() {
+  if (!video_) return;
+  try {
+    if (video_->frames() > 0) {
+      video_->finish();
+      message_ = "video " + video_path_ + " (" + std::to_string(video_->frames()) + " frames)";
+    } else {
+      message_ = "no frames recorded; no video written";
+    }
+  } catch (const std::exception& e) {
+    message_ = std::string("video not written: ") + e.what();
+  }
+  video_.reset();  // without finish() the writer removes its partial file
+}
+
+nlohmann::json GuiApp::state() const {
+  nlohmann::json j;
+  j["experiment"] = options_.experiment;
+  j["kind"] = session_->kind();
+  j["time_s"] = session_->time_s();
+  j["tick"] = session_->tick();
+  j["total_ticks"] = session_->total_ticks();
+  j["paused"] = !running_;
+  j["speed"] = sync_.speed_text();
+  j["measured_speed"] = sync_.measured_speed();
+  j["lagging"] = sync_.lagging();
+  j["fps"] = fps_;
+  j["frames"] = frames_;
+  j["recording"] = video_ != nullptr;
+  j["follow"] = follow_;
+  j["help"] = help_;
+  j["error"] = error_;
+  int ww = 0, wh = 0;
+  glfwGetWindowSize(window_->get(), &ww, &wh);
+  j["window"] = {ww, wh};
+  j["view"] = {view_w_, view_h_};
+  j["refused"] = params_.refused();
+  for (int c = 0; c < session_->num_cases(); ++c) {
+    nlohmann::json k;
+    k["name"] = session_->case_name(c);
+    nlohmann::json values;
+    const std::span<const double> v = session_->sample(c);
+    for (std::size_t i = 0; i < v.size(); ++i) values[session_->channels()[i]] = std::isfinite(v[i]) ? nlohmann::json(v[i]) : nlohmann::json();
+    k["values"] = values;
+    const LiveDamping& d = live_.damping(c);
+    auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+    k["zeta_live"] = num(d.zeta);
+    k["cycle_f_hz"] = num(d.f_hz);
+    k["cycles"] = d.cycles;
+    k["law"] = laws_[c].law;
+    k["zeta_model"] = num(laws_[c].zeta_model);
+    k["zeta_model_text"] = laws_[c].model_text;
+    j["cases"].push_back(k);
+  }
+  return j;
+}
+
+bool GuiApp::run_script_step() {
+  const ScriptStep& s = script_[script_pos_];
+  switch (s.kind) {
+    case ScriptStep::Kind::kSet: {
+      const std::string why = params_.apply(*session_, s.key, s.value);
+      message_ = why.empty() ? "set " + s.key + " = " + s.value : why;
+      laws_.clear();
+      for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+      return true;
+    }
+    case ScriptStep::Kind::kPress: act(s.action); return true;
+    case ScriptStep::Kind::kTicks:
+      for (std::int64_t i = 0; i < s.count && error_.empty() && tick_once(); ++i) {
+        if (session_->time_s() >= next_damping_s_) update_damping();
+      }
+      refresh_scene();
+      update_damping();
+      return true;
+    case ScriptStep::Kind::kFrames:
+      if (script_frames_left_ < 0) script_frames_left_ = s.count;
+      if (script_frames_left_-- > 0) return false;
+      script_frames_left_ = -1;
+      return true;
+    case ScriptStep::Kind::kWaitFile: {
+      if (script_wait_start_s_ < 0.0) script_wait_start_s_ = wall_s();
+      std::error_code ec;
+      if (fs::exists(s.path, ec)) {
+        script_wait_start_s_ = -1.0;
+        return true;
+      }
+      if (wall_s() - script_wait_start_s_ > s.timeout_s) {
+        std::cerr << "phdlab: gui script: step at line " << s.line << ": " << s.path << " did not appear within "
+                  << s.timeout_s << " s\n";
+        quit_ = true;
+        script_pos_ = script_.size();
+      }
+      return false;
+    }
+    case ScriptStep::Kind::kScreenshot:
+      if (frames_ == 0) return false;  // the view's size is known after the first frame
+      screenshot(s.path);
+      return true;
+    case ScriptStep::Kind::kWindowScreenshot: return false;  // done after drawing (run())
+    case ScriptStep::Kind::kState:
+      write_file_atomically(s.path, state().dump(2) + "\n", "gui state");
+      return true;
+    case ScriptStep::Kind::kQuit: quit_ = true; return true;
+  }
+  return true;
+}
+
+// ---- Drawing ----
+
+void GuiApp::draw_view() {
+  view_->ensure(view_w_, view_h_);
+  if (follow_) {
+    const Eigen::AlignedBox3d box = render::scene_bounds(scene_);
+    if (!box.isEmpty()) camera_.follow(box.center());
+  }
+  render::Scene s = scene_;
+  s.camera = camera_.camera();
+  renderer_->draw(s, view_w_, view_h_, view_->fbo());
+}
+
+void GuiApp::build_ui() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const int dw = static_cast<int>(io.DisplaySize.x), dh = static_cast<int>(io.DisplaySize.y);
+  layout(dw != last_display_w_ || dh != last_display_h_);
+  last_display_w_ = dw, last_display_h_ = dh;
+  panel_controls();
+  panel_params();
+  panel_view();
+  panel_plots();
+  if (help_) overlay_help();
+  popup_error();
+}
+
+
+// Panels: controls across the top, parameters on the left, the 3D view and the plots on the right.
+// Placed on first use and whenever the window's size changes; moved or resized by hand otherwise
+// (imgui.ini keeps that).
+void GuiApp::layout(bool force) {
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  const ImGuiCond cond = force ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
+  const float top = 58.0f, left = std::min(390.0f, d.x * 0.32f), view_h = (d.y - top) * 0.56f;
+  layout_.controls = {0, 0, d.x, top};
+  layout_.params = {0, top, left, d.y - top};
+  layout_.view = {left, top, d.x - left, view_h};
+  layout_.plots = {left, top + view_h, d.x - left, d.y - top - view_h};
+  layout_.cond = cond;
+}
+
+void GuiApp::place(const Rect& r) const {
+  ImGui::SetNextWindowPos(ImVec2(r.x, r.y), layout_.cond);
+  ImGui::SetNextWindowSize(ImVec2(std::max(r.w, 50.0f), std::max(r.h, 50.0f)), layout_.cond);
+}
+
+void GuiApp::panel_controls() {
+  place(layout_.controls);
+  ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+  // Row 1: the buttons, each with its shortcut in its tooltip.
+  auto button = [&](const char* label, Action a) {
+    if (ImGui::Button(label)) act(a);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s (%s)", std::string(control(a).what).c_str(), std::string(control(a).shortcut).c_str());
+    ImGui::SameLine();
+  };
+  button(running_ ? "Pause" : "Run", Action::kRunPause);
+  button("Step", Action::kStep1);
+  button("Step 10", Action::kStep10);
+  button("Reset", Action::kReset);
+  button("-", Action::kSlower);
+  ImGui::Text("%s", sync_.speed_text().c_str());
+  ImGui::SameLine();
+  button("+", Action::kFaster);
+  button("Screenshot", Action::kScreenshot);
+  button(video_ ? "Stop recording" : "Record", Action::kRecord);
+  bool follow = follow_;
+  if (ImGui::Checkbox("Follow", &follow)) act(Action::kFollow);
+  ImGui::SameLine();
+  button("Help (F1)", Action::kHelp);
+  ImGui::NewLine();
+  // Row 2: time, speeds, frame rate, and what just happened.
+  const double measured = sync_.measured_speed();
+  ImGui::Text("t = %.3f s / %.1f s   tick %lld   speed %s", session_->time_s(), session_->total_ticks() * session_->dt_s(),
+              static_cast<long long>(session_->tick()), sync_.speed_text().c_str());
+  ImGui::SameLine();
+  if (running_ && measured > 0.0) ImGui::Text("  measured %.3gx", measured);
+  else ImGui::TextDisabled("  %s", running_ ? "measuring" : (session_->done() ? "finished" : "paused"));
+  ImGui::SameLine();
+  ImGui::Text("  %.0f fps", fps_);
+  if (running_ && sync_.lagging()) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.8f, 0.2f, 0.0f, 1.0f), "  physics cannot keep up with %s", sync_.speed_text().c_str());
+  }
+  if (!message_.empty()) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("  %s", message_.c_str());
+  }
+  ImGui::End();
+}
+
+void GuiApp::panel_params() {
+  place(layout_.params);
+  ImGui::Begin("Parameters");
+  ImGui::TextDisabled("%s: %d cases, dt %.4g s", session_->kind().c_str(), session_->num_cases(), session_->dt_s());
+  if (params_.draw(*session_)) {
+    laws_.clear();
+    for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  }
+  ImGui::End();
+}
+
+void GuiApp::panel_view() {
+  place(layout_.view);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+  ImGui::Begin("3D view", nullptr, ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  view_w_ = std::max(16, static_cast<int>(avail.x));
+  view_h_ = std::max(16, static_cast<int>(avail.y));
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  // An invisible button takes the mouse (so dragging moves the camera, not the window).
+  ImGui::InvisibleButton("view", ImVec2(static_cast<float>(view_w_), static_cast<float>(view_h_)),
+                         ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
+  const ImGuiIO& io = ImGui::GetIO();
+  if (ImGui::IsItemActive()) {
+    if (io.MouseDown[0] && !io.KeyShift) camera_.orbit(io.MouseDelta.x, io.MouseDelta.y);
+    else camera_.pan(io.MouseDelta.x, io.MouseDelta.y, view_h_);
+  }
+  if (ImGui::IsItemHovered() && io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 p1(p0.x + view_w_, p0.y + view_h_);
+  // The texture holds the previous frame's size until draw_view() resizes it; GL's rows are bottom-up.
+  dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(view_->texture())), p0, p1, ImVec2(0, 1), ImVec2(1, 0));
+  for (int c = 0; c < session_->num_cases(); ++c) {
+    dl->AddText(ImVec2(p0.x + 8.0f, p0.y + 8.0f + 17.0f * c), case_color(c), session_->case_name(c).c_str());
+  }
+  if (video_) {
+    dl->AddCircleFilled(ImVec2(p1.x - 18.0f, p0.y + 18.0f), 8.0f, IM_COL32(220, 20, 20, 255));
+    dl->AddText(ImVec2(p1.x - 56.0f, p0.y + 10.0f), IM_COL32(220, 20, 20, 255), "REC");
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+}
+
+void GuiApp::panel_plots() {
+  place(layout_.plots);
+  ImGui::Begin("Plots");
+  const int n = session_->num_cases();
+  double t1 = 0.0;
+  for (int c = 0; c < n; ++c)
+    if (live_.time_s(c).size() > 0) t1 = std::max(t1, live_.time_s(c).back());
+  // The last 10 s; [0, 10] until then.
+  t1 = std::max(t1, LiveSignals::kPlotWindow_s);
+  const double t0 = t1 - LiveSignals::kPlotWindow_s;
+  std::vector<TimeSeries> q, tau;
+  for (int c = 0; c < n; ++c) {
+    q.push_back({&live_.time_s(c), &live_.q_rad(c), case_color(c), session_->case_name(c)});
+    tau.push_back({&live_.time_s(c), &live_.tau_Nm(c), case_color(c), session_->case_name(c)});
+  }
+  const ImVec2 avail = ImGui::GetContentRegionAvail();
+  const float col_w = avail.x * 0.5f - 4.0f;
+  const float row_h = std::max(90.0f, (avail.y - 8.0f) * 0.5f);
+  const std::string q_name = channels_.q >= 0 ? session_->channels()[channels_.q] : "q";
+  const std::string tau_name = channels_.tau >= 0 ? session_->channels()[channels_.tau] : "tau";
+  plot_time_series("q", ImVec2(col_w, row_h), q, t0, t1, q_name.c_str());
+  ImGui::SameLine();
+  plot_time_series("tau", ImVec2(col_w, row_h), tau, t0, t1, tau_name.c_str());
+  // Second row: one loop per case, then the damping table.
+  const float loop_w = std::min(row_h * 1.3f, (col_w - 8.0f) / static_cast<float>(std::max(1, n)));
+  for (int c = 0; c < n; ++c) {
+    const LiveDamping& d = live_.damping(c);
+    const std::string id = "loop" + std::to_string(c);
+    plot_xy(id.c_str(), ImVec2(loop_w, row_h), d.loop_disp_rad, d.loop_tau_Nm, case_color(c),
+            session_->case_name(c).c_str(), nullptr, "tau over q_des - q");
+    ImGui::SameLine();
+  }
+  ImGui::BeginGroup();
+  if (ImGui::BeginTable("damping", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
+    ImGui::TableSetupColumn("case");
+    ImGui::TableSetupColumn("zeta eq.14");
+    ImGui::TableSetupColumn("model");
+    ImGui::TableSetupColumn("cycle f");
+    ImGui::TableSetupColumn("cycles");
+    ImGui::TableHeadersRow();
+    for (int c = 0; c < n; ++c) {
+      const LiveDamping& d = live_.damping(c);
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(case_color(c)), "%s", session_->case_name(c).c_str());
+      ImGui::TableNextColumn();
+      if (std::isfinite(d.zeta)) ImGui::Text("%.4f", d.zeta);
+      else ImGui::TextDisabled("-");
+      ImGui::TableNextColumn();
+      if (std::isfinite(laws_[c].zeta_model)) ImGui::Text("%.4f %s", laws_[c].zeta_model, laws_[c].model_text.c_str());
+      else ImGui::TextDisabled("-");
+      ImGui::TableNextColumn();
+      if (std::isfinite(d.f_hz)) ImGui::Text("%.3g Hz", d.f_hz);
+      else ImGui::TextDisabled("-");
+      ImGui::TableNextColumn();
+      ImGui::Text("%d", d.cycles);
+    }
+    ImGui::EndTable();
+  }
+  ImGui::TextDisabled("zeta = E / (2 pi k q_m^2) on the latest complete cycle");
+  ImGui::EndGroup();
+  ImGui::End();
+}
+
+void GuiApp::overlay_help() {
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowBgAlpha(0.95f);
+  ImGui::Begin("Help", &help_, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
+  if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg)) {
+    for (const ControlInfo& c : controls()) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(c.shortcut.data(), c.shortcut.data() + c.shortcut.size());
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(c.what.data(), c.what.data() + c.what.size());
+    }
+    const char* mouse[][2] = {{"Left drag", "orbit the camera"}, {"Right / middle drag, Shift+left", "pan"}, {"Wheel", "zoom"}};
+    for (const auto& m : mouse) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(m[0]);
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(m[1]);
+    }
+    ImGui::EndTable();
+  }
+  ImGui::TextDisabled("Typed values outside a key's range are refused, with the reason under the field.");
+  ImGui::End();
+}
+
+void GuiApp::popup_error() {
+  if (error_.empty()) return;
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.4f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(d.x * 0.8f, 640.0f), 0.0f), ImGuiCond_Always);
+  ImGui::Begin("Simulation diverged", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_AlwaysAutoResize);
+  ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(190, 20, 20, 255));
+  ImGui::TextWrapped("At t = %.4f s: %s", error_time_s_, error_.c_str());
+  ImGui::PopStyleColor();
+  ImGui::TextWrapped("Usually gains too stiff for the time step: lower them, then reset.");
+  if (ImGui::Button("Reset (Backspace)")) act(Action::kReset);
+  ImGui::End();
+}
+
+}  // namespace
+
+int run_gui(const GuiOptions& options, const SessionOpener& open) {
+  // Everything the user gave is checked before a window opens.
+  std::vector<ScriptStep> script;
+  if (!options.script.empty()) script = read_script(options.script);
+  if (!(options.benchmark_s >= 0.0 && options.benchmark_s <= 3600.0)) {
+    throw InputError("--benchmark: expected seconds in (0, 3600], got " + std::to_string(options.benchmark_s));
+  }
+  std::error_code ec;
+  if (!fs::is_directory(options.media_dir, ec)) throw InputError("--media-dir " + options.media_dir + ": no such folder");
+  std::unique_ptr<exp::Session> session = open(options.experiment, options.run);
+  const char* display = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  if ((display == nullptr || *display == '\0') && (wayland == nullptr || *wayland == '\0')) {
+    throw InputError("gui: no display (DISPLAY is not set): use `phdlab run` or `phdlab snapshot` for headless "
+                     "output, or run the gui under xvfb-run");
+  }
+  GuiApp app(options, std::move(session), std::move(script));
+  return app.run();
+}
+
+}  // namespace phd::gui

@@ -1,0 +1,155 @@
+#include "app/gui/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace phd::gui {
+namespace {
+
+constexpr float kMarginLeft_px = 52.0f, kMarginBottom_px = 18.0f, kMarginTop_px = 18.0f, kMarginRight_px = 8.0f;
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  void finish() {  // an empty or flat range still spans something
+    if (!(lo <= hi)) lo = -1.0, hi = 1.0;
+    const double pad = std::max((hi - lo) * 0.06, std::max(std::abs(hi), std::abs(lo)) * 1e-6 + 1e-12);
+    lo -= pad, hi += pad;
+  }
+};
+
+// The frame, grid and tick labels; returns the plotting rectangle.
+void draw_axes(ImDrawList* dl, ImVec2 p0, ImVec2 p1, const Range& xr, const Range& yr, const char* title,
+               const char* x_label) {
+  dl->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
+  const ImU32 grid = IM_COL32(225, 228, 235, 255), text = IM_COL32(60, 60, 70, 255);
+  char buf[32];
+  // As many x ticks as fit their labels (2 to 4 intervals), 4 y intervals.
+  const int nx = std::clamp(static_cast<int>((p1.x - p0.x) / 70.0f), 1, 4);
+  for (int i = 0; i <= 4; ++i) {
+    const float y = p1.y - (p1.y - p0.y) * static_cast<float>(i) / 4.0f;
+    dl->AddLine(ImVec2(p0.x, y), ImVec2(p1.x, y), grid);
+    std::snprintf(buf, sizeof buf, "%.3g", yr.lo + (yr.hi - yr.lo) * i / 4.0);
+    dl->AddText(ImVec2(p0.x - kMarginLeft_px + 2.0f, y - 7.0f), text, buf);
+  }
+  for (int i = 0; i <= nx; ++i) {
+    const float x = p0.x + (p1.x - p0.x) * static_cast<float>(i) / static_cast<float>(nx);
+    dl->AddLine(ImVec2(x, p0.y), ImVec2(x, p1.y), grid);
+    std::snprintf(buf, sizeof buf, "%.3g", xr.lo + (xr.hi - xr.lo) * i / nx);
+    const float tw = ImGui::CalcTextSize(buf).x;
+    dl->AddText(ImVec2(std::clamp(x - tw * 0.5f, p0.x - 20.0f, p1.x - tw), p1.y + 2.0f), text, buf);
+  }
+  dl->AddRect(p0, p1, IM_COL32(150, 150, 160, 255));
+  // "title (x_label)" above the frame, left; the legend goes on the same line, right.
+  std::string head = title ? title : "";
+  if (x_label) head += std::string(head.empty() ? "" : "  over ") + x_label;
+  dl->PushClipRect(ImVec2(p0.x - kMarginLeft_px, p0.y - kMarginTop_px - 2.0f), ImVec2(p1.x, p0.y), true);
+  dl->AddText(ImVec2(p0.x - kMarginLeft_px + 2.0f, p0.y - kMarginTop_px - 1.0f), text, head.c_str());
+  dl->PopClipRect();
+}
+
+// Reserves the widget's space and returns the plotting rectangle inside it.
+bool begin_plot(const char* id, ImVec2 size, ImVec2& p0, ImVec2& p1) {
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton(id, ImVec2(std::max(size.x, 80.0f), std::max(size.y, 60.0f)));
+  p0 = ImVec2(origin.x + kMarginLeft_px, origin.y + kMarginTop_px);
+  p1 = ImVec2(origin.x + std::max(size.x, 80.0f) - kMarginRight_px, origin.y + std::max(size.y, 60.0f) - kMarginBottom_px);
+  return p1.x > p0.x + 10.0f && p1.y > p0.y + 10.0f;
+}
+
+}  // namespace
+
+ImU32 case_color(int c) {
+  static const ImU32 kColors[] = {IM_COL32(214, 39, 40, 255), IM_COL32(31, 119, 180, 255), IM_COL32(255, 127, 14, 255),
+                                  IM_COL32(44, 160, 44, 255), IM_COL32(148, 103, 189, 255), IM_COL32(140, 86, 75, 255)};
+  return kColors[static_cast<std::size_t>(c) % (sizeof kColors / sizeof kColors[0])];
+}
+
+void plot_time_series(const char* id, ImVec2 size, const std::vector<TimeSeries>& series, double t0_s, double t1_s,
+                      const char* y_label) {
+  ImVec2 p0, p1;
+  if (!begin_plot(id, size, p0, p1)) return;
+  Range xr{t0_s, std::max(t1_s, t0_s + 1e-9)}, yr;
+  for (const TimeSeries& s : series)
+    for (std::size_t i = 0; i < s.t->size(); ++i)
+      if ((*s.t)[i] >= t0_s) yr.add((*s.y)[i]);
+  yr.finish();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  draw_axes(dl, p0, p1, xr, yr, y_label, "t [s]");
+  dl->PushClipRect(p0, p1, true);
+  const float w = p1.x - p0.x, h = p1.y - p0.y;
+  auto px = [&](double t, double y) {
+    return ImVec2(p0.x + static_cast<float>((t - xr.lo) / (xr.hi - xr.lo)) * w,
+                  p1.y - static_cast<float>((y - yr.lo) / (yr.hi - yr.lo)) * h);
+  };
+  std::vector<ImVec2> line;
+  for (const TimeSeries& s : series) {
+    // One min/max pair per pixel column, in time order; a non-finite sample ends the line.
+    line.clear();
+    int column = -1;
+    double lo = 0.0, hi = 0.0, t_col = 0.0;
+    auto flush = [&] {
+      if (column >= 0) line.push_back(px(t_col, lo)), line.push_back(px(t_col, hi));
+    };
+    auto draw = [&] {
+      if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), s.color, ImDrawFlags_None, 1.5f);
+      line.clear();
+    };
+    for (std::size_t i = 0; i < s.t->size(); ++i) {
+      const double t = (*s.t)[i], y = (*s.y)[i];
+      if (t < t0_s) continue;
+      if (!std::isfinite(y) || !std::isfinite(t)) {
+        flush(), draw(), column = -1;
+        continue;
+      }
+      const int col = static_cast<int>((t - xr.lo) / (xr.hi - xr.lo) * w);
+      if (col != column) {
+        flush();
+        column = col, lo = hi = y, t_col = t;
+      } else {
+        lo = std::min(lo, y), hi = std::max(hi, y);
+      }
+    }
+    flush(), draw();
+  }
+  dl->PopClipRect();
+  // Legend, above the frame on the right.
+  float x = p1.x;
+  const float y = p0.y - kMarginTop_px - 1.0f;
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {
+    const float tw = ImGui::CalcTextSize(it->label.c_str()).x;
+    x -= tw + 18.0f;
+    dl->AddRectFilled(ImVec2(x, y + 6.0f), ImVec2(x + 12.0f, y + 9.0f), it->color);
+    dl->AddText(ImVec2(x + 15.0f, y), IM_COL32(40, 40, 40, 255), it->label.c_str());
+  }
+}
+
+void plot_xy(const char* id, ImVec2 size, const std::vector<double>& x, const std::vector<double>& y, ImU32 color,
+             const char* title, const char* x_label, const char* y_label) {
+  ImVec2 p0, p1;
+  if (!begin_plot(id, size, p0, p1)) return;
+  Range xr, yr;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) xr.add(x[i]), yr.add(y[i]);
+  xr.finish(), yr.finish();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const std::string head = std::string(title ? title : "") + (y_label ? std::string(": ") + y_label : std::string());
+  draw_axes(dl, p0, p1, xr, yr, head.c_str(), x_label);
+  dl->PushClipRect(p0, p1, true);
+  const float w = p1.x - p0.x, h = p1.y - p0.y;
+  std::vector<ImVec2> line;
+  const std::size_t n = std::min(x.size(), y.size());
+  const std::size_t stride = std::max<std::size_t>(1, n / 800);
+  for (std::size_t i = 0; i < n; i += stride) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    line.push_back(ImVec2(p0.x + static_cast<float>((x[i] - xr.lo) / (xr.hi - xr.lo)) * w,
+                          p1.y - static_cast<float>((y[i] - yr.lo) / (yr.hi - yr.lo)) * h));
+  }
+  if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), color, ImDrawFlags_None, 1.5f);
+  dl->PopClipRect();
+}
+
+}  // namespace phd::gui

@@ -1,0 +1,109 @@
+#include "app/gui/script.h"
+
+#include <filesystem>
+#include <toml++/toml.h>
+
+#include "physics/errors.h"
+
+namespace phd::gui {
+namespace {
+
+// The step's one action key, and what each kind expects.
+ScriptStep read_step(const toml::table& t, const std::string& where) {
+  static const char* const kKinds[] = {"set", "press", "ticks", "frames", "wait_file", "screenshot",
+                                       "window_screenshot", "state", "quit"};
+  std::string kind;
+  for (const char* k : kKinds) {
+    if (!t.contains(k)) continue;
+    if (!kind.empty()) throw InputError(where + ": has both '" + kind + "' and '" + k + "'; one action per step");
+    kind = k;
+  }
+  if (kind.empty()) {
+    throw InputError(where + ": expected one of set, press, ticks, frames, wait_file, screenshot, "
+                     "window_screenshot, state, quit");
+  }
+  for (const auto& [key, node] : t) {
+    const std::string_view k = key.str();
+    const bool allowed = k == kind || (kind == "set" && k == "value") || (kind == "wait_file" && k == "timeout_s");
+    if (!allowed) throw InputError(where + ": unknown key '" + std::string(k) + "' in a '" + kind + "' step");
+  }
+  auto text = [&](const char* key) {
+    const auto v = t[key].value<std::string>();
+    if (!v || v->empty()) throw InputError(where + ": '" + key + "' expects a non-empty string");
+    return *v;
+  };
+  auto count = [&](const char* key) {
+    const auto v = t[key].value<std::int64_t>();
+    if (!v || *v < 1 || *v > 100'000'000) throw InputError(where + ": '" + key + "' expects an integer in [1, 1e8]");
+    return *v;
+  };
+  ScriptStep s;
+  if (kind == "set") {
+    s.kind = ScriptStep::Kind::kSet;
+    s.key = text("set");
+    if (!t.contains("value")) throw InputError(where + ": a 'set' step needs 'value' (the value as TOML text)");
+    s.value = text("value");
+  } else if (kind == "press") {
+    s.kind = ScriptStep::Kind::kPress;
+    const std::string name = text("press");
+    const auto a = action_named(name);
+    if (!a) {
+      std::string names;
+      for (const ControlInfo& c : controls()) names += (names.empty() ? "" : ", ") + std::string(c.name);
+      throw InputError(where + ": unknown control '" + name + "' (expected one of " + names + ")");
+    }
+    s.action = *a;
+  } else if (kind == "ticks" || kind == "frames") {
+    s.kind = kind == "ticks" ? ScriptStep::Kind::kTicks : ScriptStep::Kind::kFrames;
+    s.count = count(kind.c_str());
+  } else if (kind == "wait_file") {
+    s.kind = ScriptStep::Kind::kWaitFile;
+    s.path = text("wait_file");
+    if (t.contains("timeout_s")) {
+      const auto v = t["timeout_s"].value<double>();
+      if (!v || !(*v > 0.0 && *v <= 3600.0)) throw InputError(where + ": 'timeout_s' expects a number in (0, 3600]");
+      s.timeout_s = *v;
+    }
+  } else if (kind == "screenshot" || kind == "window_screenshot" || kind == "state") {
+    s.kind = kind == "screenshot" ? ScriptStep::Kind::kScreenshot
+             : kind == "state"    ? ScriptStep::Kind::kState
+                                  : ScriptStep::Kind::kWindowScreenshot;
+    s.path = text(kind.c_str());
+  } else {
+    const auto v = t["quit"].value<bool>();
+    if (!v || !*v) throw InputError(where + ": 'quit' expects true");
+    s.kind = ScriptStep::Kind::kQuit;
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<ScriptStep> read_script(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": --script: no such file");
+  toml::table doc;
+  try {
+    doc = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  for (const auto& [key, node] : doc) {
+    if (key.str() != "step") throw InputError(path + ": unknown top-level key '" + std::string(key.str()) + "' (expected [[step]] tables)");
+  }
+  const toml::array* steps = doc["step"].as_array();
+  if (steps == nullptr || steps->empty()) throw InputError(path + ": expected at least one [[step]] table");
+  std::vector<ScriptStep> out;
+  for (std::size_t i = 0; i < steps->size(); ++i) {
+    const toml::table* t = (*steps)[i].as_table();
+    const int line = static_cast<int>((*steps)[i].source().begin.line);
+    const std::string where = path + ": step " + std::to_string(i + 1) + " (line " + std::to_string(line) + ")";
+    if (t == nullptr) throw InputError(where + ": expected a table");
+    ScriptStep s = read_step(*t, where);
+    s.line = line;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace phd::gui

@@ -1,0 +1,49 @@
+// Scripted runs of the window (`phdlab gui EXP --script actions.toml`), for tests and demos: a list of
+// steps done one per frame, in order, on the real window.
+//
+//   [[step]]
+//   set = "controller.phd.beta"     # a key, with its value as TOML text (as --set takes it)
+//   value = "0.2"
+//   [[step]]
+//   press = "run_pause"             # a control by its script name (see controls.h; `phdlab gui --help`)
+//   [[step]]
+//   ticks = 1000                    # that many ticks of every case, at once (deterministic)
+//   [[step]]
+//   frames = 30                     # let 30 frames pass (the running simulation follows the clock)
+//   [[step]]
+//   wait_file = "go"                # wait until the file exists (a test's hand-shake), at most timeout_s
+//   timeout_s = 30
+//   [[step]]
+//   screenshot = "view.png"         # PNG of the 3D view;  window_screenshot = "w.png": the whole window
+//   [[step]]
+//   state = "state.json"            # the live state (time, speed, cases' values and damping) as JSON
+//   [[step]]
+//   quit = true
+//
+// A script starts the window paused; only `ticks` and a pressed run_pause advance the simulation.
+// Relative paths are relative to the working directory.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "app/gui/controls.h"
+
+namespace phd::gui {
+
+struct ScriptStep {
+  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kQuit };
+  Kind kind = Kind::kQuit;
+  std::string key, value;     // kSet
+  Action action{};            // kPress
+  std::int64_t count = 0;     // kTicks, kFrames
+  std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState
+  double timeout_s = 60.0;    // kWaitFile
+  int line = 0;               // in the script file, for messages
+};
+
+// Reads a script. Throws phd::InputError "<path>: step N (line L): ..." for a bad file or step.
+std::vector<ScriptStep> read_script(const std::string& path);
+
+}  // namespace phd::gui

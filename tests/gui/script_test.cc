@@ -1,0 +1,77 @@
+#include "app/gui/script.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "physics/errors.h"
+
+namespace phd::gui {
+namespace {
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/gui_script_" + name + ".toml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Script, ReadsEveryKindOfStep) {
+  const auto steps = read_script(write("ok", R"(
+[[step]]
+set = "controller.phd.beta"
+value = "0.2"
+[[step]]
+press = "run_pause"
+[[step]]
+ticks = 1000
+[[step]]
+frames = 3
+[[step]]
+wait_file = "go"
+timeout_s = 5
+[[step]]
+screenshot = "a.png"
+[[step]]
+window_screenshot = "w.png"
+[[step]]
+state = "s.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(steps.size(), 9u);
+  EXPECT_EQ(steps[0].kind, ScriptStep::Kind::kSet);
+  EXPECT_EQ(steps[0].key, "controller.phd.beta");
+  EXPECT_EQ(steps[0].value, "0.2");
+  EXPECT_EQ(steps[1].action, Action::kRunPause);
+  EXPECT_EQ(steps[2].count, 1000);
+  EXPECT_EQ(steps[4].timeout_s, 5.0);
+  EXPECT_EQ(steps[6].kind, ScriptStep::Kind::kWindowScreenshot);
+  EXPECT_EQ(steps[8].kind, ScriptStep::Kind::kQuit);
+}
+
+void expect_refused(const std::string& name, const std::string& text, const std::string& words) {
+  try {
+    read_script(write(name, text));
+    ADD_FAILURE() << name << ": accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(words), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+TEST(Script, RefusesBadStepsNamingTheStep) {
+  expect_refused("unknown_control", "[[step]]\npress = \"jump\"\n", "step 1 (line 1): unknown control 'jump'");
+  expect_refused("two_actions", "[[step]]\nticks = 3\nframes = 2\n", "one action per step");
+  expect_refused("no_value", "[[step]]\nset = \"a.b\"\n", "needs 'value'");
+  expect_refused("ticks_zero", "[[step]]\nticks = 0\n", "'ticks' expects an integer");
+  expect_refused("extra_key", "[[step]]\nquit = true\nspeed = 2\n", "unknown key 'speed'");
+  expect_refused("empty", "", "at least one [[step]]");
+  expect_refused("syntax", "[[step]\n", ":1:");
+  expect_refused("top", "ticks = 3\n", "unknown top-level key 'ticks'");
+  EXPECT_THROW(read_script("/nonexistent/script.toml"), InputError);
+}
+
+}  // namespace
+}  // namespace phd::gui
