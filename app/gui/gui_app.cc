@@ -28,6 +28,7 @@
 #include "app/gui/realtime_sync.h"
 #include "app/gui/script.h"
 #include "app/gui/view_camera.h"
+#include "experiments/output.h"
 #include "physics/errors.h"
 #include "physics/output_file.h"
 #include "render/glfw_context.h"
@@ -85,7 +86,7 @@ void register_window_settings() {
 
 // Which channels the plots show: the joint angle, the controller's torque and the desired angle.
 struct PlotChannels {
-  int q = -1, tau = -1, q_des = -1;
+  int q = -1, tau = -1, q_des = -1, disp = -1;  // disp: q_des - q as the controller sees it, when published
 };
 
 int find_channel(const std::vector<std::string>& names, std::initializer_list<const char*> wanted) {
@@ -223,11 +224,16 @@ class GuiApp {
   bool run_script_step();                     // false while the current step waits
   std::string media_path(const std::string& ext) const;
 
+  struct KeyPress {
+    int key, mods;
+  };
+  std::vector<KeyPress> keys_;                // pressed since the last frame (GLFW key callback)
   GuiOptions options_;
   std::unique_ptr<exp::Session> session_;
   std::vector<ScriptStep> script_;
   std::size_t script_pos_ = 0;
   std::int64_t script_frames_left_ = -1;
+  bool screenshot_pending_ = false;
   double script_wait_start_s_ = -1.0;
 
   std::unique_ptr<Window> window_;
@@ -285,6 +291,15 @@ GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session,
   // Stage 2: the window, its GL 3.3 core context, the ImGui back ends and the renderer.
   const bool vsync = options_.benchmark_s <= 0.0 && script_.empty();
   window_ = std::make_unique<Window>(w, h, "PHD Lab - " + options_.experiment, vsync);
+  // Key presses are queued by our own callback (installed first, so ImGui's chains to it): ImGui 1.86
+  // reads key state once per frame, and a press and release within one frame (a quick tap, xdotool)
+  // would be lost.
+  glfwSetWindowUserPointer(window_->get(), this);
+  glfwSetKeyCallback(window_->get(), [](GLFWwindow* w, int key, int, int action, int mods) {
+    if (action == GLFW_PRESS || action == GLFW_REPEAT) {
+      static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->keys_.push_back({key, mods});
+    }
+  });
   ImGui_ImplGlfw_InitForOpenGL(window_->get(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   if (fs::exists(render::kDefaultFontPath)) io.Fonts->AddFontFromFileTTF(render::kDefaultFontPath, 15.0f);
@@ -298,6 +313,7 @@ GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session,
   channels_.q = find_channel(names, {"q_rad"});
   channels_.tau = find_channel(names, {"tau_controller_Nm", "tau_impedance_Nm", "tau_applied_Nm", "tau_Nm"});
   channels_.q_des = find_channel(names, {"q_des_rad"});
+  channels_.disp = find_channel(names, {"dq_rad"});
   if (channels_.q < 0 && !names.empty()) channels_.q = 0;
   if (channels_.tau < 0 && names.size() > 1) channels_.tau = 1;
   params_.refresh(*session_);
@@ -330,6 +346,7 @@ int GuiApp::run() {
     const double frame_start_s = wall_s();
     glfwPollEvents();
     if (glfwWindowShouldClose(window_->get())) break;
+    if (exp::interrupt_signal().load() != 0) break;  // SIGINT/SIGTERM/SIGHUP: close as the window would
     if (!script_.empty() && script_pos_ < script_.size()) {
       while (script_pos_ < script_.size() && run_script_step()) ++script_pos_;
       if (script_pos_ >= script_.size() && !quit_) quit_ = true;  // a script ends by quitting
@@ -350,8 +367,9 @@ int GuiApp::run() {
     gl.ClearColor(0.94f, 0.94f, 0.95f, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (script_pos_ < script_.size() && script_[script_pos_].kind == ScriptStep::Kind::kWindowScreenshot) {
+    if (screenshot_pending_) {
       window_screenshot(script_[script_pos_].path);  // the frame just drawn, before the swap
+      screenshot_pending_ = false;
       ++script_pos_;
     }
     glfwSwapBuffers(window_->get());
@@ -380,20 +398,29 @@ int GuiApp::run() {
 
 void GuiApp::handle_shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
+  std::vector<KeyPress> keys;
+  keys.swap(keys_);
   if (io.WantTextInput) return;  // typing into a field
-  const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
-  auto pressed = [](int key, bool repeat = false) { return ImGui::IsKeyPressed(key, repeat); };
-  if (pressed(GLFW_KEY_SPACE)) act(Action::kRunPause);
-  if (pressed(GLFW_KEY_RIGHT, true)) act(shift ? Action::kStep10 : Action::kStep1);
-  if (pressed(GLFW_KEY_BACKSPACE)) act(Action::kReset);
-  if (pressed(GLFW_KEY_MINUS) || pressed(GLFW_KEY_KP_SUBTRACT)) act(Action::kSlower);
-  if (pressed(GLFW_KEY_EQUAL) || pressed(GLFW_KEY_KP_ADD)) act(Action::kFaster);
-  if (ctrl && pressed(GLFW_KEY_P)) act(Action::kScreenshot);
-  if (ctrl && pressed(GLFW_KEY_V)) act(Action::kRecord);
-  if (!ctrl && pressed(GLFW_KEY_F)) act(Action::kFollow);
-  if (pressed(GLFW_KEY_HOME)) act(Action::kResetCamera);
-  if (pressed(GLFW_KEY_F1)) act(Action::kHelp);
-  if (pressed(GLFW_KEY_ESCAPE) || (ctrl && pressed(GLFW_KEY_Q))) act(Action::kQuit);
+  for (const KeyPress& k : keys) {
+    const bool ctrl = (k.mods & GLFW_MOD_CONTROL) != 0, shift = (k.mods & GLFW_MOD_SHIFT) != 0;
+    switch (k.key) {
+      case GLFW_KEY_SPACE: act(Action::kRunPause); break;
+      case GLFW_KEY_RIGHT: act(shift ? Action::kStep10 : Action::kStep1); break;
+      case GLFW_KEY_BACKSPACE: act(Action::kReset); break;
+      case GLFW_KEY_MINUS:
+      case GLFW_KEY_KP_SUBTRACT: act(Action::kSlower); break;
+      case GLFW_KEY_EQUAL:
+      case GLFW_KEY_KP_ADD: act(Action::kFaster); break;
+      case GLFW_KEY_P: if (ctrl) act(Action::kScreenshot); break;
+      case GLFW_KEY_V: if (ctrl) act(Action::kRecord); break;
+      case GLFW_KEY_F: if (!ctrl) act(Action::kFollow); break;
+      case GLFW_KEY_HOME: act(Action::kResetCamera); break;
+      case GLFW_KEY_F1: act(Action::kHelp); break;
+      case GLFW_KEY_ESCAPE: act(Action::kQuit); break;
+      case GLFW_KEY_Q: if (ctrl) act(Action::kQuit); break;
+      default: break;
+    }
+  }
 }
 
 void GuiApp::act(Action a) {
@@ -462,7 +489,7 @@ void GuiApp::record_tick() {
     const double q = channels_.q >= 0 ? v[channels_.q] : NAN;
     const double tau = channels_.tau >= 0 ? v[channels_.tau] : NAN;
     const double q_des = channels_.q_des >= 0 ? v[channels_.q_des] : 0.0;
-    live_.record(c, t, q, tau, q_des - q);
+    live_.record(c, t, q, tau, channels_.disp >= 0 ? v[channels_.disp] : q_des - q);
   }
 }
 
@@ -665,10 +692,18 @@ bool GuiApp::run_script_step() {
       return false;
     }
     case ScriptStep::Kind::kScreenshot:
-      if (frames_ == 0) return false;  // the view's size is known after the first frame
+    case ScriptStep::Kind::kWindowScreenshot:
+      // Two frames first: ImGui sizes a window that appears (the divergence box) on its first frame and
+      // shows it on the next; the view takes the window's size. A screenshot shows a settled window.
+      if (script_frames_left_ < 0) script_frames_left_ = 2;
+      if (script_frames_left_-- > 0) return false;
+      script_frames_left_ = -1;
+      if (s.kind == ScriptStep::Kind::kWindowScreenshot) {
+        screenshot_pending_ = true;  // taken after this frame is drawn (run())
+        return false;
+      }
       screenshot(s.path);
       return true;
-    case ScriptStep::Kind::kWindowScreenshot: return false;  // done after drawing (run())
     case ScriptStep::Kind::kState:
       write_file_atomically(s.path, state().dump(2) + "\n", "gui state");
       return true;
@@ -844,11 +879,12 @@ void GuiApp::panel_plots() {
   }
   ImGui::BeginGroup();
   if (ImGui::BeginTable("damping", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
-    ImGui::TableSetupColumn("case");
-    ImGui::TableSetupColumn("zeta eq.14");
-    ImGui::TableSetupColumn("model");
-    ImGui::TableSetupColumn("cycle f");
-    ImGui::TableSetupColumn("cycles");
+    const float em = ImGui::GetFontSize();
+    ImGui::TableSetupColumn("case", ImGuiTableColumnFlags_WidthFixed, 7.5f * em);
+    ImGui::TableSetupColumn("zeta eq.14", ImGuiTableColumnFlags_WidthFixed, 4.5f * em);
+    ImGui::TableSetupColumn("model", ImGuiTableColumnFlags_WidthFixed, 9.0f * em);
+    ImGui::TableSetupColumn("cycle f", ImGuiTableColumnFlags_WidthFixed, 4.0f * em);
+    ImGui::TableSetupColumn("cycles", ImGuiTableColumnFlags_WidthFixed, 3.0f * em);
     ImGui::TableHeadersRow();
     for (int c = 0; c < n; ++c) {
       const LiveDamping& d = live_.damping(c);

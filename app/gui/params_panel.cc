@@ -136,7 +136,12 @@ bool ParamsPanel::draw_field(exp::Session& session, ParamField& f) {
         flags |= ImGuiSliderFlags_Logarithmic;
         if (lo == 0.0) lo = std::min(hi * 1e-6, std::max(v, 1e-12));
       }
-      if (ImGui::SliderScalar("##slider", ImGuiDataType_Double, &v, &lo, &hi, "%.4g", flags)) request = number_text(v);
+      // Applied on release: a set() can rebuild the cases (a key that shapes them, or any key at t = 0).
+      double shown = f.dragging ? f.drag : v;
+      ImGui::SliderScalar("##slider", ImGuiDataType_Double, &shown, &lo, &hi, "%.4g", flags);
+      f.dragging = ImGui::IsItemActive();
+      f.drag = shown;
+      if (ImGui::IsItemDeactivatedAfterEdit()) request = number_text(shown);
       ImGui::SameLine();
     }
     ImGui::SetNextItemWidth(numeric ? full * 0.2f : full * 0.62f);
@@ -180,7 +185,7 @@ bool ParamsPanel::draw(exp::Session& session) {
     const bool did = draw_field(session, f);
     applied |= did;
     if (did) break;               // fields_ was rebuilt; draw the rest next frame
-    fields_[i].edit = f.edit;
+    fields_[i] = f;
   }
   return applied;
 }

@@ -1,5 +1,5 @@
 // The parameter panel: every key of the session's key table that the running experiment holds, as a
-// widget built from its table entry (slider over the range, logarithmic over wide positive ranges,
+// widget built from its table entry (slider over the range, applied on release, logarithmic over wide positive ranges,
 // and a typed field beside it; a checkbox for bools; a list for choices), grouped by table
 // ([controller.phd], [excitation], ...), with the unit and range beside it and the description as
 // tooltip. A value goes to Session::set(), which checks it against the table; a refused value
@@ -20,6 +20,8 @@ struct ParamField {
   const exp::KeySpec* spec = nullptr;
   std::string value_text;   // current value, TOML text
   std::string edit;         // the typed field's text
+  double drag = 0.0;        // the slider's value while it is dragged (applied on release)
+  bool dragging = false;
 };
 
 // The concrete keys of `resolved_toml` that `table` describes, in table order, <name> segments

@@ -1,6 +1,9 @@
 // `phdlab_gui_fake gui [EXPERIMENT] [options]`: the real window (phd_gui) over the tests' FakeRodSession,
 // so the window's tests run before the real sessions exist. Same options and exit statuses as `phdlab gui`.
+#include <csignal>
 #include <iostream>
+
+#include "experiments/output.h"
 
 #include "app/gui/gui_cli.h"
 #include "physics/errors.h"
@@ -19,6 +22,9 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "phdlab: " << e.what() << " (see phdlab --help)\n";
     return 2;
+  }
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    std::signal(sig, [](int s) { phd::exp::interrupt_signal().store(s); });
   }
   try {
     return phd::gui::run_gui(options, [](const std::string& name, const phd::exp::RunOptions& run) {

@@ -1,0 +1,328 @@
+// The real window under Xvfb (Mesa llvmpipe GLX), driven by scripts (--script) and by real X input
+// (xdotool): screenshots not blank, the state JSON, pausing, resizing, divergence, recording, bad input
+// and no display. Runs the window over the tests' fake session (phdlab_gui_fake), the same phd_gui code
+// as `phdlab gui`.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "render/image.h"
+
+namespace phd::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result shell(const std::string& cmd) {
+  Result r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+// An Xvfb server on a display it picks itself (-displayfd), for the test's lifetime.
+class Xvfb {
+ public:
+  Xvfb() {
+    int fds[2];
+    if (pipe(fds) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      close(fds[0]);
+      const std::string log = ::testing::TempDir() + "/phdlab_gui_xvfb_" + std::to_string(getpid()) + ".log";
+      if (FILE* f = std::fopen(log.c_str(), "w")) dup2(fileno(f), 2);
+      const std::string fd = std::to_string(fds[1]);
+      execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1600x1000x24", "-nolisten", "tcp", "-noreset",
+             static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fds[1]);
+    // Xvfb writes the number, then "\n" in a second write: read up to the newline before closing the
+    // pipe (closing after the number alone kills the server with EPIPE on the newline).
+    std::string number;
+    char ch = 0;
+    while (read(fds[0], &ch, 1) == 1 && ch != '\n') number.push_back(ch);
+    close(fds[0]);
+    if (!number.empty()) display_ = ":" + number;
+    // The number comes as the server starts listening; wait until a client really connects.
+    for (int i = 0; i < 100 && !display_.empty(); ++i) {
+      if (shell("DISPLAY=" + display_ + " xdotool getdisplaygeometry").status == 0) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    display_.clear();
+  }
+  ~Xvfb() {
+    if (pid_ > 0) kill(pid_, SIGTERM), waitpid(pid_, nullptr, 0);
+  }
+  const std::string& display() const { return display_; }
+
+ private:
+  pid_t pid_ = -1;
+  std::string display_;
+};
+
+class Window : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_FALSE(x_.display().empty()) << "Xvfb did not start (apt-get install xvfb)";
+    dir_ = fs::path(::testing::TempDir()) / ("phdlab_gui_" + std::to_string(getpid()) + "_" +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "config");
+  }
+  void TearDown() override {
+    if (!HasFailure() && !std::getenv("PHDLAB_KEEP_GUI_TEST")) fs::remove_all(dir_);
+  }
+  // Runs the gui in the test folder with the test's display and config folder.
+  std::string env() const {
+    return "cd '" + dir_.string() + "' && DISPLAY=" + x_.display() + " XDG_CONFIG_HOME='" + (dir_ / "config").string() + "' ";
+  }
+  Result gui(const std::string& args) const { return shell(env() + "exec " PHDLAB_GUI_FAKE_BIN " gui " + args + " </dev/null"); }
+  std::string script(const std::string& text) const {
+    std::ofstream(dir_ / "script.toml") << text;
+    return "script.toml";
+  }
+  nlohmann::json json(const std::string& name) const {
+    std::ifstream f(dir_ / name);
+    return nlohmann::json::parse(f);
+  }
+  static bool wait_for(const fs::path& p, double seconds) {
+    for (int i = 0; i < seconds * 20; ++i) {
+      if (fs::exists(p)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+  void expect_not_blank(const std::string& name, int min_width) const {
+    const render::Image img = render::read_png((dir_ / name).string());
+    EXPECT_GE(img.width, min_width) << name;
+    const render::ImageStats st = render::image_stats(img);
+    EXPECT_GT(st.luma_stddev, 8.0) << name;
+    EXPECT_GT(st.distinct_colors, 200) << name;
+  }
+
+  Xvfb x_;
+  fs::path dir_;
+};
+
+TEST_F(Window, ScriptedRunScreenshotsStateAndSettingsFolder) {
+  const Result r = gui("--script " + script(R"(
+[[step]]
+set = "controller.pd.b"
+value = "500"
+[[step]]
+set = "controller.phd.beta"
+value = "0.2"
+[[step]]
+ticks = 4000
+[[step]]
+screenshot = "view.png"
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["tick"], 4000);
+  EXPECT_DOUBLE_EQ(s["time_s"].get<double>(), 4.0);
+  EXPECT_EQ(s["paused"], true);
+  EXPECT_EQ(s["error"], "");
+  // The refused value is named with the table's reason and never applied.
+  ASSERT_TRUE(s["refused"].contains("controller.pd.b")) << s.dump();
+  EXPECT_NE(s["refused"]["controller.pd.b"].get<std::string>().find("[0, 100]"), std::string::npos);
+  ASSERT_EQ(s["cases"].size(), 2u);
+  for (const auto& c : s["cases"]) {
+    // Resonant sine on a viscous stand-in: eq. 14 on the latest cycle matches the model within 15 %.
+    ASSERT_TRUE(c["zeta_live"].is_number()) << c.dump();
+    EXPECT_NEAR(c["zeta_live"].get<double>(), c["zeta_model"].get<double>(), 0.15 * c["zeta_model"].get<double>()) << c.dump();
+  }
+  EXPECT_NEAR(s["cases"][0]["zeta_model"].get<double>(), 0.2 / 3.141592653589793, 1e-12);  // beta took effect
+  expect_not_blank("view.png", 300);
+  expect_not_blank("window.png", 1000);
+  EXPECT_TRUE(fs::exists(dir_ / "config/phdlab/imgui.ini"));
+  EXPECT_FALSE(fs::exists(dir_ / "imgui.ini"));  // never the working directory
+}
+
+TEST_F(Window, SpacePausesThroughTheXServerAndTheWindowSurvivesAResize) {
+  const std::string steps = script(R"(
+[[step]]
+press = "run_pause"
+[[step]]
+frames = 20
+[[step]]
+state = "running.json"
+[[step]]
+wait_file = "paused_by_x"
+[[step]]
+frames = 5
+[[step]]
+state = "paused1.json"
+[[step]]
+frames = 30
+[[step]]
+state = "paused2.json"
+[[step]]
+wait_file = "resized"
+[[step]]
+frames = 10
+[[step]]
+window_screenshot = "resized.png"
+[[step]]
+state = "resized.json"
+[[step]]
+quit = true
+)");
+  Result r;
+  std::thread app([&] { r = gui("--script " + steps); });
+  const bool up = wait_for(dir_ / "running.json", 60);
+  std::string log;
+  if (up) {
+    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
+    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
+    const std::string wid = id.substr(0, id.find('\n'));
+    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 600 300 key space").output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::ofstream(dir_ / "paused_by_x") << "";
+    ASSERT_TRUE(wait_for(dir_ / "paused2.json", 60));
+    log += shell(xdo + "windowsize --sync " + wid + " 1000 640").output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::ofstream(dir_ / "resized") << "";
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output << log;
+  const nlohmann::json running = json("running.json"), p1 = json("paused1.json"), p2 = json("paused2.json");
+  EXPECT_EQ(running["paused"], false);
+  EXPECT_EQ(p1["paused"], true) << log;
+  EXPECT_GT(p1["time_s"].get<double>(), 0.0);
+  EXPECT_EQ(p1["time_s"], p2["time_s"]);  // paused: simulated time stops
+  const nlohmann::json resized = json("resized.json");
+  EXPECT_EQ(resized["window"], nlohmann::json::array({1000, 640})) << log;
+  expect_not_blank("resized.png", 1000);
+}
+
+TEST_F(Window, DivergenceIsShownPausesAndResetRecovers) {
+  const Result r = gui("--script " + script(R"(
+[[step]]
+set = "controller.pd.k"
+value = "1e9"
+[[step]]
+ticks = 200
+[[step]]
+state = "diverged.json"
+[[step]]
+window_screenshot = "diverged.png"
+[[step]]
+press = "run_pause"
+[[step]]
+frames = 5
+[[step]]
+state = "still.json"
+[[step]]
+set = "controller.pd.k"
+value = "20"
+[[step]]
+press = "reset"
+[[step]]
+ticks = 100
+[[step]]
+state = "reset.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json d = json("diverged.json"), still = json("still.json"), after = json("reset.json");
+  const std::string e = d["error"];
+  EXPECT_NE(e.find("joint"), std::string::npos) << e;
+  EXPECT_NE(e.find("pd_m0.66kg"), std::string::npos) << e;
+  EXPECT_EQ(d["paused"], true);
+  EXPECT_LT(d["tick"].get<int>(), 200);
+  EXPECT_EQ(still["tick"], d["tick"]);  // run is refused until reset
+  EXPECT_EQ(after["error"], "");
+  EXPECT_EQ(after["tick"], 100);
+  expect_not_blank("diverged.png", 1000);
+}
+
+TEST_F(Window, RecordingWritesAnMp4AtSimulationTimeAndQuittingFinishesIt) {
+  fs::create_directories(dir_ / "media");
+  const Result r = gui("--media-dir media --script " + script(R"(
+[[step]]
+press = "record"
+[[step]]
+ticks = 1000
+[[step]]
+press = "record"
+[[step]]
+press = "record"
+[[step]]
+ticks = 500
+[[step]]
+state = "s.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(json("s.json")["recording"], true);
+  int videos = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "media")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(e.path().extension(), ".mp4") << name;  // no partial file left behind
+    std::ifstream f(e.path(), std::ios::binary);
+    char head[8] = {};
+    f.read(head, 8);
+    EXPECT_EQ(std::string(head + 4, 4), "ftyp") << name;
+    ++videos;
+  }
+  EXPECT_EQ(videos, 2);  // the stopped one and the one finished by quitting
+}
+
+TEST_F(Window, BadInputAndNoDisplayAreOneLineExit2) {
+  struct Case {
+    std::string args, env, words;
+  };
+  const Case cases[] = {
+      {"missing.toml", "", "missing.toml"},
+      {"--set controller.pd.b=500", "", "[0, 100]"},
+      {"--script nope.toml", "", "nope.toml"},
+      {"--benchmark -1", "", "--benchmark"},
+      {"--media-dir nowhere", "", "nowhere"},
+      {"", "env -u DISPLAY -u WAYLAND_DISPLAY ", "xvfb-run"},
+  };
+  for (const Case& c : cases) {
+    const Result r = shell("cd '" + dir_.string() + "' && " + c.env + "XDG_CONFIG_HOME='" + (dir_ / "config").string() +
+                           "' " + (c.env.empty() ? "DISPLAY=" + x_.display() + " " : "") + PHDLAB_GUI_FAKE_BIN " gui " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.words), std::string::npos) << c.args << ": " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "config/phdlab/imgui.ini"));  // no window was opened
+}
+
+TEST_F(Window, BenchmarkPrintsFrameRateAndRealTimeFactor) {
+  const Result r = gui("--benchmark 1.5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(" fps, real-time factor "), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace phd::test
