@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "app/gui/gui_cli.h"
+#include "app/gui_command.h"
 #include "experiments/experiment.h"
 #include "physics/errors.h"
 #include "physics/output_file.h"
@@ -89,6 +91,11 @@ int run_cli(int argc, char** argv) {
   CLI::Option* snap_seed_opt =
       snap->add_option("--seed", snap_seed, "Random seed; overrides the file's seed")->type_name("UINT");
 
+  CLI::App* gui_cmd = app.add_subcommand("gui", "Open an experiment live in a window (GLFW + Dear ImGui); F1 lists the shortcuts");
+  gui::GuiOptions gui_options;
+  std::string gui_seed;
+  gui::add_gui_options(*gui_cmd, gui_options, gui_seed);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -116,6 +123,10 @@ int run_cli(int argc, char** argv) {
       const exp::RunOutcome outcome = exp::run_experiment(experiment, options);
       std::printf("%s\n", outcome.out_dir.c_str());
       return kExitOk;
+    }
+    if (gui_cmd->parsed()) {
+      if (!gui_seed.empty()) gui_options.run.seed = parse_seed(gui_seed);
+      return gui::run_gui(gui_options, &open_gui_session);
     }
     if (snap->parsed()) {
       if (*snap_seed_opt) snap_options.seed = parse_seed(snap_seed);

@@ -4,6 +4,7 @@
 //
 //   phdlab list
 //   phdlab run EXPERIMENT [--out DIR] [--set key=value]... [--seed N] [--quiet]
+//   phdlab gui [EXPERIMENT] [--set key=value]... [--script FILE] [--benchmark SECONDS]
 #pragma once
 
 namespace phd::app {

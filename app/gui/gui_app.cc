@@ -868,15 +868,18 @@ void GuiApp::panel_plots() {
   plot_time_series("q", ImVec2(col_w, row_h), q, t0, t1, q_name.c_str());
   ImGui::SameLine();
   plot_time_series("tau", ImVec2(col_w, row_h), tau, t0, t1, tau_name.c_str());
-  // Second row: one loop per case, then the damping table.
-  const float loop_w = std::min(row_h * 1.3f, (col_w - 8.0f) / static_cast<float>(std::max(1, n)));
+  // Second row: one loop per case, then the damping table at the right.
+  const float table_w = 28.5f * ImGui::GetFontSize();
+  const float loops_w = std::max(80.0f, avail.x - table_w - 12.0f);
+  const float loop_w = std::min(row_h * 1.4f, loops_w / static_cast<float>(std::max(1, n)) - 4.0f);
   for (int c = 0; c < n; ++c) {
     const LiveDamping& d = live_.damping(c);
     const std::string id = "loop" + std::to_string(c);
     plot_xy(id.c_str(), ImVec2(loop_w, row_h), d.loop_disp_rad, d.loop_tau_Nm, case_color(c),
-            session_->case_name(c).c_str(), nullptr, "tau over q_des - q");
+            session_->case_name(c).c_str(), nullptr, nullptr);
     ImGui::SameLine();
   }
+  ImGui::SetCursorPosX(std::max(ImGui::GetCursorPosX(), avail.x - table_w + ImGui::GetStyle().WindowPadding.x));
   ImGui::BeginGroup();
   if (ImGui::BeginTable("damping", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
     const float em = ImGui::GetFontSize();
@@ -905,7 +908,8 @@ void GuiApp::panel_plots() {
     }
     ImGui::EndTable();
   }
-  ImGui::TextDisabled("zeta = E / (2 pi k q_m^2) on the latest complete cycle");
+  ImGui::TextDisabled("Loops: tau over q_des - q, latest complete cycle.");
+  ImGui::TextDisabled("zeta = E / (2 pi k q_m^2) on that cycle (eq. 14).");
   ImGui::EndGroup();
   ImGui::End();
 }

@@ -76,7 +76,8 @@ std::vector<ParamField> param_fields(const exp::KeyTable& table, const std::stri
     return out;
   }
   for (const exp::KeySpec& spec : table.keys()) {
-    if (editable(spec.type)) expand(doc, split(spec.key), 0, "", spec, out);
+    // Top-level keys (name, kind, seed) identify the run rather than tune it: not in the panel.
+    if (editable(spec.type) && spec.key.find('.') != std::string::npos) expand(doc, split(spec.key), 0, "", spec, out);
   }
   // One group per table ([controller.phd], ...), in the order the groups first appear.
   auto group = [](const ParamField& f) { return f.key.find('.') == std::string::npos ? std::string() : f.key.substr(0, f.key.rfind('.')); };

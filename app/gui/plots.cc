@@ -39,8 +39,9 @@ void draw_axes(ImDrawList* dl, ImVec2 p0, ImVec2 p1, const Range& xr, const Rang
   for (int i = 0; i <= nx; ++i) {
     const float x = p0.x + (p1.x - p0.x) * static_cast<float>(i) / static_cast<float>(nx);
     dl->AddLine(ImVec2(x, p0.y), ImVec2(x, p1.y), grid);
-    std::snprintf(buf, sizeof buf, "%.3g", xr.lo + (xr.hi - xr.lo) * i / nx);
+    std::snprintf(buf, sizeof buf, "%.2g", xr.lo + (xr.hi - xr.lo) * i / nx);
     const float tw = ImGui::CalcTextSize(buf).x;
+    if (p1.x - p0.x < 2.2f * tw && i == 0) continue;  // a narrow plot: the right-hand label only
     dl->AddText(ImVec2(std::clamp(x - tw * 0.5f, p0.x - 20.0f, p1.x - tw), p1.y + 2.0f), text, buf);
   }
   dl->AddRect(p0, p1, IM_COL32(150, 150, 160, 255));
@@ -117,7 +118,12 @@ void plot_time_series(const char* id, ImVec2 size, const std::vector<TimeSeries>
     flush(), draw();
   }
   dl->PopClipRect();
-  // Legend, above the frame on the right.
+  // Legend, above the frame on the right, when it fits beside the title (the 3D view and the damping
+  // table name the cases in the same colours).
+  float legend_w = 0.0f;
+  for (const TimeSeries& s : series) legend_w += ImGui::CalcTextSize(s.label.c_str()).x + 18.0f;
+  const std::string head = std::string(y_label ? y_label : "") + "  over t [s]";
+  if (p0.x - kMarginLeft_px + ImGui::CalcTextSize(head.c_str()).x + 12.0f + legend_w > p1.x) return;
   float x = p1.x;
   const float y = p0.y - kMarginTop_px - 1.0f;
   for (auto it = series.rbegin(); it != series.rend(); ++it) {

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -95,6 +96,7 @@ class Window : public ::testing::Test {
     return "cd '" + dir_.string() + "' && DISPLAY=" + x_.display() + " XDG_CONFIG_HOME='" + (dir_ / "config").string() + "' ";
   }
   Result gui(const std::string& args) const { return shell(env() + "exec " PHDLAB_GUI_FAKE_BIN " gui " + args + " </dev/null"); }
+  Result phdlab_gui(const std::string& args) const { return shell(env() + "exec " PHDLAB_BIN " gui " + args + " </dev/null"); }
   std::string script(const std::string& text) const {
     std::ofstream(dir_ / "script.toml") << text;
     return "script.toml";
@@ -316,6 +318,44 @@ TEST_F(Window, BadInputAndNoDisplayAreOneLineExit2) {
     EXPECT_NE(r.output.find(c.words), std::string::npos) << c.args << ": " << r.output;
   }
   EXPECT_FALSE(fs::exists(dir_ / "config/phdlab/imgui.ini"));  // no window was opened
+}
+
+// `phdlab gui rod_chirp` itself: the real rod session (four cases), a refused typed value, 45 s of the
+// chirp. PHD's live eq. 14 damping at the light tip mass is beta/pi within 15 %, and PD's falls as the
+// inertia grows (the paper's point, live).
+TEST_F(Window, PhdlabGuiRodChirpLive) {
+  const Result r = phdlab_gui("rod_chirp --script " + script(R"(
+[[step]]
+set = "controller.phd.beta"
+value = "2"
+[[step]]
+ticks = 45000
+[[step]]
+screenshot = "view.png"
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["kind"], "rod");
+  EXPECT_EQ(s["tick"], 45000);
+  ASSERT_TRUE(s["refused"].contains("controller.phd.beta")) << s.dump();
+  EXPECT_NE(s["refused"]["controller.phd.beta"].get<std::string>().find("[0, 1)"), std::string::npos);
+  ASSERT_EQ(s["cases"].size(), 4u);
+  std::map<std::string, nlohmann::json> cases;
+  for (const auto& c : s["cases"]) cases[c["name"]] = c;
+  ASSERT_TRUE(cases.count("phd_m0.66kg") && cases.count("pd_m0.66kg") && cases.count("pd_m4.56kg")) << s.dump();
+  const auto& phd = cases["phd_m0.66kg"];
+  ASSERT_TRUE(phd["zeta_live"].is_number()) << phd.dump();
+  EXPECT_NEAR(phd["zeta_live"].get<double>(), 0.3 / 3.141592653589793, 0.15 * 0.3 / 3.141592653589793);
+  ASSERT_TRUE(cases["pd_m4.56kg"]["zeta_live"].is_number() && cases["pd_m0.66kg"]["zeta_live"].is_number());
+  EXPECT_LT(cases["pd_m4.56kg"]["zeta_live"].get<double>(), 0.7 * cases["pd_m0.66kg"]["zeta_live"].get<double>());
+  expect_not_blank("view.png", 300);
+  expect_not_blank("window.png", 1000);
 }
 
 TEST_F(Window, BenchmarkPrintsFrameRateAndRealTimeFactor) {
