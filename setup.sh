@@ -20,6 +20,8 @@ packages=(
   libosmesa6-dev libfreetype-dev fonts-dejavu-core libpng-dev
   libavcodec-dev libavformat-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libglfw3-dev libimgui-dev
+  xvfb xauth libgl1-mesa-dri xdotool imagemagick
 )
 
 missing=()

@@ -259,6 +259,7 @@ class GuiApp {
   // Frame statistics.
   double fps_ = 0.0, fps_window_start_s_ = 0.0;
   long fps_frames_ = 0, frames_ = 0;
+  double stage_s_[5] = {};                    // wall time spent per stage over the run (benchmark)
   // Recording.
   std::unique_ptr<render::VideoWriter> video_;
   std::string video_path_;
@@ -355,10 +356,14 @@ int GuiApp::run() {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_shortcuts();
+    const double t_physics = wall_s();
     advance_physics();
+    const double t_ui = wall_s();
     build_ui();
     ImGui::Render();
+    const double t_view = wall_s();
     draw_view();
+    const double t_present = wall_s();
     int dw = 0, dh = 0;
     glfwGetFramebufferSize(window_->get(), &dw, &dh);
     const render::GlApi& gl = window_->context().gl();
@@ -372,7 +377,10 @@ int GuiApp::run() {
       screenshot_pending_ = false;
       ++script_pos_;
     }
+    const double t_swap = wall_s();
     glfwSwapBuffers(window_->get());
+    stage_s_[0] += t_ui - t_physics, stage_s_[1] += t_view - t_ui, stage_s_[2] += t_present - t_view;
+    stage_s_[3] += t_swap - t_present, stage_s_[4] += wall_s() - t_swap;
     // Statistics and pacing.
     ++frames_, ++fps_frames_;
     const double now_s = wall_s();
@@ -392,6 +400,9 @@ int GuiApp::run() {
     std::printf("benchmark %s: %.1f fps, real-time factor %.3f (requested %s), %ld frames in %.2f s, view %dx%d, %d cases\n",
                 options_.experiment.c_str(), frames_ / elapsed_s, (session_->time_s() - start_sim_s) / elapsed_s,
                 sync_.speed_text().c_str(), frames_, elapsed_s, view_w_, view_h_, session_->num_cases());
+    const double per = 1e3 / static_cast<double>(std::max(1L, frames_));
+    std::printf("  per frame: physics %.2f ms, panels %.2f ms, 3D view %.2f ms, ImGui draw %.2f ms, swap %.2f ms\n",
+                stage_s_[0] * per, stage_s_[1] * per, stage_s_[2] * per, stage_s_[3] * per, stage_s_[4] * per);
   }
   return 0;
 }
