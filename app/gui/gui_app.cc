@@ -216,7 +216,7 @@ class GuiApp {
   void refresh_scene();
   void update_damping();
   void reset_session();
-  void screenshot(const std::string& path);
+  void screenshot(const std::string& path, int width = 0, int height = 0, bool experiment_camera = false);
   void window_screenshot(const std::string& path);
   void start_or_stop_recording();
   void finish_recording();
@@ -557,11 +557,11 @@ std::string GuiApp::media_path(const std::string& ext) const {
                                           std::to_string(session_->tick()) + ext)).string();
 }
 
-void GuiApp::screenshot(const std::string& path) {
+void GuiApp::screenshot(const std::string& path, int width, int height, bool experiment_camera) {
   render::Scene s = scene_;
-  s.camera = camera_.camera();
+  if (!experiment_camera) s.camera = camera_.camera();
   try {
-    write_png(path, renderer_->render(s, view_w_, view_h_));
+    write_png(path, renderer_->render(s, width > 0 ? width : view_w_, height > 0 ? height : view_h_));
     message_ = "screenshot " + path;
   } catch (const InputError& e) {
     message_ = e.what();
@@ -713,7 +713,7 @@ bool GuiApp::run_script_step() {
         screenshot_pending_ = true;  // taken after this frame is drawn (run())
         return false;
       }
-      screenshot(s.path);
+      screenshot(s.path, s.width, s.height, s.experiment_camera);
       return true;
     case ScriptStep::Kind::kState:
       write_file_atomically(s.path, state().dump(2) + "\n", "gui state");

@@ -24,7 +24,8 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
   }
   for (const auto& [key, node] : t) {
     const std::string_view k = key.str();
-    const bool allowed = k == kind || (kind == "set" && k == "value") || (kind == "wait_file" && k == "timeout_s");
+    const bool allowed = k == kind || (kind == "set" && k == "value") || (kind == "wait_file" && k == "timeout_s") ||
+                         (kind == "screenshot" && (k == "width" || k == "height" || k == "camera"));
     if (!allowed) throw InputError(where + ": unknown key '" + std::string(k) + "' in a '" + kind + "' step");
   }
   auto text = [&](const char* key) {
@@ -69,6 +70,17 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
              : kind == "state"    ? ScriptStep::Kind::kState
                                   : ScriptStep::Kind::kWindowScreenshot;
     s.path = text(kind.c_str());
+    if (t.contains("width") || t.contains("height")) {
+      const auto w = t["width"].value<std::int64_t>(), h = t["height"].value<std::int64_t>();
+      if (!w || !h || *w < 16 || *h < 16 || *w > 8192 || *h > 8192) {
+        throw InputError(where + ": 'width' and 'height' expect integers in [16, 8192], both given");
+      }
+      s.width = static_cast<int>(*w), s.height = static_cast<int>(*h);
+    }
+    if (t.contains("camera")) {
+      if (t["camera"].value<std::string>() != "experiment") throw InputError(where + ": 'camera' expects \"experiment\"");
+      s.experiment_camera = true;
+    }
   } else {
     const auto v = t["quit"].value<bool>();
     if (!v || !*v) throw InputError(where + ": 'quit' expects true");

@@ -15,6 +15,9 @@
 //   timeout_s = 30
 //   [[step]]
 //   screenshot = "view.png"         # PNG of the 3D view;  window_screenshot = "w.png": the whole window
+//   width = 1280                    #   optional, with height: the view drawn offscreen at that size
+//   height = 720
+//   camera = "experiment"           #   optional: the experiment's camera at this time, not the mouse's
 //   [[step]]
 //   state = "state.json"            # the live state (time, speed, cases' values and damping) as JSON
 //   [[step]]
@@ -40,6 +43,8 @@ struct ScriptStep {
   std::int64_t count = 0;     // kTicks, kFrames
   std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState
   double timeout_s = 60.0;    // kWaitFile
+  int width = 0, height = 0;  // kScreenshot: 0 = the view's size
+  bool experiment_camera = false;  // kScreenshot: the session's camera instead of the view's
   int line = 0;               // in the script file, for messages
 };
 

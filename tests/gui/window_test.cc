@@ -223,6 +223,18 @@ quit = true
   expect_not_blank("resized.png", 1000);
 }
 
+TEST_F(Window, WindowSizeIsRememberedInImguiIni) {
+  const std::string steps = script("[[step]]\nframes = 3\n[[step]]\nstate = \"s.json\"\n[[step]]\nquit = true\n");
+  ASSERT_EQ(gui("--width 1000 --height 700 --script " + steps).status, 0);
+  EXPECT_EQ(json("s.json")["window"], nlohmann::json::array({1000, 700}));
+  ASSERT_EQ(gui("--script " + steps).status, 0);  // the default would be 1280x720
+  EXPECT_EQ(json("s.json")["window"], nlohmann::json::array({1000, 700}));
+  std::ifstream ini(dir_ / "config/phdlab/imgui.ini");
+  const std::string text((std::istreambuf_iterator<char>(ini)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("[Phdlab][Window]\nSize=1000,700"), std::string::npos) << text;
+  EXPECT_NE(text.find("[Window][3D view]"), std::string::npos) << text;
+}
+
 TEST_F(Window, DivergenceIsShownPausesAndResetRecovers) {
   const Result r = gui("--script " + script(R"(
 [[step]]
@@ -356,6 +368,40 @@ quit = true
   EXPECT_LT(cases["pd_m4.56kg"]["zeta_live"].get<double>(), 0.7 * cases["pd_m0.66kg"]["zeta_live"].get<double>());
   expect_not_blank("view.png", 300);
   expect_not_blank("window.png", 1000);
+}
+
+// One renderer, two front ends: the window's view at t = 2 s under the experiment's camera equals
+// `phdlab snapshot --time 2` except for the snapshot's captions (time, excitation, case labels: about
+// 0.5 % of the pixels), and it is not near-equal by accident (a different time differs more).
+TEST_F(Window, ScreenshotEqualsSnapshotButItsCaptions) {
+  const Result r = phdlab_gui("rod_chirp --script " + script(R"(
+[[step]]
+ticks = 2000
+[[step]]
+screenshot = "gui.png"
+width = 1280
+height = 720
+camera = "experiment"
+[[step]]
+ticks = 1500
+[[step]]
+screenshot = "gui_later.png"
+width = 1280
+height = 720
+camera = "experiment"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Result snap = shell("cd '" + dir_.string() + "' && " PHDLAB_BIN " snapshot rod_chirp --time 2 --out snap.png");
+  ASSERT_EQ(snap.status, 0) << snap.output;
+  const render::Image gui_png = render::read_png((dir_ / "gui.png").string());
+  const render::Image snap_png = render::read_png((dir_ / "snap.png").string());
+  const render::ImageDiff d = render::compare_images(gui_png, snap_png);
+  ASSERT_TRUE(d.same_size);
+  EXPECT_LT(d.bad_fraction, 0.01) << "psnr " << d.psnr_db;
+  const render::ImageDiff later = render::compare_images(render::read_png((dir_ / "gui_later.png").string()), snap_png);
+  EXPECT_GT(later.bad_fraction, d.bad_fraction);
 }
 
 TEST_F(Window, BenchmarkPrintsFrameRateAndRealTimeFactor) {
