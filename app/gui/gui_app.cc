@@ -1,7 +1,8 @@
 #include "app/gui/gui_app.h"
 
 #include <imgui.h>
-#include <imgui_internal.h>  // ImGuiSettingsHandler: the window size kept in imgui.ini
+#include <imgui_internal.h>
+#include <imgui_stdlib.h>  // ImGuiSettingsHandler: the window size kept in imgui.ini
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
@@ -219,6 +220,7 @@ class GuiApp {
   void screenshot(const std::string& path, int width = 0, int height = 0, bool experiment_camera = false);
   void window_screenshot(const std::string& path);
   void start_or_stop_recording();
+  void save_experiment(const std::string& path);
   void finish_recording();
   nlohmann::json state() const;
   bool run_script_step();                     // false while the current step waits
@@ -251,6 +253,7 @@ class GuiApp {
   bool running_ = false, follow_ = false, help_ = false, quit_ = false, dirty_layout_ = true;
   std::string error_;                         // the session's SimulationError, while not reset
   double error_time_s_ = 0.0;
+  std::string save_path_;                     // "Save as experiment" field
   std::string message_;                       // last screenshot / video / refusal, shown in the status line
   double next_damping_s_ = 0.0;
   int view_w_ = 640, view_h_ = 480;
@@ -586,6 +589,17 @@ void GuiApp::window_screenshot(const std::string& path) {
   }
 }
 
+// "Save as experiment": the session's resolved file (every key, with the changes made here), which
+// `phdlab run` reads back to the same settings.
+void GuiApp::save_experiment(const std::string& path) {
+  try {
+    write_file_atomically(path, session_->resolved_toml(), "experiment file");
+    message_ = "saved " + path;
+  } catch (const InputError& e) {
+    message_ = e.what();
+  }
+}
+
 void GuiApp::start_or_stop_recording() {
   if (video_) {
     finish_recording();
@@ -718,6 +732,7 @@ bool GuiApp::run_script_step() {
     case ScriptStep::Kind::kState:
       write_file_atomically(s.path, state().dump(2) + "\n", "gui state");
       return true;
+    case ScriptStep::Kind::kSave: save_experiment(s.path); return true;
     case ScriptStep::Kind::kQuit: quit_ = true; return true;
   }
   return true;
@@ -817,6 +832,14 @@ void GuiApp::panel_params() {
   place(layout_.params);
   ImGui::Begin("Parameters");
   ImGui::TextDisabled("%s: %d cases, dt %.4g s", session_->kind().c_str(), session_->num_cases(), session_->dt_s());
+  if (save_path_.empty()) {
+    save_path_ = (fs::path(options_.media_dir) / (fs::path(options_.experiment).stem().string() + "-saved.toml")).string();
+  }
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+  ImGui::InputText("##save", &save_path_);
+  ImGui::SameLine();
+  if (ImGui::Button("Save as experiment")) save_experiment(save_path_);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the current settings as a file `phdlab run` accepts");
   if (params_.draw(*session_)) {
     laws_.clear();
     for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));

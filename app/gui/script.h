@@ -19,6 +19,8 @@
 //   height = 720
 //   camera = "experiment"           #   optional: the experiment's camera at this time, not the mouse's
 //   [[step]]
+//   save = "mine.toml"              # "Save as experiment": the current settings as a file `phdlab run` takes
+//   [[step]]
 //   state = "state.json"            # the live state (time, speed, cases' values and damping) as JSON
 //   [[step]]
 //   quit = true
@@ -36,12 +38,12 @@
 namespace phd::gui {
 
 struct ScriptStep {
-  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kQuit };
+  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kQuit };
   Kind kind = Kind::kQuit;
   std::string key, value;     // kSet
   Action action{};            // kPress
   std::int64_t count = 0;     // kTicks, kFrames
-  std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState
+  std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave
   double timeout_s = 60.0;    // kWaitFile
   int width = 0, height = 0;  // kScreenshot: 0 = the view's size
   bool experiment_camera = false;  // kScreenshot: the session's camera instead of the view's

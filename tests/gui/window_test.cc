@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -402,6 +403,41 @@ quit = true
   EXPECT_LT(d.bad_fraction, 0.01) << "psnr " << d.psnr_db;
   const render::ImageDiff later = render::compare_images(render::read_png((dir_ / "gui_later.png").string()), snap_png);
   EXPECT_GT(later.bad_fraction, d.bad_fraction);
+}
+
+// "Save as experiment": the saved file runs with `phdlab run` to the same resolved keys.
+TEST_F(Window, SavedExperimentRunsWithTheSameSettings) {
+  const Result r = phdlab_gui("rod_chirp --set sim.duration_s=8 --script " + script(R"(
+[[step]]
+set = "controller.phd.beta"
+value = "0.2"
+[[step]]
+set = "controller.pd.k"
+value = "35"
+[[step]]
+save = "mine.toml"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Result run = shell("cd '" + dir_.string() + "' && " PHDLAB_BIN " run mine.toml --quiet --no-figures --out o");
+  ASSERT_EQ(run.status, 0) << run.output;
+  auto read = [&](const fs::path& p) {
+    std::ifstream f(dir_ / p);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  // The keys, comment lines aside (the "# Source:" line names the file each was read from).
+  auto keys = [](const std::string& text) {
+    std::string out, line;
+    std::istringstream in(text);
+    while (std::getline(in, line))
+      if (line.rfind('#', 0) != 0) out += line + "\n";
+    return out;
+  };
+  const std::string saved = keys(read("mine.toml"));
+  EXPECT_NE(saved.find("beta = 0.2"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("[controller.pd]\nb = \"match\"\nk = 35"), std::string::npos) << saved;
+  EXPECT_EQ(keys(read("o/experiment.toml")), saved);
 }
 
 TEST_F(Window, BenchmarkPrintsFrameRateAndRealTimeFactor) {
