@@ -184,7 +184,8 @@ class ViewTarget {
 
 class GuiApp {
  public:
-  GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session, std::vector<ScriptStep> script);
+  GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<exp::Session> session,
+         std::vector<ScriptStep> script);
   ~GuiApp();
   int run();
 
@@ -221,6 +222,8 @@ class GuiApp {
   void window_screenshot(const std::string& path);
   void start_or_stop_recording();
   void save_experiment(const std::string& path);
+  void adopt_session();
+  void open_experiment(const std::string& path);
   void finish_recording();
   nlohmann::json state() const;
   bool run_script_step();                     // false while the current step waits
@@ -231,7 +234,10 @@ class GuiApp {
   };
   std::vector<KeyPress> keys_;                // pressed since the last frame (GLFW key callback)
   GuiOptions options_;
+  SessionOpener open_;
   std::unique_ptr<exp::Session> session_;
+  std::vector<std::string> dropped_;          // .toml files dropped on the window, opened next frame
+  std::string open_path_;                     // the Open field
   std::vector<ScriptStep> script_;
   std::size_t script_pos_ = 0;
   std::int64_t script_frames_left_ = -1;
@@ -274,8 +280,9 @@ class GuiApp {
 
 // ---- Set-up and tear-down ----
 
-GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session, std::vector<ScriptStep> script)
-    : options_(options), session_(std::move(session)), script_(std::move(script)),
+GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<exp::Session> session,
+               std::vector<ScriptStep> script)
+    : options_(options), open_(std::move(open)), session_(std::move(session)), script_(std::move(script)),
       live_(session_->num_cases(), session_->dt_s()) {
   // Stage 1: ImGui and its settings file (read before the window, which takes the remembered size).
   IMGUI_CHECKVERSION();
@@ -304,6 +311,9 @@ GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session,
       static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->keys_.push_back({key, mods});
     }
   });
+  glfwSetDropCallback(window_->get(), [](GLFWwindow* w, int count, const char** paths) {
+    for (int i = 0; i < count; ++i) static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->dropped_.emplace_back(paths[i]);
+  });
   ImGui_ImplGlfw_InitForOpenGL(window_->get(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   if (fs::exists(render::kDefaultFontPath)) io.Fonts->AddFontFromFileTTF(render::kDefaultFontPath, 15.0f);
@@ -313,18 +323,50 @@ GuiApp::GuiApp(const GuiOptions& options, std::unique_ptr<exp::Session> session,
   if (saved_window.width > 0) glfwGetWindowSize(window_->get(), &last_display_w_, &last_display_h_);  // keep the ini's layout
   if (const GLFWvidmode* mode = glfwGetVideoMode(glfwGetPrimaryMonitor())) sync_.set_refresh_hz(mode->refreshRate);
   // Stage 3: the session's channels, laws and scene.
+  adopt_session();
+  running_ = script_.empty();  // a script starts paused: only its steps move the simulation
+}
+
+// Takes on session_ (at start, or another file opened): channels, laws, panel, plots and camera.
+void GuiApp::adopt_session() {
   const auto& names = session_->channels();
+  channels_ = PlotChannels{};
   channels_.q = find_channel(names, {"q_rad"});
   channels_.tau = find_channel(names, {"tau_controller_Nm", "tau_impedance_Nm", "tau_applied_Nm", "tau_Nm"});
   channels_.q_des = find_channel(names, {"q_des_rad"});
   channels_.disp = find_channel(names, {"dq_rad"});
   if (channels_.q < 0 && !names.empty()) channels_.q = 0;
   if (channels_.tau < 0 && names.size() > 1) channels_.tau = 1;
+  live_ = LiveSignals(session_->num_cases(), session_->dt_s());
+  params_ = ParamsPanel{};
   params_.refresh(*session_);
+  laws_.clear();
   for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
   scene_ = session_->scene();
   camera_.reset(scene_.camera);
-  running_ = script_.empty();  // a script starts paused: only its steps move the simulation
+  error_.clear();
+  next_damping_s_ = 0.0;
+  sync_.restart();
+}
+
+// Another experiment file (the Open field, or a .toml dropped on the window), opened with the same
+// seed and no --set overrides; a file that does not open leaves the running one as it was.
+void GuiApp::open_experiment(const std::string& path) {
+  exp::RunOptions run;
+  run.seed = options_.run.seed;
+  std::unique_ptr<exp::Session> next;
+  try {
+    next = open_(path, run);
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return;
+  }
+  finish_recording();
+  session_ = std::move(next);
+  options_.experiment = path;
+  adopt_session();
+  glfwSetWindowTitle(window_->get(), ("PHD Lab - " + path).c_str());
+  message_ = "opened " + path;
 }
 
 GuiApp::~GuiApp() {
@@ -359,6 +401,11 @@ int GuiApp::run() {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_shortcuts();
+    if (!dropped_.empty()) {
+      const std::string path = dropped_.back();  // the last of several files dropped at once
+      dropped_.clear();
+      open_experiment(path);
+    }
     const double t_physics = wall_s();
     advance_physics();
     const double t_ui = wall_s();
@@ -653,6 +700,7 @@ nlohmann::json GuiApp::state() const {
   j["follow"] = follow_;
   j["help"] = help_;
   j["error"] = error_;
+  j["message"] = message_;
   int ww = 0, wh = 0;
   glfwGetWindowSize(window_->get(), &ww, &wh);
   j["window"] = {ww, wh};
@@ -733,6 +781,7 @@ bool GuiApp::run_script_step() {
       write_file_atomically(s.path, state().dump(2) + "\n", "gui state");
       return true;
     case ScriptStep::Kind::kSave: save_experiment(s.path); return true;
+    case ScriptStep::Kind::kOpen: open_experiment(s.path); return true;
     case ScriptStep::Kind::kQuit: quit_ = true; return true;
   }
   return true;
@@ -840,6 +889,12 @@ void GuiApp::panel_params() {
   ImGui::SameLine();
   if (ImGui::Button("Save as experiment")) save_experiment(save_path_);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("the current settings as a file `phdlab run` accepts");
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+  const bool enter = ImGui::InputTextWithHint("##open", "experiment name or .toml path", &open_path_,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Open") || enter) && !open_path_.empty()) open_experiment(open_path_);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("open another experiment (or drop a .toml on the window)");
   if (params_.draw(*session_)) {
     laws_.clear();
     for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
@@ -1007,7 +1062,7 @@ int run_gui(const GuiOptions& options, const SessionOpener& open) {
     throw InputError("gui: no display (DISPLAY is not set): use `phdlab run` or `phdlab snapshot` for headless "
                      "output, or run the gui under xvfb-run");
   }
-  GuiApp app(options, std::move(session), std::move(script));
+  GuiApp app(options, open, std::move(session), std::move(script));
   return app.run();
 }
 

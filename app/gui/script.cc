@@ -11,7 +11,7 @@ namespace {
 // The step's one action key, and what each kind expects.
 ScriptStep read_step(const toml::table& t, const std::string& where) {
   static const char* const kKinds[] = {"set", "press", "ticks", "frames", "wait_file", "screenshot",
-                                       "window_screenshot", "state", "save", "quit"};
+                                       "window_screenshot", "state", "save", "open", "quit"};
   std::string kind;
   for (const char* k : kKinds) {
     if (!t.contains(k)) continue;
@@ -20,7 +20,7 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
   }
   if (kind.empty()) {
     throw InputError(where + ": expected one of set, press, ticks, frames, wait_file, screenshot, "
-                     "window_screenshot, state, save, quit");
+                     "window_screenshot, state, save, open, quit");
   }
   for (const auto& [key, node] : t) {
     const std::string_view k = key.str();
@@ -65,10 +65,12 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
       if (!v || !(*v > 0.0 && *v <= 3600.0)) throw InputError(where + ": 'timeout_s' expects a number in (0, 3600]");
       s.timeout_s = *v;
     }
-  } else if (kind == "screenshot" || kind == "window_screenshot" || kind == "state" || kind == "save") {
+  } else if (kind == "screenshot" || kind == "window_screenshot" || kind == "state" || kind == "save" ||
+             kind == "open") {
     s.kind = kind == "screenshot" ? ScriptStep::Kind::kScreenshot
              : kind == "state"    ? ScriptStep::Kind::kState
              : kind == "save"     ? ScriptStep::Kind::kSave
+             : kind == "open"     ? ScriptStep::Kind::kOpen
                                   : ScriptStep::Kind::kWindowScreenshot;
     s.path = text(kind.c_str());
     if (t.contains("width") || t.contains("height")) {

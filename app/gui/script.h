@@ -21,6 +21,8 @@
 //   [[step]]
 //   save = "mine.toml"              # "Save as experiment": the current settings as a file `phdlab run` takes
 //   [[step]]
+//   open = "rod_step"               # open another experiment, as the Open field or a dropped file does
+//   [[step]]
 //   state = "state.json"            # the live state (time, speed, cases' values and damping) as JSON
 //   [[step]]
 //   quit = true
@@ -38,12 +40,12 @@
 namespace phd::gui {
 
 struct ScriptStep {
-  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kQuit };
+  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
   Kind kind = Kind::kQuit;
   std::string key, value;     // kSet
   Action action{};            // kPress
   std::int64_t count = 0;     // kTicks, kFrames
-  std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave
+  std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen
   double timeout_s = 60.0;    // kWaitFile
   int width = 0, height = 0;  // kScreenshot: 0 = the view's size
   bool experiment_camera = false;  // kScreenshot: the session's camera instead of the view's

@@ -440,6 +440,34 @@ quit = true
   EXPECT_EQ(keys(read("o/experiment.toml")), saved);
 }
 
+// Another file opened from the window (the Open field and a dropped .toml share this path); a file
+// that does not open leaves the running session as it was, with the reason in the status line.
+TEST_F(Window, OpensAnotherExperimentAndKeepsTheRunningOneOnBadInput) {
+  const Result r = phdlab_gui("rod_chirp --script " + script(R"(
+[[step]]
+ticks = 100
+[[step]]
+open = "nope.toml"
+[[step]]
+state = "bad.json"
+[[step]]
+open = "rod_step"
+[[step]]
+ticks = 50
+[[step]]
+state = "step.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json bad = json("bad.json"), step = json("step.json");
+  EXPECT_EQ(bad["experiment"], "rod_chirp");
+  EXPECT_EQ(bad["tick"], 100);
+  EXPECT_NE(bad["message"].get<std::string>().find("nope.toml"), std::string::npos) << bad["message"];
+  EXPECT_EQ(step["experiment"], "rod_step");
+  EXPECT_EQ(step["tick"], 50);
+}
+
 TEST_F(Window, BenchmarkPrintsFrameRateAndRealTimeFactor) {
   const Result r = gui("--benchmark 1.5");
   ASSERT_EQ(r.status, 0) << r.output;
