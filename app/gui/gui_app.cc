@@ -951,14 +951,14 @@ void GuiApp::panel_plots() {
   }
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float col_w = avail.x * 0.5f - 4.0f;
-  const float row_h = std::max(90.0f, (avail.y - 8.0f) * 0.5f);
+  const float row_h = std::max(90.0f, (avail.y - 2.0f * ImGui::GetStyle().ItemSpacing.y) * 0.5f);
   const std::string q_name = channels_.q >= 0 ? session_->channels()[channels_.q] : "q";
   const std::string tau_name = channels_.tau >= 0 ? session_->channels()[channels_.tau] : "tau";
   plot_time_series("q", ImVec2(col_w, row_h), q, t0, t1, q_name.c_str());
   ImGui::SameLine();
   plot_time_series("tau", ImVec2(col_w, row_h), tau, t0, t1, tau_name.c_str());
   // Second row: one loop per case, then the damping table at the right.
-  const float table_w = 28.5f * ImGui::GetFontSize();
+  const float table_w = 30.0f * ImGui::GetFontSize();
   const float loops_w = std::max(80.0f, avail.x - table_w - 12.0f);
   const float loop_w = std::min(row_h * 1.4f, loops_w / static_cast<float>(std::max(1, n)) - 4.0f);
   for (int c = 0; c < n; ++c) {
@@ -997,8 +997,12 @@ void GuiApp::panel_plots() {
     }
     ImGui::EndTable();
   }
-  ImGui::TextDisabled("Loops: tau over q_des - q, latest complete cycle.");
-  ImGui::TextDisabled("zeta = E / (2 pi k q_m^2) on that cycle (eq. 14).");
+  ImGui::TextDisabled("loops: tau over q_des - q (hover)");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip("Each case's latest complete cycle: torque over displacement.\n"
+                      "zeta = E / (2 pi k q_m^2) on that cycle (eq. 14), beside the model's\n"
+                      "beta/pi (PHD) or b/(2 sqrt(kJ)) (PD, where the session publishes b and J).");
+  }
   ImGui::EndGroup();
   ImGui::End();
 }
