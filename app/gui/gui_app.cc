@@ -705,6 +705,9 @@ nlohmann::json GuiApp::state() const {
   glfwGetWindowSize(window_->get(), &ww, &wh);
   j["window"] = {ww, wh};
   j["view"] = {view_w_, view_h_};
+  const render::Camera cam = camera_.camera();
+  j["camera"] = {{"eye_m", {cam.eye_m.x(), cam.eye_m.y(), cam.eye_m.z()}},
+                 {"target_m", {cam.target_m.x(), cam.target_m.y(), cam.target_m.z()}}};
   j["refused"] = params_.refused();
   for (int c = 0; c < session_->num_cases(); ++c) {
     nlohmann::json k;

@@ -3,6 +3,7 @@
 // and no display. Runs the window over the tests' fake session (phdlab_gui_fake), the same phd_gui code
 // as `phdlab gui`.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -234,6 +235,89 @@ TEST_F(Window, WindowSizeIsRememberedInImguiIni) {
   const std::string text((std::istreambuf_iterator<char>(ini)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("[Phdlab][Window]\nSize=1000,700"), std::string::npos) << text;
   EXPECT_NE(text.find("[Window][3D view]"), std::string::npos) << text;
+}
+
+// A left drag across the 3D view through the X server orbits the camera about its target.
+TEST_F(Window, MouseDragOrbitsTheCamera) {
+  const std::string steps = script(R"(
+[[step]]
+frames = 3
+[[step]]
+state = "before.json"
+[[step]]
+wait_file = "dragged"
+[[step]]
+frames = 3
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)");
+  Result r;
+  std::thread app([&] { r = gui("--script " + steps); });
+  const bool up = wait_for(dir_ / "before.json", 60);
+  std::string log;
+  if (up) {
+    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
+    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
+    const std::string wid = id.substr(0, id.find('\n'));
+    // The view is right of the parameter panel, above the plots (default layout, 1280x720).
+    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 800 250 mousedown 1").output;
+    for (int x = 810; x <= 900; x += 10) {
+      log += shell(xdo + "mousemove --window " + wid + " " + std::to_string(x) + " 260").output;
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+    log += shell(xdo + "mouseup 1").output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ofstream(dir_ / "dragged") << "";
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output << log;
+  const nlohmann::json before = json("before.json")["camera"], after = json("after.json")["camera"];
+  EXPECT_EQ(before["target_m"], after["target_m"]) << log;  // orbit: about the target
+  EXPECT_NE(before["eye_m"], after["eye_m"]) << log;
+}
+
+// SIGTERM while recording closes the window as Esc does: the video is finished, a valid MP4.
+TEST_F(Window, SigtermWhileRecordingLeavesAValidMp4) {
+  fs::create_directories(dir_ / "media");
+  const std::string steps = script(R"(
+[[step]]
+press = "record"
+[[step]]
+ticks = 600
+[[step]]
+state = "recording.json"
+[[step]]
+wait_file = "never"
+timeout_s = 60
+)");
+  Result r;
+  std::thread app([&] {
+    r = shell(env() + PHDLAB_GUI_FAKE_BIN " gui --media-dir media --script " + steps + " </dev/null & echo $! > pid; wait $!");
+  });
+  const bool up = wait_for(dir_ / "recording.json", 60);
+  if (up) {
+    std::ifstream f(dir_ / "pid");
+    int pid = 0;
+    f >> pid;
+    if (pid > 0) kill(pid, SIGTERM);
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  EXPECT_EQ(json("recording.json")["recording"], true);
+  int videos = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "media")) {
+    EXPECT_EQ(e.path().extension(), ".mp4") << e.path();
+    std::ifstream v(e.path(), std::ios::binary);
+    char head[8] = {};
+    v.read(head, 8);
+    EXPECT_EQ(std::string(head + 4, 4), "ftyp");
+    EXPECT_GT(fs::file_size(e.path()), 1000u);
+    ++videos;
+  }
+  EXPECT_EQ(videos, 1);
 }
 
 TEST_F(Window, DivergenceIsShownPausesAndResetRecovers) {
