@@ -279,6 +279,50 @@ quit = true
   EXPECT_NE(before["eye_m"], after["eye_m"]) << log;
 }
 
+// A slider dragged through the X server changes the parameter (applied on release): PD's b of the
+// fake session, whose model zeta b/(2 sqrt(kJ)) the state reports.
+TEST_F(Window, SliderDragChangesTheParameter) {
+  const std::string steps = script(R"(
+[[step]]
+frames = 3
+[[step]]
+state = "before.json"
+[[step]]
+wait_file = "dragged"
+[[step]]
+frames = 3
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)");
+  Result r;
+  std::thread app([&] { r = gui("--width 1280 --height 720 --script " + steps); });
+  const bool up = wait_for(dir_ / "before.json", 60);
+  std::string log;
+  if (up) {
+    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
+    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
+    const std::string wid = id.substr(0, id.find('\n'));
+    // [controller.pd] b's slider: the second row of the first open group (default layout, under the
+    // Save and Open rows).
+    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 40 241 mousedown 1").output;
+    for (int x = 50; x <= 150; x += 10) {
+      log += shell(xdo + "mousemove --window " + wid + " " + std::to_string(x) + " 241").output;
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+    log += shell(xdo + "mouseup 1").output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ofstream(dir_ / "dragged") << "";
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output << log;
+  const double before = json("before.json")["cases"][1]["zeta_model"], after = json("after.json")["cases"][1]["zeta_model"];
+  EXPECT_NE(before, after) << log;
+  EXPECT_GT(after, 0.0);
+}
+
 // SIGTERM while recording closes the window as Esc does: the video is finished, a valid MP4.
 TEST_F(Window, SigtermWhileRecordingLeavesAValidMp4) {
   fs::create_directories(dir_ / "media");
