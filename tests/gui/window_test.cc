@@ -339,17 +339,22 @@ timeout_s = 60
 )");
   Result r;
   std::thread app([&] {
-    r = shell(env() + PHDLAB_GUI_FAKE_BIN " gui --media-dir media --script " + steps + " </dev/null & echo $! > pid; wait $!");
+    // exec: $! is the app itself, not a subshell around it.
+    r = shell(env() + "exec " PHDLAB_GUI_FAKE_BIN " gui --media-dir media --script " + steps + " </dev/null & echo $! > '" + (dir_ / "pid").string() + "'; wait $!");
   });
   const bool up = wait_for(dir_ / "recording.json", 60);
+  const auto killed = std::chrono::steady_clock::now();
   if (up) {
     std::ifstream f(dir_ / "pid");
     int pid = 0;
     f >> pid;
+    EXPECT_GT(pid, 0);
     if (pid > 0) kill(pid, SIGTERM);
   }
   app.join();
   ASSERT_TRUE(up) << r.output;
+  // Closed by the signal, not by the script's 60 s wait running out.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), 20.0);
   EXPECT_EQ(json("recording.json")["recording"], true);
   int videos = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "media")) {
