@@ -23,6 +23,8 @@ packages=(
   libavcodec-dev libavformat-dev libavutil-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev llvm-14
+  libglfw3-dev libimgui-dev
+  xvfb xauth libgl1-mesa-dri xdotool imagemagick
 )
 
 missing=()

@@ -5,6 +5,7 @@
 //   phdlab list
 //   phdlab keys EXPERIMENT
 //   phdlab run EXPERIMENT [--out DIR] [--set key=value]... [--seed N] [--quiet]
+//   phdlab gui [EXPERIMENT] [--set key=value]... [--script FILE] [--benchmark SECONDS]
 #pragma once
 
 namespace phd::app {
