@@ -20,10 +20,15 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DPHDLAB_FUZZ=ON
 # The test binaries, the CLI they run, and the fuzz targets; not the benchmarks.
 cmake --build "$build" -j "$jobs" --target phdlab controllers_tests physics_tests render_tests \
-  experiments_tests app_tests experiment_reader_fuzz urdf_loader_fuzz
+  experiments_tests app_tests gui_tests phdlab_gui_fake experiment_reader_fuzz urdf_loader_fuzz
 [ "$mode" = build ] && exit 0
 
 source tests/sanitizers/env.sh
 # The longest tests (30 s DRACO simulations) take ~150 s each here, 10x Release: CTest's default 1500 s
 # timeout is ample, 900 s says so.
-ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900
+# The windowed tests (Window.*: phdlab gui under Xvfb) run without leak checking: Mesa's GLX driver is
+# dlopen'ed and unloaded before exit, so its few leaked blocks (112 bytes) come from an "<unknown module>"
+# that no suppression can name. Every other ASan and UBSan check stays on for them.
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E '^Window\.'
+ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+  ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -R '^Window\.'
