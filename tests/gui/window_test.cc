@@ -107,6 +107,28 @@ class Window : public ::testing::Test {
     std::ifstream f(dir_ / name);
     return nlohmann::json::parse(f);
   }
+  // xdotool on the test's display; its output (for failure logs).
+  std::string xdotool(const std::string& args) const {
+    return shell("DISPLAY=" + x_.display() + " xdotool " + args).output;
+  }
+  // The window's X id (waits for it to be mapped).
+  std::string window_id() const {
+    const std::string id = xdotool("search --sync --name 'PHD Lab' | head -1");
+    return id.substr(0, id.find('\n'));
+  }
+  // A left-button drag through the X server from (x0, y0) to (x1, y1) in window pixels, in 10 px moves
+  // along x at height y1, then a moment for the release to reach the app. Returns xdotool's output.
+  std::string drag(const std::string& wid, int x0, int y0, int x1, int y1) const {
+    std::string log = xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + std::to_string(x0) +
+                              " " + std::to_string(y0) + " mousedown 1");
+    for (int x = x0 + 10; x <= x1; x += 10) {
+      log += xdotool("mousemove --window " + wid + " " + std::to_string(x) + " " + std::to_string(y1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    }
+    log += xdotool("mouseup 1");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    return log;
+  }
   static bool wait_for(const fs::path& p, double seconds) {
     for (int i = 0; i < seconds * 20; ++i) {
       if (fs::exists(p)) return true;
@@ -125,6 +147,22 @@ class Window : public ::testing::Test {
   Xvfb x_;
   fs::path dir_;
 };
+
+// A script that writes the state, waits for the test's drag (the file "dragged"), then writes it again.
+constexpr const char* kBeforeDragAfter = R"(
+[[step]]
+frames = 3
+[[step]]
+state = "before.json"
+[[step]]
+wait_file = "dragged"
+[[step]]
+frames = 3
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)";
 
 TEST_F(Window, ScriptedRunScreenshotsStateAndSettingsFolder) {
   const Result r = gui("--script " + script(R"(
@@ -201,14 +239,12 @@ quit = true
   const bool up = wait_for(dir_ / "running.json", 60);
   std::string log;
   if (up) {
-    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
-    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
-    const std::string wid = id.substr(0, id.find('\n'));
-    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 600 300 key space").output;
+    const std::string wid = window_id();
+    log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " 600 300 key space");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     std::ofstream(dir_ / "paused_by_x") << "";
     ASSERT_TRUE(wait_for(dir_ / "paused2.json", 60));
-    log += shell(xdo + "windowsize --sync " + wid + " 1000 640").output;
+    log += xdotool("windowsize --sync " + wid + " 1000 640");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     std::ofstream(dir_ / "resized") << "";
   }
@@ -239,36 +275,14 @@ TEST_F(Window, WindowSizeIsRememberedInImguiIni) {
 
 // A left drag across the 3D view through the X server orbits the camera about its target.
 TEST_F(Window, MouseDragOrbitsTheCamera) {
-  const std::string steps = script(R"(
-[[step]]
-frames = 3
-[[step]]
-state = "before.json"
-[[step]]
-wait_file = "dragged"
-[[step]]
-frames = 3
-[[step]]
-state = "after.json"
-[[step]]
-quit = true
-)");
+  const std::string steps = script(kBeforeDragAfter);
   Result r;
   std::thread app([&] { r = gui("--script " + steps); });
   const bool up = wait_for(dir_ / "before.json", 60);
   std::string log;
   if (up) {
-    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
-    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
-    const std::string wid = id.substr(0, id.find('\n'));
     // The view is right of the parameter panel, above the plots (default layout, 1280x720).
-    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 800 250 mousedown 1").output;
-    for (int x = 810; x <= 900; x += 10) {
-      log += shell(xdo + "mousemove --window " + wid + " " + std::to_string(x) + " 260").output;
-      std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    }
-    log += shell(xdo + "mouseup 1").output;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    log += drag(window_id(), 800, 250, 900, 260);
     std::ofstream(dir_ / "dragged") << "";
   }
   app.join();
@@ -282,37 +296,15 @@ quit = true
 // A slider dragged through the X server changes the parameter (applied on release): PD's b of the
 // fake session, whose model zeta b/(2 sqrt(kJ)) the state reports.
 TEST_F(Window, SliderDragChangesTheParameter) {
-  const std::string steps = script(R"(
-[[step]]
-frames = 3
-[[step]]
-state = "before.json"
-[[step]]
-wait_file = "dragged"
-[[step]]
-frames = 3
-[[step]]
-state = "after.json"
-[[step]]
-quit = true
-)");
+  const std::string steps = script(kBeforeDragAfter);
   Result r;
   std::thread app([&] { r = gui("--width 1280 --height 720 --script " + steps); });
   const bool up = wait_for(dir_ / "before.json", 60);
   std::string log;
   if (up) {
-    const std::string xdo = "DISPLAY=" + x_.display() + " xdotool ";
-    const std::string id = shell(xdo + "search --sync --name 'PHD Lab' | head -1").output;
-    const std::string wid = id.substr(0, id.find('\n'));
     // [controller.pd] b's slider: the second row of the first open group (default layout, under the
     // Save and Open rows).
-    log += shell(xdo + "windowfocus --sync " + wid + " mousemove --window " + wid + " 40 241 mousedown 1").output;
-    for (int x = 50; x <= 150; x += 10) {
-      log += shell(xdo + "mousemove --window " + wid + " " + std::to_string(x) + " 241").output;
-      std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    }
-    log += shell(xdo + "mouseup 1").output;
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    log += drag(window_id(), 40, 241, 150, 241);
     std::ofstream(dir_ / "dragged") << "";
   }
   app.join();
