@@ -1,4 +1,5 @@
 // Experiment-file reading: types, ranges, overrides, unknown keys, and the resolved file.
+#include "tests/experiments/input_error_of.h"
 #include "experiments/config.h"
 
 #include <gtest/gtest.h>
@@ -14,15 +15,6 @@
 
 namespace phd::exp {
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(Config, TypedReadsWithDefaultsAndOverrides) {
   Config c = Config::load_string("a = 1.5\n[t]\nn = 3\nname = \"x\"\n", "test.toml",

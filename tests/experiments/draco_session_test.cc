@@ -2,6 +2,7 @@
 // payload changes between ticks (the contact forces then carry the new weight), set() refuses bad keys
 // and values with the table's messages, reset() reproduces the first ticks. And the key table: every key
 // a shipped DRACO file uses is in it, and its constant bounds are the ones the reader enforces.
+#include "tests/experiments/input_error_of.h"
 #include "experiments/draco_session.h"
 
 #include <gtest/gtest.h>
@@ -50,15 +51,6 @@ std::vector<std::vector<double>> read_csv(const fs::path& path, std::vector<std:
     rows.push_back(row);
   }
   return rows;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 const std::vector<std::string> kShort{"sim.duration_s=0.3", "disturbance.start_s=0.1",

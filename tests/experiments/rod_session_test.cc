@@ -1,5 +1,6 @@
 // A rod session steps every case of a file tick by tick: its samples are the batch run's, a parameter
 // change takes effect at the next tick, bad changes are refused with the key table's messages.
+#include "tests/experiments/input_error_of.h"
 #include "experiments/rod_session.h"
 
 #include <gtest/gtest.h>
@@ -29,15 +30,6 @@ int case_index(const Session& s, const std::string& name) {
     if (s.case_name(c) == name) return c;
   }
   throw std::runtime_error("no case " + name);
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 std::vector<std::string> lines_of(const fs::path& p) {
