@@ -13,6 +13,7 @@ namespace {
 
 using V = std::vector<double>;
 constexpr const char* kLeg = " (1 value for every leg joint, or 5: hip_yaw, hip_roll, hip_pitch, knee, ankle)";
+constexpr const char* kRole = " (1 value for every leg joint, or 5 by role: hip_yaw, hip_roll, hip_pitch, knee, ankle)";
 
 KeySpec number(std::string key, double def, double lo, double hi, std::string unit, std::string what,
                std::string note = "") {
@@ -47,6 +48,7 @@ KeySpec leg(const std::string& name, V def, double lo, double hi, std::string un
 }
 
 std::vector<KeySpec> top_and_sim() {
+  const physics::draco::LayoutSpec layout;
   return {
       {.key = "name", .type = KeyType::kName, .description = "experiment name (names the run folder)",
        .default_note = "the file's name without .toml"},
@@ -59,13 +61,48 @@ std::vector<KeySpec> top_and_sim() {
       number("sim.ground_friction", 0.7, 0.0, 10.0, "", "Coulomb coefficient of the ground plane"),
       integer("sim.solver_iterations", 10, 1, 1000, "Bullet constraint solver iterations per step"),
       text("robot.urdf", physics::draco::kUrdfPath, "the robot's URDF (relative to the file's folder or the data folder)"),
-      text("robot.payload_link", "torso", "link carrying the payload (simulated robot only)"),
+      text("robot.payload_link", "torso", "link carrying the payload (simulated robot only; default: robot.torso_link)"),
       number("robot.knee_rad", physics::draco::kNominalKnee_rad, 0.2, 2.1, "rad", "knee angle of the nominal stance"),
+      {.key = "robot.armature_kgm2", .type = KeyType::kNumbers, .def = V(layout.armature_kgm2.begin(), layout.armature_kgm2.end()),
+       .min = 0.0, .max = 100.0, .unit = "kg m^2",
+       .description = "reflected rotor inertia (rotor inertia x gear ratio^2) per leg joint, simulated and modelled" +
+                      std::string(kRole),
+       .min_items = 1, .max_items = 5},
+      text("robot.torso_link", layout.torso, "the torso: the URDF's root link, the floating base (z up, x forward)"),
       {.key = "robot.payloads_kg", .type = KeyType::kNumbers, .def = V{0.0}, .min = 0.0, .max = 200.0, .unit = "kg",
        .description = "extra mass on robot.payload_link of the simulated robot, one case per value (controller not told)",
        .min_items = 1, .distinct = true},
       choice("robot.control_model", "mujoco", {"mujoco", "dart"}, "the whole-body controller's rigid-body model"),
   };
+}
+
+// [robot.joints], [robot.left_foot], [robot.right_foot]: the biped's layout (physics/draco_robot.h).
+std::vector<KeySpec> layout_keys() {
+  const physics::draco::LayoutSpec layout;
+  std::vector<KeySpec> keys;
+  for (int side : {physics::draco::kLeft, physics::draco::kRight}) {
+    const std::string s = physics::draco::side_name(side);
+    for (int role = 0; role < physics::draco::kLegJoints; ++role) {
+      const std::string& r = physics::draco::joint_roles()[role];
+      keys.push_back(text("robot.joints." + s + "_" + r, layout.joints[side][role],
+                          "the URDF's revolute joint of the " + s + " " + r + " (legs: torso -> hip_yaw -> hip_roll -> "
+                          "hip_pitch -> knee -> ankle -> foot)"));
+    }
+  }
+  for (int side : {physics::draco::kLeft, physics::draco::kRight}) {
+    const std::string p = std::string("robot.") + physics::draco::side_name(side) + "_foot.";
+    const std::string from = "from the foot link's collision geometry (bounding box: sole on its thinnest axis)";
+    keys.push_back(text(p + "link", layout.feet[side].link, std::string("the ") + physics::draco::side_name(side) +
+                                                                 " foot link (carried by the ankle joint)"));
+    keys.push_back({.key = p + "toe_m", .type = KeyType::kNumberTriple, .min = -10.0, .max = 10.0, .unit = "m",
+                    .description = "line foot: toe contact point in the foot link frame", .default_note = from});
+    keys.push_back({.key = p + "heel_m", .type = KeyType::kNumberTriple, .min = -10.0, .max = 10.0, .unit = "m",
+                    .description = "line foot: heel contact point in the foot link frame", .default_note = from});
+    keys.push_back({.key = p + "sole_normal", .type = KeyType::kNumberTriple, .min = -1.0, .max = 1.0,
+                    .description = "the sole's normal pointing up into the foot, in the foot link frame (non-zero)",
+                    .default_note = from});
+  }
+  return keys;
 }
 
 std::vector<KeySpec> wbc() {
@@ -126,9 +163,10 @@ std::vector<KeySpec> disturbance_and_checks() {
       {.key = "analysis.loop_joints", .type = KeyType::kStrings,
        .def = std::vector<std::string>{"l_ankle", "r_ankle", "l_knee", "r_knee", "l_hip_pitch", "r_hip_pitch",
                                        "l_hip_roll", "r_hip_roll"},
-       .description = "sine_push: joints whose tau_LL over q_des - q loops are reported (Fig. 8)"},
-      text("analysis.hip_pitch_joint", "l_hip_pitch", "torso_pitch_impulse: joint of overshoot_hip_pitch"),
-      text("analysis.knee_joint", "l_knee", "torso_pitch_impulse: joint of overshoot_knee"),
+       .description = "sine_push: joints whose tau_LL over q_des - q loops are reported (Fig. 8); default: the robot.joints "
+                      "of both ankles, knees, hip pitches and hip rolls"},
+      text("analysis.hip_pitch_joint", "l_hip_pitch", "torso_pitch_impulse: joint of overshoot_hip_pitch (default: robot.joints.left_hip_pitch)"),
+      text("analysis.knee_joint", "l_knee", "torso_pitch_impulse: joint of overshoot_knee (default: robot.joints.left_knee)"),
   };
 }
 
@@ -163,7 +201,7 @@ std::vector<KeySpec> controller() {
 const KeyTable& draco_keys() {
   static const KeyTable table = [] {
     std::vector<KeySpec> keys;
-    for (auto part : {top_and_sim(), wbc(), disturbance_and_checks(), controller(), media_keys(draco_media_defaults())}) {
+    for (auto part : {top_and_sim(), layout_keys(), wbc(), disturbance_and_checks(), controller(), media_keys(draco_media_defaults())}) {
       for (KeySpec& k : part) keys.push_back(std::move(k));
     }
     return KeyTable("draco", std::move(keys));

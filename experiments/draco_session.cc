@@ -49,17 +49,18 @@ DracoCaseSim::DracoCaseSim(const DracoSpec& spec, const DracoCase& dc, std::shar
   steps_ = spec_.steps();
   const physics::WorldOptions wo = world_options(spec_);
   world_ = std::make_unique<physics::World>(wo);
-  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*nominal_, spec_.knee_rad);
-  const Eigen::Isometry3d root0 = physics::draco::standing_root_pose(*nominal_, q0);
-  body_ = world_->add_body(plant, physics::draco::body_options(*plant, root0));
+  const physics::draco::Layout& layout = spec_.layout;
+  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*nominal_, spec_.knee_rad, layout);
+  const Eigen::Isometry3d root0 = physics::draco::standing_root_pose(*nominal_, q0, 0.0, layout);
+  body_ = world_->add_body(plant, physics::draco::body_options(*plant, root0, layout));
   world_->set_joint_state(body_, q0, Eigen::VectorXd::Zero(n));
-  torso_link_ = plant->link_index("torso");
-  lfoot_ = plant->link_index("l_foot");
-  rfoot_ = plant->link_index("r_foot");
+  torso_link_ = plant->link_index(layout.torso);
+  lfoot_ = plant->link_index(layout.feet[physics::draco::kLeft].link);
+  rfoot_ = plant->link_index(layout.feet[physics::draco::kRight].link);
   payload_link_ = plant->link_index(spec_.payload_link);
   payload_link_mass0_kg_ = nominal_->links[payload_link_].inertial.mass_kg;
 
-  physics::ControlModelOptions mo = physics::draco::control_model_options(*nominal_);
+  physics::ControlModelOptions mo = physics::draco::control_model_options(*nominal_, layout);
   mo.gravity_mps2 = wo.gravity_mps2;
   cmodel_ = physics::make_control_model(spec_.control_model, nominal_, mo);  // nominal: payload unknown
   wbc_ = std::make_unique<ctrl::WholeBodyController>(case_.wbc, n);
@@ -286,8 +287,8 @@ DracoFile read_file(const std::string& path, const std::vector<std::string>& ove
   c.text(t, "kind");
   c.integer(t, "seed");
   f.spec = read_draco_spec(c);
-  f.nominal = physics::draco::load(f.spec.urdf_path, false);
-  f.aj = read_analysis(c, *f.nominal);
+  f.nominal = physics::draco::load(f.spec.urdf_path, f.spec.layout_spec, false);
+  f.aj = read_analysis(c, *f.nominal, f.spec.layout);
   f.media = read_media_spec(c, draco_keys(), draco_media_defaults());
   c.check_unknown_keys();
   f.plants = load_plants(f.spec, f.nominal);
@@ -394,7 +395,7 @@ class DracoSession final : public Session {
 
   render::Scene scene() const override {
     if (!drawn_model_) {
-      drawn_model_ = physics::draco::load(file_.spec.urdf_path, /*load_meshes=*/true);
+      drawn_model_ = physics::draco::load(file_.spec.urdf_path, file_.spec.layout_spec, /*load_meshes=*/true);
       builder_ = std::make_unique<DracoSceneBuilder>(file_.media, drawn_model_, sims_.size());
     }
     std::vector<DracoPoseTrace> traces(sims_.size());

@@ -144,17 +144,50 @@ DracoController read_controller(Config& c, const std::string& name) {
 
 // The WBC's model of the robot, updated at q0 into st: where a URDF first meets MuJoCo or DART.
 void build_control_model(const std::string& urdf_path, physics::ControlModelLibrary library,
-                         const std::shared_ptr<const physics::RobotModel>& model, const Eigen::VectorXd& q0,
-                         ctrl::FloatingBaseState& st) {
+                         const std::shared_ptr<const physics::RobotModel>& model, const physics::draco::Layout& layout,
+                         const Eigen::VectorXd& q0, ctrl::FloatingBaseState& st) {
   try {
-    const auto cmodel = physics::make_control_model(library, model, physics::draco::control_model_options(*model));
-    cmodel->set_state(physics::draco::standing_root_pose(*model, q0), q0, Eigen::VectorXd::Zero(6 + model->num_dofs));
+    const auto cmodel = physics::make_control_model(library, model, physics::draco::control_model_options(*model, layout));
+    cmodel->set_state(physics::draco::standing_root_pose(*model, q0, 0.0, layout), q0,
+                      Eigen::VectorXd::Zero(6 + model->num_dofs));
     cmodel->update(st);
   } catch (const InputError& e) {
     refuse_control_model(urdf_path, library, e.what());
   } catch (const std::invalid_argument& e) {
     refuse_control_model(urdf_path, library, e.what());
   }
+}
+
+// [robot.joints], [robot.left_foot], [robot.right_foot], robot.torso_link, robot.armature_kgm2.
+void read_layout(Config& c, physics::draco::LayoutSpec& l) {
+  const KeyTable& t = draco_keys();
+  for (int side : {physics::draco::kLeft, physics::draco::kRight}) {
+    const std::string s = physics::draco::side_name(side);
+    for (int role = 0; role < physics::draco::kLegJoints; ++role) {
+      l.joints[side][role] = c.text(t, "robot.joints." + s + "_" + physics::draco::joint_roles()[role]);
+    }
+    physics::draco::FootSpec& f = l.feet[side];
+    const std::string p = "robot." + s + "_foot.";
+    f.link = c.text(t, p + "link");
+    auto triple = [&](const std::string& key) -> std::optional<Eigen::Vector3d> {
+      if (!c.has(key)) return std::nullopt;
+      const std::vector<double> v = c.numbers(t, key);
+      return Eigen::Vector3d(v[0], v[1], v[2]);
+    };
+    f.toe_m = triple(p + "toe_m");
+    f.heel_m = triple(p + "heel_m");
+    f.sole_normal = triple(p + "sole_normal");
+    if (f.toe_m.has_value() != f.heel_m.has_value()) {
+      c.fail(f.toe_m ? p + "heel_m" : p + "toe_m", "a point beside " + (f.toe_m ? p + "toe_m" : p + "heel_m") +
+                                                      " (both or neither: the line foot's two ends)");
+    }
+    if (f.sole_normal && f.sole_normal->norm() < 1e-6) c.fail(p + "sole_normal", "a non-zero vector");
+  }
+  l.torso = c.text(t, "robot.torso_link");
+  std::vector<double> a = c.numbers(t, "robot.armature_kgm2");
+  if (a.size() == 1) a.assign(5, a[0]);
+  if (a.size() != 5) c.fail("robot.armature_kgm2", "1 or 5 numbers (hip_yaw, hip_roll, hip_pitch, knee, ankle)");
+  std::copy(a.begin(), a.end(), l.armature_kgm2.begin());
 }
 
 void read_sim_and_robot(Config& c, DracoSpec& s) {
@@ -165,8 +198,9 @@ void read_sim_and_robot(Config& c, DracoSpec& s) {
   s.ground_friction = c.number(t, "sim.ground_friction");
   s.solver_iterations = static_cast<int>(c.integer(t, "sim.solver_iterations"));
   s.urdf_path = resolve_data_path(c, "robot.urdf", c.text(t, "robot.urdf"));
-  s.payload_link = c.text(t, "robot.payload_link");
   s.knee_rad = c.number(t, "robot.knee_rad");
+  read_layout(c, s.layout_spec);
+  s.payload_link = c.text(t, "robot.payload_link", {.def = KeyDefault(s.layout_spec.torso)});
   s.payloads_kg = c.numbers(t, "robot.payloads_kg");  // distinct: each payload names a case folder
   s.control_model = c.text(t, "robot.control_model") == "dart" ? physics::ControlModelLibrary::Dart
                                                                : physics::ControlModelLibrary::Mujoco;
@@ -342,24 +376,17 @@ int dof_of_joint(Config& c, const physics::RobotModel& model, const std::string&
 
 }  // namespace
 
-std::vector<int> leg_slot_of_dof(const physics::RobotModel& model) {
-  std::vector<int> slot(model.num_dofs, -1);
-  for (int d = 0; d < model.num_dofs; ++d) {
-    const std::string& name = model.joints[model.dof_joints[d]].name;
-    for (int k = 0; k < 5; ++k) {
-      for (const char* side : {"l_", "r_"}) {
-        if (name == side + kDracoLegJoints[k]) slot[d] = k;
-      }
-    }
-    if (slot[d] < 0) throw InputError(model.source_path + ": joint '" + name + "' is not a DRACO leg joint");
-  }
-  return slot;
+std::vector<int> leg_slot_of_dof(const physics::RobotModel& model, const physics::draco::Layout& layout) {
+  return physics::draco::role_of_dof(model, layout);
 }
 
 DracoSpec read_draco_spec(Config& c) {
   DracoSpec s;
   read_sim_and_robot(c, s);
-  const auto model = physics::draco::load(s.urdf_path, false);
+  physics::UrdfLoadOptions opt;
+  opt.load_meshes = false;
+  const auto model = std::make_shared<const physics::RobotModel>(physics::load_urdf(s.urdf_path, opt));
+  s.layout = physics::draco::resolve_layout(*model, s.layout_spec);
   if (model->link_index(s.payload_link) < 0) {
     c.fail("robot.payload_link", "a link of " + s.urdf_path + " (no link '" + s.payload_link + "')");
   }
@@ -367,10 +394,10 @@ DracoSpec read_draco_spec(Config& c) {
   read_disturbance(c, s);
   read_fall_balance_output(c, s);
   const std::vector<std::string> names = read_controllers(c, s);
-  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad);
+  const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad, s.layout);
   ctrl::FloatingBaseState st;
-  build_control_model(s.urdf_path, s.control_model, model, q0, st);
-  const std::vector<int> slot = leg_slot_of_dof(*model);
+  build_control_model(s.urdf_path, s.control_model, model, s.layout, q0, st);
+  const std::vector<int> slot = leg_slot_of_dof(*model, s.layout);
   LegValues m_jj(5, 0.0);
   for (int d = 0; d < model->num_dofs; ++d) m_jj[slot[d]] = st.M(6 + d, 6 + d);  // legs are symmetric
   match_dampings(c, s, names, m_jj);
@@ -378,14 +405,18 @@ DracoSpec read_draco_spec(Config& c) {
   return s;
 }
 
-AnalysisJoints read_analysis(Config& c, const physics::RobotModel& model) {
+AnalysisJoints read_analysis(Config& c, const physics::RobotModel& model, const physics::draco::Layout& layout) {
   const KeyTable& t = draco_keys();
+  using physics::draco::kLeft, physics::draco::kRight;
+  const auto& j = layout.joints;
+  const std::vector<std::string> loops{j[kLeft][4], j[kRight][4], j[kLeft][3], j[kRight][3],
+                                       j[kLeft][2], j[kRight][2], j[kLeft][1], j[kRight][1]};
   AnalysisJoints a;
-  a.loop_names = c.texts(t, "analysis.loop_joints");
-  for (const std::string& j : a.loop_names) a.loop_dofs.push_back(dof_of_joint(c, model, "analysis.loop_joints", j));
-  a.hip_name = c.text(t, "analysis.hip_pitch_joint");
+  a.loop_names = c.texts(t, "analysis.loop_joints", {.def = KeyDefault(loops)});
+  for (const std::string& n : a.loop_names) a.loop_dofs.push_back(dof_of_joint(c, model, "analysis.loop_joints", n));
+  a.hip_name = c.text(t, "analysis.hip_pitch_joint", {.def = KeyDefault(j[kLeft][2])});
   a.hip_dof = dof_of_joint(c, model, "analysis.hip_pitch_joint", a.hip_name);
-  a.knee_name = c.text(t, "analysis.knee_joint");
+  a.knee_name = c.text(t, "analysis.knee_joint", {.def = KeyDefault(j[kLeft][3])});
   a.knee_dof = dof_of_joint(c, model, "analysis.knee_joint", a.knee_name);
   return a;
 }

@@ -12,6 +12,7 @@
 #include "controllers/whole_body_controller.h"
 #include "experiments/config.h"
 #include "physics/control_model.h"
+#include "physics/draco_robot.h"
 #include "physics/robot_model.h"
 
 namespace phd::exp {
@@ -65,6 +66,8 @@ struct DracoSpec {
   std::string urdf_path;
   std::string payload_link = "torso";
   double knee_rad = 1.6;
+  physics::draco::LayoutSpec layout_spec;                              // [robot.joints], feet, armature
+  physics::draco::Layout layout = physics::draco::shipped_layout();    // checked against the URDF, feet resolved
   std::vector<double> payloads_kg{0.0};
   physics::ControlModelLibrary control_model = physics::ControlModelLibrary::Mujoco;  // the WBC's model
   // [wbc]
@@ -109,10 +112,13 @@ struct AnalysisJoints {
   std::string hip_name, knee_name;
   int hip_dof = -1, knee_dof = -1;
 };
-AnalysisJoints read_analysis(Config& config, const physics::RobotModel& model);
+// Defaults: the layout's joints (both ankles, knees, hip pitches, hip rolls; the left hip pitch and knee).
+AnalysisJoints read_analysis(Config& config, const physics::RobotModel& model,
+                             const physics::draco::Layout& layout = physics::draco::shipped_layout());
 
-// Index 0..4 of each DoF within its leg (hip_yaw ... ankle), from its joint name.
-std::vector<int> leg_slot_of_dof(const physics::RobotModel& model);
+// Index 0..4 of each DoF within its leg (hip_yaw ... ankle), from the layout's joint roles.
+std::vector<int> leg_slot_of_dof(const physics::RobotModel& model,
+                                 const physics::draco::Layout& layout = physics::draco::shipped_layout());
 
 // The simulated robots: one model per payload, the payload link's mass increased by it (its inertia
 // tensor scales with the mass, same centre of mass); payload 0 is the nominal model itself.

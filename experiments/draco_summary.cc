@@ -370,7 +370,7 @@ nlohmann::json case_summary(const DracoSpec& spec, int ci, const CaseResult& r, 
   if (spec.disturbance == DracoDisturbance::kTorsoPitchImpulse) impulse_json(spec, r, ref, aj, j, cv);
   nlohmann::json loops = nlohmann::json::object();
   if (spec.disturbance == DracoDisturbance::kSinePush) {
-    loops = loops_json(spec, k, r, aj, leg_slot_of_dof(nominal), cv, out, dc.name);
+    loops = loops_json(spec, k, r, aj, leg_slot_of_dof(nominal, spec.layout), cv, out, dc.name);
   }
   j["loops"] = loops;
   nlohmann::json energy = nlohmann::json::object();
