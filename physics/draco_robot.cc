@@ -240,10 +240,10 @@ void check_limits(const RobotModel& model, const Layout& layout, double knee, Ei
       }
       if (v < j.lower || v > j.upper) {
         char buf[256];
-        std::snprintf(buf, sizeof buf, "%.4f rad, outside its limits [%.4g, %.4g]", v, j.lower, j.upper);
-        throw InputError(model.source_path + ": the nominal stance at robot.knee_rad = " + std::to_string(knee) +
-                         " puts joint '" + j.name + "' (" + role_key(side, role) + ") at " + buf +
-                         " (flat feet, COM over the feet): try another robot.knee_rad");
+        std::snprintf(buf, sizeof buf, "the nominal stance at robot.knee_rad = %g puts joint '%s' (%s) at %.4f rad, "
+                      "outside its limits [%.4g, %.4g]", knee, j.name.c_str(), role_key(side, role).c_str(), v, j.lower,
+                      j.upper);
+        throw InputError(model.source_path + ": " + buf + " (flat feet, COM over the feet): try another robot.knee_rad");
       }
     }
   }
@@ -340,8 +340,9 @@ Eigen::VectorXd nominal_joint_positions(const RobotModel& model, double knee, co
     lo = knee;
     f_lo = com_x(lo);
     if (!(f_lo * com_x(hi) < 0.0)) {
-      throw InputError(model.source_path + ": no hip pitch puts the COM over the feet at robot.knee_rad = " +
-                       std::to_string(knee));
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", knee);
+      throw InputError(model.source_path + ": no hip pitch puts the COM over the feet at robot.knee_rad = " + buf);
     }
   }
   for (int it = 0; it < 60; ++it) {

@@ -30,7 +30,7 @@
 //
 // Shipped contact points (foot frame): toe (0.08, 0, -0.074), heel (-0.05, 0, -0.074), the lowest points of
 // the collision spheres (radius 0.01 m); sole normal (0, 0, 1). With the stance above (knee 1.6 rad) the hip
-// pitch is about -0.83 rad and the COM about 0.64 m high.
+// pitch is about -0.95 rad and the COM about 0.65 m high.
 #pragma once
 
 #include <Eigen/Geometry>
