@@ -199,6 +199,7 @@ void read_sim_and_robot(Config& c, DracoSpec& s) {
   s.solver_iterations = static_cast<int>(c.integer(t, "sim.solver_iterations"));
   s.urdf_path = resolve_data_path(c, "robot.urdf", c.text(t, "robot.urdf"));
   s.knee_rad = c.number(t, "robot.knee_rad");
+  if (c.has("robot.torso_height_m")) s.torso_height_m = c.number(t, "robot.torso_height_m");
   read_layout(c, s.layout_spec);
   s.payload_link = c.text(t, "robot.payload_link", {.def = KeyDefault(s.layout_spec.torso)});
   s.payloads_kg = c.numbers(t, "robot.payloads_kg");  // distinct: each payload names a case folder
@@ -394,6 +395,7 @@ DracoSpec read_draco_spec(Config& c) {
   read_disturbance(c, s);
   read_fall_balance_output(c, s);
   const std::vector<std::string> names = read_controllers(c, s);
+  if (s.torso_height_m) s.knee_rad = physics::draco::knee_for_torso_height(*model, *s.torso_height_m, s.layout);
   const Eigen::VectorXd q0 = physics::draco::nominal_joint_positions(*model, s.knee_rad, s.layout);
   ctrl::FloatingBaseState st;
   build_control_model(s.urdf_path, s.control_model, model, s.layout, q0, st);

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,7 +66,8 @@ struct DracoSpec {
   // [robot]
   std::string urdf_path;
   std::string payload_link = "torso";
-  double knee_rad = 1.6;
+  double knee_rad = 1.6;                    // robot.knee_rad, or the one solved for robot.torso_height_m
+  std::optional<double> torso_height_m;     // robot.torso_height_m when given
   physics::draco::LayoutSpec layout_spec;                              // [robot.joints], feet, armature
   physics::draco::Layout layout = physics::draco::shipped_layout();    // checked against the URDF, feet resolved
   std::vector<double> payloads_kg{0.0};

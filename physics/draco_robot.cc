@@ -330,7 +330,10 @@ Eigen::Vector3d com_over_feet(const RobotModel& model, const Eigen::VectorXd& q,
   return com / model.total_mass_kg();
 }
 
-Eigen::VectorXd nominal_joint_positions(const RobotModel& model, double knee, const Layout& layout) {
+namespace {
+
+// The stance of nominal_joint_positions without the limit check.
+Eigen::VectorXd balanced_stance(const RobotModel& model, double knee, const Layout& layout) {
   // Bisection on the hip pitch: the COM's x over the feet is monotonic in it between 0 and -knee (the
   // thigh leaning forward as the shank leans back); a hip pitch axis pointing the other way brackets [0, knee].
   auto com_x = [&](double p) { return com_over_feet(model, stance(model, layout, p, knee), layout).x(); };
@@ -354,9 +357,39 @@ Eigen::VectorXd nominal_joint_positions(const RobotModel& model, double knee, co
       hi = mid;
     }
   }
-  Eigen::VectorXd q = stance(model, layout, 0.5 * (lo + hi), knee);
+  return stance(model, layout, 0.5 * (lo + hi), knee);
+}
+
+}  // namespace
+
+Eigen::VectorXd nominal_joint_positions(const RobotModel& model, double knee, const Layout& layout) {
+  Eigen::VectorXd q = balanced_stance(model, knee, layout);
   check_limits(model, layout, knee, q);
   return q;
+}
+
+double knee_for_torso_height(const RobotModel& model, double torso_height_m, const Layout& layout) {
+  auto height = [&](double knee) {
+    return standing_root_pose(model, balanced_stance(model, knee, layout), 0.0, layout).translation().z();
+  };
+  double lo = kKneeRange_rad[0], hi = kKneeRange_rad[1];
+  const double h_lo = height(lo), h_hi = height(hi);  // the torso sinks as the knee bends
+  if (!(torso_height_m <= h_lo && torso_height_m >= h_hi)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  ": robot.torso_height_m = %g m is out of the stance's reach: %.4f m (knee %g rad) to %.4f m (knee %g rad)",
+                  torso_height_m, h_hi, hi, h_lo, lo);
+    throw InputError(model.source_path + buf);
+  }
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (height(mid) > torso_height_m) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
 }
 
 std::vector<ContactPointSpec> contact_points(const Layout& layout) {

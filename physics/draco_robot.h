@@ -14,7 +14,7 @@
 // sits at the toe-heel midpoint, z along the sole normal, x from heel to toe.
 //
 // Nominal stance for a knee bend (inverse kinematics over the model, not frame conventions): torso level,
-// yaw 0; per leg the knee at the given bend, the hip pitch p the same on both legs and chosen (bisection)
+// yaw 0; per leg the knee at the given bend (or the bend giving a torso height), the hip pitch p the same on both legs and chosen (bisection)
 // so that the COM is over the midpoint of the sole centres, and hip yaw, hip roll and ankle solved by
 // Newton steps on the sole's orientation so that both soles are flat (level, yawed as the torso). Newton
 // starts from (0, 0, -(p + knee)): for a URDF whose link frames are parallel at q = 0 (the shipped one) that
@@ -51,6 +51,7 @@ inline constexpr double kSoleDepth_m = 0.074;       // shipped: sole plane below
 inline constexpr double kToeX_m = 0.08;             // shipped toe, foot frame x
 inline constexpr double kHeelX_m = -0.05;           // shipped heel, foot frame x
 inline constexpr double kNominalKnee_rad = 1.6;
+inline constexpr double kKneeRange_rad[2] = {0.2, 2.1};  // knee bends of the nominal stance
 inline constexpr double kHipArmature_kgm2 = 0.02;   // shipped: hip yaw, roll, pitch and knee
 inline constexpr double kAnkleArmature_kgm2 = 0.005;
 
@@ -120,6 +121,10 @@ std::vector<double> armature_kgm2(const RobotModel& model, const Layout& layout 
 // outside the joint limits.
 Eigen::VectorXd nominal_joint_positions(const RobotModel& model, double knee_rad = kNominalKnee_rad,
                                         const Layout& layout = shipped_layout());
+// The knee bend (in kKneeRange_rad) whose nominal stance puts the torso link origin torso_height_m above the
+// ground (bisection: the torso sinks as the knee bends). Throws InputError when out of reach. Joint limits are
+// checked by nominal_joint_positions at that knee.
+double knee_for_torso_height(const RobotModel& model, double torso_height_m, const Layout& layout = shipped_layout());
 // COM (world) when q stands on the ground by standing_root_pose(): x, y relative to the feet midpoint.
 Eigen::Vector3d com_over_feet(const RobotModel& model, const Eigen::VectorXd& q, const Layout& layout = shipped_layout());
 

@@ -36,6 +36,8 @@ TEST(BadInputBiped, RefusedUpFront) {
       {"biped_stance_outside_limits", kRun, 2,
        {"other.urdf", "robot.knee_rad = 1.6", "joint 'LeftAnkle' (left_ankle)", "outside its limits [0.95, 1.61]"},
        other("<joint name=\"LeftAnkle\"", "lower=\"0.07\"", "lower=\"0.95\"")},
+      {"biped_torso_out_of_reach", std::string(kRun) + " --set robot.torso_height_m=3", 2,
+       {"other.urdf", "robot.torso_height_m = 3 m", "out of the stance's reach"}, other()},
       {"biped_no_foot_geometry", kRun, 2,
        {"other.urdf", "right foot 'RightSole' has no collision geometry", "robot.right_foot.toe_m"},
        other("<link name=\"RightSole\"",

@@ -224,5 +224,18 @@ TEST(DracoLayout, StanceOutsideTheJointLimitsIsAnInputError) {
   EXPECT_NO_THROW(draco::nominal_joint_positions(m, 1.2, l));
 }
 
+// The stance by torso height: the knee bend of the shipped stance's torso height is the shipped knee, on
+// the other biped too; a height out of reach names the reach.
+TEST(DracoLayout, TorsoHeightGivesTheKneeBend) {
+  const auto shipped = draco::load(source_path(draco::kUrdfPath), false);
+  const double h = draco::standing_root_pose(*shipped, draco::nominal_joint_positions(*shipped)).translation().z();
+  EXPECT_NEAR(draco::knee_for_torso_height(*shipped, h), draco::kNominalKnee_rad, 1e-9);
+  const RobotModel m = load_text("other_biped.urdf", test::other_biped_urdf(shipped_text(), source_path("assets/draco")));
+  const draco::Layout l = draco::resolve_layout(m, other_spec());
+  EXPECT_NEAR(draco::knee_for_torso_height(m, h, l), draco::kNominalKnee_rad, 1e-9);
+  const std::string msg = expect_input_error([&] { draco::knee_for_torso_height(m, 2.0, l); });
+  EXPECT_NE(msg.find("robot.torso_height_m = 2 m is out of the stance's reach"), std::string::npos) << msg;
+}
+
 }  // namespace
 }  // namespace phd::physics
