@@ -64,10 +64,11 @@ std::vector<KeySpec> top_and_sim() {
       text("robot.payload_link", "torso", "link carrying the payload (simulated robot only; default: robot.torso_link)"),
       number("robot.knee_rad", physics::draco::kNominalKnee_rad, physics::draco::kKneeRange_rad[0],
              physics::draco::kKneeRange_rad[1], "rad", "knee angle of the nominal stance"),
-      {.key = "robot.torso_height_m", .type = KeyType::kNumber, .min = 0.0, .max = 100.0, .min_open = true, .unit = "m",
+      {.key = "robot.torso_height_m", .type = KeyType::kNumber, .min = 1e-3, .max = 100.0, .unit = "m",
        .description = "nominal stance by torso height instead: the knee bend putting the torso link origin this high "
                       "(replaces robot.knee_rad)",
-       .default_note = "none: the stance of robot.knee_rad"},
+       .default_note = "none: the stance of robot.knee_rad",
+       .range_note = "within the stance's reach (robot.knee_rad's range)"},
       {.key = "robot.armature_kgm2", .type = KeyType::kNumbers, .def = V(layout.armature_kgm2.begin(), layout.armature_kgm2.end()),
        .min = 0.0, .max = 100.0, .unit = "kg m^2",
        .description = "reflected rotor inertia (rotor inertia x gear ratio^2) per leg joint, simulated and modelled" +
