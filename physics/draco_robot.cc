@@ -118,7 +118,7 @@ Foot resolve_foot(const RobotModel& model, const FootSpec& spec, int side) {
   f.link = spec.link;
   Eigen::Vector3d up = spec.sole_normal.value_or(Eigen::Vector3d::Zero());
   if (!spec.toe_m || !spec.heel_m || !spec.sole_normal) {
-    const Eigen::AlignedBox3d box = collision_bounds(model.links[model.link_index(spec.link)]);
+    const Eigen::AlignedBox3d box = collision_bounds(model.links[model.link_index(spec.link)]);  // link frame
     if (box.isEmpty()) {
       throw InputError(where + " has no collision geometry to take its sole from: give " + key + ".toe_m, " + key +
                        ".heel_m and " + key + ".sole_normal");
@@ -151,6 +151,20 @@ Foot resolve_foot(const RobotModel& model, const FootSpec& spec, int side) {
     Eigen::Vector3d front = centre, back = centre;
     front[along] = box.max()[along];
     back[along] = box.min()[along];
+    const Link& link = model.links[model.link_index(spec.link)];
+    if (link.collisions.size() >= 2 && std::all_of(link.collisions.begin(), link.collisions.end(), [](const auto& c) {
+          return c.geometry.kind == Geometry::Kind::Sphere;
+        })) {
+      // Spheres (point feet in a row): the lowest points of the two outermost along the foot.
+      auto lowest = [&](const CollisionShape& c) {
+        return Eigen::Vector3d(c.link_from_shape.translation() - c.geometry.radius_m * up);
+      };
+      auto along_of = [&](const CollisionShape& c) { return c.link_from_shape.translation()[along]; };
+      const auto [lo, hi] = std::minmax_element(link.collisions.begin(), link.collisions.end(),
+                                                [&](const auto& a, const auto& b) { return along_of(a) < along_of(b); });
+      front = lowest(*hi);
+      back = lowest(*lo);
+    }
     const bool front_is_toe = std::abs(box.max()[along]) >= std::abs(box.min()[along]);
     f.toe_m = spec.toe_m.value_or(front_is_toe ? front : back);
     f.heel_m = spec.heel_m.value_or(front_is_toe ? back : front);

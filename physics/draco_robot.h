@@ -10,7 +10,8 @@
 // explicitly, or from the foot link's collision geometry: the bounding box (in the foot link's axes) of its
 // boxes, cylinders, spheres and meshes; the sole normal is the box's thinnest axis, on the side farther
 // from the link origin (the ankle); toe and heel are the ends of its longest axis on the sole face, centred
-// across it (the toe the end farther from the ankle). The sole frame ("left_foot"/"right_foot" task frame)
+// across it (the toe the end farther from the ankle); for a foot of spheres only, the lowest points of the two
+// outermost spheres along that axis. The sole frame ("left_foot"/"right_foot" task frame)
 // sits at the toe-heel midpoint, z along the sole normal, x from heel to toe.
 //
 // Nominal stance for a knee bend (inverse kinematics over the model, not frame conventions): torso level,

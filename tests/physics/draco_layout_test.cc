@@ -63,6 +63,21 @@ TEST(DracoLayout, FeetFromTheCollisionBoxAreTheShippedToeAndHeel) {
   }
 }
 
+// The shipped file's explicit feet are what its collision spheres give.
+TEST(DracoLayout, ShippedFeetFromTheirCollisionSpheresAreTheShippedOnes) {
+  const auto m = draco::load(source_path(draco::kUrdfPath), false);
+  draco::LayoutSpec s;
+  for (auto& f : s.feet) f.toe_m = f.heel_m = f.sole_normal = std::nullopt;
+  const draco::Layout l = draco::resolve_layout(*m, s);
+  for (int side : {draco::kLeft, draco::kRight}) {
+    const draco::Foot& f = l.feet[side];
+    const draco::Foot& ref = draco::shipped_layout().feet[side];
+    EXPECT_LT((f.toe_m - ref.toe_m).norm(), 1e-15) << f.toe_m.transpose();
+    EXPECT_LT((f.heel_m - ref.heel_m).norm(), 1e-15) << f.heel_m.transpose();
+    EXPECT_TRUE(f.link_from_sole.isApprox(ref.link_from_sole, 1e-14));
+  }
+}
+
 // The same physical robot under other names and pitched ankle frames stands as the shipped one: same hip
 // pitch and knee, ankle 1.57 rad further, flat soles, same torso height, COM over the feet.
 TEST(DracoLayout, OtherNamesAndPitchedAnklesStandLikeTheShippedBiped) {
