@@ -76,6 +76,11 @@ add_subdirectory(physics)
 add_subdirectory(render)
 add_subdirectory(experiments)
 add_subdirectory(app)
+# The Python module (python/): not in sanitizer builds, whose libraries an interpreter cannot load.
+option(PHDLAB_PYTHON "Build the Python module phdlab (python/)" ON)
+if(PHDLAB_PYTHON AND NOT PHDLAB_SANITIZE AND NOT PHDLAB_FUZZ)
+  add_subdirectory(python)
+endif()
 
 if(PHDLAB_BUILD_TESTS)
   enable_testing()

@@ -25,6 +25,7 @@ packages=(
   clang-14 libclang-rt-14-dev llvm-14
   libglfw3-dev libimgui-dev
   xvfb xauth libgl1-mesa-dri xdotool imagemagick
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib
 )
 
 missing=()
@@ -45,6 +46,7 @@ cmake --build build -j "$jobs"
 
 case "$mode" in
   run) build/bin/phdlab run rod_chirp ;;
-  test) ctest --test-dir build --output-on-failure -j "$jobs" ;;
+  test) ctest --test-dir build --output-on-failure -j "$jobs"
+        bash tests/python/run.sh build ;;
   build) ;;
 esac

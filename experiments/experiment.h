@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -32,6 +33,21 @@ struct ExperimentInfo {
 // Throws InputError when the data root has no experiments/ folder.
 std::vector<ExperimentInfo> list_experiments();
 
+// Results kept in memory for a caller that reads them without files (the Python module): per case,
+// named tables of named columns ("timeseries": the timeseries.csv columns at every sample the file
+// keeps; "frf", "cycles", "loops": as the CSV files). A runner fills what it supports (rod runs).
+struct RecordTable {
+  std::vector<std::string> names;              // [columns], units in the names
+  std::vector<std::vector<double>> columns;    // [columns][rows]
+};
+struct CaseRecords {
+  std::string name;                            // the case's folder name
+  std::map<std::string, RecordTable> tables;
+};
+struct RunRecords {
+  std::vector<CaseRecords> cases;              // in case order; each case's slot written by one thread
+};
+
 struct RunOptions {
   std::vector<std::string> overrides;     // "dotted.key=value"
   std::optional<std::uint64_t> seed;      // overrides the file's seed
@@ -43,6 +59,7 @@ struct RunOptions {
   std::string snapshot_path;              //   written to this PNG
   bool write_outputs = true;              // false: compute the summary only (benchmarks, tests)
   int jobs = 0;                           // cases run on this many threads (0: one per core); same results
+  RunRecords* records = nullptr;          // filled with the run's tables when given (see RunRecords)
 };
 
 struct RunOutcome {

@@ -100,6 +100,11 @@ void run_rod_experiment(RunContext& ctx) {
   ctx.input_checked();
 
   std::vector<RodCaseResult> results(spec.cases.size());
+  RunRecords* records = ctx.options.records;
+  if (records != nullptr) {
+    records->cases.assign(spec.cases.size(), {});
+    for (size_t i = 0; i < spec.cases.size(); ++i) records->cases[i].name = spec.cases[i].name;
+  }
   std::atomic<size_t> done{0};
   auto simulate = [&](size_t i) {
     RodCase& c = spec.cases[i];
@@ -112,10 +117,12 @@ void run_rod_experiment(RunContext& ctx) {
     std::unique_ptr<CsvStream> csv;
     if (ctx.out && spec.write_timeseries) csv = open_csv_stream(*ctx.out, c.name + "/timeseries.csv", rod_sample_channels());
     case_rec.timeseries = csv.get();
+    if (records != nullptr && spec.write_timeseries) case_rec.memory = &records->cases[i].tables["timeseries"];
     RodSignals sig = simulate_rod_case(spec, c, models.simulated[c.tip_mass_kg], ctx.seed * 1000 + i, case_rec, r);
     if (csv) csv->close();
     analyse_rod_case(spec, c, sig, r, ctx.out);
     if (ctx.out) write_rod_frf_files(c, r, *ctx.out);
+    if (records != nullptr) keep_rod_tables(r, records->cases[i]);
   };
   parallel_for(fixed, ctx.options.jobs, simulate);
   for (size_t i : matched) match_damping(spec, i, results);

@@ -119,10 +119,15 @@ const RodSample& RodCaseSim::step() {
   s.q_des_rad = stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad;
   s.dq_rad = s.q_des_rad - s.q_meas_rad;
   s.dqd_rad_s = -s.qd_meas_rad_s;
-  const ctrl::ImpedanceTorque law = case_.law.torque(s.dq_rad, s.dqd_rad_s);
-  s.tau_spring_Nm = law.spring_Nm;
-  s.tau_damping_Nm = law.damping_Nm;
-  s.tau_controller_Nm = law.total_Nm();
+  if (custom_law_) {
+    s.tau_spring_Nm = s.tau_damping_Nm = std::numeric_limits<double>::quiet_NaN();
+    s.tau_controller_Nm = custom_law_(s.dq_rad, s.dqd_rad_s, t);
+  } else {
+    const ctrl::ImpedanceTorque law = case_.law.torque(s.dq_rad, s.dqd_rad_s);
+    s.tau_spring_Nm = law.spring_Nm;
+    s.tau_damping_Nm = law.damping_Nm;
+    s.tau_controller_Nm = law.total_Nm();
+  }
   if (spec_.filter_torque) s.tau_controller_Nm = tau_filter_.step(s.tau_controller_Nm);
   s.tau_gcomp_Nm = spec_.gravity_compensation ? -predicted_.gravity_torque_Nm(s.q_meas_rad) : 0.0;
   s.tau_gravity_Nm = truth_.gravity_torque_Nm(q);
@@ -259,6 +264,7 @@ class RodSession final : public Session {
     Loaded l = load(next);  // the reader's checks and messages
     if (tick_ == 0) {
       sims_ = build(l);  // first: a case that fails to build leaves the session as it was
+      for (std::size_t c = 0; c < custom_.size() && c < sims_.size(); ++c) sims_[c]->set_custom_law(custom_[c]);
       loaded_ = std::move(l);
       overrides_ = std::move(next);
       values_.assign(sims_.size(), {});
@@ -271,6 +277,16 @@ class RodSession final : public Session {
   }
 
   std::string resolved_toml() const override { return loaded_.resolved_toml; }
+
+  void set_custom_law(int c, RodCaseSim::CustomLaw law) {
+    if (c < 0 || c >= num_cases()) {
+      throw InputError(path_ + ": case " + std::to_string(c) + ": no such case (the session has " +
+                       std::to_string(num_cases()) + ")");
+    }
+    custom_.resize(sims_.size());
+    custom_[static_cast<std::size_t>(c)] = law;
+    sims_[static_cast<std::size_t>(c)]->set_custom_law(std::move(law));
+  }
 
   render::Scene scene() const override {
     std::vector<std::shared_ptr<const physics::RobotModel>> models;
@@ -371,10 +387,17 @@ class RodSession final : public Session {
   std::vector<std::unique_ptr<RodCaseSim>> sims_;
   std::vector<std::array<double, 15>> values_;
   std::int64_t tick_ = 0;
+  std::vector<RodCaseSim::CustomLaw> custom_;  // per case: set_custom_law's, empty for the file's law
   mutable std::map<double, std::shared_ptr<const physics::RobotModel>> drawn_;  // with meshes, per tip mass
 };
 
 }  // namespace
+
+void set_rod_custom_law(Session& session, int c, RodCaseSim::CustomLaw law) {
+  auto* rod = dynamic_cast<RodSession*>(&session);
+  if (rod == nullptr) throw InputError("a law of your own runs only in a rod session (this one is '" + session.kind() + "')");
+  rod->set_custom_law(c, std::move(law));
+}
 
 std::unique_ptr<Session> open_rod_session(const std::string& path, const RunOptions& options) {
   std::vector<std::string> overrides = options.overrides;

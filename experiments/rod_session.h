@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,6 +76,12 @@ class RodCaseSim {
 
   // Changes that take effect from the next tick, the state kept.
   void set_law(const ctrl::JointImpedance& law) { case_.law = law; }
+  // A law of the caller's own in place of the case's (the Python module's set_law): the controller torque
+  // [N m] from dq [rad], dqd [rad/s] and the tick's time t [s]. Its sample has tau_controller (through the
+  // torque filter when on) and NaN spring and damping parts. An empty function restores the case's law.
+  // What the function throws leaves the tick undone (the plant has not advanced).
+  using CustomLaw = std::function<double(double dq_rad, double dqd_rad_s, double t_s)>;
+  void set_custom_law(CustomLaw law) { custom_law_ = std::move(law); }
   // Reference, excitation, compensation, sensor, filter, limit: of `spec` (same dt, duration, engine).
   // Changed sensor parameters restart the case's noise sequence; a filter switched on starts afresh.
   void set_spec(const RodSpec& spec);
@@ -99,7 +106,13 @@ class RodCaseSim {
   std::unique_ptr<physics::Rk4SingleDof> rk4_;
   Eigen::VectorXd qv_{1}, qdv_{1}, tauv_{1};
   RodSample sample_;
+  CustomLaw custom_law_;
 };
+
+// Case c of a rod session (open_session of a rod file) takes a law of the caller's own from the next
+// tick (see RodCaseSim::set_custom_law); kept through reset() and set(). Throws InputError when the
+// session is not a rod session or c is not one of its cases.
+void set_rod_custom_law(Session& session, int c, RodCaseSim::CustomLaw law);
 
 // The damping of PD cases with b = "match": each one's target case (its match_to at the first tip
 // mass) simulated as the batch runner does and identified (FRF), PD's b fitted to it. Fills the laws of

@@ -84,6 +84,11 @@ RodRecorder::RodRecorder(const RodSpec& spec, const RodCaseSim& sim, const RodRe
     fig_tau_ = std::make_unique<FigureSeries>(n, r.media.tau_t_s, r.media.tau_controller_Nm);
     if (rec.chirp_figure) fig_chirp_ = std::make_unique<FigureSeries>(n, r.media.chirp_t_s, r.media.tau_chirp_Nm);
   }
+  if (rec.memory != nullptr) {
+    rec.memory->names = rod_sample_channels();
+    rec.memory->columns.assign(rec.memory->names.size(), {});
+    for (auto& col : rec.memory->columns) col.reserve(static_cast<std::size_t>((n + spec.decimate - 1) / spec.decimate));
+  }
   r.media.frame_ticks = rec.frame_ticks;
   r.media.frame_q_rad.reserve(rec.frame_ticks.size());
   r.media.frame_tau_chirp_Nm.reserve(rec.frame_ticks.size());
@@ -96,6 +101,10 @@ RodRecorder::~RodRecorder() = default;
 void RodRecorder::add(const RodSample& s) {
   const std::int64_t i = i_++;
   if (rec_.timeseries != nullptr && i % spec_.decimate == 0) rec_.timeseries->row(s.values().data());
+  if (rec_.memory != nullptr && i % spec_.decimate == 0) {
+    const std::array<double, 15> v = s.values();
+    for (std::size_t c = 0; c < v.size(); ++c) rec_.memory->columns[c].push_back(v[c]);
+  }
   if (!sig_.dq_rad.empty()) {
     sig_.dq_rad[i] = s.dq_rad;
     sig_.tau_controller_Nm[i] = s.tau_controller_Nm;
@@ -338,6 +347,41 @@ void write_rod_frf_files(const RodCase& c, const RodCaseResult& r, OutputDir& ou
   cyc.add("amplitude_rad", ca);
   cyc.add("zeta", cz);
   out.write_text(c.name + "/cycles.csv", cyc.to_string());
+}
+
+void keep_rod_tables(const RodCaseResult& r, CaseRecords& out) {
+  if (!r.frf) return;
+  RecordTable& frf = out.tables["frf"];
+  frf.names = {"f_hz", "h_re_rad_per_Nm", "h_im_rad_per_Nm", "fit_re_rad_per_Nm", "fit_im_rad_per_Nm"};
+  frf.columns.assign(frf.names.size(), {});
+  for (std::size_t i = 0; i < r.frf->f_hz.size(); ++i) {
+    const std::complex<double> m = r.fit->model(r.frf->f_hz[i]);
+    frf.columns[0].push_back(r.frf->f_hz[i]);
+    frf.columns[1].push_back(r.frf->h[i].real());
+    frf.columns[2].push_back(r.frf->h[i].imag());
+    frf.columns[3].push_back(m.real());
+    frf.columns[4].push_back(m.imag());
+  }
+  RecordTable& cyc = out.tables["cycles"];
+  cyc.names = {"f_hz", "energy_J", "amplitude_rad", "zeta"};
+  cyc.columns.assign(cyc.names.size(), {});
+  for (const LoopCycle& cy : r.cycles) {
+    cyc.columns[0].push_back(cy.f_hz);
+    cyc.columns[1].push_back(cy.energy_J);
+    cyc.columns[2].push_back(cy.amplitude_rad);
+    cyc.columns[3].push_back(cy.zeta);
+  }
+  RecordTable& loops = out.tables["loops"];
+  loops.names = {"band", "f_hz", "t_s", "dq_rad", "tau_controller_Nm"};
+  loops.columns.assign(loops.names.size(), {});
+  for (std::size_t w = 0; w < r.loops.size(); ++w) {
+    const RodLoop& l = r.loops[w];
+    loops.columns[0].insert(loops.columns[0].end(), l.t_s.size(), static_cast<double>(w));
+    loops.columns[1].insert(loops.columns[1].end(), l.t_s.size(), l.cycle.f_hz);
+    loops.columns[2].insert(loops.columns[2].end(), l.t_s.begin(), l.t_s.end());
+    loops.columns[3].insert(loops.columns[3].end(), l.dq_rad.begin(), l.dq_rad.end());
+    loops.columns[4].insert(loops.columns[4].end(), l.tau_controller_Nm.begin(), l.tau_controller_Nm.end());
+  }
 }
 
 void write_rod_summary(const RodSpec& spec, const std::vector<RodCaseResult>& results, nlohmann::json& summary) {

@@ -70,6 +70,7 @@ struct RodSignals {
 // What the recorder keeps besides the signals and the summary maxima.
 struct RodRecording {
   CsvStream* timeseries = nullptr;         // timeseries.csv rows (every spec.decimate-th), or none
+  RecordTable* memory = nullptr;          // the same rows kept in memory (RunOptions::records), or none
   bool figure = false;                    // the timeseries figure's series
   bool chirp_figure = false;              // ... and the excitation torque's
   std::vector<std::int64_t> frame_ticks;  // sorted, unique ticks whose state frames show
@@ -107,6 +108,10 @@ Frf rod_chirp_frf(const RodSpec& spec, RodSignals& sig);
 void analyse_rod_case(const RodSpec& spec, const RodCase& c, RodSignals& sig, RodCaseResult& r, OutputDir* out);
 // <case>/frf.csv and <case>/cycles.csv (chirp runs).
 void write_rod_frf_files(const RodCase& c, const RodCaseResult& r, OutputDir& out);
+// The case's FRF ("frf": f_hz, h_re_rad_per_Nm, h_im_rad_per_Nm, fit_re_rad_per_Nm, fit_im_rad_per_Nm),
+// chirp cycles ("cycles": as cycles.csv) and single loops ("loops": as loops.csv) for RunOptions::records
+// (chirp runs; nothing otherwise).
+void keep_rod_tables(const RodCaseResult& r, CaseRecords& out);
 // summary.json's "cases" (one object per case) and "inertia_sensitivity" (chirp runs), into summary.
 void write_rod_summary(const RodSpec& spec, const std::vector<RodCaseResult>& results, nlohmann::json& summary);
 

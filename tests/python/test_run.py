@@ -1,0 +1,91 @@
+# phdlab.run against the command line: the same summary bit for bit, the same files, and the in-memory
+# tables equal to the CSV files, as views of the C++ results (no copy per sample).
+import filecmp
+import json
+import os
+
+import numpy as np
+import pytest
+
+import phdlab
+
+
+def test_list_experiments_and_keys():
+    names = [e["name"] for e in phdlab.list_experiments()]
+    assert "rod_chirp" in names and "draco_stand" in names
+    keys = {k["key"]: k for k in phdlab.keys("rod_chirp")}
+    beta = keys["controller.<name>.beta"]
+    assert beta["type"] == "number" and beta["kind"] == "rod"
+    assert keys["sim.dt_s"]["unit"] == "s"
+    assert keys["output.timeseries"]["default"] is True
+    assert {k["kind"] for k in phdlab.keys("draco_stand")} == {"draco"}
+
+
+def test_keys_match_the_command_line(cli):
+    p = cli("keys", "rod_step")
+    assert p.returncode == 0
+    rows = [line.split()[0] for line in p.stdout.splitlines()[2:] if line.strip()]
+    assert rows == [k["key"] for k in phdlab.keys("rod_step")]
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_summary_equals_command_line_bit_for_bit(cli_rod_chirp, jobs):
+    r = phdlab.run("rod_chirp", jobs=jobs)
+    expected = (cli_rod_chirp / "summary.json").read_text()
+    assert r.summary_json == expected
+    assert r.summary == json.loads(expected)
+    assert r.out is None
+    assert [c.name for c in r.cases] == [c["name"] for c in r.summary["cases"]]
+
+
+def test_written_folder_equals_command_line(cli_rod_chirp, tmp_path):
+    r = phdlab.run("rod_chirp", out=tmp_path / "py", figures=False)
+    assert r.out == str(tmp_path / "py")
+    cmp = filecmp.dircmp(cli_rod_chirp, tmp_path / "py")
+
+    def same(c):
+        assert not c.left_only and not c.right_only, (c.left_only, c.right_only)
+        _, mismatch, errors = filecmp.cmpfiles(c.left, c.right, c.common_files, shallow=False)
+        assert not mismatch and not errors, (c.left, mismatch, errors)
+        for sub in c.subdirs.values():
+            same(sub)
+
+    same(cmp)
+
+
+def test_tables_equal_the_csv_files_without_copies(cli_rod_chirp):
+    r = phdlab.run("rod_chirp")
+    case = r["phd_m0.66kg"]
+    csv = np.loadtxt(cli_rod_chirp / "phd_m0.66kg" / "timeseries.csv", delimiter=",", skiprows=1)
+    header = (cli_rod_chirp / "phd_m0.66kg" / "timeseries.csv").open().readline().strip().split(",")
+    assert list(case.timeseries) == header
+    for j, name in enumerate(header):
+        col = case.timeseries[name]
+        np.testing.assert_array_equal(col, csv[:, j])
+        assert not col.flags.owndata and col.base is not None  # a view of the C++ vector
+    frf = np.loadtxt(cli_rod_chirp / "phd_m0.66kg" / "frf.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(case.frf["f_hz"], frf[:, 0])
+    np.testing.assert_allclose(np.abs(case.frf["h"]), frf[:, 1], rtol=1e-15, atol=0)
+    np.testing.assert_allclose(np.abs(case.frf["fit"]), frf[:, 4], rtol=1e-15, atol=0)
+    cycles = np.loadtxt(cli_rod_chirp / "phd_m0.66kg" / "cycles.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(case.cycles["zeta"], cycles[:, 3])
+    loops = np.loadtxt(cli_rod_chirp / "phd_m0.66kg" / "loops.csv", delimiter=",", skiprows=1)
+    assert [l["band"] for l in case.loops] == [l["band"] for l in case.summary["loops"]]
+    np.testing.assert_array_equal(np.concatenate([l["tau_controller_Nm"] for l in case.loops]), loops[:, 4])
+    assert case.timeseries_frame().shape == csv.shape
+
+
+def test_seed_and_set_as_the_command_line(cli, tmp_path):
+    args = {"sim.duration_s": 5.0, "sensor.q_noise_rad": 1e-4, "cases.controllers": ["phd"],
+            "robot.tip_masses_kg": [0.66], "controller.phd.beta": 0.25}
+    r = phdlab.run("rod_step", set=args, seed=7)
+    sets = sum((["--set", "%s=%s" % (k, phdlab._toml(v, k))] for k, v in args.items()), [])
+    p = cli("run", "rod_step", *sets, "--seed", "7", "--quiet", "--no-figures", "--out", tmp_path / "c")
+    assert p.returncode == 0, p.stderr
+    assert r.summary_json == (tmp_path / "c" / "summary.json").read_text()
+    assert r.summary["seed"] == 7
+
+
+def test_draco_run_in_memory():
+    r = phdlab.run("draco_stand", set={"sim.duration_s": 0.2})
+    assert r.summary["kind"] == "draco" and r.out is None
