@@ -9,21 +9,14 @@
 """
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-
-
-def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), min(times)
+import timeit
 
 
 def main():
@@ -41,46 +34,70 @@ def main():
         out = os.path.join(scratch, "out")
         cli = [os.path.join(build, "bin", "phdlab"), "run", args.experiment, "--jobs", "1", "--quiet", "--no-figures",
                "--out", out]
-        cli_med, cli_min = median_time(lambda: subprocess.run(cli, check=True, stdout=subprocess.DEVNULL), args.repeat)
-        py_med, py_min = median_time(lambda: phdlab.run(args.experiment, jobs=1, out=out, figures=False), args.repeat)
-        mem_med, mem_min = median_time(lambda: phdlab.run(args.experiment, jobs=1), args.repeat)
-        print("run %s, --jobs 1, no figures (median of %d, min in brackets):" % (args.experiment, args.repeat))
-        print("  command line (files)     %.3f s (%.3f)" % (cli_med, cli_min))
-        print("  phdlab.run(out=dir)      %.3f s (%.3f)  %+.1f %%" % (py_med, py_min, 100 * (py_med / cli_med - 1)))
-        print("  phdlab.run(out=None)     %.3f s (%.3f)  %+.1f %%" % (mem_med, mem_min, 100 * (mem_med / cli_med - 1)))
+        # Interleaved, so that a change in the machine's load weighs on both alike. CPU time (this
+        # process's, or the child's) as well as wall time: on a shared machine it is the steadier figure.
+        def cli_run():
+            subprocess.run(cli, check=True, stdout=subprocess.DEVNULL)
+
+        runs = {"cli": cli_run, "py": lambda: phdlab.run(args.experiment, jobs=1, out=out, figures=False),
+                "mem": lambda: phdlab.run(args.experiment, jobs=1)}
+        wall = {k: [] for k in runs}
+        cpu = {k: [] for k in runs}
+        for _ in range(args.repeat):
+            for k, fn in runs.items():
+                c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                p0, t0 = time.process_time(), time.perf_counter()
+                fn()
+                t1, p1 = time.perf_counter(), time.process_time()
+                c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                wall[k].append(t1 - t0)
+                cpu[k].append((p1 - p0) + (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime))
+        med = {k: (statistics.median(wall[k]), statistics.median(cpu[k])) for k in runs}
+        print("run %s, --jobs 1, no figures (median of %d: wall time, CPU time):" % (args.experiment, args.repeat))
+        labels = {"cli": "command line (files)", "py": "phdlab.run(out=dir)", "mem": "phdlab.run(out=None)"}
+        for k in runs:
+            print("  %-22s %.3f s %+6.1f %%   CPU %.3f s %+6.1f %%" % (
+                labels[k], med[k][0], 100 * (med[k][0] / med["cli"][0] - 1), med[k][1],
+                100 * (med[k][1] / med["cli"][1] - 1)))
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
     one_case = {"sim.duration_s": 600.0, "cases.controllers": ["pd"], "controller.pd.b": 0.4,
                 "robot.tip_masses_kg": [0.66]}
-    n = 20000
+    n = 50000
 
+    # Session figures in this thread's CPU time (the stepping and a Python law run on it).
     def per_tick_bulk(session):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         session.step(n)
-        return (time.perf_counter() - t0) / n
+        return (time.thread_time() - t0) / n
 
     def per_tick_single(session):
         step = session.step
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         for _ in range(n):
             step(1)
-        return (time.perf_counter() - t0) / n
-
-    bulk = min(per_tick_bulk(phdlab.Session("rod_chirp", set=one_case)) for _ in range(3))
-    single = min(per_tick_single(phdlab.Session("rod_chirp", set=one_case)) for _ in range(3))
-    print("Session.step on rod_chirp, one case (best of 3 x %d ticks):" % n)
-    print("  step(%d)            %.3f us per tick" % (n, bulk * 1e6))
-    print("  step(1) per call        %.3f us  -> overhead %.3f us per call" % (single * 1e6, (single - bulk) * 1e6))
+        return (time.thread_time() - t0) / n
 
     def with_law():
         s = phdlab.Session("rod_chirp", set=one_case)
         s.set_law(0, lambda dq, dqd, t: 20.0 * dq + 0.4 * dqd)
         return s
 
-    law = min(per_tick_bulk(with_law()) for _ in range(3))
-    print("  Python PD law, step(%d) %.3f us per tick -> the law costs %.3f us per call" % (n, law * 1e6,
-                                                                                           (law - bulk) * 1e6))
+    # Interleaved, best of 5: the machine's load only ever adds time.
+    bulk, single, law = [], [], []
+    for _ in range(5):
+        bulk.append(per_tick_bulk(phdlab.Session("rod_chirp", set=one_case)))
+        single.append(per_tick_single(phdlab.Session("rod_chirp", set=one_case)))
+        law.append(per_tick_bulk(with_law()))
+    bulk, single, law = min(bulk), min(single), min(law)
+    pd = lambda dq, dqd, t: 20.0 * dq + 0.4 * dqd
+    python_call = min(timeit.repeat(lambda: pd(0.1, 0.2, 0.3), number=n, repeat=5, timer=time.thread_time)) / n
+    print("Session.step on rod_chirp, one case (best of 5 x %d ticks, CPU time):" % n)
+    print("  step(%d)              %.3f us per tick" % (n, bulk * 1e6))
+    print("  step(1) per call        %.3f us  -> overhead %.3f us per call" % (single * 1e6, (single - bulk) * 1e6))
+    print("  Python PD law           %.3f us per tick -> the law costs %.3f us per call" % (law * 1e6, (law - bulk) * 1e6))
+    print("  (a bare Python call of the same lambda from Python: %.3f us)" % (python_call * 1e6))
 
 
 if __name__ == "__main__":
