@@ -60,7 +60,13 @@ void check_run_fits(RunContext& ctx, const RodSpec& spec, int running, bool figu
     ctx.config.fail("sim.duration_s", "at most 2^31 - 1 samples for the FRF (sim.duration_s / sim.dt_s = " +
                                           std::to_string(steps) + ")");
   }
-  check_memory(ctx.config.source(), rod_memory_bytes(spec, running, figures, static_cast<std::int64_t>(frames)),
+  // Tables kept in memory (RunOptions::records): every case's timeseries rows, 15 numbers each.
+  const std::uint64_t kept_rows = ctx.options.records != nullptr && spec.write_timeseries
+                                      ? static_cast<std::uint64_t>((steps + spec.decimate - 1) / spec.decimate)
+                                      : 0;
+  const std::uint64_t records_bytes = spec.cases.size() * kept_rows * rod_sample_channels().size() * sizeof(double);
+  check_memory(ctx.config.source(),
+               rod_memory_bytes(spec, running, figures, static_cast<std::int64_t>(frames)) + records_bytes,
                available_memory_bytes(), spec.cases.size(), spec.duration_s,
                "shorten sim.duration_s, lower --jobs or run fewer cases");
 }

@@ -15,7 +15,8 @@ find_package(pybind11 2.6 REQUIRED CONFIG)
 set_target_properties(phd_controllers phd_physics phd_render phd_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(PHDLAB_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/phdlab)
-pybind11_add_module(phdlab_python MODULE core.cc)
+# NO_EXTRAS: no link-time optimisation of the one file (the libraries it links are not LTO objects).
+pybind11_add_module(phdlab_python MODULE NO_EXTRAS core.cc)
 set_target_properties(phdlab_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${PHDLAB_PYTHON_DIR})
 target_link_libraries(phdlab_python PRIVATE phd_experiments phd_warnings)
 
