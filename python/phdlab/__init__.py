@@ -189,6 +189,8 @@ class Session:
         s.sample(0)["tau_controller_Nm"]  # the latest tick of case 0; s.samples(): [cases, channels]
         s.set_law(1, fn)                  # rod: fn(dq_rad, dqd_rad_s, t_s) -> torque_Nm on case 1
         s.snapshot("scene.png")           # the scene as it stands, drawn offscreen
+
+    step() releases the GIL while the cases step; use a session from one thread at a time.
     """
 
     def __init__(self, name_or_path, set=None, seed=None):
