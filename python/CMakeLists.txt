@@ -7,9 +7,17 @@
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the phdlab module")
 endif()
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+set(_phdlab_python_missing "The Python module needs Debian's python3-dev and pybind11-dev (bash setup.sh installs them); \
+or configure with -DPHDLAB_PYTHON=OFF to build without it")
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+if(NOT Python3_FOUND)
+  message(FATAL_ERROR "${Python3_EXECUTABLE}: no Python 3 with its headers. ${_phdlab_python_missing}")
+endif()
 set(PYTHON_EXECUTABLE ${Python3_EXECUTABLE})  # pybind11's own lookup follows the same interpreter
-find_package(pybind11 2.6 REQUIRED CONFIG)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(FATAL_ERROR "pybind11 not found. ${_phdlab_python_missing}")
+endif()
 
 # The module links the static libraries into a shared object: they are compiled position-independent.
 set_target_properties(phd_controllers phd_physics phd_render phd_experiments PROPERTIES POSITION_INDEPENDENT_CODE ON)
