@@ -12,6 +12,6 @@ for f in "$build/bin/phdlab" "$build/python/phdlab/__init__.py"; do
 done
 scratch="$(mktemp -d "${TMPDIR:-/tmp}/phdlab-pytest.XXXXXX")"
 trap 'rm -rf "$scratch"' EXIT
-export MPLBACKEND=Agg PHDLAB_BUILD="$build"
+export MPLBACKEND=Agg PHDLAB_BUILD="$build" PYTHONDONTWRITEBYTECODE=1  # no __pycache__ in the source tree
 # -p no:cacheprovider: nothing written into the source tree.
 "$python" -m pytest -q -p no:cacheprovider --basetemp="$scratch" tests/python "${@:2}"
