@@ -60,7 +60,13 @@ void check_run_fits(RunContext& ctx, const RodSpec& spec, int running, bool figu
     ctx.config.fail("sim.duration_s", "at most 2^31 - 1 samples for the FRF (sim.duration_s / sim.dt_s = " +
                                           std::to_string(steps) + ")");
   }
-  check_memory(ctx.config.source(), rod_memory_bytes(spec, running, figures, static_cast<std::int64_t>(frames)),
+  // Tables kept in memory (RunOptions::records): every case's timeseries rows, 15 numbers each.
+  const std::uint64_t kept_rows = ctx.options.records != nullptr && spec.write_timeseries
+                                      ? static_cast<std::uint64_t>((steps + spec.decimate - 1) / spec.decimate)
+                                      : 0;
+  const std::uint64_t records_bytes = spec.cases.size() * kept_rows * rod_sample_channels().size() * sizeof(double);
+  check_memory(ctx.config.source(),
+               rod_memory_bytes(spec, running, figures, static_cast<std::int64_t>(frames)) + records_bytes,
                available_memory_bytes(), spec.cases.size(), spec.duration_s,
                "shorten sim.duration_s, lower --jobs or run fewer cases");
 }
@@ -100,6 +106,11 @@ void run_rod_experiment(RunContext& ctx) {
   ctx.input_checked();
 
   std::vector<RodCaseResult> results(spec.cases.size());
+  RunRecords* records = ctx.options.records;
+  if (records != nullptr) {
+    records->cases.assign(spec.cases.size(), {});
+    for (size_t i = 0; i < spec.cases.size(); ++i) records->cases[i].name = spec.cases[i].name;
+  }
   std::atomic<size_t> done{0};
   auto simulate = [&](size_t i) {
     RodCase& c = spec.cases[i];
@@ -112,10 +123,12 @@ void run_rod_experiment(RunContext& ctx) {
     std::unique_ptr<CsvStream> csv;
     if (ctx.out && spec.write_timeseries) csv = open_csv_stream(*ctx.out, c.name + "/timeseries.csv", rod_sample_channels());
     case_rec.timeseries = csv.get();
+    if (records != nullptr && spec.write_timeseries) case_rec.memory = &records->cases[i].tables["timeseries"];
     RodSignals sig = simulate_rod_case(spec, c, models.simulated[c.tip_mass_kg], ctx.seed * 1000 + i, case_rec, r);
     if (csv) csv->close();
     analyse_rod_case(spec, c, sig, r, ctx.out);
     if (ctx.out) write_rod_frf_files(c, r, *ctx.out);
+    if (records != nullptr) keep_rod_tables(r, records->cases[i]);
   };
   parallel_for(fixed, ctx.options.jobs, simulate);
   for (size_t i : matched) match_damping(spec, i, results);
