@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "app/gui/gui_cli.h"
+#include "app/sweep_cli.h"
 #include "experiments/experiment.h"
 #include "experiments/session.h"
 #include "physics/errors.h"
@@ -100,6 +101,8 @@ int run_cli(int argc, char** argv) {
   std::string gui_seed;
   gui::add_gui_options(*gui_cmd, gui_options, gui_seed);
 
+  const std::shared_ptr<SweepCli> sweep_cmd = add_sweep_cli(app);  // app/sweep_cli.cc
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -135,6 +138,7 @@ int run_cli(int argc, char** argv) {
       std::printf("%s\n", outcome.out_dir.c_str());
       return kExitOk;
     }
+    if (sweep_cli_parsed(*sweep_cmd)) return run_sweep_cli(*sweep_cmd);
     if (gui_cmd->parsed()) {
       if (!gui_seed.empty()) gui_options.run.seed = parse_seed(gui_seed);
       return gui::run_gui(gui_options, &exp::open_session);

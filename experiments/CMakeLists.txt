@@ -3,6 +3,7 @@ file(GLOB PHD_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(phd_experiments STATIC ${PHD_EXPERIMENTS_SOURCES})
 target_include_directories(phd_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(phd_experiments PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_run.cc PROPERTIES COMPILE_DEFINITIONS PHDLAB_PROGRAM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(phd_experiments
   PUBLIC phd_controllers phd_physics phd_render tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::FFTW3 phd_warnings)

@@ -104,7 +104,7 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   if (seed < 0) config.fail("seed", "an integer >= 0");
 
   std::unique_ptr<OutputDir> out;
-  if (options.write_outputs) {
+  if (options.write_outputs && !options.check_only) {
     out = options.out_dir.empty() ? std::make_unique<OutputDir>(default_out_dir(name), OutputDir::Existing::kPickFreshName)
                                   : std::make_unique<OutputDir>(options.out_dir);
   }
@@ -113,6 +113,10 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   RunContext ctx{config, out.get(), options, name, static_cast<std::uint64_t>(seed), progress};
   try {
     find_runner(kind)(ctx);
+  } catch (const InputCheckedStop&) {
+    RunOutcome checked;
+    checked.resolved_toml = config.resolved_toml();
+    return checked;
   } catch (const InputError& e) {
     // A write that failed inside the temporary folder (disk full...) names the real target.
     if (!out || out->temp_path().empty()) throw;
@@ -129,8 +133,9 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   outcome.summary["kind"] = kind;
   outcome.summary["seed"] = seed;
   for (auto& [k, v] : ctx.summary.items()) outcome.summary[k] = v;
+  outcome.resolved_toml = config.resolved_toml();
   if (out) {
-    out->write_text("experiment.toml", config.resolved_toml());
+    out->write_text("experiment.toml", outcome.resolved_toml);
     out->write_text("summary.json", outcome.summary.dump(2) + "\n");
     throw_if_interrupted();
     out->commit();

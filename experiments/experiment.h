@@ -43,12 +43,18 @@ struct RunOptions {
   std::string snapshot_path;              //   written to this PNG
   bool write_outputs = true;              // false: compute the summary only (benchmarks, tests)
   int jobs = 0;                           // cases run on this many threads (0: one per core); same results
+  bool check_only = false;                // read and check every key and load the models, then stop before
+                                          // simulating or writing: RunOutcome::resolved_toml only (sweeps)
 };
 
 struct RunOutcome {
   std::string out_dir;                    // where the results are (empty when write_outputs is false)
   nlohmann::json summary;
+  std::string resolved_toml;              // the experiment as run: every key read, with its value
 };
+
+// Thrown by RunContext::input_checked() under RunOptions::check_only; run_experiment() catches it.
+struct InputCheckedStop {};
 
 // What a runner gets: the experiment file (top-level keys already read), the output directory, options.
 struct RunContext {
@@ -63,6 +69,7 @@ struct RunContext {
   // A runner calls this once every key is read and checked and its models load: only then is the
   // output folder created (and locked). Bad input thus leaves nothing behind.
   void input_checked() const {
+    if (options.check_only) throw InputCheckedStop{};
     if (out != nullptr) out->open();
   }
 };

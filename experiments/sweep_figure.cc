@@ -1,0 +1,151 @@
+#include "experiments/sweep_figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "experiments/config.h"
+#include "render/figure_renderer.h"
+#include "render/font.h"
+#include "render/gl_context.h"
+
+namespace fs = std::filesystem;
+
+namespace phd::exp {
+namespace {
+
+const Eigen::Vector4d kColors[] = {{0.85, 0.33, 0.10, 1.0}, {0.00, 0.45, 0.74, 1.0}, {0.47, 0.67, 0.19, 1.0},
+                                   {0.49, 0.18, 0.56, 1.0}, {0.93, 0.69, 0.13, 1.0}, {0.30, 0.75, 0.93, 1.0}};
+
+std::optional<double> number_at(const SweepTable& t, const std::vector<nlohmann::json>& row, const std::string& col) {
+  const std::size_t c = t.column(col);
+  if (c >= row.size() || !row[c].is_number()) return std::nullopt;
+  const double v = row[c].get<double>();
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+std::string text_at(const SweepTable& t, const std::vector<nlohmann::json>& row, const std::string& col) {
+  const std::size_t c = t.column(col);
+  return c < row.size() && row[c].is_string() ? row[c].get<std::string>() : "";
+}
+
+std::string cell_label(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) return Config::format_number(v.get<double>());
+  return v.dump();
+}
+
+// The theory of a case's zeta, when its law has one: PD b / (2 sqrt(k J)), PHD beta / pi.
+std::optional<double> theory_zeta(const SweepTable& t, const std::vector<nlohmann::json>& row) {
+  const std::string type = text_at(t, row, "law.type");
+  if (type == "pd") {
+    const auto b = number_at(t, row, "law.b_Nms_per_rad"), k = number_at(t, row, "law.k_Nm_per_rad"),
+               J = number_at(t, row, "inertia_kgm2");
+    if (b && k && J && *k > 0.0 && *J > 0.0) return *b / (2.0 * std::sqrt(*k * *J));
+  }
+  if (type == "phd") {
+    if (const auto beta = number_at(t, row, "law.beta")) return *beta / M_PI;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string sweep_figure_stem(const SweepFigure& figure) {
+  std::string axis = figure.axis.substr(figure.axis.rfind('.') + 1);
+  std::string stem = figure.metric + "_over_" + axis;
+  std::replace(stem.begin(), stem.end(), '.', '_');
+  return stem;
+}
+
+render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, const SweepTable& table) {
+  const auto axis = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const SweepAxis& a) { return a.key == figure.axis; });
+  const bool log_x = axis != spec.axes.end() && axis->log;
+  const bool zeta = figure.theory && figure.metric.find("zeta") != std::string::npos;
+  // controller -> (x, y) and (x, theory), sorted by x.
+  std::map<std::string, std::vector<std::pair<double, double>>> measured, theory;
+  std::vector<std::string> order;
+  std::map<std::string, std::string> law_type;
+  for (const auto& row : table.rows) {
+    if (text_at(table, row, "status") != "ok") continue;
+    // One line per controller and combination of the other axes' values.
+    std::string ctrl = text_at(table, row, "controller");
+    std::string others;
+    for (const auto& a : spec.axes) {
+      if (a.key == figure.axis) continue;
+      const std::size_t c = table.column(a.key);
+      if (c < row.size()) others += (others.empty() ? "" : ", ") + a.key + " = " + cell_label(row[c]);
+    }
+    if (!others.empty()) ctrl += " (" + others + ")";
+    const auto x = number_at(table, row, figure.axis), y = number_at(table, row, figure.metric);
+    if (!x || !y) continue;
+    if (!measured.count(ctrl)) order.push_back(ctrl);
+    measured[ctrl].push_back({*x, *y});
+    law_type[ctrl] = text_at(table, row, "law.type");
+    if (zeta) {
+      if (const auto th = theory_zeta(table, row)) theory[ctrl].push_back({*x, *th});
+    }
+  }
+  bool positive = true;
+  for (auto* m : {&measured, &theory}) {
+    for (auto& [c, pts] : *m) {
+      std::sort(pts.begin(), pts.end());
+      for (const auto& p : pts) positive = positive && p.second > 0.0;
+    }
+  }
+  render::Figure f;
+  f.width_px = 960;
+  f.height_px = 640;
+  f.title = spec.name + ": " + figure.metric + " over " + figure.axis;
+  f.axes.resize(1);
+  render::Axes& ax = f.axes[0];
+  ax.x.label = figure.axis;
+  ax.x.log = log_x;
+  ax.y.label = figure.metric;
+  ax.y.log = log_x && positive;
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Eigen::Vector4d color = kColors[i % std::size(kColors)];
+    render::Series s{order[i], {}, {}, color, 2.0};
+    for (const auto& [x, y] : measured[order[i]]) {
+      s.x.push_back(x);
+      s.y.push_back(y);
+    }
+    ax.series.push_back(s);
+    if (theory.count(order[i])) {
+      const bool pd = law_type[order[i]] == "pd";
+      render::Series th{order[i] + (pd ? " theory b/(2 sqrt(kJ))" : " theory beta/pi"), {}, {}, color, 1.4,
+                        render::Series::Style::Dashed};
+      for (const auto& [x, y] : theory[order[i]]) {
+        th.x.push_back(x);
+        th.y.push_back(y);
+      }
+      ax.series.push_back(th);
+    }
+  }
+  return f;
+}
+
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
+  std::vector<std::string> stems;
+  if (spec.figures.empty()) return stems;
+  std::vector<std::pair<std::string, render::Figure>> figures;
+  for (const auto& fig : spec.figures) {
+    render::Figure f = sweep_figure(spec, fig, table);
+    if (f.axes[0].series.empty()) continue;
+    figures.emplace_back(sweep_figure_stem(fig), std::move(f));
+  }
+  if (figures.empty()) return stems;
+  render::Font font;
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
+  render::FigureRenderer renderer(*gl, font, 4);
+  const fs::path out = fs::path(dir) / "figures";
+  fs::create_directories(out);
+  for (const auto& [stem, f] : figures) {
+    render::write_figure(renderer, font, f, (out / stem).string());
+    stems.push_back(stem);
+  }
+  return stems;
+}
+
+}  // namespace phd::exp
