@@ -75,8 +75,8 @@ int run_plan(SweepCli& c) {
 
 int run_run(SweepCli& c) {
   if (*c.out_opt && c.options.out_dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
-  const exp::SweepSpec spec = exp::load_sweep(c.file, c.options.jobs);
   if (!c.shard.empty()) c.options.shard = exp::parse_shard(c.shard);
+  const exp::SweepSpec spec = exp::load_sweep(c.file, c.options.jobs);
   if (!c.index.empty()) c.options.indices = exp::parse_index_list(c.index, spec.points.size());
   c.options.progress = !c.quiet;
   const exp::SweepRunResult r = exp::run_sweep(spec, c.options);

@@ -264,7 +264,9 @@ void check_sweep_dir(const SweepSpec& spec, const std::string& dir) {
     }
     return;
   }
-  if (!fs::is_empty(d, ec)) {
+  bool empty = true;  // a lock file alone: a run stopped before it wrote the manifest
+  for (const auto& e : fs::directory_iterator(d, ec)) empty = empty && e.path().filename() == ".sweep.lock";
+  if (!empty) {
     throw InputError("--out " + dir + ": exists and is not a sweep folder (no manifest.csv); expected a new or empty folder");
   }
 }

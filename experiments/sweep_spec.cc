@@ -62,7 +62,7 @@ class SweepReader {
   void check_known(const toml::table& t, const std::string& prefix, const std::set<std::string>& allowed) const {
     for (const auto& [k, v] : t) {
       if (!allowed.count(std::string(k.str()))) {
-        fail_plain(prefix + std::string(k.str()), "unknown key (a sweep file has " + join(allowed) + ")");
+        throw InputError(path_ + ": unknown key '" + prefix + std::string(k.str()) + "' (expected one of " + join(allowed) + ")");
       }
     }
   }
@@ -415,13 +415,13 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
   s.path = resolve_sweep(name_or_path);
   const SweepReader r(s.path, parse_toml_file(s.path, "sweep file"));
   const toml::table& t = r.table();
-  r.check_known(t, "", {"name", "description", "kind", "base", "mode", "seed", "n", "repeats", "timeseries", "set",
-                        "axis", "figure"});
   const std::string kind = r.text(t, "", "kind", std::nullopt);
   if (kind != "sweep") {
     r.fail("kind", std::string("\"sweep\"") + (kind == "rod" || kind == "draco" ? " (this is an experiment: use phdlab run)" : ""),
            t.get("kind"));
   }
+  r.check_known(t, "", {"name", "description", "kind", "base", "mode", "seed", "n", "repeats", "timeseries", "set",
+                        "axis", "figure"});
   s.name = r.text(t, "", "name", fs::path(s.path).stem().string());
   s.description = r.text(t, "", "description", std::string());
   const std::string base = r.text(t, "", "base", std::nullopt);
@@ -469,10 +469,7 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
       r.check_known(*ft, prefix, {"metric", "axis", "theory"});
       SweepFigure f;
       f.metric = r.text(*ft, prefix, "metric", std::nullopt);
-      f.axis = r.text(*ft, prefix, "axis", s.axes[0].key);
-      if (std::none_of(s.axes.begin(), s.axes.end(), [&](const SweepAxis& a) { return a.key == f.axis; })) {
-        r.fail(prefix + "axis", "the key of one of the axes", ft->get("axis"));
-      }
+      f.axis = r.text(*ft, prefix, "axis", s.axes[0].key);  // an axis key, or a scalar of the cases' summaries
       f.theory = r.flag(*ft, prefix, "theory", true);
       s.figures.push_back(f);
     }

@@ -51,7 +51,7 @@ struct SweepPoint {
 
 struct SweepFigure {
   std::string metric;                  // a scalar of each case's summary ("zeta_frf", "fit.zeta_msd")
-  std::string axis;                    // the axis key along x
+  std::string axis;                    // along x: an axis key, or a scalar column of results.csv ("payload_kg")
   bool theory = true;                  // PD: b / (2 sqrt(k J)); PHD: beta / pi (when the metric is a zeta)
 };
 
