@@ -25,6 +25,7 @@ packages=(
   clang-14 libclang-rt-14-dev llvm-14
   libglfw3-dev libimgui-dev
   xvfb xauth libgl1-mesa-dri xdotool imagemagick
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()
@@ -45,6 +46,9 @@ cmake --build build -j "$jobs"
 
 case "$mode" in
   run) build/bin/phdlab run rod_chirp ;;
-  test) ctest --test-dir build --output-on-failure -j "$jobs" ;;
+  test)
+    ctest --test-dir build --output-on-failure -j "$jobs"
+    bash tests/slurm/run.sh build/bin/phdlab  # a single-node Slurm cluster: phdlab sweep submit (skipped unless root)
+    ;;
   build) ;;
 esac
