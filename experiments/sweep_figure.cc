@@ -50,6 +50,46 @@ std::optional<double> theory_zeta(const SweepTable& t, const std::vector<nlohman
   return std::nullopt;
 }
 
+// A margin around the data on a log y axis (lines are not drawn on the frame), and the legend in the
+// corner with the fewest points under it.
+void place_legend_and_range(render::Axes& ax) {
+  double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+  auto tx = [&](double x) { return ax.x.log ? std::log(x) : x; };
+  auto ty = [&](double y) { return ax.y.log ? std::log(y) : y; };
+  for (const auto& s : ax.series) {
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      xlo = std::min(xlo, tx(s.x[i]));
+      xhi = std::max(xhi, tx(s.x[i]));
+      ylo = std::min(ylo, ty(s.y[i]));
+      yhi = std::max(yhi, ty(s.y[i]));
+    }
+  }
+  if (!std::isfinite(xlo) || !std::isfinite(ylo)) return;
+  if (ax.y.log) {
+    ax.y.min = std::exp(ylo) / 1.25;
+    ax.y.max = std::exp(yhi) * 1.25;
+  }
+  using Pos = render::Axes::LegendPos;
+  const Pos corners[] = {Pos::TopRight, Pos::TopLeft, Pos::BottomRight, Pos::BottomLeft};
+  size_t best = 0, best_count = SIZE_MAX;
+  for (size_t c = 0; c < 4; ++c) {
+    const bool right = c == 0 || c == 2, top = c < 2;
+    size_t count = 0;
+    for (const auto& s : ax.series) {
+      for (size_t i = 0; i < s.x.size(); ++i) {
+        const double u = xhi > xlo ? (tx(s.x[i]) - xlo) / (xhi - xlo) : 0.5;
+        const double v = yhi > ylo ? (ty(s.y[i]) - ylo) / (yhi - ylo) : 0.5;
+        count += (right ? u > 0.55 : u < 0.45) && (top ? v > 0.6 : v < 0.4);
+      }
+    }
+    if (count < best_count) {
+      best = c;
+      best_count = count;
+    }
+  }
+  ax.legend_pos = corners[best];
+}
+
 }  // namespace
 
 std::string sweep_figure_stem(const SweepFigure& figure) {
@@ -123,6 +163,7 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
       ax.series.push_back(th);
     }
   }
+  place_legend_and_range(ax);
   return f;
 }
 
