@@ -99,7 +99,13 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   Config config = Config::load_file(path, overrides);
   const std::string name = config.get_name("name", fs::path(path).stem().string());  // a folder name
   config.get_string("description", std::string());
-  const std::string kind = config.get_choice("kind", runner_kinds());
+  std::string kind;
+  try {
+    kind = config.get_choice("kind", runner_kinds());
+  } catch (const InputError& e) {
+    if (!std::string_view(e.what()).ends_with("got \"sweep\"")) throw;
+    throw InputError(std::string(e.what()) + " (this is a sweep file: use phdlab sweep run)");
+  }
   const std::int64_t seed = config.get_int("seed", 1);
   if (seed < 0) config.fail("seed", "an integer >= 0");
 

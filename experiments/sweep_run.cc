@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
+#include "experiments/media.h"
 #include "experiments/parallel.h"
 #include "experiments/sweep_collect.h"
 #include "physics/errors.h"
@@ -146,8 +147,9 @@ class SweepReporter {
       std::snprintf(buf, sizeof buf, "%.0f s", left_s);
       eta = buf;
     }
-    std::fprintf(stderr, "%ssweep %s: %zu/%zu done, %zu failed, %zu running, ETA %s%s", tty_ ? "\r\033[K" : "",
-                 name_.c_str(), done_, todo_, failed_, running_, eta.c_str(), tty_ ? "" : "\n");
+    const std::string bar = media_progress_bar(todo_ ? static_cast<double>(done_) / static_cast<double>(todo_) : 1.0);
+    std::fprintf(stderr, "%ssweep %s %s %zu/%zu done, %zu failed, %zu running, ETA %s%s", tty_ ? "\r\033[K" : "",
+                 name_.c_str(), bar.c_str(), done_, todo_, failed_, running_, eta.c_str(), tty_ ? "" : "\n");
     std::fflush(stderr);
     shown_ = tty_;
   }
