@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # `phdlab sweep submit` against a real Slurm (issue 14): starts a single-node cluster on localhost from
 # Debian's packages (munged as user munge, slurmctld, slurmd; proctrack/linuxproc, task/none, no
-# accounting), submits a six-point sweep whose point 3 diverges, waits for the array and the afterany
-# collect job, checks that results.csv equals a local `sweep run` of the same file byte for byte (the
-# failed point aside), resubmits and checks that only the failed point ran again. The daemons run in
+# accounting; MaxArraySize 2, so the array is split), submits a six-point sweep whose point 3 diverges,
+# waits for the arrays and the afterany collect job, checks that results.csv equals a local `sweep run`
+# of the same file byte for byte (the failed point aside), resubmits and checks that only the failed point ran again. The daemons run in
 # the foreground in a PID namespace of this script's, on their own socket, ports and state folder; on
 # exit (a trap, whatever happens) the namespace's init is killed by its PID, and every process of the
 # cluster with it.
@@ -79,7 +79,7 @@ SchedulerType=sched/backfill
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 ReturnToService=2
-MaxArraySize=1001
+MaxArraySize=2
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=2 State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
@@ -141,9 +141,11 @@ submit() {
 }
 
 submit submit1.out
-grep -q "submitted array job .* (tasks 0-2, offset 0)" submit1.out || fail "first submission: $(cat submit1.out)"
+# MaxArraySize = 2 (task ids 0 and 1): the three tasks go in two arrays, the second with offset 2.
+grep -q "submitted array job .* (tasks 0-1, offset 0)" submit1.out || fail "first submission: $(cat submit1.out)"
+grep -q "submitted array job .* (tasks 0, offset 2)" submit1.out || fail "no split above MaxArraySize: $(cat submit1.out)"
 [ -f cluster/results.csv ] || fail "the collect job wrote no results.csv: $(cat cluster/slurm/logs/collect-*.out 2>&1)"
-ls cluster/slurm/logs/*_0.out cluster/slurm/logs/*_2.out >/dev/null || fail "no %A_%a logs in cluster/slurm/logs"
+ls cluster/slurm/logs/*_0.out cluster/slurm/logs/*_1.out >/dev/null || fail "no %A_%a logs in cluster/slurm/logs"
 grep -q '^3,[0-9a-f]*,1e+09,failed,' cluster/results.csv || fail "point 3 not recorded as failed"
 diff <(grep -v '^3,' local/results.csv) <(grep -v '^3,' cluster/results.csv) >/dev/null ||
   fail "results.csv of the cluster differs from the local sweep's"
@@ -161,4 +163,4 @@ grep -q "submitted array job .* (tasks 1, offset 0)" submit2.out || fail "resubm
 [ "$(status_of 3)" != "$before3" ] || fail "the failed point 3 did not run again"
 diff <(grep -v '^3,' local/results.csv) <(grep -v '^3,' cluster/results.csv) >/dev/null ||
   fail "results.csv changed by the resubmission"
-echo "tests/slurm/run.sh: OK (array of 3 tasks x 2 points, afterany collect, results.csv = local sweep's, resubmission ran only point 3)"
+echo "tests/slurm/run.sh: OK (3 tasks x 2 points split over two arrays at MaxArraySize 2, afterany collect, results.csv = local sweep's, resubmission ran only point 3)"
