@@ -410,10 +410,10 @@ std::string resolve_sweep(const std::string& name_or_path) {
   throw InputError("unknown sweep '" + name_or_path + "': not a file and not a shipped sweep (shipped: " + names + ")");
 }
 
-SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
-  SweepSpec s;
-  s.path = resolve_sweep(name_or_path);
-  const SweepReader r(s.path, parse_toml_file(s.path, "sweep file"));
+namespace {
+
+// The sweep's own top-level keys, the base experiment and [set].
+void read_header(const SweepReader& r, SweepSpec& s, std::string& base) {
   const toml::table& t = r.table();
   const std::string kind = r.text(t, "", "kind", std::nullopt);
   if (kind != "sweep") {
@@ -424,7 +424,7 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
                         "axis", "figure"});
   s.name = r.text(t, "", "name", fs::path(s.path).stem().string());
   s.description = r.text(t, "", "description", std::string());
-  const std::string base = r.text(t, "", "base", std::nullopt);
+  base = r.text(t, "", "base", std::nullopt);
   s.base = resolve_base(r, base, s.base_kind);
   const KeyTable& keys = key_table(s.base_kind);
   const std::string mode = r.choice(t, "", "mode", {"grid", "zip", "random"}, std::string("grid"));
@@ -437,20 +437,22 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
   }
   s.repeats = static_cast<int>(r.integer(t, "", "repeats", 1, 1, 100000));
   s.timeseries = r.flag(t, "", "timeseries", false);
-
   if (!s.timeseries && keys.find("output.timeseries") != nullptr) s.fixed.push_back("output.timeseries=false");
   if (const toml::node* set = t.get("set")) {
     if (!set->is_table()) r.fail("set", "a table of keys of the base experiment", set);
     read_fixed(r, *set->as_table(), "", keys, base, s.fixed);
   }
+}
 
+std::vector<AxisRead> read_axes(const SweepReader& r, SweepSpec& s, const std::string& base) {
+  const toml::table& t = r.table();
   const toml::array* axes = t.get("axis") ? t.get("axis")->as_array() : nullptr;
   if (axes == nullptr || axes->empty()) r.fail_plain("axis", "missing: expected at least one [[axis]] with a key");
   std::vector<AxisRead> read;
   for (size_t i = 0; i < axes->size(); ++i) {
     const toml::table* at = axes->get(i)->as_table();
     if (at == nullptr) r.fail("axis[" + std::to_string(i) + "]", "a table ([[axis]])", axes->get(i));
-    read.push_back(read_axis(r, *at, i, keys, base, s.mode));
+    read.push_back(read_axis(r, *at, i, key_table(s.base_kind), base, s.mode));
     for (size_t j = 0; j < i; ++j) {
       if (read[j].axis.key == read[i].axis.key) {
         r.fail_plain("axis[" + std::to_string(i) + "].key", "'" + read[i].axis.key + "' is already axis[" + std::to_string(j) + "]");
@@ -458,26 +460,30 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
     }
     s.axes.push_back(read.back().axis);
   }
+  return read;
+}
 
-  if (const toml::node* figs = t.get("figure")) {
-    const toml::array* fa = figs->as_array();
-    if (fa == nullptr) r.fail("figure", "an array of tables ([[figure]])", figs);
-    for (size_t i = 0; i < fa->size(); ++i) {
-      const std::string prefix = "figure[" + std::to_string(i) + "].";
-      const toml::table* ft = fa->get(i)->as_table();
-      if (ft == nullptr) r.fail("figure[" + std::to_string(i) + "]", "a table ([[figure]])", fa->get(i));
-      r.check_known(*ft, prefix, {"metric", "axis", "theory"});
-      SweepFigure f;
-      f.metric = r.text(*ft, prefix, "metric", std::nullopt);
-      f.axis = r.text(*ft, prefix, "axis", s.axes[0].key);  // an axis key, or a scalar of the cases' summaries
-      f.theory = r.flag(*ft, prefix, "theory", true);
-      s.figures.push_back(f);
-    }
+void read_figures(const SweepReader& r, SweepSpec& s) {
+  const toml::node* figs = r.table().get("figure");
+  if (figs == nullptr) return;
+  const toml::array* fa = figs->as_array();
+  if (fa == nullptr) r.fail("figure", "an array of tables ([[figure]])", figs);
+  for (size_t i = 0; i < fa->size(); ++i) {
+    const std::string prefix = "figure[" + std::to_string(i) + "].";
+    const toml::table* ft = fa->get(i)->as_table();
+    if (ft == nullptr) r.fail("figure[" + std::to_string(i) + "]", "a table ([[figure]])", fa->get(i));
+    r.check_known(*ft, prefix, {"metric", "axis", "theory"});
+    SweepFigure f;
+    f.metric = r.text(*ft, prefix, "metric", std::nullopt);
+    f.axis = r.text(*ft, prefix, "axis", s.axes[0].key);  // an axis key, or a scalar of the cases' summaries
+    f.theory = r.flag(*ft, prefix, "theory", true);
+    s.figures.push_back(f);
   }
+}
 
-  // The plan: each combination of axis values `repeats` times, in index order.
-  const auto combos = plan_values(r, s, read);
-  for (const auto& values : combos) {
+// Each combination of axis values `repeats` times, in index order, with its overrides.
+void plan_points(const SweepReader& r, SweepSpec& s, const std::vector<AxisRead>& read) {
+  for (const auto& values : plan_values(r, s, read)) {
     for (int rep = 0; rep < s.repeats; ++rep) {
       SweepPoint p;
       p.index = s.points.size();
@@ -497,6 +503,19 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
       s.points.push_back(std::move(p));
     }
   }
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
+  SweepSpec s;
+  s.path = resolve_sweep(name_or_path);
+  const SweepReader r(s.path, parse_toml_file(s.path, "sweep file"));
+  std::string base;
+  read_header(r, s, base);
+  const std::vector<AxisRead> axes = read_axes(r, s, base);
+  read_figures(r, s);
+  plan_points(r, s, axes);
   check_points(s, jobs);
   return s;
 }
