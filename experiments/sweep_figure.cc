@@ -109,11 +109,12 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   std::map<std::string, std::string> law_type;
   for (const auto& row : table.rows) {
     if (text_at(table, row, "status") != "ok") continue;
-    // One line per controller and combination of the other axes' values.
+    // One line per controller and combination of the other axes' values (along a column of the results
+    // rather than an axis, one line per controller).
     std::string ctrl = text_at(table, row, "controller");
     std::string others;
     for (const auto& a : spec.axes) {
-      if (a.key == figure.axis) continue;
+      if (a.key == figure.axis || axis == spec.axes.end()) continue;
       const std::size_t c = table.column(a.key);
       if (c < row.size()) others += (others.empty() ? "" : ", ") + a.key + " = " + cell_label(row[c]);
     }

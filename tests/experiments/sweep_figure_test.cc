@@ -1,0 +1,54 @@
+// Sweep figures (experiments/sweep_figure.h): one line per controller, theory lines, log axes.
+#include "experiments/sweep_figure.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace phd::exp {
+namespace {
+
+// Two points of a log tip-mass axis, a PD and a PHD case each.
+SweepTable table() {
+  SweepTable t;
+  t.columns = {"index", "run_id", "robot.tip_masses_kg", "status", "message", "case", "controller",
+               "inertia_kgm2", "law.b_Nms_per_rad", "law.beta", "law.k_Nm_per_rad", "law.type", "zeta_loop"};
+  using J = nlohmann::json;
+  t.rows = {
+      {0, "a", 0.2, "ok", "", "pd_m0.20kg", "pd", 0.075, 0.23, J(), 20.0, "pd", 0.09},
+      {0, "a", 0.2, "ok", "", "phd_m0.20kg", "phd", 0.075, J(), 0.3, 20.0, "phd", 0.095},
+      {1, "b", 10.0, "ok", "", "pd_m10.00kg", "pd", 2.5, 0.23, J(), 20.0, "pd", 0.016},
+      {1, "b", 10.0, "ok", "", "phd_m10.00kg", "phd", 2.5, J(), 0.3, 20.0, "phd", 0.096},
+      {2, "c", 20.0, "failed", "diverged", J(), J(), J(), J(), J(), J(), J(), J()},
+  };
+  return t;
+}
+
+TEST(SweepFigure, LinesPerControllerWithTheoryOnLogAxes) {
+  SweepSpec spec;
+  spec.name = "s";
+  SweepAxis axis;
+  axis.key = "robot.tip_masses_kg";
+  axis.log = true;
+  spec.axes = {axis};
+  const render::Figure f = sweep_figure(spec, {"zeta_loop", "robot.tip_masses_kg", true}, table());
+  ASSERT_EQ(f.axes.size(), 1u);
+  const render::Axes& ax = f.axes[0];
+  EXPECT_TRUE(ax.x.log);
+  EXPECT_TRUE(ax.y.log);
+  ASSERT_EQ(ax.series.size(), 4u);  // pd, its theory, phd, its theory (the failed point drawn nowhere)
+  EXPECT_EQ(ax.series[0].label, "pd");
+  EXPECT_EQ(ax.series[0].x, (std::vector<double>{0.2, 10.0}));
+  EXPECT_NEAR(ax.series[1].y[1], 0.23 / (2.0 * std::sqrt(20.0 * 2.5)), 1e-15);
+  EXPECT_EQ(ax.series[3].y, (std::vector<double>{0.3 / M_PI, 0.3 / M_PI}));
+  EXPECT_EQ(ax.series[1].style, render::Series::Style::Dashed);
+  EXPECT_EQ(sweep_figure_stem({"fit.zeta_msd", "robot.tip_masses_kg", true}), "fit_zeta_msd_over_tip_masses_kg");
+
+  spec.axes[0].log = false;
+  const render::Figure lin = sweep_figure(spec, {"zeta_loop", "robot.tip_masses_kg", false}, table());
+  EXPECT_FALSE(lin.axes[0].x.log);
+  EXPECT_EQ(lin.axes[0].series.size(), 2u) << "no theory lines when not asked";
+}
+
+}  // namespace
+}  // namespace phd::exp
