@@ -76,8 +76,23 @@ int run_plan(SweepCli& c) {
 int run_run(SweepCli& c) {
   if (*c.out_opt && c.options.out_dir.empty()) throw InputError("--out: expected a folder path, got an empty string");
   if (!c.shard.empty()) c.options.shard = exp::parse_shard(c.shard);
-  const exp::SweepSpec spec = exp::load_sweep(c.file, c.options.jobs);
-  if (!c.index.empty()) c.options.indices = exp::parse_index_list(c.index, spec.points.size());
+  // A shard or index run (a Slurm task) checks only its own points, and takes the others' run ids from
+  // the manifest; into a folder without one, the whole plan is checked first.
+  exp::SweepPointSelection select;
+  if (c.options.shard || !c.index.empty()) {
+    select = [&](std::size_t count) {
+      std::vector<std::size_t> which;
+      if (!c.index.empty()) c.options.indices = which = exp::parse_index_list(c.index, count);
+      for (std::size_t i = 0; c.options.shard && i < count; ++i) {
+        if (static_cast<int>(i % c.options.shard->second) == c.options.shard->first) which.push_back(i);
+      }
+      return which;
+    };
+  }
+  exp::SweepSpec spec = exp::load_sweep(c.file, c.options.jobs, select);
+  if (!exp::fully_checked(spec) && !exp::adopt_manifest(spec, exp::sweep_out_dir(spec, c.options))) {
+    spec = exp::load_sweep(c.file, c.options.jobs);
+  }
   c.options.progress = !c.quiet;
   const exp::SweepRunResult r = exp::run_sweep(spec, c.options);
   if (!c.options.shard && c.options.indices.empty()) {

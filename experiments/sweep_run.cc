@@ -273,6 +273,35 @@ void check_sweep_dir(const SweepSpec& spec, const std::string& dir) {
   }
 }
 
+bool adopt_manifest(SweepSpec& spec, const std::string& dir) {
+  const fs::path manifest = fs::path(dir) / "manifest.csv";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return false;
+  const auto rows = parse_csv(read_text(manifest));
+  const std::string refused = "--out " + dir + ": holds the manifest of another sweep (or of an edited sweep file), not of " +
+                              spec.path + "; use another --out";
+  std::vector<std::string> header = {"index", "run_id"};
+  for (const auto& a : spec.axes) header.push_back(a.key);
+  if (spec.repeats > 1) {
+    header.emplace_back("repeat");
+    header.emplace_back("seed");
+  }
+  if (rows.size() != spec.points.size() + 1 || rows[0] != header) throw InputError(refused);
+  for (SweepPoint& p : spec.points) {
+    const auto& row = rows[p.index + 1];
+    std::vector<std::string> expected = {std::to_string(p.index), p.run_id.empty() ? row[1] : p.run_id};
+    expected.insert(expected.end(), p.values.begin(), p.values.end());
+    if (spec.repeats > 1) {
+      expected.push_back(std::to_string(p.repeat));
+      expected.push_back(std::to_string(p.seed));
+    }
+    const bool id_ok = row.size() > 1 && row[1].size() == 16 && row[1].find_first_not_of("0123456789abcdef") == std::string::npos;
+    if (row != expected || !id_ok) throw InputError(refused);
+    p.run_id = row[1];
+  }
+  return true;
+}
+
 std::vector<std::size_t> parse_index_list(const std::string& text, std::size_t count) {
   std::vector<std::size_t> out;
   const std::string expected = "--index '" + text + "': expected point indices in [0, " + std::to_string(count - 1) +

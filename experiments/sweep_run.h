@@ -52,6 +52,12 @@ std::string sweep_out_dir(const SweepSpec& spec, const SweepOptions& options);
 // (manifest.csv). Throws InputError otherwise; creates nothing.
 void check_sweep_dir(const SweepSpec& spec, const std::string& dir);
 
+// Completes a sweep loaded with a point selection (load_sweep's `select`) from DIR/manifest.csv: the
+// unchecked points take their run ids from it. Returns false when DIR holds no manifest (load every
+// point then). Throws InputError when the manifest is another sweep's (header, point count, a value or
+// a checked point's run id differs).
+bool adopt_manifest(SweepSpec& spec, const std::string& dir);
+
 // Runs the selected points that are not complete, `jobs` at once; a point that fails is recorded
 // (status.json) and printed at once, and the sweep goes on. Throws InputError for a bad DIR or a DIR
 // in use by another run (before running anything), phd::Interrupted when a signal stopped it.

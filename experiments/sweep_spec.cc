@@ -1,6 +1,7 @@
 #include "experiments/sweep_spec.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -359,10 +360,8 @@ std::string point_label(const SweepSpec& s, const SweepPoint& p) {
 }
 
 // Reads and checks every point with the base's own reader; the earliest bad point is reported.
-void check_points(SweepSpec& s, int jobs) {
-  std::vector<size_t> all(s.points.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-  parallel_for(all, jobs, [&](size_t i) {
+void check_points(SweepSpec& s, int jobs, const std::vector<std::size_t>& which) {
+  parallel_for(which, jobs, [&](size_t i) {
     SweepPoint& p = s.points[i];
     RunOptions opt;
     opt.overrides = p.overrides;
@@ -507,7 +506,7 @@ void plan_points(const SweepReader& r, SweepSpec& s, const std::vector<AxisRead>
 
 }  // namespace
 
-SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
+SweepSpec load_sweep(const std::string& name_or_path, int jobs, const SweepPointSelection& select) {
   SweepSpec s;
   s.path = resolve_sweep(name_or_path);
   const SweepReader r(s.path, parse_toml_file(s.path, "sweep file"));
@@ -516,11 +515,22 @@ SweepSpec load_sweep(const std::string& name_or_path, int jobs) {
   const std::vector<AxisRead> axes = read_axes(r, s, base);
   read_figures(r, s);
   plan_points(r, s, axes);
-  check_points(s, jobs);
+  std::vector<std::size_t> which;
+  if (select) {
+    which = select(s.points.size());
+  } else {
+    for (std::size_t i = 0; i < s.points.size(); ++i) which.push_back(i);
+  }
+  check_points(s, jobs, which);
   return s;
 }
 
+bool fully_checked(const SweepSpec& spec) {
+  return std::all_of(spec.points.begin(), spec.points.end(), [](const SweepPoint& p) { return !p.run_id.empty(); });
+}
+
 std::string manifest_csv(const SweepSpec& spec) {
+  if (!fully_checked(spec)) throw std::logic_error("manifest_csv of a sweep whose points were not all checked");
   std::string out = "index,run_id";
   for (const auto& a : spec.axes) {
     out += ',';

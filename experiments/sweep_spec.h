@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -71,16 +72,23 @@ struct SweepSpec {
   std::vector<SweepPoint> points;      // the plan, in index order
 };
 
+// Which points load_sweep checks with the base's reader, given their count (the rest are planned, with
+// an empty run id: a Slurm task checks its own K points, not the whole sweep; see adopt_manifest()).
+using SweepPointSelection = std::function<std::vector<std::size_t>(std::size_t count)>;
+
 // A shipped sweep's name or a path to a sweep file, as resolve_experiment does for experiments.
 std::string resolve_sweep(const std::string& name_or_path);
 
 // Reads the sweep file, plans its points and checks every one with the base's reader (on `jobs`
 // threads, 0: one per core; the result does not depend on it). Throws InputError (one line naming the
 // sweep file and the key, the axis value or the point) for any bad input.
-SweepSpec load_sweep(const std::string& name_or_path, int jobs = 0);
+SweepSpec load_sweep(const std::string& name_or_path, int jobs = 0, const SweepPointSelection& select = {});
+
+// True when every point was checked (has its run id).
+bool fully_checked(const SweepSpec& spec);
 
 // The plan as CSV: index, run_id, one column per axis key (TOML text of the value), and repeat and
-// seed when repeats > 1. Same file, same text.
+// seed when repeats > 1. Same file, same text. Needs a fully checked sweep.
 std::string manifest_csv(const SweepSpec& spec);
 
 // The seed of point `index` when the sweep repeats points: a hash of the sweep's seed and the index,

@@ -117,6 +117,28 @@ TEST(SweepRun, RefusesAnotherSweepsFolder) {
   EXPECT_NE(error_of([&] { run_sweep(s, quiet(d / "out", 1)); }).find("manifest of another sweep"), std::string::npos);
 }
 
+TEST(SweepRun, APartlyCheckedSweepTakesTheOtherRunIdsFromTheManifest) {
+  const fs::path d = scratch("adopt");
+  const SweepSpec full = small_sweep(d);
+  const std::string path = (d / "small.toml").string();
+  SweepSpec part = load_sweep(path, 1, [](std::size_t) { return std::vector<std::size_t>{3}; });
+  EXPECT_FALSE(fully_checked(part));
+  EXPECT_EQ(part.points[3].run_id, full.points[3].run_id);
+  EXPECT_TRUE(part.points[0].run_id.empty());
+  EXPECT_FALSE(adopt_manifest(part, (d / "none").string())) << "no manifest: check every point";
+  fs::create_directories(d / "out");
+  std::ofstream(d / "out" / "manifest.csv") << manifest_csv(full);
+  ASSERT_TRUE(adopt_manifest(part, (d / "out").string()));
+  EXPECT_EQ(manifest_csv(part), manifest_csv(full));
+
+  std::string other = manifest_csv(full);
+  other.replace(other.find(full.points[3].run_id), 16, "0123456789abcdef");  // point 3 was another experiment
+  std::ofstream(d / "out" / "manifest.csv") << other;
+  SweepSpec again = load_sweep(path, 1, [](std::size_t) { return std::vector<std::size_t>{3}; });
+  EXPECT_NE(error_of([&] { adopt_manifest(again, (d / "out").string()); }).find("manifest of another sweep"),
+            std::string::npos);
+}
+
 TEST(SweepRun, IndexAndShardOptions) {
   EXPECT_EQ(parse_index_list("1,3-5,3", 10), (std::vector<std::size_t>{1, 3, 4, 5}));
   EXPECT_NE(error_of([] { parse_index_list("4-2", 10); }).find("--index '4-2'"), std::string::npos);
