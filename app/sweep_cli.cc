@@ -136,7 +136,15 @@ bool sweep_cli_parsed(const SweepCli& cli) { return cli.sweep->parsed(); }
 
 int run_sweep_cli(SweepCli& c) {
   if (c.plan->parsed()) return run_plan(c);
-  if (c.run->parsed()) return run_run(c);
+  if (c.run->parsed()) {
+    try {
+      return run_run(c);
+    } catch (const Interrupted& e) {  // unlike `run`, the points done so far stay
+      std::fprintf(stderr, "phdlab: sweep interrupted by signal %d; complete points are kept (the same command resumes)\n",
+                   e.signal_number());
+      return 128 + e.signal_number();
+    }
+  }
   if (c.collect->parsed()) return run_collect(c);
   if (c.submit->parsed()) return run_submit(c);
   return kExitBadInput;
