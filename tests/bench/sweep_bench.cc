@@ -51,6 +51,12 @@ fs::path bench_dir(const std::string& name) {
   return d;
 }
 
+void remove_bench_dir(const fs::path& d) {
+  std::error_code ec;
+  fs::remove_all(d, ec);
+  fs::remove(d.parent_path(), ec);  // once empty
+}
+
 // kTrivialPoints points of 2 ticks each: what remains of a point is overhead.
 std::string trivial_sweep(const fs::path& d) {
   const fs::path p = d / "trivial.toml";
@@ -76,7 +82,7 @@ void BM_SweepRodInertia(benchmark::State& state) {
     run_sweep(spec, o);
   }
   clock.report(state, static_cast<double>(spec.points.size()));
-  fs::remove_all(d);
+  remove_bench_dir(d);
 }
 BENCHMARK(BM_SweepRodInertia)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
@@ -86,7 +92,7 @@ void BM_SweepPlanPerPoint(benchmark::State& state) {
   const PointClock clock;
   for (auto _ : state) benchmark::DoNotOptimize(load_sweep(path, 1));
   clock.report(state, kTrivialPoints);
-  fs::remove_all(d);
+  remove_bench_dir(d);
 }
 BENCHMARK(BM_SweepPlanPerPoint)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -118,7 +124,7 @@ void BM_SweepTrivialPoints(benchmark::State& state) {
     }
   }
   clock.report(state, kTrivialPoints);
-  fs::remove_all(d);
+  remove_bench_dir(d);
 }
 BENCHMARK(BM_SweepTrivialPoints)->ArgName("in_sweep")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -133,7 +139,7 @@ void BM_SweepCollectPerPoint(benchmark::State& state) {
   const PointClock clock;
   for (auto _ : state) write_sweep_results(o.out_dir, collect_sweep(o.out_dir));
   clock.report(state, kTrivialPoints);
-  fs::remove_all(d);
+  remove_bench_dir(d);
 }
 BENCHMARK(BM_SweepCollectPerPoint)->Unit(benchmark::kMillisecond)->UseRealTime();
 
