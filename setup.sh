@@ -26,6 +26,7 @@ packages=(
   libglfw3-dev libimgui-dev
   xvfb xauth libgl1-mesa-dri xdotool imagemagick
   pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()
@@ -46,7 +47,10 @@ cmake --build build -j "$jobs"
 
 case "$mode" in
   run) build/bin/phdlab run rod_chirp ;;
-  test) ctest --test-dir build --output-on-failure -j "$jobs"
-        bash tests/python/run.sh build ;;
+  test)
+    ctest --test-dir build --output-on-failure -j "$jobs"
+    bash tests/python/run.sh build                # pytest of import phdlab (build/python)
+    bash tests/slurm/run.sh build/bin/phdlab      # a single-node Slurm cluster: phdlab sweep submit (skipped unless root)
+    ;;
   build) ;;
 esac

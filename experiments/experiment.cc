@@ -99,12 +99,18 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   Config config = Config::load_file(path, overrides);
   const std::string name = config.get_name("name", fs::path(path).stem().string());  // a folder name
   config.get_string("description", std::string());
-  const std::string kind = config.get_choice("kind", runner_kinds());
+  std::string kind;
+  try {
+    kind = config.get_choice("kind", runner_kinds());
+  } catch (const InputError& e) {
+    if (!std::string_view(e.what()).ends_with("got \"sweep\"")) throw;
+    throw InputError(std::string(e.what()) + " (this is a sweep file: use phdlab sweep run)");
+  }
   const std::int64_t seed = config.get_int("seed", 1);
   if (seed < 0) config.fail("seed", "an integer >= 0");
 
   std::unique_ptr<OutputDir> out;
-  if (options.write_outputs) {
+  if (options.write_outputs && !options.check_only) {
     out = options.out_dir.empty() ? std::make_unique<OutputDir>(default_out_dir(name), OutputDir::Existing::kPickFreshName)
                                   : std::make_unique<OutputDir>(options.out_dir);
   }
@@ -113,6 +119,10 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   RunContext ctx{config, out.get(), options, name, static_cast<std::uint64_t>(seed), progress};
   try {
     find_runner(kind)(ctx);
+  } catch (const InputCheckedStop&) {
+    RunOutcome checked;
+    checked.resolved_toml = config.resolved_toml();
+    return checked;
   } catch (const InputError& e) {
     // A write that failed inside the temporary folder (disk full...) names the real target.
     if (!out || out->temp_path().empty()) throw;
@@ -129,8 +139,9 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   outcome.summary["kind"] = kind;
   outcome.summary["seed"] = seed;
   for (auto& [k, v] : ctx.summary.items()) outcome.summary[k] = v;
+  outcome.resolved_toml = config.resolved_toml();
   if (out) {
-    out->write_text("experiment.toml", config.resolved_toml());
+    out->write_text("experiment.toml", outcome.resolved_toml);
     out->write_text("summary.json", outcome.summary.dump(2) + "\n");
     throw_if_interrupted();
     out->commit();
