@@ -27,6 +27,10 @@
 #include "experiments/output.h"
 #include "experiments/rod_session.h"
 #include "experiments/session.h"
+#include "experiments/sweep_collect.h"
+#include "experiments/sweep_figure.h"
+#include "experiments/sweep_run.h"
+#include "experiments/sweep_spec.h"
 #include "physics/errors.h"
 #include "render/gl_context.h"
 #include "render/image.h"
@@ -189,6 +193,63 @@ py::tuple run(const std::string& name_or_path, const std::vector<std::string>& o
   exp::RunOutcome outcome = run_interruptible([&] { return exp::run_experiment(name_or_path, options); });
   py::object out_dir = outcome.out_dir.empty() ? py::object(py::none()) : py::object(py::str(outcome.out_dir));
   return py::make_tuple(outcome.summary.dump(2) + "\n", out_dir, records_to_python(std::move(*records)));
+}
+
+// ---- Sweeps ----
+
+// A sweep's results table as {column: list} (numbers, strings, bools; None where a cell is empty).
+py::dict table_to_python(const exp::SweepTable& table) {
+  py::dict columns;
+  for (std::size_t c = 0; c < table.columns.size(); ++c) {
+    py::list values;
+    for (const auto& row : table.rows) {
+      const nlohmann::json& v = row[c];
+      if (v.is_null()) values.append(py::none());
+      else if (v.is_boolean()) values.append(py::bool_(v.get<bool>()));
+      else if (v.is_number()) values.append(py::float_(v.get<double>()));
+      else values.append(py::str(v.get<std::string>()));
+    }
+    columns[py::str(table.columns[c])] = values;
+  }
+  return columns;
+}
+
+// As `phdlab sweep run FILE [--out DIR] [--jobs N] [--rerun-failed] [--force] --quiet`: plans and checks
+// every point, runs those not complete, writes results and figures; returns (out_dir, selected, ran,
+// skipped, failed, table).
+py::tuple sweep(const std::string& name_or_path, std::optional<std::string> out, std::optional<int> jobs,
+                bool rerun_failed, bool force) {
+  exp::SweepOptions options;
+  if (out) {
+    if (out->empty()) throw InputError("out: expected a folder path, got an empty string");
+    options.out_dir = *out;
+  }
+  if (jobs) {
+    if (*jobs < 1) throw InputError("jobs: expected a number of threads >= 1, got " + std::to_string(*jobs));
+    options.jobs = *jobs;
+  }
+  options.progress = false;
+  options.rerun_failed = rerun_failed;
+  options.force = force;
+  auto [r, table] = run_interruptible([&] {
+    const exp::SweepSpec spec = exp::load_sweep(name_or_path, options.jobs);
+    exp::SweepRunResult result = exp::run_sweep(spec, options);
+    exp::SweepTable results = exp::collect_sweep(result.out_dir);
+    exp::write_sweep_figures(spec, results, result.out_dir);
+    return std::make_pair(std::move(result), std::move(results));
+  });
+  return py::make_tuple(r.out_dir, r.selected, r.ran, r.skipped, r.failed, table_to_python(table));
+}
+
+// As `phdlab sweep collect DIR`: the results table of a (possibly partial) sweep folder, also written
+// to DIR/results.csv and results.json.
+py::dict collect(const std::string& dir) {
+  const exp::SweepTable table = run_interruptible([&] {
+    exp::SweepTable t = exp::collect_sweep(dir);
+    exp::write_sweep_results(dir, t);
+    return t;
+  });
+  return table_to_python(table);
 }
 
 // ---- Sessions ----
@@ -462,6 +523,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("keys", &keys, py::arg("name_or_path"));
   m.def("run", &run, py::arg("name_or_path"), py::arg("overrides"), py::arg("seed"), py::arg("jobs"), py::arg("out"),
         py::arg("figures"), py::arg("progress"));
+  m.def("sweep", &sweep, py::arg("name_or_path"), py::arg("out"), py::arg("jobs"), py::arg("rerun_failed"),
+        py::arg("force"));
+  m.def("collect", &collect, py::arg("dir"));
 
   py::class_<PySession>(m, "Session")
       .def(py::init<const std::string&, const std::vector<std::string>&, std::optional<std::uint64_t>>(),

@@ -25,7 +25,7 @@ from . import analysis, laws
 InputError.__module__ = SimulationError.__module__ = __name__  # shown as phdlab.InputError
 
 __all__ = ["InputError", "SimulationError", "list_experiments", "keys", "run", "RunResult", "CaseResult", "Session",
-           "laws", "analysis", "data_dir"]
+           "sweep", "collect", "SweepResult", "laws", "analysis", "data_dir"]
 
 
 def data_dir():
@@ -169,6 +169,63 @@ def run(name_or_path, set=None, seed=None, jobs=None, out=None, figures=True, pr
     summary_json, out_dir, tables = _core.run(str(name_or_path), _overrides(set), _seed(seed), jobs or 0,
                                               None if out is None else str(out), bool(figures), bool(progress))
     return RunResult(summary_json, out_dir, tables)
+
+
+def _table(columns):
+    """A sweep's {column: list} as a pandas DataFrame when pandas is installed, else {column: numpy array}
+    (float64 for numeric columns with NaN for empty cells, object arrays for text)."""
+    try:
+        import pandas as pd
+    except ImportError:
+        pd = None
+    if pd is not None:
+        return pd.DataFrame(columns)
+    import numpy as np
+    out = {}
+    for name, values in columns.items():
+        if all(v is None or isinstance(v, (bool, float, int)) for v in values):
+            out[name] = np.array([np.nan if v is None else float(v) for v in values], dtype=np.float64)
+        else:
+            out[name] = np.array(values, dtype=object)
+    return out
+
+
+class SweepResult:
+    """What phdlab.sweep returns: out (the sweep folder), selected / ran / skipped / failed point counts,
+    and table: results.csv (one row per point and case) as a pandas DataFrame, or a dict of numpy arrays
+    without pandas."""
+
+    def __init__(self, out, selected, ran, skipped, failed, columns):
+        self.out, self.selected, self.ran, self.skipped, self.failed = out, selected, ran, skipped, failed
+        self.table = _table(columns)
+
+    def __repr__(self):
+        return "SweepResult(out=%r, selected=%d, ran=%d, skipped=%d, failed=%d)" % (
+            self.out, self.selected, self.ran, self.skipped, self.failed)
+
+
+def sweep(name_or_path, out=None, jobs=None, rerun_failed=False, force=False):
+    """Runs a sweep as `phdlab sweep run` does (resumable: points already complete in `out` are skipped)
+    and returns a SweepResult whose table equals the folder's results.csv.
+
+    name_or_path  a shipped sweep ("rod_inertia_sweep") or a path to a sweep file
+    out           the sweep folder (None: sweeps/<name> under the working folder, as the command line)
+    jobs          points at once (None: one per core); the numbers do not depend on it
+    rerun_failed  run the failed points again; force: run every point again
+
+    A failed point is a row with status "failed" and its message, not an exception; bad sweep input
+    raises InputError before anything runs.
+    """
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise InputError("jobs: expected an integer >= 1, got %r" % (jobs,))
+    r = _core.sweep(str(name_or_path), None if out is None else str(out), jobs, bool(rerun_failed), bool(force))
+    return SweepResult(*r)
+
+
+def collect(out):
+    """The results table of a sweep folder, complete or partial (as `phdlab sweep collect DIR`, which it
+    also writes): a pandas DataFrame, or a dict of numpy arrays without pandas."""
+    return _table(_core.collect(str(out)))
 
 
 class Sample(dict):
