@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "app/gui/gui_cli.h"
+#include "experiments/build_info.h"
 #include "experiments/experiment.h"
 #include "experiments/session.h"
 #include "physics/errors.h"
@@ -47,12 +48,18 @@ std::uint64_t parse_seed(const std::string& text) {
   return static_cast<std::uint64_t>(v);
 }
 
+// `phdlab --version`: "phdlab 0.1.0 (commit <hash>)", then where the shipped experiments are read from.
+std::string version_text() {
+  return "phdlab " + exp::program_version() + " (commit " + exp::program_commit() + ")\ndata: " + exp::data_dir();
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
   CLI::App app{"PHD Lab: Proportional-and-Hysteretic-Damping impedance control experiments"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
+  app.set_version_flag("--version", [] { return version_text(); }, "Print the version, the git commit and the data folder");
 
   CLI::App* list = app.add_subcommand("list", "List the shipped experiments with a one-line description");
 
@@ -105,6 +112,8 @@ int run_cli(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "phdlab: " << e.what() << " (see phdlab --help)\n";

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "experiments/build_info.h"
 #include "physics/errors.h"
 
 namespace fs = std::filesystem;
@@ -128,6 +129,7 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   outcome.summary["experiment"] = name;
   outcome.summary["kind"] = kind;
   outcome.summary["seed"] = seed;
+  outcome.summary["program"] = program_info();  // which phdlab made it: version and git commit
   for (auto& [k, v] : ctx.summary.items()) outcome.summary[k] = v;
   if (out) {
     out->write_text("experiment.toml", config.resolved_toml());

@@ -20,9 +20,15 @@ namespace {
 
 const fs::path kGoldenFile = fs::path(PHDLAB_TEST_DATA_DIR) / "app" / "golden" / "shipped_outputs.txt";
 
-// summary.json without the wall-clock fields (they differ between any two runs).
+// summary.json without the wall-clock fields (they differ between any two runs), and with the program's
+// version and commit replaced by fixed words: they change with every commit, not with the results (the
+// "program" entry itself stays compared).
 std::string normalised_summary(const std::string& text) {
   nlohmann::json j = nlohmann::json::parse(text);
+  if (j.contains("program")) {
+    j["program"]["version"] = "<version>";
+    j["program"]["commit"] = "<commit>";
+  }
   std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& v) {
     if (v.is_object()) {
       v.erase("solve_time_wall_clock_us");
