@@ -37,12 +37,23 @@ if(PHDLAB_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# Warnings apply to our targets only (not to third-party headers, which are SYSTEM).
+# Warnings apply to our targets only (not to third-party headers, which are SYSTEM). Build tree only: the
+# installed static libraries still name phd_warnings among their link items (cmake/install.cmake exports
+# it, empty), but a program linking them gets no options from it.
 add_library(phd_warnings INTERFACE)
-target_compile_options(phd_warnings INTERFACE -Wall -Wextra)
+target_compile_options(phd_warnings INTERFACE "$<BUILD_INTERFACE:-Wall;-Wextra>")
 
-# Data root: shipped experiments/ and assets/ are found here unless PHDLAB_DATA_DIR is set at run time.
+include(GNUInstallDirs)
+# Include directory of every library: the source tree when building, <prefix>/include/phdlab installed
+# (headers are included as "controllers/impedance.h" etc.).
+set(PHDLAB_PUBLIC_INCLUDES $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/phdlab>)
+
+# Data root: shipped experiments/ and assets/ are found here unless PHDLAB_DATA_DIR is set at run time,
+# or the program runs installed, from <prefix>/bin beside <prefix>/share/phdlab (PHDLAB_INSTALL_DATA_DIR).
 set(PHDLAB_SOURCE_DATA_DIR ${CMAKE_SOURCE_DIR})
+set(PHDLAB_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/phdlab)
+file(RELATIVE_PATH PHDLAB_DATA_DIR_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${PHDLAB_INSTALL_DATA_DIR})
 
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -76,6 +87,8 @@ add_subdirectory(physics)
 add_subdirectory(render)
 add_subdirectory(experiments)
 add_subdirectory(app)
+include(cmake/install.cmake)
+include(cmake/packaging.cmake)
 
 if(PHDLAB_BUILD_TESTS)
   enable_testing()

@@ -7,7 +7,8 @@
 #
 # Everything comes from Debian packages; nothing is downloaded from anywhere else. clang-14, its sanitizer
 # and libFuzzer runtimes (libclang-rt-14-dev) and llvm-14 (llvm-symbolizer) are for the sanitizer build and
-# the fuzz targets that .ci/run also runs (tests/sanitize.sh, tests/fuzz/run.sh).
+# the fuzz targets that .ci/run also runs (tests/sanitize.sh, tests/fuzz/run.sh); dpkg-dev (dpkg-shlibdeps)
+# and file are what `cpack -G DEB` needs to fill in the package's Depends (tests/install/run.sh).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -25,6 +26,7 @@ packages=(
   clang-14 libclang-rt-14-dev llvm-14
   libglfw3-dev libimgui-dev
   xvfb xauth libgl1-mesa-dri xdotool imagemagick
+  dpkg-dev file
 )
 
 missing=()
@@ -45,6 +47,9 @@ cmake --build build -j "$jobs"
 
 case "$mode" in
   run) build/bin/phdlab run rod_chirp ;;
-  test) ctest --test-dir build --output-on-failure -j "$jobs" ;;
+  test)
+    ctest --test-dir build --output-on-failure -j "$jobs"
+    bash tests/install/run.sh build
+    ;;
   build) ;;
 esac

@@ -1,8 +1,9 @@
 # phd_experiments: experiment files (TOML), runners, analysis (FRF, fits, loop energy), outputs.
 file(GLOB PHD_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(phd_experiments STATIC ${PHD_EXPERIMENTS_SOURCES})
-target_include_directories(phd_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(phd_experiments PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}")
+target_include_directories(phd_experiments PUBLIC ${PHDLAB_PUBLIC_INCLUDES})
+target_compile_definitions(phd_experiments PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}"
+  PHDLAB_DATA_DIR_FROM_BIN="${PHDLAB_DATA_DIR_FROM_BIN}")
 
 # build_info.cc: the version and the git commit, in a header written at every build (rewritten only when
 # the commit changes, so that only build_info.cc recompiles).

@@ -15,9 +15,21 @@ namespace fs = std::filesystem;
 
 namespace phd::exp {
 
-std::string data_dir() {
-  if (const char* env = std::getenv("PHDLAB_DATA_DIR"); env != nullptr && *env != '\0') return env;
+std::string find_data_dir(const char* env_data_dir, const std::string& executable) {
+  if (env_data_dir != nullptr && *env_data_dir != '\0') return env_data_dir;
+  if (!executable.empty()) {
+    // PHDLAB_DATA_DIR_FROM_BIN: "../share/phdlab", from CMake's install directories.
+    const fs::path installed = (fs::path(executable).parent_path() / PHDLAB_DATA_DIR_FROM_BIN).lexically_normal();
+    std::error_code ec;
+    if (fs::is_directory(installed / "experiments", ec)) return installed.string();
+  }
   return PHDLAB_SOURCE_DATA_DIR;
+}
+
+std::string data_dir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);  // empty on error: no installed root
+  return find_data_dir(std::getenv("PHDLAB_DATA_DIR"), self.string());
 }
 
 std::vector<ExperimentInfo> list_experiments() {

@@ -18,8 +18,13 @@
 
 namespace phd::exp {
 
-// Root of the shipped experiments/ and assets/: $PHDLAB_DATA_DIR, else the source tree it was built from.
+// Root of the shipped experiments/ and assets/: $PHDLAB_DATA_DIR; else, for an installed program
+// (<prefix>/bin/phdlab), <prefix>/share/phdlab when it holds experiments/; else the source tree it was
+// built from.
 std::string data_dir();
+// data_dir() for a given $PHDLAB_DATA_DIR (null or empty: unset) and path of the running program (empty:
+// unknown).
+std::string find_data_dir(const char* env_data_dir, const std::string& executable);
 // An experiment name ("rod_chirp") or a path to a TOML file. Throws InputError listing shipped names.
 std::string resolve_experiment(const std::string& name_or_path);
 // A path from an experiment file: absolute; else relative to the experiment file's folder if it exists

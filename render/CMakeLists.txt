@@ -6,7 +6,7 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavut
 file(GLOB PHD_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER PHD_RENDER_SOURCES EXCLUDE REGEX ".*/glfw_context\\.cc$")
 add_library(phd_render STATIC ${PHD_RENDER_SOURCES})
-target_include_directories(phd_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(phd_render PUBLIC ${PHDLAB_PUBLIC_INCLUDES})
 target_link_libraries(phd_render PUBLIC phd_physics Eigen3::Eigen
   PRIVATE Threads::Threads PkgConfig::OSMESA PkgConfig::FREETYPE PkgConfig::LIBPNG PkgConfig::FFMPEG phd_warnings)
 
