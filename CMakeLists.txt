@@ -95,6 +95,10 @@ if(PHDLAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
+  # Every tracked source file starts with its SPDX licence line. Fails, listing them, for files that
+  # lack it; passes once tools/spdx_headers.sh (idempotent) has been run and its changes committed.
+  add_test(NAME licence_headers COMMAND ${CMAKE_SOURCE_DIR}/tools/spdx_headers.sh --check)
+  set_tests_properties(licence_headers PROPERTIES LABELS "licence;fixed_by_tools_spdx_headers_sh")
 endif()
 if(PHDLAB_FUZZ)
   add_subdirectory(tests/fuzz)
