@@ -99,6 +99,8 @@ if(PHDLAB_BUILD_TESTS)
   # lack it; passes once tools/spdx_headers.sh (idempotent) has been run and its changes committed.
   add_test(NAME licence_headers COMMAND ${CMAKE_SOURCE_DIR}/tools/spdx_headers.sh --check)
   set_tests_properties(licence_headers PROPERTIES LABELS "licence;fixed_by_tools_spdx_headers_sh")
+  add_test(NAME build_info_outside_git COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_BINARY_DIR} -P ${CMAKE_SOURCE_DIR}/tests/install/build_info_outside_git.cmake)
 endif()
 if(PHDLAB_FUZZ)
   add_subdirectory(tests/fuzz)
