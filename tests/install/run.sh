@@ -78,6 +78,16 @@ if [ "$(id -u)" -ne 0 ]; then
   say "SKIPPED the .deb part (cpack, apt-get install, /usr/bin/phdlab run rod_chirp): needs root"
   exit 0
 fi
+# apt-get waits for the dpkg lock (another apt-get on the machine) instead of failing at once; once the
+# package is in, it is removed again whatever happens next.
+apt=(apt-get -y -q -o DPkg::Lock::Timeout=300)
+installed=0
+remove_package() {
+  ((installed)) || return 0
+  installed=0
+  DEBIAN_FRONTEND=noninteractive "${apt[@]}" remove phdlab >>"$tmp/apt.log" 2>&1
+}
+trap 'remove_package; rm -rf "$tmp"' EXIT
 (cd "$build" && cpack -G DEB >"$tmp/cpack.log") || { cat "$tmp/cpack.log" >&2; fail "cpack -G DEB"; }
 deb="$build/phdlab_${version}_amd64.deb"
 [ -f "$deb" ] || fail "cpack wrote no $deb"
@@ -86,10 +96,11 @@ for lib in libbullet3.24 libdart6.12 libmujoco2.2.2 libfftw3-double3 libosmesa6 
   [[ "$depends" == *"$lib"* ]] || fail "$deb: Depends lacks $lib: $depends"
 done
 say "$deb: Depends: $depends"
-DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$deb" >"$tmp/apt.log" 2>&1 || { cat "$tmp/apt.log" >&2; fail "apt-get install $deb"; }
+installed=1
+DEBIAN_FRONTEND=noninteractive "${apt[@]}" install "$deb" >"$tmp/apt.log" 2>&1 || { cat "$tmp/apt.log" >&2; fail "apt-get install $deb"; }
 check_version /usr/bin/phdlab /usr/share/phdlab
 (cd "$tmp" && /usr/bin/phdlab run rod_chirp --quiet --out "$tmp/rod_chirp" >/dev/null) || fail "/usr/bin/phdlab run rod_chirp"
 check_summary "$tmp/rod_chirp"
-DEBIAN_FRONTEND=noninteractive apt-get remove -y -q phdlab >>"$tmp/apt.log" 2>&1 || { cat "$tmp/apt.log" >&2; fail "apt-get remove phdlab"; }
+remove_package || { cat "$tmp/apt.log" >&2; fail "apt-get remove phdlab"; }
 [ ! -e /usr/bin/phdlab ] || fail "apt-get remove left /usr/bin/phdlab"
 say "$deb: installed, /usr/bin/phdlab run rod_chirp from $tmp, removed"
