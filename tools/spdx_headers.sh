@@ -4,8 +4,8 @@
 #   # SPDX-License-Identifier: BSD-3-Clause         CMake, shell, Python, TOML, pkg-config, scripts with #!
 # on the first line, or on the second after a #! line.
 #
-#   tools/spdx_headers.sh            add the line where it is missing (idempotent: files that have it,
-#                                    in their first three lines, are left untouched)
+#   tools/spdx_headers.sh            add the line where it is missing (idempotent: files with an SPDX
+#                                    line, any licence, in their first three lines are left untouched)
 #   tools/spdx_headers.sh --check    list the files without it; exit status 1 if any (CTest licence_headers)
 #
 # The files: those git tracks (or, outside git, every file under the source tree but build*/ and .git/).
@@ -45,7 +45,10 @@ for f in "${files[@]}"; do
   { IFS= read -r l1 || true; IFS= read -r l2 || true; IFS= read -r l3 || true; } <"$f"
   set_leader "$f" "$l1"
   [ -n "$leader" ] || continue
-  [[ "$l1$l2$l3" == *"$spdx"* ]] && continue
+  # Any SPDX line of the file's own comment syntax counts (a file under another licence keeps its own).
+  has=0
+  for l in "$l1" "$l2" "$l3"; do [[ "$l" == "$leader SPDX-License-Identifier:"* ]] && has=1; done
+  ((has)) && continue
   if ((check)); then
     missing+=("$f")
     continue
