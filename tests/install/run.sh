@@ -67,10 +67,12 @@ cmake -S "$src/tests/consumer" -B "$tmp/consumer_full" -G Ninja -DCMAKE_BUILD_TY
 g++ -std=c++20 -O1 -o "$tmp/phd_law_pc" "$src/tests/consumer/phd_law.cc" \
   $(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs phdlab-controllers) || fail "pkg-config build"
 "$tmp/phd_law_pc" >/dev/null || fail "pkg-config build: phd_law"
-# The README's "Use the controllers in your own code" example is tests/consumer/phd_law.cc, verbatim.
+# The README's "Use the controllers in your own code" example is tests/consumer/phd_law.cc, verbatim but
+# for the file's SPDX licence line.
 awk '/^## Use the controllers in your own code/ {s = 1} s && /^```cpp/ {c = 1; next} c && /^```/ {exit} c' \
-  "$src/README.md" >"$tmp/readme_example.cc"
-diff -u "$src/tests/consumer/phd_law.cc" "$tmp/readme_example.cc" >&2 || fail "README example differs from tests/consumer/phd_law.cc"
+  "$src/README.md" | grep -v 'SPDX-License-Identifier:' >"$tmp/readme_example.cc" || true
+grep -v 'SPDX-License-Identifier:' "$src/tests/consumer/phd_law.cc" >"$tmp/phd_law_example.cc"
+diff -u "$tmp/phd_law_example.cc" "$tmp/readme_example.cc" >&2 || fail "README example differs from tests/consumer/phd_law.cc"
 say "consumer: find_package(phdlab) (controllers; experiments component), pkg-config phdlab-controllers, README example"
 
 # 3. the Debian package
