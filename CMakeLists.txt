@@ -37,12 +37,23 @@ if(PHDLAB_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# Warnings apply to our targets only (not to third-party headers, which are SYSTEM).
+# Warnings apply to our targets only (not to third-party headers, which are SYSTEM). Build tree only: the
+# installed static libraries still name phd_warnings among their link items (cmake/install.cmake exports
+# it, empty), but a program linking them gets no options from it.
 add_library(phd_warnings INTERFACE)
-target_compile_options(phd_warnings INTERFACE -Wall -Wextra)
+target_compile_options(phd_warnings INTERFACE "$<BUILD_INTERFACE:-Wall;-Wextra>")
 
-# Data root: shipped experiments/ and assets/ are found here unless PHDLAB_DATA_DIR is set at run time.
+include(GNUInstallDirs)
+# Include directory of every library: the source tree when building, <prefix>/include/phdlab installed
+# (headers are included as "controllers/impedance.h" etc.).
+set(PHDLAB_PUBLIC_INCLUDES $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/phdlab>)
+
+# Data root: shipped experiments/ and assets/ are found here unless PHDLAB_DATA_DIR is set at run time,
+# or the program runs installed, from <prefix>/bin beside <prefix>/share/phdlab (PHDLAB_INSTALL_DATA_DIR).
 set(PHDLAB_SOURCE_DATA_DIR ${CMAKE_SOURCE_DIR})
+set(PHDLAB_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/phdlab)
+file(RELATIVE_PATH PHDLAB_DATA_DIR_FROM_BIN /prefix/${CMAKE_INSTALL_BINDIR} /prefix/${PHDLAB_INSTALL_DATA_DIR})
 
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -81,12 +92,20 @@ option(PHDLAB_PYTHON "Build the Python module phdlab (python/)" ON)
 if(PHDLAB_PYTHON AND NOT PHDLAB_SANITIZE AND NOT PHDLAB_FUZZ)
   add_subdirectory(python)
 endif()
+include(cmake/install.cmake)
+include(cmake/packaging.cmake)
 
 if(PHDLAB_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests)
+  # Every tracked source file starts with its SPDX licence line. Fails, listing them, for files that
+  # lack it; passes once tools/spdx_headers.sh (idempotent) has been run and its changes committed.
+  add_test(NAME licence_headers COMMAND ${CMAKE_SOURCE_DIR}/tools/spdx_headers.sh --check)
+  set_tests_properties(licence_headers PROPERTIES LABELS "licence;fixed_by_tools_spdx_headers_sh")
+  add_test(NAME build_info_outside_git COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_BINARY_DIR} -P ${CMAKE_SOURCE_DIR}/tests/install/build_info_outside_git.cmake)
 endif()
 if(PHDLAB_FUZZ)
   add_subdirectory(tests/fuzz)

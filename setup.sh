@@ -7,7 +7,8 @@
 #
 # Everything comes from Debian packages; nothing is downloaded from anywhere else. clang-14, its sanitizer
 # and libFuzzer runtimes (libclang-rt-14-dev) and llvm-14 (llvm-symbolizer) are for the sanitizer build and
-# the fuzz targets that .ci/run also runs (tests/sanitize.sh, tests/fuzz/run.sh).
+# the fuzz targets that .ci/run also runs (tests/sanitize.sh, tests/fuzz/run.sh); dpkg-dev (dpkg-shlibdeps)
+# and file are what `cpack -G DEB` needs to fill in the package's Depends (tests/install/run.sh).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -27,6 +28,7 @@ packages=(
   xvfb xauth libgl1-mesa-dri xdotool imagemagick
   pybind11-dev python3-dev python3-numpy python3-pytest python3-pandas python3-matplotlib
   slurmctld slurmd slurm-client munge
+  dpkg-dev file
 )
 
 missing=()
@@ -51,6 +53,7 @@ case "$mode" in
     ctest --test-dir build --output-on-failure -j "$jobs"
     bash tests/python/run.sh build                # pytest of import phdlab (build/python)
     bash tests/slurm/run.sh build/bin/phdlab      # a single-node Slurm cluster: phdlab sweep submit (skipped unless root)
+    bash tests/install/run.sh build               # cmake --install, the consumer project, the .deb (as root)
     ;;
   build) ;;
 esac
