@@ -14,6 +14,7 @@
 #include "experiments/rod_media.h"
 #include "experiments/rod_summary.h"
 #include "physics/errors.h"
+#include "physics/kinematics.h"
 
 namespace phd::exp {
 
@@ -41,6 +42,9 @@ RodCaseSim::RodCaseSim(const RodSpec& spec, const RodCase& c, std::shared_ptr<co
 void RodCaseSim::reset() {
   tick_ = 0;
   sample_ = RodSample{};
+  live_ = RodLiveInputs{};
+  spring_.reset();
+  spring_state_.reset();
   start_signal_chain();
   build_plant(spec_.q_des_rad, 0.0);
 }
@@ -116,7 +120,7 @@ const RodSample& RodCaseSim::step() {
   s.qd_meas_rad_s = qd_sensor_->measure(qd);
   if (spec_.filter_velocity) s.qd_meas_rad_s = vel_filter_.step(s.qd_meas_rad_s);
   const bool stepped = spec_.reference == RodReference::kStep && t >= spec_.step_time_s;
-  s.q_des_rad = stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad;
+  s.q_des_rad = (stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad) + live_.q_des_offset_rad();
   s.dq_rad = s.q_des_rad - s.q_meas_rad;
   s.dqd_rad_s = -s.qd_meas_rad_s;
   const ctrl::ImpedanceTorque law = case_.law.torque(s.dq_rad, s.dqd_rad_s);
@@ -126,9 +130,12 @@ const RodSample& RodCaseSim::step() {
   if (spec_.filter_torque) s.tau_controller_Nm = tau_filter_.step(s.tau_controller_Nm);
   s.tau_gcomp_Nm = spec_.gravity_compensation ? -predicted_.gravity_torque_Nm(s.q_meas_rad) : 0.0;
   s.tau_gravity_Nm = truth_.gravity_torque_Nm(q);
-  s.tau_ext_Nm = spec_.excitation == RodExcitation::kChirp     ? spec_.chirp.value(t)
+  s.tau_ext_Nm = !live_.file_excitation()                      ? 0.0
+                 : spec_.excitation == RodExcitation::kChirp     ? spec_.chirp.value(t)
                  : spec_.excitation == RodExcitation::kImpulse ? spec_.pulse.value(t)
                                                                : 0.0;
+  s.tau_ext_Nm += live_.torque_Nm(t, spec_.dt_s);
+  if (spring_) s.tau_ext_Nm += spring_torque_Nm(q, qd);
   double tau = s.tau_controller_Nm + s.tau_gcomp_Nm + s.tau_ext_Nm;
   if (spec_.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec_.torque_limit_Nm, spec_.torque_limit_Nm);
   s.tau_applied_Nm = tau;
@@ -181,6 +188,42 @@ void RodCaseSim::set_model(std::shared_ptr<const physics::RobotModel> model, dou
   model_ = std::move(model);
   case_.tip_mass_kg = tip_mass_kg;
   build_plant(q, qd);
+}
+
+void RodCaseSim::hold_spring(const std::optional<LinkSpring>& spring, const Eigen::Isometry3d& world_from_root) {
+  if (!spring) {
+    spring_.reset();
+    spring_state_.reset();
+    return;
+  }
+  const int link = model_->link_index(spring->link);
+  if (link <= 0) throw InputError("case '" + case_.name + "': link '" + spring->link + "': expected a link the joint moves");
+  if (!(std::isfinite(spring->stiffness_per_s2) && spring->stiffness_per_s2 > 0.0)) {
+    throw InputError("case '" + case_.name + "': spring stiffness: expected a number > 0 (1/s^2)");
+  }
+  spring_ = spring;
+  spring_link_ = link;
+  spring_root_ = world_from_root;
+}
+
+// F = -k m_eff (x - x_target) - 2 sqrt(k) m_eff v at the picked point, as the joint torque dx/dq . F.
+double RodCaseSim::spring_torque_Nm(double q_rad, double qd_rad_s) {
+  Eigen::VectorXd qk(1);
+  auto point_at = [&](double qq) {
+    qk[0] = qq;
+    physics::forward_kinematics(*model_, spring_root_, qk, spring_poses_);
+    return Eigen::Vector3d(spring_poses_[static_cast<std::size_t>(spring_link_)] * spring_->point_link_m);
+  };
+  constexpr double h_rad = 1e-6;
+  const Eigen::Vector3d dx_dq = (point_at(q_rad + h_rad) - point_at(q_rad - h_rad)) / (2.0 * h_rad);
+  const Eigen::Vector3d x = point_at(q_rad);
+  const Eigen::Vector3d v = dx_dq * qd_rad_s;
+  const double r2 = dx_dq.squaredNorm();
+  const double m_eff_kg = r2 > 1e-12 ? truth_.inertia_kgm2 / r2 : 0.0;
+  const double k = spring_->stiffness_per_s2;
+  const Eigen::Vector3d f = -k * m_eff_kg * (x - spring_->target_world_m) - 2.0 * std::sqrt(k) * m_eff_kg * v;
+  spring_state_ = LinkSpringState{.point_world_m = x, .target_world_m = spring_->target_world_m, .force_world_N = f};
+  return dx_dq.dot(f);
 }
 
 void resolve_matched_damping(RodSpec& spec, std::uint64_t seed) {
@@ -272,6 +315,56 @@ class RodSession final : public Session {
 
   std::string resolved_toml() const override { return loaded_.resolved_toml; }
 
+  // ---- Live inputs, case parameters and the mouse spring (rod_live_inputs.h) ----
+
+  std::span<const InputSpec> inputs() const override { return rod_inputs(); }
+
+  void input(const std::string& name, const std::map<std::string, double>& given, int c) override {
+    std::map<std::string, double> args = given;
+    check_input(rod_inputs(), name, args);
+    if (c < -1 || c >= num_cases()) {
+      throw InputError("input '" + name + "': case " + std::to_string(c) + ": expected -1 (every case) or 0.." +
+                       std::to_string(num_cases() - 1));
+    }
+    const std::size_t first = c < 0 ? 0 : static_cast<std::size_t>(c);
+    const std::size_t last = c < 0 ? sims_.size() : first + 1;
+    if (name == "tip_mass") {
+      const double m = args.at("tip_mass_kg");
+      for (std::size_t i = first; i < last; ++i) {
+        if (sims_[i]->rod_case().tip_mass_kg != m) sims_[i]->set_model(plant_model(m), m);
+      }
+      return;
+    }
+    // Checked on a copy first, so a refused input changes no case.
+    RodLiveInputs probe = sims_[first]->live_inputs();
+    const double t_next_s = rod_sample_time(loaded_.spec, tick_);
+    probe.start(name, args, t_next_s, loaded_.spec.dt_s);
+    for (std::size_t i = first; i < last; ++i) sims_[i]->live_inputs().start(name, args, t_next_s, loaded_.spec.dt_s);
+  }
+
+  // k_Nm_per_rad, b_Nms_per_rad (PD), beta (PHD, hyperbola), J_kgm2, tip_mass_kg, zeta_model (the law's
+  // nominal damping ratio on the case's present inertia: b/(2 sqrt(kJ)), beta/pi, eta/2).
+  double case_parameter(int c, const std::string& name) const override {
+    const RodCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    const ctrl::JointImpedance& law = sim.rod_case().law;
+    if (name == "k_Nm_per_rad") return law.stiffness_Nm_per_rad();
+    if (name == "J_kgm2") return sim.inertia_kgm2();
+    if (name == "tip_mass_kg") return sim.rod_case().tip_mass_kg;
+    if (name == "zeta_model") return law.nominal_zeta(sim.inertia_kgm2());
+    if (name == "b_Nms_per_rad" && law.type == ctrl::ImpedanceType::Pd) return law.pd.b_Nms_per_rad;
+    if (name == "beta" && law.type == ctrl::ImpedanceType::Phd) return law.phd.beta;
+    if (name == "beta" && law.type == ctrl::ImpedanceType::Hyperbola) return law.hyperbola.beta;
+    return Session::case_parameter(c, name);
+  }
+
+  bool takes_link_springs() const override { return true; }
+  void hold_link_spring(int c, const std::optional<LinkSpring>& spring) override {
+    sims_.at(static_cast<std::size_t>(c))->hold_spring(spring, rig_pose(c));
+  }
+  std::optional<LinkSpringState> link_spring(int c) const override {
+    return sims_.at(static_cast<std::size_t>(c))->spring_state();
+  }
+
   render::Scene scene() const override {
     std::vector<std::shared_ptr<const physics::RobotModel>> models;
     std::vector<double> q, tau;
@@ -285,6 +378,7 @@ class RodSession final : public Session {
     RodSceneBuilder builder(loaded_.spec, loaded_.media, models);
     render::Scene scene;
     builder.build_state(q, tau, time_s(), scene);
+    for (std::size_t c = 0; c < sims_.size(); ++c) add_spring_arrow(sims_[c]->spring_state(), scene);
     return scene;
   }
 
@@ -364,7 +458,34 @@ class RodSession final : public Session {
     }
   }
 
+  // The plant model with tip mass m [kg] (no meshes), one per mass.
+  std::shared_ptr<const physics::RobotModel> plant_model(double m) {
+    auto& model = plant_models_[m];
+    if (!model) model = load_rod_model(loaded_.spec, m);
+    return model;
+  }
+
+  // Where case c stands in the scene (RodSceneBuilder's rig pose).
+  Eigen::Isometry3d rig_pose(int c) const {
+    const double m = sims_.at(static_cast<std::size_t>(c))->rod_case().tip_mass_kg;
+    if (!drawn_.count(m)) drawn_[m] = load_rod_model(loaded_.spec, m, true);
+    Eigen::Isometry3d pose = render::stand_on_ground(*drawn_[m]);
+    pose.translation().x() += loaded_.media.rig_spacing_m * double(c);
+    return pose;
+  }
+
+  // The mouse spring as an arrow from the picked point toward the target, 0.02 m per newton up to 0.5 m.
+  static void add_spring_arrow(const std::optional<LinkSpringState>& st, render::Scene& scene) {
+    if (!st) return;
+    const Eigen::Vector3d f = st->force_world_N;
+    const double n = f.norm();
+    if (!(n > 1e-9) || !std::isfinite(n)) return;
+    const double length_m = std::min(0.5, 0.02 * n);
+    scene.arrows.push_back({st->point_world_m, f / n * length_m, 0.006, {0.95, 0.55, 0.05, 1.0}});
+  }
+
   const std::string kind_ = "rod";
+  std::map<double, std::shared_ptr<const physics::RobotModel>> plant_models_;  // per tip mass
   std::string path_;
   std::vector<std::string> overrides_;
   Loaded loaded_;

@@ -28,6 +28,7 @@
 
 #include "controllers/signal_filters.h"
 #include "experiments/experiment.h"
+#include "experiments/rod_live_inputs.h"
 #include "experiments/rod_spec.h"
 #include "experiments/session.h"
 #include "physics/single_dof.h"
@@ -82,7 +83,17 @@ class RodCaseSim {
   // joint state; compensation and inertia follow it.
   void set_model(std::shared_ptr<const physics::RobotModel> model, double tip_mass_kg);
 
+  // Live inputs (rod_live_inputs.h): excitations started between two ticks; cleared by reset().
+  RodLiveInputs& live_inputs() { return live_; }
+  // The mouse spring (session.h's LinkSpring) in the frame where the rig stands at world_from_root,
+  // from the next tick until released (nullopt); cleared by reset(). Its joint torque
+  // (J_point^T F, with m_eff = J / |dx/dq|^2 the inertia the point carries) enters tau_ext like any
+  // disturbance. Throws InputError for a link the joint does not move.
+  void hold_spring(const std::optional<LinkSpring>& spring, const Eigen::Isometry3d& world_from_root);
+  const std::optional<LinkSpringState>& spring_state() const { return spring_state_; }
+
  private:
+  double spring_torque_Nm(double q_rad, double qd_rad_s);
   void build_plant(double q_rad, double qd_rad_s);
   void start_signal_chain();
   void check_state(double t_s, double q, double qd) const;
@@ -99,6 +110,12 @@ class RodCaseSim {
   std::unique_ptr<physics::Rk4SingleDof> rk4_;
   Eigen::VectorXd qv_{1}, qdv_{1}, tauv_{1};
   RodSample sample_;
+  RodLiveInputs live_;
+  std::optional<LinkSpring> spring_;
+  int spring_link_ = -1;
+  Eigen::Isometry3d spring_root_ = Eigen::Isometry3d::Identity();
+  std::optional<LinkSpringState> spring_state_;
+  std::vector<Eigen::Isometry3d> spring_poses_;
 };
 
 // The damping of PD cases with b = "match": each one's target case (its match_to at the first tip

@@ -16,7 +16,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,6 +28,39 @@
 #include "render/scene.h"
 
 namespace phd::exp {
+
+// A live input of a session (Session::input): a disturbance or a change started now by a person or a
+// script, on top of the experiment file; not part of resolved_toml(). Its arguments are numbers, each
+// with a default and a closed range.
+struct InputArg {
+  std::string name;         // "f_hz", "amplitude_Nm": units in the names
+  double def = 0.0;
+  double min = 0.0, max = 0.0;
+  std::string description;  // one line (a tooltip)
+};
+struct InputSpec {
+  std::string name;         // "sine", "impulse", ...
+  std::string description;  // one line
+  std::vector<InputArg> args;
+  // A setting kept per case (a slider showing case_parameter(c, args[0].name)), not a one-off event.
+  bool per_case_setting = false;
+};
+
+// The mouse perturbation of MuJoCo and Gazebo: a picked point of a link pulled toward a target by a
+// critically damped spring, F = -k m_eff (x - x_target) - 2 sqrt(k) m_eff v, evaluated on every tick
+// at the point's own position x and velocity v; m_eff is the mass the point carries (the session's).
+struct LinkSpring {
+  std::string link;                                        // a link of the case's robot
+  Eigen::Vector3d point_link_m = Eigen::Vector3d::Zero();  // the picked point, in the link's frame
+  Eigen::Vector3d target_world_m = Eigen::Vector3d::Zero();
+  double stiffness_per_s2 = 100.0;                         // k [1/s^2]: F per metre per kilogram
+};
+// Where the held spring stands after the latest tick (for the arrow).
+struct LinkSpringState {
+  Eigen::Vector3d point_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero();
+};
 
 class Session {
  public:
@@ -58,7 +93,26 @@ class Session {
 
   // Drawing: the scene as it stands now (render/scene.h).
   virtual render::Scene scene() const = 0;
+
+  // Live inputs (none by default). input() starts one now, on case c (-1: every case), with the given
+  // arguments (missing ones take their defaults); it throws InputError for an unknown input or argument
+  // or a value out of range, naming it and the range, and changes nothing then.
+  virtual std::span<const InputSpec> inputs() const { return {}; }
+  virtual void input(const std::string& name, const std::map<std::string, double>& args, int c = -1);
+  // Named parameters of case c as they stand now ("k_Nm_per_rad", "b_Nms_per_rad", "J_kgm2",
+  // "tip_mass_kg", ...): NaN for a name the session does not publish.
+  virtual double case_parameter(int c, const std::string& name) const;
+  // The mouse spring on case c (LinkSpring), held from the next tick until replaced or released
+  // (nullopt); recorded as a disturbance. Sessions that take none throw InputError.
+  virtual bool takes_link_springs() const { return false; }
+  virtual void hold_link_spring(int c, const std::optional<LinkSpring>& spring);
+  virtual std::optional<LinkSpringState> link_spring(int c) const { (void)c; return std::nullopt; }
 };
+
+// The checked arguments of an input of `specs`: defaults filled, every value inside its range. Throws
+// InputError "input 'sine': argument 'f_hz' ..." otherwise. Returns the spec.
+const InputSpec& check_input(std::span<const InputSpec> specs, const std::string& name,
+                             std::map<std::string, double>& args);
 
 // Opens every case of an experiment file (shipped name or path) with the options' overrides and
 // seed. Throws InputError for bad input, before any case is built.

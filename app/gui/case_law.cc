@@ -40,16 +40,27 @@ CaseLaw case_law(const exp::Session& session, const std::string& resolved_toml, 
   out.controller = controller_of(doc["controller"].as_table(), session.case_name(c));
   const toml::node_view<toml::node> law = doc["controller"][out.controller];
   out.law = law["law"].value_or(law["type"].value_or(out.controller));
-  out.k_Nm_per_rad = channel_or_nan(session, c, "k_Nm_per_rad");
+  out.k_Nm_per_rad = session.case_parameter(c, "k_Nm_per_rad");
+  if (!std::isfinite(out.k_Nm_per_rad)) out.k_Nm_per_rad = channel_or_nan(session, c, "k_Nm_per_rad");
   if (!std::isfinite(out.k_Nm_per_rad)) out.k_Nm_per_rad = law["k"].value_or(std::numeric_limits<double>::quiet_NaN());
+  // The session's own figure first: it knows the law in force (a matched b, the present inertia).
+  const double published = session.case_parameter(c, "zeta_model");
+  if (std::isfinite(published)) {
+    out.zeta_model = published;
+    const bool pd = std::isfinite(session.case_parameter(c, "b_Nms_per_rad"));
+    out.model_text = pd ? "b/(2 sqrt(kJ))" : std::isfinite(session.case_parameter(c, "beta")) ? "beta/pi" : "nominal";
+    return out;
+  }
   if (const auto beta = law["beta"].value<double>()) {
     out.zeta_model = *beta / std::numbers::pi;
     out.model_text = "beta/pi";
     return out;
   }
-  double b = channel_or_nan(session, c, "b_Nms_per_rad");
+  double b = session.case_parameter(c, "b_Nms_per_rad");
+  if (!std::isfinite(b)) b = channel_or_nan(session, c, "b_Nms_per_rad");
   if (!std::isfinite(b)) b = law["b"].value_or(std::numeric_limits<double>::quiet_NaN());
-  const double J = channel_or_nan(session, c, "J_kgm2");
+  double J = session.case_parameter(c, "J_kgm2");
+  if (!std::isfinite(J)) J = channel_or_nan(session, c, "J_kgm2");
   if (std::isfinite(b) && std::isfinite(J) && J > 0.0 && out.k_Nm_per_rad > 0.0) {
     out.zeta_model = b / (2.0 * std::sqrt(out.k_Nm_per_rad * J));
     out.model_text = "b/(2 sqrt(kJ))";

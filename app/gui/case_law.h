@@ -1,7 +1,8 @@
 // The impedance law of each case of a session as the damping panel needs it: the controller's
 // stiffness k (for eq. 14's zeta = E / (2 pi k q_m^2)) and the model's damping ratio to compare with,
 // beta/pi for PHD and b/(2 sqrt(kJ)) for PD. Read from the session's resolved experiment and, where
-// the session publishes them, its channels (k_Nm_per_rad, b_Nms_per_rad, J_kgm2 of the latest tick).
+// the session publishes them, its case parameters (Session::case_parameter: zeta_model, k_Nm_per_rad,
+// b_Nms_per_rad, beta, J_kgm2) or else its channels of the same names (the latest tick).
 #pragma once
 
 #include <limits>

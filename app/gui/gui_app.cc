@@ -18,6 +18,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -199,6 +200,7 @@ class GuiApp {
   void panel_controls();
   void panel_view();
   void panel_params();
+  void panel_inputs();
   void panel_plots();
   void overlay_help();
   void popup_error();
@@ -217,6 +219,10 @@ class GuiApp {
   void record_tick();
   void refresh_scene();
   void update_damping();
+  void refresh_laws();
+  // A live input of the session (a button or a script step): "" when applied, else the reason (also
+  // put in the status line).
+  std::string apply_input(const std::string& name, const std::map<std::string, double>& args, int c);
   void reset_session();
   void screenshot(const std::string& path, int width = 0, int height = 0, bool experiment_camera = false);
   void window_screenshot(const std::string& path);
@@ -260,6 +266,9 @@ class GuiApp {
   std::string error_;                         // the session's SimulationError, while not reset
   double error_time_s_ = 0.0;
   std::string save_path_;                     // "Save as experiment" field
+  std::map<std::string, std::map<std::string, double>> input_args_;  // the inputs panel's fields
+  int input_case_ = -1;                       // the inputs panel's target: -1 every case
+  std::map<std::pair<std::string, int>, float> setting_drag_;  // a per-case slider while dragged
   std::string message_;                       // last screenshot / video / refusal, shown in the status line
   double next_damping_s_ = 0.0;
   int view_w_ = 640, view_h_ = 480;
@@ -340,8 +349,7 @@ void GuiApp::adopt_session() {
   live_ = LiveSignals(session_->num_cases(), session_->dt_s());
   params_ = ParamsPanel{};
   params_.refresh(*session_);
-  laws_.clear();
-  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  refresh_laws();
   scene_ = session_->scene();
   camera_.reset(scene_.camera);
   error_.clear();
@@ -586,14 +594,30 @@ void GuiApp::update_damping() {
   next_damping_s_ = session_->time_s() + 0.25;
 }
 
+void GuiApp::refresh_laws() {
+  laws_.clear();
+  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+}
+
+std::string GuiApp::apply_input(const std::string& name, const std::map<std::string, double>& args, int c) {
+  try {
+    session_->input(name, args, c);
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return message_;
+  }
+  message_ = "input " + name + (c < 0 ? std::string() : " on " + session_->case_name(c));
+  refresh_laws();  // a tip mass changes J, and with it PD's b/(2 sqrt(kJ))
+  return "";
+}
+
 void GuiApp::reset_session() {
   finish_recording();
   session_->reset();
   error_.clear();
   live_.clear();
   params_.refresh(*session_);
-  laws_.clear();
-  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  refresh_laws();
   scene_ = session_->scene();
   next_damping_s_ = 0.0;
   sync_.restart();
@@ -724,6 +748,10 @@ nlohmann::json GuiApp::state() const {
     k["law"] = laws_[c].law;
     k["zeta_model"] = num(laws_[c].zeta_model);
     k["zeta_model_text"] = laws_[c].model_text;
+    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta"}) {
+      const double v = session_->case_parameter(c, p);
+      if (std::isfinite(v)) k["parameters"][p] = v;
+    }
     j["cases"].push_back(k);
   }
   return j;
@@ -735,10 +763,10 @@ bool GuiApp::run_script_step() {
     case ScriptStep::Kind::kSet: {
       const std::string why = params_.apply(*session_, s.key, s.value);
       message_ = why.empty() ? "set " + s.key + " = " + s.value : why;
-      laws_.clear();
-      for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+      refresh_laws();
       return true;
     }
+    case ScriptStep::Kind::kInput: apply_input(s.key, s.args, s.case_index); return true;
     case ScriptStep::Kind::kPress: act(s.action); return true;
     case ScriptStep::Kind::kTicks:
       for (std::int64_t i = 0; i < s.count && error_.empty() && tick_once(); ++i) {
@@ -898,11 +926,75 @@ void GuiApp::panel_params() {
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && !open_path_.empty()) open_experiment(open_path_);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("open another experiment (or drop a .toml on the window)");
-  if (params_.draw(*session_)) {
-    laws_.clear();
-    for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
-  }
+  panel_inputs();
+  if (params_.draw(*session_)) refresh_laws();
   ImGui::End();
+}
+
+// The session's live inputs: per-case settings (the tip mass) as sliders, one per case, applied on
+// release; events (impulse, step, chirp, sine, stop) as buttons with their arguments' fields, on every
+// case or the one chosen.
+void GuiApp::panel_inputs() {
+  const std::span<const exp::InputSpec> inputs = session_->inputs();
+  if (inputs.empty()) return;
+  if (!ImGui::CollapsingHeader("Excitation and inputs", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const int n = session_->num_cases();
+  for (const exp::InputSpec& in : inputs) {
+    if (!in.per_case_setting || in.args.empty()) continue;
+    const exp::InputArg& a = in.args.front();
+    for (int c = 0; c < n; ++c) {
+      const auto id = std::make_pair(in.name, c);
+      const double now = session_->case_parameter(c, a.name);
+      float v = setting_drag_.count(id) ? setting_drag_[id] : static_cast<float>(std::isfinite(now) ? now : a.def);
+      const std::string label = "##" + in.name + std::to_string(c);
+      ImGui::PushStyleColor(ImGuiCol_Text, case_color(c));
+      ImGui::TextUnformatted(session_->case_name(c).c_str());
+      ImGui::PopStyleColor();
+      ImGui::SameLine(ImGui::GetContentRegionAvail().x * 0.42f);
+      ImGui::SetNextItemWidth(-1.0f);
+      const bool log = a.min > 0.0 && a.max / a.min >= 50.0;
+      if (ImGui::SliderFloat(label.c_str(), &v, static_cast<float>(a.min), static_cast<float>(a.max),
+                             (a.name + " %.3g").c_str(), log ? ImGuiSliderFlags_Logarithmic : 0)) {
+        setting_drag_[id] = v;
+      }
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", in.description.c_str(), a.description.c_str());
+      if (ImGui::IsItemDeactivatedAfterEdit()) {
+        apply_input(in.name, {{a.name, static_cast<double>(v)}}, c);
+        setting_drag_.erase(id);
+      }
+    }
+  }
+  // The events' target.
+  const std::string target = input_case_ < 0 ? std::string("every case") : session_->case_name(input_case_);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+  if (ImGui::BeginCombo("on##inputcase", target.c_str())) {
+    if (ImGui::Selectable("every case", input_case_ < 0)) input_case_ = -1;
+    for (int c = 0; c < n; ++c)
+      if (ImGui::Selectable(session_->case_name(c).c_str(), input_case_ == c)) input_case_ = c;
+    ImGui::EndCombo();
+  }
+  if (input_case_ >= n) input_case_ = -1;
+  for (const exp::InputSpec& in : inputs) {
+    if (in.per_case_setting) continue;
+    ImGui::PushID(in.name.c_str());
+    std::map<std::string, double>& args = input_args_[in.name];
+    for (const exp::InputArg& a : in.args) args.emplace(a.name, a.def);
+    if (ImGui::Button(in.name.c_str(), ImVec2(5.0f * ImGui::GetFontSize(), 0.0f))) apply_input(in.name, args, input_case_);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
+    const float w = in.args.empty() ? 0.0f
+                                    : (ImGui::GetContentRegionAvail().x - 5.5f * ImGui::GetFontSize()) /
+                                          static_cast<float>(in.args.size()) - ImGui::GetStyle().ItemSpacing.x;
+    for (const exp::InputArg& a : in.args) {
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(std::max(30.0f, w));
+      double& v = args[a.name];
+      ImGui::InputDouble(("##" + a.name).c_str(), &v, 0.0, 0.0, "%.4g");
+      if (ImGui::IsItemDeactivatedAfterEdit()) v = std::clamp(v, a.min, a.max);
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s, in [%g, %g]", a.name.c_str(), a.description.c_str(), a.min, a.max);
+    }
+    ImGui::PopID();
+  }
+  ImGui::Separator();
 }
 
 void GuiApp::panel_view() {

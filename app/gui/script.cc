@@ -10,7 +10,7 @@ namespace {
 
 // The step's one action key, and what each kind expects.
 ScriptStep read_step(const toml::table& t, const std::string& where) {
-  static const char* const kKinds[] = {"set", "press", "ticks", "frames", "wait_file", "screenshot",
+  static const char* const kKinds[] = {"set", "input", "press", "ticks", "frames", "wait_file", "screenshot",
                                        "window_screenshot", "state", "save", "open", "quit"};
   std::string kind;
   for (const char* k : kKinds) {
@@ -19,12 +19,13 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     kind = k;
   }
   if (kind.empty()) {
-    throw InputError(where + ": expected one of set, press, ticks, frames, wait_file, screenshot, "
+    throw InputError(where + ": expected one of set, input, press, ticks, frames, wait_file, screenshot, "
                      "window_screenshot, state, save, open, quit");
   }
   for (const auto& [key, node] : t) {
     const std::string_view k = key.str();
-    const bool allowed = k == kind || (kind == "set" && k == "value") || (kind == "wait_file" && k == "timeout_s") ||
+    const bool allowed = k == kind || (kind == "set" && k == "value") ||
+                         (kind == "input" && (k == "args" || k == "case")) || (kind == "wait_file" && k == "timeout_s") ||
                          (kind == "screenshot" && (k == "width" || k == "height" || k == "camera"));
     if (!allowed) throw InputError(where + ": unknown key '" + std::string(k) + "' in a '" + kind + "' step");
   }
@@ -44,6 +45,23 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     s.key = text("set");
     if (!t.contains("value")) throw InputError(where + ": a 'set' step needs 'value' (the value as TOML text)");
     s.value = text("value");
+  } else if (kind == "input") {
+    s.kind = ScriptStep::Kind::kInput;
+    s.key = text("input");
+    if (t.contains("args")) {
+      const toml::table* args = t["args"].as_table();
+      if (args == nullptr) throw InputError(where + ": 'args' expects a table of numbers, e.g. { f_hz = 1.0 }");
+      for (const auto& [name, node] : *args) {
+        const auto v = node.value<double>();
+        if (!v) throw InputError(where + ": args." + std::string(name.str()) + " expects a number");
+        s.args[std::string(name.str())] = *v;
+      }
+    }
+    if (t.contains("case")) {
+      const auto v = t["case"].value<std::int64_t>();
+      if (!v || *v < 0 || *v > 1000) throw InputError(where + ": 'case' expects a case index (an integer from 0)");
+      s.case_index = static_cast<int>(*v);
+    }
   } else if (kind == "press") {
     s.kind = ScriptStep::Kind::kPress;
     const std::string name = text("press");

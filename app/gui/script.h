@@ -5,6 +5,10 @@
 //   set = "controller.phd.beta"     # a key, with its value as TOML text (as --set takes it)
 //   value = "0.2"
 //   [[step]]
+//   input = "sine"                  # a live input of the session (Session::inputs(): sine, impulse, ...)
+//   args = { f_hz = 0.66, amplitude_Nm = 0.3 }   # optional: its arguments (defaults otherwise)
+//   case = 1                        # optional: one case (0-based); every case when absent
+//   [[step]]
 //   press = "run_pause"             # a control by its script name (see controls.h; `phdlab gui --help`)
 //   [[step]]
 //   ticks = 1000                    # that many ticks of every case, at once (deterministic)
@@ -32,6 +36,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,9 +45,11 @@
 namespace phd::gui {
 
 struct ScriptStep {
-  enum class Kind { kSet, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
+  enum class Kind { kSet, kInput, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
   Kind kind = Kind::kQuit;
-  std::string key, value;     // kSet
+  std::string key, value;     // kSet; kInput: key is the input's name
+  std::map<std::string, double> args;  // kInput
+  int case_index = -1;        // kInput: -1 every case
   Action action{};            // kPress
   std::int64_t count = 0;     // kTicks, kFrames
   std::string path;           // kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen

@@ -50,6 +50,24 @@ quit = true
   EXPECT_EQ(steps[8].kind, ScriptStep::Kind::kQuit);
 }
 
+TEST(Script, ReadsAnInputStepWithItsArgumentsAndCase) {
+  const auto steps = read_script(write("input", R"(
+[[step]]
+input = "sine"
+args = { f_hz = 0.66, amplitude_Nm = 0.3 }
+case = 2
+[[step]]
+input = "stop"
+)"));
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0].kind, ScriptStep::Kind::kInput);
+  EXPECT_EQ(steps[0].key, "sine");
+  EXPECT_EQ(steps[0].args, (std::map<std::string, double>{{"amplitude_Nm", 0.3}, {"f_hz", 0.66}}));
+  EXPECT_EQ(steps[0].case_index, 2);
+  EXPECT_TRUE(steps[1].args.empty());
+  EXPECT_EQ(steps[1].case_index, -1);
+}
+
 void expect_refused(const std::string& name, const std::string& text, const std::string& words) {
   try {
     read_script(write(name, text));
@@ -67,6 +85,9 @@ TEST(Script, RefusesBadStepsNamingTheStep) {
   expect_refused("no_value", "[[step]]\nset = \"a.b\"\n", "needs 'value'");
   expect_refused("ticks_zero", "[[step]]\nticks = 0\n", "'ticks' expects an integer");
   expect_refused("extra_key", "[[step]]\nquit = true\nspeed = 2\n", "unknown key 'speed'");
+  expect_refused("input_args", "[[step]]\ninput = \"sine\"\nargs = 3\n", "'args' expects a table of numbers");
+  expect_refused("input_arg", "[[step]]\ninput = \"sine\"\nargs = { f_hz = \"x\" }\n", "args.f_hz expects a number");
+  expect_refused("input_case", "[[step]]\ninput = \"sine\"\ncase = -2\n", "'case' expects a case index");
   expect_refused("empty", "", "at least one [[step]]");
   expect_refused("syntax", "[[step]\n", ":1:");
   expect_refused("top", "ticks = 3\n", "unknown top-level key 'ticks'");

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -494,6 +495,54 @@ quit = true
   EXPECT_LT(cases["pd_m4.56kg"]["zeta_live"].get<double>(), 0.7 * cases["pd_m0.66kg"]["zeta_live"].get<double>());
   expect_not_blank("view.png", 300);
   expect_not_blank("window.png", 1000);
+}
+
+// The issue's acceptance test: every rod at 4.56 kg (the live tip-mass input, state kept), then 30 s
+// of a sine torque at the heavy rod's natural frequency sqrt(k/J) / (2 pi) = 0.658 Hz. The live eq. 14
+// damping is the model's within 15 %: PHD's beta/pi, and PD's b/(2 sqrt(kJ)) with the b matched at
+// 0.66 kg, so PD's falls with the inertia while PHD's stays put.
+TEST_F(Window, PhdlabGuiSineAtTheNaturalFrequencyMatchesTheModels) {
+  const Result r = phdlab_gui("rod_chirp --script " + script(R"(
+[[step]]
+ticks = 1
+[[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 4.56 }
+[[step]]
+input = "sine"
+args = { f_hz = 600.0, amplitude_Nm = 0.3 }
+[[step]]
+state = "refused.json"
+[[step]]
+input = "sine"
+args = { f_hz = 0.658, amplitude_Nm = 0.3 }
+[[step]]
+ticks = 30000
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(json("refused.json")["message"].get<std::string>().find("input 'sine'"), std::string::npos);
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["tick"], 30001);
+  ASSERT_EQ(s["cases"].size(), 4u);
+  for (const auto& c : s["cases"]) {
+    EXPECT_EQ(c["parameters"]["tip_mass_kg"], 4.56) << c.dump();
+    ASSERT_TRUE(c["zeta_live"].is_number() && c["zeta_model"].is_number()) << c.dump();
+    const double model = c["zeta_model"].get<double>();
+    EXPECT_NEAR(c["zeta_live"].get<double>(), model, 0.15 * model) << c.dump();
+    const double J = c["parameters"]["J_kgm2"].get<double>(), k = c["parameters"]["k_Nm_per_rad"].get<double>();
+    if (c["law"] == "pd") {
+      EXPECT_EQ(c["zeta_model_text"], "b/(2 sqrt(kJ))");
+      EXPECT_NEAR(model, c["parameters"]["b_Nms_per_rad"].get<double>() / (2.0 * std::sqrt(k * J)), 1e-12);
+      EXPECT_LT(model, 0.5 * 0.3 / 3.141592653589793) << "PD's damping fell with the inertia";
+    } else {
+      EXPECT_EQ(c["zeta_model_text"], "beta/pi");
+      EXPECT_NEAR(model, 0.3 / 3.141592653589793, 1e-12);
+    }
+  }
 }
 
 // One renderer, two front ends: the window's view at t = 2 s under the experiment's camera equals
