@@ -120,7 +120,8 @@ const RodSample& RodCaseSim::step() {
   s.qd_meas_rad_s = qd_sensor_->measure(qd);
   if (spec_.filter_velocity) s.qd_meas_rad_s = vel_filter_.step(s.qd_meas_rad_s);
   const bool stepped = spec_.reference == RodReference::kStep && t >= spec_.step_time_s;
-  s.q_des_rad = (stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad) + live_.q_des_offset_rad();
+  s.q_des_rad = stepped ? spec_.q_des_rad + spec_.step_rad : spec_.q_des_rad;
+  if (live_.q_des_offset_rad() != 0.0) s.q_des_rad += live_.q_des_offset_rad();  // (no -0 turned into +0)
   s.dq_rad = s.q_des_rad - s.q_meas_rad;
   s.dqd_rad_s = -s.qd_meas_rad_s;
   const ctrl::ImpedanceTorque law = case_.law.torque(s.dq_rad, s.dqd_rad_s);
@@ -134,7 +135,7 @@ const RodSample& RodCaseSim::step() {
                  : spec_.excitation == RodExcitation::kChirp     ? spec_.chirp.value(t)
                  : spec_.excitation == RodExcitation::kImpulse ? spec_.pulse.value(t)
                                                                : 0.0;
-  s.tau_ext_Nm += live_.torque_Nm(t, spec_.dt_s);
+  if (const double live_Nm = live_.torque_Nm(t, spec_.dt_s); live_Nm != 0.0) s.tau_ext_Nm += live_Nm;
   if (spring_) s.tau_ext_Nm += spring_torque_Nm(q, qd);
   double tau = s.tau_controller_Nm + s.tau_gcomp_Nm + s.tau_ext_Nm;
   if (spec_.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec_.torque_limit_Nm, spec_.torque_limit_Nm);
@@ -438,14 +439,20 @@ class RodSession final : public Session {
       throw InputError(path_ + ": key '" + key + "': changes the cases (controllers x tip masses) while the session "
                        "runs; reset() it first");
     }
+    // A case matched already keeps the b found then; a case that becomes b = "match" now (the GUI's
+    // "Match PD to PHD") is identified now, as the batch does, with the present parameters.
+    RodSpec newly = l.spec;
+    bool any_new = false;
     for (std::size_t i = 0; i < next.size(); ++i) {
-      if (!next[i].match_pd_damping) continue;
-      // "match" is identified when the session starts: a running case keeps the b found then.
-      if (!now[i].match_pd_damping) {
-        throw InputError(path_ + ": key '" + key + "': b = \"match\" is identified when the session starts; reset() "
-                         "it first, or give a number");
+      newly.cases[i].match_pd_damping = next[i].match_pd_damping && !now[i].match_pd_damping;
+      any_new = any_new || newly.cases[i].match_pd_damping;
+      if (next[i].match_pd_damping && now[i].match_pd_damping) next[i].law.pd.b_Nms_per_rad = now[i].law.pd.b_Nms_per_rad;
+    }
+    if (any_new) {
+      resolve_matched_damping(newly, l.seed);
+      for (std::size_t i = 0; i < next.size(); ++i) {
+        if (newly.cases[i].match_pd_damping) next[i].law.pd.b_Nms_per_rad = newly.cases[i].law.pd.b_Nms_per_rad;
       }
-      next[i].law.pd.b_Nms_per_rad = now[i].law.pd.b_Nms_per_rad;
     }
     for (std::size_t i = 0; i < next.size(); ++i) {
       RodCaseSim& sim = *sims_[i];

@@ -15,7 +15,8 @@
 // law and parameters before the next tick; a new robot.tip_masses_kg (same count) rebuilds a case's
 // plant at its present state. sim.*, cases.*, output.*, seed, name, kind, robot.urdf and robot.tip_link
 // change only at t = 0 (after reset()), when the cases are rebuilt. PD's b = "match" is identified when
-// the cases are built (the target simulated and fitted as the batch does) and kept while running.
+// the cases are built (the target simulated and fitted as the batch does) and kept while running; a b
+// set to "match" while running is identified then, with the parameters of that moment.
 // A case that diverges throws SimulationError from step(); the cases before it have stepped that tick.
 #pragma once
 

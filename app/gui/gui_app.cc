@@ -20,6 +20,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 #include <thread>
 
 #include "app/gui/case_law.h"
@@ -201,6 +202,9 @@ class GuiApp {
   void panel_view();
   void panel_params();
   void panel_inputs();
+  void panel_match();
+  std::vector<std::pair<std::string, std::string>> match_targets() const;
+  std::string match(const std::string& controller);  // a "Match" button: "" when applied, else the reason
   void panel_plots();
   void overlay_help();
   void popup_error();
@@ -767,6 +771,7 @@ bool GuiApp::run_script_step() {
       return true;
     }
     case ScriptStep::Kind::kInput: apply_input(s.key, s.args, s.case_index); return true;
+    case ScriptStep::Kind::kMatch: match(s.key); return true;
     case ScriptStep::Kind::kPress: act(s.action); return true;
     case ScriptStep::Kind::kTicks:
       for (std::int64_t i = 0; i < s.count && error_.empty() && tick_once(); ++i) {
@@ -994,7 +999,78 @@ void GuiApp::panel_inputs() {
     }
     ImGui::PopID();
   }
+  panel_match();
   ImGui::Separator();
+}
+
+// "Match PD to PHD": PD's b by the b = "match" rule (its FRF synced to match_to's at the first tip mass,
+// identified now) and PHD's stiffness by eq. 26, k = k_PD / (1 - beta) with the PD of its matched_to,
+// through the file's own keys, so a saved experiment keeps them.
+void GuiApp::panel_match() {
+  bool first = true;
+  for (const auto& [controller, law] : match_targets()) {
+    if (!first) ImGui::SameLine();
+    first = false;
+    const bool pd = law == "pd";
+    const std::string label = "Match " + controller + (pd ? " b to PHD" : " k to PD (eq. 26)");
+    if (ImGui::Button(label.c_str())) match(controller);
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s", pd ? "b = \"match\": PD's FRF magnitude synced to its match_to controller at the first "
+                                   "tip mass (identified now)"
+                                 : "k = k_PD / (1 - beta), eq. 26, with the PD controller named by matched_to");
+    }
+  }
+}
+
+// The controllers a "Match" button can tune: (name, "pd" or "phd") in case order.
+std::vector<std::pair<std::string, std::string>> GuiApp::match_targets() const {
+  const exp::KeyTable& t = session_->keys();
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const CaseLaw& law : laws_) {
+    const auto entry = std::make_pair(law.controller, law.law);
+    if (law.controller.empty() || std::find(out.begin(), out.end(), entry) != out.end()) continue;
+    const std::string p = "controller." + law.controller;
+    if ((law.law == "pd" && t.find(p + ".b") != nullptr) || (law.law == "phd" && t.find(p + ".matched_to") != nullptr)) {
+      out.push_back(entry);
+    }
+  }
+  return out;
+}
+
+std::string GuiApp::match(const std::string& controller) {
+  const auto targets = match_targets();
+  const auto it = std::find_if(targets.begin(), targets.end(), [&](const auto& e) { return e.first == controller; });
+  if (it == targets.end()) {
+    message_ = "match " + controller + ": not a PD or PHD controller of this experiment";
+    return message_;
+  }
+  const std::string p = "controller." + controller;
+  std::string key = p + ".b", value = "\"match\"";
+  if (it->second == "phd") {
+    // k_PD of the PD controller named by matched_to, and this PHD's beta, from the running cases.
+    toml::table doc;
+    try {
+      doc = toml::parse(params_.resolved_toml());
+    } catch (const toml::parse_error&) {
+    }
+    const std::string pd = doc["controller"][controller]["matched_to"].value_or(std::string("pd"));
+    double k_pd = NAN, beta = NAN;
+    for (int c = 0; c < session_->num_cases(); ++c) {
+      if (laws_[c].controller == pd && laws_[c].law == "pd") k_pd = session_->case_parameter(c, "k_Nm_per_rad");
+      if (laws_[c].controller == controller) beta = session_->case_parameter(c, "beta");
+    }
+    if (!std::isfinite(k_pd) || !std::isfinite(beta) || !(beta < 1.0)) {
+      message_ = "match " + controller + ": needs the PD controller '" + pd + "' (matched_to) among the cases";
+      return message_;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", k_pd / (1.0 - beta));
+    key = p + ".k", value = buf;
+  }
+  const std::string why = params_.apply(*session_, key, value);
+  message_ = why.empty() ? "set " + key + " = " + value : why;
+  refresh_laws();
+  return why;
 }
 
 void GuiApp::panel_view() {

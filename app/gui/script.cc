@@ -10,7 +10,7 @@ namespace {
 
 // The step's one action key, and what each kind expects.
 ScriptStep read_step(const toml::table& t, const std::string& where) {
-  static const char* const kKinds[] = {"set", "input", "press", "ticks", "frames", "wait_file", "screenshot",
+  static const char* const kKinds[] = {"set", "input", "match", "press", "ticks", "frames", "wait_file", "screenshot",
                                        "window_screenshot", "state", "save", "open", "quit"};
   std::string kind;
   for (const char* k : kKinds) {
@@ -19,7 +19,7 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     kind = k;
   }
   if (kind.empty()) {
-    throw InputError(where + ": expected one of set, input, press, ticks, frames, wait_file, screenshot, "
+    throw InputError(where + ": expected one of set, input, match, press, ticks, frames, wait_file, screenshot, "
                      "window_screenshot, state, save, open, quit");
   }
   for (const auto& [key, node] : t) {
@@ -45,6 +45,9 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     s.key = text("set");
     if (!t.contains("value")) throw InputError(where + ": a 'set' step needs 'value' (the value as TOML text)");
     s.value = text("value");
+  } else if (kind == "match") {
+    s.kind = ScriptStep::Kind::kMatch;
+    s.key = text("match");
   } else if (kind == "input") {
     s.kind = ScriptStep::Kind::kInput;
     s.key = text("input");

@@ -9,6 +9,9 @@
 //   args = { f_hz = 0.66, amplitude_Nm = 0.3 }   # optional: its arguments (defaults otherwise)
 //   case = 1                        # optional: one case (0-based); every case when absent
 //   [[step]]
+//   match = "pd"                    # the "Match PD to PHD" button of a controller: PD's b = "match",
+//                                   #   a PHD's k by eq. 26
+//   [[step]]
 //   press = "run_pause"             # a control by its script name (see controls.h; `phdlab gui --help`)
 //   [[step]]
 //   ticks = 1000                    # that many ticks of every case, at once (deterministic)
@@ -45,9 +48,9 @@
 namespace phd::gui {
 
 struct ScriptStep {
-  enum class Kind { kSet, kInput, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
+  enum class Kind { kSet, kInput, kMatch, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
   Kind kind = Kind::kQuit;
-  std::string key, value;     // kSet; kInput: key is the input's name
+  std::string key, value;     // kSet; kInput: key is the input's name; kMatch: the controller
   std::map<std::string, double> args;  // kInput
   int case_index = -1;        // kInput: -1 every case
   Action action{};            // kPress

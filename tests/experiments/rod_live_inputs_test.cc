@@ -100,6 +100,23 @@ TEST(RodLiveInputs, CaseParametersGiveTheLawsModelDampingOnThePresentInertia) {
   EXPECT_TRUE(std::isnan(s->case_parameter(kPd, "no_such")));
 }
 
+// The GUI's "Match PD to PHD" button sets PD's b = "match" while running: identified then, as a session
+// opened with it identifies it.
+TEST(RodLiveInputs, MatchingPdToPhdWhileRunningIdentifiesAsAtTheStart) {
+  const auto s = open();
+  s->step(100);
+  s->set("controller.pd.b", "\"match\"");
+  RunOptions o;
+  o.overrides = {"sim.duration_s=3.0"};
+  const auto matched = open_rod_session(resolve_experiment("rod_chirp"), o);
+  EXPECT_EQ(s->case_parameter(kPd, "b_Nms_per_rad"), matched->case_parameter(kPd, "b_Nms_per_rad"));
+  EXPECT_NE(s->case_parameter(kPd, "b_Nms_per_rad"), 0.5);
+  s->set("controller.phd.beta", "0.2");  // a matched b is kept while running
+  EXPECT_EQ(s->case_parameter(kPd, "b_Nms_per_rad"), matched->case_parameter(kPd, "b_Nms_per_rad"));
+  s->step(1);
+  EXPECT_EQ(s->tick(), 101);
+}
+
 TEST(RodLiveInputs, MouseSpringPullsThePickedPointTowardItsTargetUntilReleased) {
   const auto s = open({"excitation.type=\"none\""});
   ASSERT_TRUE(s->takes_link_springs());

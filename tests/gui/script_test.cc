@@ -58,8 +58,12 @@ args = { f_hz = 0.66, amplitude_Nm = 0.3 }
 case = 2
 [[step]]
 input = "stop"
+[[step]]
+match = "pd"
 )"));
-  ASSERT_EQ(steps.size(), 2u);
+  ASSERT_EQ(steps.size(), 3u);
+  EXPECT_EQ(steps[2].kind, ScriptStep::Kind::kMatch);
+  EXPECT_EQ(steps[2].key, "pd");
   EXPECT_EQ(steps[0].kind, ScriptStep::Kind::kInput);
   EXPECT_EQ(steps[0].key, "sine");
   EXPECT_EQ(steps[0].args, (std::map<std::string, double>{{"amplitude_Nm", 0.3}, {"f_hz", 0.66}}));

@@ -545,6 +545,48 @@ quit = true
   }
 }
 
+// "Match PD to PHD" while running: PD's b by the b = "match" rule (identified then: rod_chirp's own
+// figure, 0.365 N m s/rad), then PHD's k by eq. 26 from PD's k and PHD's beta; an unknown controller is
+// refused in the status line.
+TEST_F(Window, MatchButtonsTunePdsDampingAndPhdsStiffness) {
+  const Result r = phdlab_gui("rod_chirp --set controller.pd.b=0.5 --script " + script(R"(
+[[step]]
+ticks = 100
+[[step]]
+match = "pd"
+[[step]]
+state = "b.json"
+[[step]]
+match = "phd"
+[[step]]
+state = "k.json"
+[[step]]
+match = "nope"
+[[step]]
+state = "nope.json"
+[[step]]
+ticks = 10
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json b = json("b.json"), k = json("k.json");
+  for (const auto& c : b["cases"]) {
+    if (c["law"] == "pd") {
+      EXPECT_NEAR(c["parameters"]["b_Nms_per_rad"].get<double>(), 0.365, 0.002) << c.dump();
+    } else {
+      EXPECT_EQ(c["parameters"]["k_Nm_per_rad"], 20.0) << c.dump();
+    }
+  }
+  for (const auto& c : k["cases"]) {
+    if (c["law"] == "phd") {
+      EXPECT_NEAR(c["parameters"]["k_Nm_per_rad"].get<double>(), 20.0 / 0.7, 1e-9) << c.dump();
+    }
+  }
+  EXPECT_NE(json("nope.json")["message"].get<std::string>().find("match nope: not a PD or PHD controller"), std::string::npos);
+  EXPECT_EQ(json("nope.json")["error"], "");
+}
+
 // One renderer, two front ends: the window's view at t = 2 s under the experiment's camera equals
 // `phdlab snapshot --time 2` except for the snapshot's captions (time, excitation, case labels: about
 // 0.5 % of the pixels), and it is not near-equal by accident (a different time differs more).
