@@ -366,6 +366,33 @@ class RodSession final : public Session {
     return sims_.at(static_cast<std::size_t>(c))->spring_state();
   }
 
+  std::optional<LinkPick> pick(const render::Ray& ray) const override {
+    std::optional<LinkPick> best;
+    for (int c = 0; c < num_cases(); ++c) {
+      std::vector<Eigen::Isometry3d> poses;
+      const physics::RobotModel& model = drawn_poses(c, poses);
+      render::Scene s;
+      render::add_robot(s, model, poses);
+      std::erase_if(s.items, [](const render::DrawItem& it) { return it.link <= 0; });  // the base does not move
+      const std::optional<render::RayHit> hit = render::ray_hit(s, ray);
+      if (!hit || (best && hit->distance_m >= best->distance_m)) continue;
+      const int link = s.items[hit->item].link;
+      best = LinkPick{.case_index = c, .link = model.links[static_cast<std::size_t>(link)].name,
+                      .point_world_m = hit->point_m,
+                      .point_link_m = poses[static_cast<std::size_t>(link)].inverse() * hit->point_m,
+                      .distance_m = hit->distance_m};
+    }
+    return best;
+  }
+
+  std::vector<std::pair<std::string, Eigen::Vector3d>> link_origins(int c) const override {
+    std::vector<Eigen::Isometry3d> poses;
+    const physics::RobotModel& model = drawn_poses(c, poses);
+    std::vector<std::pair<std::string, Eigen::Vector3d>> out;
+    for (std::size_t l = 1; l < model.links.size(); ++l) out.emplace_back(model.links[l].name, poses[l].translation());
+    return out;
+  }
+
   render::Scene scene() const override {
     std::vector<std::shared_ptr<const physics::RobotModel>> models;
     std::vector<double> q, tau;
@@ -479,6 +506,17 @@ class RodSession final : public Session {
     Eigen::Isometry3d pose = render::stand_on_ground(*drawn_[m]);
     pose.translation().x() += loaded_.media.rig_spacing_m * double(c);
     return pose;
+  }
+
+  // Case c's drawn model and its link poses in the scene, at the drawn state (scene()'s).
+  const physics::RobotModel& drawn_poses(int c, std::vector<Eigen::Isometry3d>& poses) const {
+    const RodCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    const Eigen::Isometry3d root = rig_pose(c);
+    const physics::RobotModel& model = *drawn_.at(sim.rod_case().tip_mass_kg);
+    Eigen::VectorXd q(1);
+    q[0] = tick_ == 0 ? sim.q_rad() : sim.last().q_rad;
+    physics::forward_kinematics(model, root, q, poses);
+    return model;
   }
 
   // The mouse spring as an arrow from the picked point toward the target, 0.02 m per newton up to 0.5 m.

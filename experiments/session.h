@@ -25,6 +25,7 @@
 
 #include "experiments/experiment.h"
 #include "experiments/key_table.h"
+#include "render/pick.h"
 #include "render/scene.h"
 
 namespace phd::exp {
@@ -60,6 +61,15 @@ struct LinkSpringState {
   Eigen::Vector3d point_world_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_world_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d force_world_N = Eigen::Vector3d::Zero();
+};
+
+// A link under the mouse: which case, which link, and the point hit (world and link frames).
+struct LinkPick {
+  int case_index = -1;
+  std::string link;
+  Eigen::Vector3d point_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d point_link_m = Eigen::Vector3d::Zero();
+  double distance_m = 0.0;  // along the ray
 };
 
 class Session {
@@ -107,6 +117,10 @@ class Session {
   virtual bool takes_link_springs() const { return false; }
   virtual void hold_link_spring(int c, const std::optional<LinkSpring>& spring);
   virtual std::optional<LinkSpringState> link_spring(int c) const { (void)c; return std::nullopt; }
+  // The nearest moving link of any case that the ray (scene coordinates, as scene() draws) meets, or none.
+  virtual std::optional<LinkPick> pick(const render::Ray& ray) const { (void)ray; return std::nullopt; }
+  // Where each moving link of case c stands in the scene now (its frame's origin), by name.
+  virtual std::vector<std::pair<std::string, Eigen::Vector3d>> link_origins(int c) const { (void)c; return {}; }
 };
 
 // The checked arguments of an input of `specs`: defaults filled, every value inside its range. Throws

@@ -11,6 +11,8 @@
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +39,7 @@
 #include "render/glfw_context.h"
 #include "render/font.h"
 #include "render/image.h"
+#include "render/pick.h"
 #include "render/scene_renderer.h"
 #include "render/video_writer.h"
 
@@ -202,6 +205,10 @@ class GuiApp {
   void panel_view();
   void panel_params();
   void panel_inputs();
+  // Mouse perturbation (Ctrl+left drag): pick, pull, release.
+  void start_perturbation(double x_px, double y_px);
+  void drag_perturbation(double x_px, double y_px);
+  void end_perturbation();
   void panel_match();
   std::vector<std::pair<std::string, std::string>> match_targets() const;
   std::string match(const std::string& controller);  // a "Match" button: "" when applied, else the reason
@@ -272,6 +279,14 @@ class GuiApp {
   std::string save_path_;                     // "Save as experiment" field
   std::map<std::string, std::map<std::string, double>> input_args_;  // the inputs panel's fields
   int input_case_ = -1;                       // the inputs panel's target: -1 every case
+  struct Perturbation {
+    exp::LinkPick pick;
+    Eigen::Vector3d plane_normal;             // the drag plane: through the picked point, facing the camera
+    exp::LinkSpring spring;
+  };
+  std::optional<Perturbation> perturb_;
+  static constexpr double kPerturbStiffness_per_s2 = 200.0;  // k of the mouse spring [1/s^2]
+  std::array<float, 2> view_origin_{0.0f, 0.0f};  // the 3D view's top-left in the window [px]
   std::map<std::pair<std::string, int>, float> setting_drag_;  // a per-case slider while dragged
   std::string message_;                       // last screenshot / video / refusal, shown in the status line
   double next_damping_s_ = 0.0;
@@ -342,6 +357,7 @@ GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<ex
 
 // Takes on session_ (at start, or another file opened): channels, laws, panel, plots and camera.
 void GuiApp::adopt_session() {
+  perturb_.reset();
   const auto& names = session_->channels();
   channels_ = PlotChannels{};
   channels_.q = find_channel(names, {"q_rad"});
@@ -616,6 +632,7 @@ std::string GuiApp::apply_input(const std::string& name, const std::map<std::str
 }
 
 void GuiApp::reset_session() {
+  perturb_.reset();  // the session's reset releases its springs
   finish_recording();
   session_->reset();
   error_.clear();
@@ -737,6 +754,7 @@ nlohmann::json GuiApp::state() const {
   j["camera"] = {{"eye_m", {cam.eye_m.x(), cam.eye_m.y(), cam.eye_m.z()}},
                  {"target_m", {cam.target_m.x(), cam.target_m.y(), cam.target_m.z()}}};
   j["refused"] = params_.refused();
+  j["perturbing"] = perturb_ ? session_->case_name(perturb_->pick.case_index) + "/" + perturb_->pick.link : "";
   for (int c = 0; c < session_->num_cases(); ++c) {
     nlohmann::json k;
     k["name"] = session_->case_name(c);
@@ -752,6 +770,15 @@ nlohmann::json GuiApp::state() const {
     k["law"] = laws_[c].law;
     k["zeta_model"] = num(laws_[c].zeta_model);
     k["zeta_model_text"] = laws_[c].model_text;
+    for (const auto& [link, origin] : session_->link_origins(c)) {
+      const Eigen::Vector3d px = render::project_to_pixel(cam, view_w_, view_h_, origin);
+      k["links_px"][link] = {view_origin_[0] + px.x(), view_origin_[1] + px.y()};  // window pixels
+    }
+    if (const auto sp = session_->link_spring(c)) {
+      k["spring"] = {{"point_m", {sp->point_world_m.x(), sp->point_world_m.y(), sp->point_world_m.z()}},
+                     {"target_m", {sp->target_world_m.x(), sp->target_world_m.y(), sp->target_world_m.z()}},
+                     {"force_N", {sp->force_world_N.x(), sp->force_world_N.y(), sp->force_world_N.z()}}};
+    }
     for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta"}) {
       const double v = session_->case_parameter(c, p);
       if (std::isfinite(v)) k["parameters"][p] = v;
@@ -1073,6 +1100,43 @@ std::string GuiApp::match(const std::string& controller) {
   return why;
 }
 
+void GuiApp::start_perturbation(double x_px, double y_px) {
+  if (!session_->takes_link_springs()) {
+    message_ = "this " + session_->kind() + " session takes no mouse perturbation";
+    return;
+  }
+  const render::Camera cam = camera_.camera();
+  const render::Ray ray = render::pixel_ray(cam, view_w_, view_h_, x_px, y_px);
+  const std::optional<exp::LinkPick> pick = session_->pick(ray);
+  if (!pick) return;
+  Perturbation p{*pick, (cam.target_m - cam.eye_m).normalized(), {}};
+  p.spring = exp::LinkSpring{.link = pick->link, .point_link_m = pick->point_link_m, .target_world_m = pick->point_world_m,
+                             .stiffness_per_s2 = kPerturbStiffness_per_s2};
+  try {
+    session_->hold_link_spring(pick->case_index, p.spring);
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return;
+  }
+  perturb_ = p;
+  message_ = "pulling " + session_->case_name(pick->case_index) + " / " + pick->link;
+}
+
+void GuiApp::drag_perturbation(double x_px, double y_px) {
+  const render::Ray ray = render::pixel_ray(camera_.camera(), view_w_, view_h_, x_px, y_px);
+  const std::optional<Eigen::Vector3d> target = render::ray_plane(ray, perturb_->pick.point_world_m, perturb_->plane_normal);
+  if (!target || (*target - perturb_->spring.target_world_m).norm() < 1e-9) return;
+  perturb_->spring.target_world_m = *target;
+  session_->hold_link_spring(perturb_->pick.case_index, perturb_->spring);
+}
+
+void GuiApp::end_perturbation() {
+  if (perturb_ && perturb_->pick.case_index < session_->num_cases()) {
+    session_->hold_link_spring(perturb_->pick.case_index, std::nullopt);
+  }
+  perturb_.reset();
+}
+
 void GuiApp::panel_view() {
   place(layout_.view);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
@@ -1085,10 +1149,16 @@ void GuiApp::panel_view() {
   ImGui::InvisibleButton("view", ImVec2(static_cast<float>(view_w_), static_cast<float>(view_h_)),
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
   const ImGuiIO& io = ImGui::GetIO();
-  if (ImGui::IsItemActive()) {
+  const double mouse_x = io.MousePos.x - p0.x, mouse_y = io.MousePos.y - p0.y;
+  if (ImGui::IsItemActivated() && io.MouseDown[0] && io.KeyCtrl) start_perturbation(mouse_x, mouse_y);
+  if (ImGui::IsItemActive() && perturb_) {
+    drag_perturbation(mouse_x, mouse_y);
+  } else if (ImGui::IsItemActive()) {
     if (io.MouseDown[0] && !io.KeyShift) camera_.orbit(io.MouseDelta.x, io.MouseDelta.y);
     else camera_.pan(io.MouseDelta.x, io.MouseDelta.y, view_h_);
   }
+  if (!ImGui::IsItemActive() && perturb_) end_perturbation();
+  view_origin_ = {p0.x, p0.y};
   if (ImGui::IsItemHovered() && io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p1(p0.x + view_w_, p0.y + view_h_);
@@ -1191,7 +1261,8 @@ void GuiApp::overlay_help() {
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(c.what.data(), c.what.data() + c.what.size());
     }
-    const char* mouse[][2] = {{"Left drag", "orbit the camera"}, {"Right / middle drag, Shift+left", "pan"}, {"Wheel", "zoom"}};
+    const char* mouse[][2] = {{"Left drag", "orbit the camera"}, {"Right / middle drag, Shift+left", "pan"}, {"Wheel", "zoom"},
+                              {"Ctrl+left drag on a link", "pull it (critically damped spring, drawn as an arrow)"}};
     for (const auto& m : mouse) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();

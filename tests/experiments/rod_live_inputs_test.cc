@@ -143,5 +143,20 @@ TEST(RodLiveInputs, MouseSpringPullsThePickedPointTowardItsTargetUntilReleased) 
   EXPECT_EQ(s->value(kPd, "tau_chirp_Nm"), 0.0);
 }
 
+TEST(RodLiveInputs, PickFindsTheTipOfTheRodUnderTheRay) {
+  const auto s = open();
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  for (const auto& [link, origin] : s->link_origins(kPd))
+    if (link == "tip") tip = origin;
+  ASSERT_GT(tip.norm(), 0.0);
+  const std::optional<LinkPick> hit = s->pick(render::Ray{tip + Eigen::Vector3d(0, 0, 1.0), -Eigen::Vector3d::UnitZ()});
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->case_index, kPd);
+  EXPECT_EQ(hit->link, "tip");
+  EXPECT_LT(hit->distance_m, 1.0);
+  EXPECT_NEAR((hit->point_world_m - tip).head<2>().norm(), 0.0, 1e-9);
+  EXPECT_FALSE(s->pick(render::Ray{tip + Eigen::Vector3d(0, 0, 1.0), Eigen::Vector3d::UnitZ()}));
+}
+
 }  // namespace
 }  // namespace phd::exp

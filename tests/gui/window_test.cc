@@ -294,6 +294,68 @@ TEST_F(Window, MouseDragOrbitsTheCamera) {
   EXPECT_NE(before["eye_m"], after["eye_m"]) << log;
 }
 
+// Ctrl+left drag on the tip of a rod through the X server pulls it (MuJoCo's perturbation): while held,
+// that rod has turned toward the mouse, a spring is reported and drawn, the other rods are still; the
+// release lets go. The real rod session, unexcited, running at 1x.
+TEST_F(Window, CtrlDragOnTheTipMovesIt) {
+  const std::string steps = script(R"(
+[[step]]
+press = "run_pause"
+[[step]]
+frames = 5
+[[step]]
+state = "before.json"
+[[step]]
+wait_file = "held"
+[[step]]
+state = "held.json"
+[[step]]
+wait_file = "released"
+[[step]]
+frames = 3
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)");
+  Result r;
+  std::thread app([&] { r = phdlab_gui("rod_chirp --set controller.pd.b=0.5 --set excitation.type='\"none\"' --script " + steps); });
+  const bool up = wait_for(dir_ / "before.json", 60);
+  std::string log;
+  double x0 = 0, y0 = 0;
+  if (up) {
+    const nlohmann::json tip = json("before.json")["cases"][2]["links_px"]["tip"];  // pd_m0.66kg
+    x0 = tip[0].get<double>(), y0 = tip[1].get<double>();
+    const std::string wid = window_id();
+    auto at = [&](double x, double y) { return std::to_string(int(std::lround(x))) + " " + std::to_string(int(std::lround(y))); };
+    log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + at(x0, y0) + " keydown ctrl mousedown 1");
+    for (int k = 1; k <= 8; ++k) {
+      log += xdotool("mousemove --window " + wid + " " + at(x0, y0 - 10.0 * k));
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the rod follows the spring
+    std::ofstream(dir_ / "held") << "";
+    wait_for(dir_ / "held.json", 30);
+    log += xdotool("mouseup 1 keyup ctrl");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ofstream(dir_ / "released") << "";
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output << log;
+  const nlohmann::json before = json("before.json"), held = json("held.json"), after = json("after.json");
+  EXPECT_EQ(held["perturbing"], "pd_m0.66kg/tip") << held.dump() << log;
+  const nlohmann::json& pd = held["cases"][2];
+  ASSERT_TRUE(pd.contains("spring")) << pd.dump();
+  EXPECT_LT(pd["links_px"]["tip"][1].get<double>(), y0 - 15.0) << "the tip rose on the screen";
+  EXPECT_GT(std::abs(pd["values"]["q_rad"].get<double>() - before["cases"][2]["values"]["q_rad"].get<double>()), 0.03);
+  EXPECT_NE(pd["values"]["tau_chirp_Nm"].get<double>(), 0.0) << "the pull is recorded as a disturbance";
+  for (int c : {0, 1, 3}) EXPECT_LT(std::abs(held["cases"][c]["values"]["q_rad"].get<double>()), 1e-3) << c;
+  EXPECT_EQ(after["perturbing"], "");
+  EXPECT_FALSE(after["cases"][2].contains("spring"));
+  EXPECT_GT(after["time_s"].get<double>(), held["time_s"].get<double>());
+}
+
 // A slider dragged through the X server changes the parameter (applied on release): PD's b of the
 // fake session, whose model zeta b/(2 sqrt(kJ)) the state reports.
 TEST_F(Window, SliderDragChangesTheParameter) {
