@@ -102,12 +102,64 @@ void DracoCaseSim::compute_disturbance(double t) {
     pitch_ref = spec_.impulse_rad_s / spec_.impulse_width_s;
   }
   refs_.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0_;
-  if (spec_.disturbance == DracoDisturbance::kSinePush && t >= spec_.push_start_s) {
+  for (const Pulse& p : live_.pitch_impulses) pitch_ref += p.value(t);
+  if (!live_.pitch_impulses.empty()) {
+    refs_.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0_;
+    std::erase_if(live_.pitch_impulses, [&](const Pulse& p) { return t >= p.start_s + p.width_s; });
+  }
+  if (spec_.disturbance == DracoDisturbance::kSinePush && t >= spec_.push_start_s && live_.file_sine_push) {
     const double period_s = 1.0 / spec_.push_frequency_hz;
     push = spec_.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec_.push_start_s) / period_s);
   }
+  for (const Pulse& p : live_.pushes) push += p.value(t);
+  std::erase_if(live_.pushes, [&](const Pulse& p) { return t >= p.start_s + p.width_s; });
+  if (live_.sine_on) {
+    push += live_.sine_amplitude_N * std::sin(live_.sine_phase_rad);
+    live_.sine_phase_rad = std::fmod(live_.sine_phase_rad + 2.0 * M_PI * live_.sine_f_hz * spec_.dt_s, 2.0 * M_PI);
+  }
   tick_.pitch_ref_rad = pitch_ref;
   tick_.push_N = push;
+}
+
+std::span<const InputSpec> draco_inputs() {
+  static const std::vector<InputSpec> specs{
+      {.name = "push", .description = "a vertical push impulse through the true COM (+z up), from now",
+       .args = {{"impulse_Ns", -20.0, -500.0, 500.0, "push impulse (the pulse's area) [N s]"},
+                {"width_s", 0.1, 1e-3, 2.0, "pulse width [s]"}}},
+      {.name = "sine_push", .description = "a vertical sine push through the COM from now (replaces the file's)",
+       .args = {{"amplitude_N", 50.0, 0.0, 2000.0, "force amplitude [N]"}, {"f_hz", 1.0, 0.01, 50.0, "frequency [Hz]"}}},
+      {.name = "push_off", .description = "stops the sine push: the file's and the live one", .args = {}},
+      {.name = "hip_impulse", .description = "the Fig. 7 hip-pitch impulse: a torso pitch reference pulse, from now",
+       .args = {{"impulse_rad_s", 0.005, -1.0, 1.0, "pitch impulse (the pulse's area) [rad s]"},
+                {"width_s", 0.05, 1e-3, 1.0, "pulse width [s]"}}},
+      {.name = "payload", .description = "the case's torso payload, changed in the running World (state kept)",
+       .args = {{"payload_kg", 0.0, 0.0, 50.0, "payload on the payload link [kg]"}}, .per_case_setting = true},
+  };
+  return specs;
+}
+
+void DracoCaseSim::start_input(const std::string& name, const std::map<std::string, double>& args) {
+  // A pulse over whole ticks, its edges half a tick from them (t = i dt is rounded).
+  auto pulse = [&](double impulse, double width_s) {
+    const double ticks = std::max(1.0, std::round(width_s / spec_.dt_s));
+    return Pulse{.impulse = impulse, .start_s = (static_cast<double>(i_) - 0.5) * spec_.dt_s, .width_s = ticks * spec_.dt_s};
+  };
+  if (name == "push") {
+    live_.pushes.push_back(pulse(args.at("impulse_Ns"), args.at("width_s")));
+  } else if (name == "sine_push") {
+    if (!live_.sine_on) live_.sine_phase_rad = 0.0;
+    live_.sine_on = true;
+    live_.sine_amplitude_N = args.at("amplitude_N");
+    live_.sine_f_hz = args.at("f_hz");
+    live_.file_sine_push = false;
+  } else if (name == "push_off") {
+    live_.sine_on = false;
+    live_.file_sine_push = false;
+  } else if (name == "hip_impulse") {
+    live_.pitch_impulses.push_back(pulse(args.at("impulse_rad_s"), args.at("width_s")));
+  } else {
+    throw InputError("input '" + name + "': not a disturbance of DRACO");
+  }
 }
 
 void DracoCaseSim::check_torques(double t) const {
@@ -386,10 +438,39 @@ class DracoSession final : public Session {
     if (!live) return build();
     const bool laws = starts_with(key, "controller.") || starts_with(key, "wbc.");
     for (std::size_t c = 0; c < sims_.size(); ++c) {
-      const DracoCase& dc = file_.spec.cases[c];
+      const DracoCase dc = case_now(c);
       const bool rescaled = file_.spec.controller_of(dc).damping_scale != scales[c];  // a new overshoot match
       sims_[c]->update(file_.spec, dc, laws || rescaled);
     }
+  }
+
+  std::span<const InputSpec> inputs() const override { return draco_inputs(); }
+
+  void input(const std::string& name, const std::map<std::string, double>& given, int c) override {
+    std::map<std::string, double> args = given;
+    check_input(draco_inputs(), name, args);
+    if (c < -1 || c >= num_cases()) {
+      throw InputError("input '" + name + "': case " + std::to_string(c) + ": expected -1 (every case) or 0.." +
+                       std::to_string(num_cases() - 1));
+    }
+    const std::size_t first = c < 0 ? 0 : static_cast<std::size_t>(c);
+    const std::size_t last = c < 0 ? sims_.size() : first + 1;
+    for (std::size_t i = first; i < last; ++i) {
+      if (name == "payload") {
+        live_payload_kg_[i] = args.at("payload_kg");
+        sims_[i]->update(file_.spec, case_now(i), false);
+      } else {
+        sims_[i]->start_input(name, args);
+      }
+    }
+  }
+
+  // payload_kg (the case's, live), fell (0 or 1).
+  double case_parameter(int c, const std::string& name) const override {
+    const DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    if (name == "payload_kg") return sim.case_spec().payload_kg;
+    if (name == "fell") return sim.fell() ? 1.0 : 0.0;
+    return Session::case_parameter(c, name);
   }
 
   render::Scene scene() const override {
@@ -428,8 +509,16 @@ class DracoSession final : public Session {
     return next;
   }
 
+  // Case c as the file has it, with a payload set live (the "payload" input) kept.
+  DracoCase case_now(std::size_t c) const {
+    DracoCase dc = file_.spec.cases.at(c);
+    if (const auto it = live_payload_kg_.find(c); it != live_payload_kg_.end()) dc.payload_kg = it->second;
+    return dc;
+  }
+
   // Every case at t = 0 with the current parameters.
   void build() {
+    live_payload_kg_.clear();  // reset: the file's payloads again
     sims_.clear();
     samples_.clear();
     poses_.clear();
@@ -456,6 +545,7 @@ class DracoSession final : public Session {
   std::vector<std::vector<double>> samples_;
   std::vector<Pose> poses_;
   std::int64_t tick_ = 0;
+  std::map<std::size_t, double> live_payload_kg_;  // per case, set by the "payload" input [kg]
   mutable std::shared_ptr<const physics::RobotModel> drawn_model_;
   mutable std::unique_ptr<DracoSceneBuilder> builder_;
 };

@@ -19,13 +19,16 @@
 // the top-level keys) change only at tick 0 (just opened or reset): else InputError saying to reset.
 #pragma once
 
+#include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "controllers/whole_body_controller.h"
 #include "experiments/draco_spec.h"
 #include "experiments/session.h"
+#include "experiments/signals.h"
 #include "physics/control_model.h"
 #include "physics/world.h"
 
@@ -68,6 +71,11 @@ class DracoCaseSim {
   // payload (the payload link's mass and inertia in the running World).
   // restart_controller: the laws or weights changed.
   void update(const DracoSpec& spec, const DracoCase& dc, bool restart_controller);
+
+  // Live inputs (draco_inputs(), checked), started at the next tick: a vertical push impulse through the
+  // true COM, a sine push on or off (it replaces the file's sine push), the Fig. 7 hip-pitch (torso
+  // pitch reference) impulse. They add to the file's disturbance in push_N and pitch_ref_rad.
+  void start_input(const std::string& name, const std::map<std::string, double>& args);
 
   std::int64_t ticks() const { return i_; }    // ticks done
   std::int64_t steps() const { return steps_; }
@@ -114,7 +122,16 @@ class DracoCaseSim {
   double fall_time_s_ = 0.0;
   std::string fall_reason_, where_;
   DracoTick tick_;
+  struct LiveInputs {
+    bool file_sine_push = true;
+    std::vector<Pulse> pushes, pitch_impulses;   // [N s], [rad s]
+    bool sine_on = false;
+    double sine_amplitude_N = 0.0, sine_f_hz = 0.0, sine_phase_rad = 0.0;
+  } live_;
 };
+
+// Every live input a DRACO session takes (Session::inputs()).
+std::span<const InputSpec> draco_inputs();
 
 // The columns of timeseries.csv (t_s, base pose, COM, torso pitch reference, push, per joint q, q_des,
 // tau_act, tau_ll, tau_wbc, QP contact forces, Bullet foot forces, QP status, slip and foot tilts).

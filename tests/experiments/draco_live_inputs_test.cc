@@ -1,0 +1,63 @@
+// Live inputs of a DRACO session (draco_inputs()): a push impulse and a sine push through the COM, the
+// Fig. 7 hip-pitch impulse, the torso payload per case; recorded in the disturbance channels.
+#include "tests/experiments/input_error_of.h"
+#include "experiments/draco_session.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace phd::exp {
+namespace {
+
+std::unique_ptr<Session> open_stand() {
+  RunOptions o;
+  o.progress = false;
+  o.overrides = {"cases.controllers=[\"phd_phd\"]", "sim.duration_s=2"};
+  return open_draco_session("draco_stand", o);
+}
+
+TEST(DracoLiveInputs, PushesAndTheHipImpulseEnterTheDisturbanceChannels) {
+  const auto s = open_stand();
+  const double dt = s->dt_s();
+  s->step(50);
+  s->input("push", {{"impulse_Ns", -20.0}, {"width_s", 0.1}}, -1);
+  s->input("hip_impulse", {}, 0);  // 0.005 rad s over 0.05 s: 0.1 rad
+  double area_Ns = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    s->step(1);
+    area_Ns += s->value(0, "push_force_z_N") * dt;
+    if (k < 50) EXPECT_NEAR(s->value(0, "torso_pitch_ref_rad"), 0.1, 1e-12) << k;
+    else EXPECT_EQ(s->value(0, "torso_pitch_ref_rad"), 0.0) << k;
+  }
+  EXPECT_NEAR(area_Ns, -20.0, 1e-9);
+  s->input("sine_push", {{"amplitude_N", 40.0}, {"f_hz", 2.0}}, 0);
+  for (int k = 0; k < 100; ++k) {
+    s->step(1);
+    EXPECT_NEAR(s->value(0, "push_force_z_N"), 40.0 * std::sin(2.0 * M_PI * 2.0 * k * dt), 1e-9) << k;
+  }
+  s->input("push_off", {}, -1);
+  s->step(1);
+  EXPECT_EQ(s->value(0, "push_force_z_N"), 0.0);
+  EXPECT_EQ(s->value(0, "fell"), 0.0);
+}
+
+TEST(DracoLiveInputs, PayloadPerCaseIsKeptAcrossLiveKeysAndBadInputIsRefused) {
+  const auto s = open_stand();
+  s->step(20);
+  EXPECT_EQ(s->case_parameter(0, "payload_kg"), 0.0);
+  s->input("payload", {{"payload_kg", 10.0}}, 0);
+  EXPECT_EQ(s->case_parameter(0, "payload_kg"), 10.0);
+  s->set("fall.torso_tilt_deg", "40");
+  EXPECT_EQ(s->case_parameter(0, "payload_kg"), 10.0) << "a live key keeps the live payload";
+  s->step(5);
+  EXPECT_NE(error_of([&] { s->input("payload", {{"payload_kg", 80.0}}, 0); }).find("[0, 50]"), std::string::npos);
+  EXPECT_NE(error_of([&] { s->input("kick", {}, 0); }).find("input 'kick': unknown (expected one of push"), std::string::npos);
+  EXPECT_NE(error_of([&] { s->input("push", {}, 3); }).find("case 3"), std::string::npos);
+  EXPECT_FALSE(s->takes_link_springs());
+  s->reset();
+  EXPECT_EQ(s->case_parameter(0, "payload_kg"), 0.0) << "reset: the file's payloads";
+}
+
+}  // namespace
+}  // namespace phd::exp
