@@ -465,11 +465,23 @@ class DracoSession final : public Session {
     }
   }
 
-  // payload_kg (the case's, live), fell (0 or 1).
+  // payload_kg (the case's, live), fell (0 or 1), k_Nm_per_rad:<joint>.
   double case_parameter(int c, const std::string& name) const override {
     const DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
     if (name == "payload_kg") return sim.case_spec().payload_kg;
     if (name == "fell") return sim.fell() ? 1.0 : 0.0;
+    // "k_Nm_per_rad:<joint>": the low-level (torque) law's stiffness of that joint.
+    if (name.rfind("k_Nm_per_rad:", 0) == 0) {
+      const std::string joint = name.substr(13);
+      const physics::RobotModel& m = sim.nominal();
+      const ctrl::JointLawParams& law = sim.case_spec().wbc.torque_law;
+      for (int d = 0; d < m.num_dofs; ++d) {
+        if (m.joints[m.dof_joints[d]].name != joint) continue;
+        const auto i = static_cast<std::size_t>(d);
+        if (law.type == ctrl::JointLawType::Phd && i < law.phd.size()) return law.phd[i].k_Nm_per_rad;
+        if (law.type != ctrl::JointLawType::Phd && i < law.pd.size()) return law.pd[i].k_Nm_per_rad;
+      }
+    }
     return Session::case_parameter(c, name);
   }
 

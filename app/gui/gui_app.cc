@@ -231,6 +231,8 @@ class GuiApp {
   void refresh_scene();
   void update_damping();
   void refresh_laws();
+  // The joint whose q, tau_LL and loop the plots show (sessions with "<joint>_tau_ll_Nm" channels).
+  void choose_loop_joint(int j, bool clear_plots);
   // A live input of the session (a button or a script step): "" when applied, else the reason (also
   // put in the status line).
   std::string apply_input(const std::string& name, const std::map<std::string, double>& args, int c);
@@ -269,6 +271,8 @@ class GuiApp {
   RealtimeSync sync_;
   LiveSignals live_;
   PlotChannels channels_;
+  std::vector<std::string> loop_joints_;      // joints with a tau_LL channel (DRACO), else empty
+  int loop_joint_ = 0;
   std::vector<CaseLaw> laws_;
   ParamsPanel params_;
   ViewCamera camera_;
@@ -364,6 +368,23 @@ void GuiApp::adopt_session() {
   channels_.tau = find_channel(names, {"tau_controller_Nm", "tau_impedance_Nm", "tau_applied_Nm", "tau_Nm"});
   channels_.q_des = find_channel(names, {"q_des_rad"});
   channels_.disp = find_channel(names, {"dq_rad"});
+  // A session with per-joint low-level torques (DRACO: "<joint>_tau_ll_Nm") plots one joint, chosen in
+  // the plots panel: q, tau_LL and the loop tau_LL over q_des - q. The hip pitch first (Fig. 7).
+  loop_joints_.clear();
+  const std::string suffix = "_tau_ll_Nm";
+  for (const std::string& n : names) {
+    if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      loop_joints_.push_back(n.substr(0, n.size() - suffix.size()));
+    }
+  }
+  loop_joint_ = 0;
+  for (std::size_t j = 0; j < loop_joints_.size(); ++j) {
+    if (loop_joints_[j].find("hip_pitch") != std::string::npos) {
+      loop_joint_ = static_cast<int>(j);
+      break;
+    }
+  }
+  if (!loop_joints_.empty()) choose_loop_joint(loop_joint_, false);
   if (channels_.q < 0 && !names.empty()) channels_.q = 0;
   if (channels_.tau < 0 && names.size() > 1) channels_.tau = 1;
   live_ = LiveSignals(session_->num_cases(), session_->dt_s());
@@ -616,7 +637,28 @@ void GuiApp::update_damping() {
 
 void GuiApp::refresh_laws() {
   laws_.clear();
-  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  for (int c = 0; c < session_->num_cases(); ++c) {
+    laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+    if (!loop_joints_.empty()) {
+      // eq. 14 with the chosen joint's low-level stiffness; no model line (the joint's inertia varies).
+      laws_.back().k_Nm_per_rad = session_->case_parameter(c, "k_Nm_per_rad:" + loop_joints_[loop_joint_]);
+    }
+  }
+}
+
+void GuiApp::choose_loop_joint(int j, bool clear_plots) {
+  loop_joint_ = std::clamp(j, 0, static_cast<int>(loop_joints_.size()) - 1);
+  const std::string& joint = loop_joints_[loop_joint_];
+  const auto& names = session_->channels();
+  channels_.q = find_channel(names, {(joint + "_q_rad").c_str()});
+  channels_.tau = find_channel(names, {(joint + "_tau_ll_Nm").c_str()});
+  channels_.q_des = find_channel(names, {(joint + "_q_des_rad").c_str()});
+  channels_.disp = -1;  // q_des - q
+  if (clear_plots) {
+    live_.clear();
+    refresh_laws();
+    next_damping_s_ = 0.0;
+  }
 }
 
 std::string GuiApp::apply_input(const std::string& name, const std::map<std::string, double>& args, int c) {
@@ -754,6 +796,7 @@ nlohmann::json GuiApp::state() const {
   j["camera"] = {{"eye_m", {cam.eye_m.x(), cam.eye_m.y(), cam.eye_m.z()}},
                  {"target_m", {cam.target_m.x(), cam.target_m.y(), cam.target_m.z()}}};
   j["refused"] = params_.refused();
+  j["loop_joint"] = loop_joints_.empty() ? "" : loop_joints_[loop_joint_];
   j["perturbing"] = perturb_ ? session_->case_name(perturb_->pick.case_index) + "/" + perturb_->pick.link : "";
   for (int c = 0; c < session_->num_cases(); ++c) {
     nlohmann::json k;
@@ -779,7 +822,7 @@ nlohmann::json GuiApp::state() const {
                      {"target_m", {sp->target_world_m.x(), sp->target_world_m.y(), sp->target_world_m.z()}},
                      {"force_N", {sp->force_world_N.x(), sp->force_world_N.y(), sp->force_world_N.z()}}};
     }
-    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta"}) {
+    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta", "payload_kg"}) {
       const double v = session_->case_parameter(c, p);
       if (std::isfinite(v)) k["parameters"][p] = v;
     }
@@ -1189,6 +1232,17 @@ void GuiApp::panel_plots() {
   for (int c = 0; c < n; ++c) {
     q.push_back({&live_.time_s(c), &live_.q_rad(c), case_color(c), session_->case_name(c)});
     tau.push_back({&live_.time_s(c), &live_.tau_Nm(c), case_color(c), session_->case_name(c)});
+  }
+  if (!loop_joints_.empty()) {
+    ImGui::SetNextItemWidth(14.0f * ImGui::GetFontSize());
+    if (ImGui::BeginCombo("joint: q, tau_LL and the loop tau_LL over q_des - q", loop_joints_[loop_joint_].c_str())) {
+      for (std::size_t j = 0; j < loop_joints_.size(); ++j) {
+        if (ImGui::Selectable(loop_joints_[j].c_str(), static_cast<int>(j) == loop_joint_)) {
+          choose_loop_joint(static_cast<int>(j), true);
+        }
+      }
+      ImGui::EndCombo();
+    }
   }
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float col_w = avail.x * 0.5f - 4.0f;

@@ -649,6 +649,49 @@ quit = true
   EXPECT_EQ(json("nope.json")["error"], "");
 }
 
+// DRACO's panels: the torso payload of one case set live, a sine push through the COM and the Fig. 7
+// hip-pitch impulse as inputs; the plots show the hip pitch's q, tau_LL and its loop over q_des - q.
+TEST_F(Window, PhdlabGuiDracoPayloadPushesAndTheHipPitchLoop) {
+  const Result r = phdlab_gui("draco_stand --script " + script(R"(
+[[step]]
+ticks = 200
+[[step]]
+input = "payload"
+args = { payload_kg = 10.0 }
+case = 1
+[[step]]
+input = "sine_push"
+args = { amplitude_N = 60.0, f_hz = 2.0 }
+[[step]]
+ticks = 1200
+[[step]]
+input = "hip_impulse"
+[[step]]
+ticks = 10
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["kind"], "draco");
+  EXPECT_EQ(s["error"], "");
+  EXPECT_EQ(s["loop_joint"], "l_hip_pitch");
+  ASSERT_EQ(s["cases"].size(), 3u);
+  for (int c = 0; c < 3; ++c) {
+    const auto& k = s["cases"][c];
+    EXPECT_EQ(k["parameters"]["payload_kg"], c == 1 ? 10.0 : 0.0) << k.dump();
+    EXPECT_NEAR(k["values"]["torso_pitch_ref_rad"].get<double>(), 0.1, 1e-12) << "inside the impulse";
+    EXPECT_NE(k["values"]["push_force_z_N"].get<double>(), 0.0);
+    EXPECT_EQ(k["values"]["fell"], 0.0);
+    EXPECT_GT(k["cycles"].get<int>(), 0) << "loops of the hip pitch under the sine push";
+  }
+  expect_not_blank("window.png", 1000);
+}
+
 // One renderer, two front ends: the window's view at t = 2 s under the experiment's camera equals
 // `phdlab snapshot --time 2` except for the snapshot's captions (time, excitation, case labels: about
 // 0.5 % of the pixels), and it is not near-equal by accident (a different time differs more).
