@@ -6,7 +6,7 @@
 namespace phd::gui {
 namespace {
 
-constexpr std::array<ControlInfo, 12> kControls = {{
+constexpr std::array<ControlInfo, 13> kControls = {{
     {Action::kRunPause, "run_pause", "Space", "run / pause the simulation"},
     {Action::kStep1, "step", "Right", "one tick (pauses)"},
     {Action::kStep10, "step10", "Shift+Right", "ten ticks (pauses)"},
@@ -17,6 +17,7 @@ constexpr std::array<ControlInfo, 12> kControls = {{
     {Action::kRecord, "record", "Ctrl+V", "start / stop an MP4 of the 3D view at simulation time"},
     {Action::kFollow, "follow", "F", "camera follows the rigs on / off"},
     {Action::kResetCamera, "reset_camera", "Home", "back to the experiment's camera"},
+    {Action::kIdentify, "identify", "I", "identify the current parameters (chirp, Bode plot, eq. 13 fit) on a worker thread"},
     {Action::kHelp, "help", "F1", "this help"},
     {Action::kQuit, "quit", "Esc, Ctrl+Q", "quit (a recording is finished first)"},
 }};

@@ -20,6 +20,7 @@ enum class Action {
   kRecord,        // Ctrl+V: start/stop an MP4 at simulation time
   kFollow,        // F: camera follows the rigs
   kResetCamera,   // Home
+  kIdentify,      // I: chirp identification on a worker thread, Bode plot and eq. 13 fit
   kHelp,          // F1
   kQuit,          // Esc, Ctrl+Q
 };

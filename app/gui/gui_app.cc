@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <optional>
 #include <chrono>
 #include <cmath>
@@ -26,6 +27,7 @@
 #include <thread>
 
 #include "app/gui/case_law.h"
+#include "experiments/rod_identify.h"
 #include "app/gui/controls.h"
 #include "app/gui/live_signals.h"
 #include "app/gui/params_panel.h"
@@ -205,6 +207,7 @@ class GuiApp {
   void panel_view();
   void panel_params();
   void panel_inputs();
+  bool identify_finished() const { return !ident_ || ident_->finished.load(); }
   // Mouse perturbation (Ctrl+left drag): pick, pull, release.
   void start_perturbation(double x_px, double y_px);
   void drag_perturbation(double x_px, double y_px);
@@ -289,6 +292,19 @@ class GuiApp {
     exp::LinkSpring spring;
   };
   std::optional<Perturbation> perturb_;
+  // "Identify": the batch path's chirp identification on a worker thread (experiments/rod_identify.h).
+  struct Identification {
+    std::thread worker;
+    std::atomic<int> done{0}, total{1};
+    std::atomic<bool> cancel{false}, finished{false};
+    std::vector<exp::RodIdentifiedCase> result;  // written by the worker before `finished`
+    std::string error;                           // likewise
+    bool cancelled = false;
+  };
+  std::unique_ptr<Identification> ident_;
+  void start_identify();
+  void stop_identify();                       // cancels and joins a running worker
+  void window_identify();
   static constexpr double kPerturbStiffness_per_s2 = 200.0;  // k of the mouse spring [1/s^2]
   std::array<float, 2> view_origin_{0.0f, 0.0f};  // the 3D view's top-left in the window [px]
   std::map<std::pair<std::string, int>, float> setting_drag_;  // a per-case slider while dragged
@@ -362,6 +378,8 @@ GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<ex
 // Takes on session_ (at start, or another file opened): channels, laws, panel, plots and camera.
 void GuiApp::adopt_session() {
   perturb_.reset();
+  stop_identify();
+  ident_.reset();
   const auto& names = session_->channels();
   channels_ = PlotChannels{};
   channels_.q = find_channel(names, {"q_rad"});
@@ -419,6 +437,7 @@ void GuiApp::open_experiment(const std::string& path) {
 }
 
 GuiApp::~GuiApp() {
+  stop_identify();
   finish_recording();
   view_.reset();
   renderer_.reset();
@@ -526,6 +545,7 @@ void GuiApp::handle_shortcuts() {
       case GLFW_KEY_F: if (!ctrl) act(Action::kFollow); break;
       case GLFW_KEY_HOME: act(Action::kResetCamera); break;
       case GLFW_KEY_F1: act(Action::kHelp); break;
+      case GLFW_KEY_I: if (!ctrl) act(Action::kIdentify); break;
       case GLFW_KEY_ESCAPE: act(Action::kQuit); break;
       case GLFW_KEY_Q: if (ctrl) act(Action::kQuit); break;
       default: break;
@@ -555,6 +575,7 @@ void GuiApp::act(Action a) {
     case Action::kRecord: start_or_stop_recording(); break;
     case Action::kFollow: follow_ = !follow_; break;
     case Action::kResetCamera: camera_.reset(session_->scene().camera); break;
+    case Action::kIdentify: start_identify(); break;
     case Action::kHelp: help_ = !help_; break;
     case Action::kQuit: quit_ = true; break;
   }
@@ -796,6 +817,20 @@ nlohmann::json GuiApp::state() const {
   j["camera"] = {{"eye_m", {cam.eye_m.x(), cam.eye_m.y(), cam.eye_m.z()}},
                  {"target_m", {cam.target_m.x(), cam.target_m.y(), cam.target_m.z()}}};
   j["refused"] = params_.refused();
+  if (ident_) {
+    nlohmann::json id;
+    id["finished"] = ident_->finished.load();
+    id["progress"] = static_cast<double>(ident_->done.load()) / ident_->total.load();
+    if (ident_->finished) {
+      id["error"] = ident_->error;
+      id["cancelled"] = ident_->cancelled;
+      for (const exp::RodIdentifiedCase& r : ident_->result) {
+        id["cases"].push_back({{"name", r.name}, {"zeta", r.fit.zeta()}, {"f_n_hz", r.fit.natural_frequency_hz()},
+                               {"bins", r.frf.f_hz.size()}});
+      }
+    }
+    j["identify"] = id;
+  }
   j["loop_joint"] = loop_joints_.empty() ? "" : loop_joints_[loop_joint_];
   j["perturbing"] = perturb_ ? session_->case_name(perturb_->pick.case_index) + "/" + perturb_->pick.link : "";
   for (int c = 0; c < session_->num_cases(); ++c) {
@@ -842,6 +877,19 @@ bool GuiApp::run_script_step() {
     }
     case ScriptStep::Kind::kInput: apply_input(s.key, s.args, s.case_index); return true;
     case ScriptStep::Kind::kMatch: match(s.key); return true;
+    case ScriptStep::Kind::kWaitIdentify: {
+      if (script_wait_start_s_ < 0.0) script_wait_start_s_ = wall_s();
+      if (identify_finished()) {
+        script_wait_start_s_ = -1.0;
+        return true;
+      }
+      if (wall_s() - script_wait_start_s_ > s.timeout_s) {
+        std::cerr << "phdlab: gui script: step at line " << s.line << ": identify did not finish within " << s.timeout_s << " s\n";
+        quit_ = true;
+        script_pos_ = script_.size();
+      }
+      return false;
+    }
     case ScriptStep::Kind::kPress: act(s.action); return true;
     case ScriptStep::Kind::kTicks:
       for (std::int64_t i = 0; i < s.count && error_.empty() && tick_once(); ++i) {
@@ -916,6 +964,7 @@ void GuiApp::build_ui() {
   panel_view();
   panel_plots();
   if (help_) overlay_help();
+  if (ident_) window_identify();
   popup_error();
 }
 
@@ -961,6 +1010,7 @@ void GuiApp::panel_controls() {
   bool follow = follow_;
   if (ImGui::Checkbox("Follow", &follow)) act(Action::kFollow);
   ImGui::SameLine();
+  button(ident_ && !ident_->finished ? "Identifying..." : "Identify", Action::kIdentify);
   button("Help (F1)", Action::kHelp);
   ImGui::NewLine();
   // Row 2: time, speeds, frame rate, and what just happened.
@@ -1141,6 +1191,102 @@ std::string GuiApp::match(const std::string& controller) {
   message_ = why.empty() ? "set " + key + " = " + value : why;
   refresh_laws();
   return why;
+}
+
+// ---- Identify ----
+
+void GuiApp::start_identify() {
+  if (ident_ && !ident_->finished) return;  // one at a time
+  if (session_->kind() != "rod") {
+    message_ = "identify: the chirp identification is the rod's (this is a " + session_->kind() + " session)";
+    return;
+  }
+  stop_identify();
+  ident_ = std::make_unique<Identification>();
+  Identification* id = ident_.get();
+  // The worker reads only its copies: the settings as they stand, and the file's name.
+  id->worker = std::thread([id, toml = session_->resolved_toml(), source = options_.experiment] {
+    try {
+      id->result = exp::identify_rod(toml, source, [id](int done, int total) {
+        id->done = done, id->total = std::max(1, total);
+        return !id->cancel.load();
+      });
+    } catch (const std::exception& e) {
+      id->error = e.what();
+    }
+    id->cancelled = id->cancel.load();
+    id->finished = true;
+  });
+  message_ = "identifying the current parameters";
+}
+
+void GuiApp::stop_identify() {
+  if (!ident_) return;
+  ident_->cancel = true;
+  if (ident_->worker.joinable()) ident_->worker.join();
+}
+
+void GuiApp::window_identify() {
+  Identification& id = *ident_;
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.5f), ImGuiCond_FirstUseEver, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(d.x * 0.7f, 760.0f), std::min(d.y * 0.7f, 480.0f)), ImGuiCond_FirstUseEver);
+  bool open = true;
+  ImGui::Begin("Identify (chirp, eq. 13)", &open, ImGuiWindowFlags_NoCollapse);
+  if (!id.finished) {
+    const float frac = static_cast<float>(id.done.load()) / static_cast<float>(id.total.load());
+    char label[64];
+    std::snprintf(label, sizeof label, "case %d of %d", std::min(id.done.load() + 1, id.total.load()), id.total.load());
+    ImGui::ProgressBar(frac, ImVec2(-1.0f, 0.0f), label);
+    if (ImGui::Button("Cancel")) id.cancel = true;
+    ImGui::TextDisabled("the window and the live run go on meanwhile");
+  } else {
+    if (id.worker.joinable()) id.worker.join();
+    if (!id.error.empty()) {
+      ImGui::TextColored(ImVec4(0.75f, 0.1f, 0.1f, 1.0f), "%s", id.error.c_str());
+    } else if (id.cancelled) {
+      ImGui::TextDisabled("cancelled");
+    } else {
+      std::vector<BodeSeries> series;
+      for (std::size_t i = 0; i < id.result.size(); ++i) {
+        const exp::RodIdentifiedCase& r = id.result[i];
+        BodeSeries b{&r.frf.f_hz, {}, {}, case_color(static_cast<int>(i))};
+        for (std::size_t k = 0; k < r.frf.f_hz.size(); ++k) {
+          b.measured_dB.push_back(20.0 * std::log10(std::abs(r.frf.h[k])));
+          b.model_dB.push_back(20.0 * std::log10(std::abs(r.fit.model(r.frf.f_hz[k]))));
+        }
+        series.push_back(std::move(b));
+      }
+      const ImVec2 avail = ImGui::GetContentRegionAvail();
+      const float table_h = (static_cast<float>(id.result.size()) + 2.0f) * ImGui::GetFrameHeightWithSpacing();
+      plot_bode("bode", ImVec2(avail.x, std::max(120.0f, avail.y - table_h)), series,
+                "|H| [dB rad/(N m)]: measured, eq. 13 fit (darker)");
+      if (ImGui::BeginTable("fit", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingStretchSame)) {
+        for (const char* h : {"case", "zeta (eq. 13)", "f_n [Hz]", "J fit [kg m^2]", "rms log error"}) ImGui::TableSetupColumn(h);
+        ImGui::TableHeadersRow();
+        for (std::size_t i = 0; i < id.result.size(); ++i) {
+          const exp::RodIdentifiedCase& r = id.result[i];
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(case_color(static_cast<int>(i))), "%s", r.name.c_str());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4f", r.fit.zeta());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.3f", r.fit.natural_frequency_hz());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4f", r.fit.J);
+          ImGui::TableNextColumn();
+          ImGui::Text("%.3g", r.fit.rms_log_error);
+        }
+        ImGui::EndTable();
+      }
+    }
+  }
+  ImGui::End();
+  if (!open) {
+    stop_identify();
+    ident_.reset();
+  }
 }
 
 void GuiApp::start_perturbation(double x_px, double y_px) {

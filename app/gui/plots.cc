@@ -158,4 +158,37 @@ void plot_xy(const char* id, ImVec2 size, const std::vector<double>& x, const st
   dl->PopClipRect();
 }
 
+void plot_bode(const char* id, ImVec2 size, const std::vector<BodeSeries>& series, const char* title) {
+  ImVec2 p0, p1;
+  if (!begin_plot(id, size, p0, p1)) return;
+  Range xr, yr;
+  for (const BodeSeries& s : series) {
+    for (std::size_t i = 0; i < s.f_hz->size(); ++i) {
+      if ((*s.f_hz)[i] > 0.0) xr.add(std::log10((*s.f_hz)[i]));
+      if (i < s.measured_dB.size()) yr.add(s.measured_dB[i]);
+      if (i < s.model_dB.size()) yr.add(s.model_dB[i]);
+    }
+  }
+  xr.finish(), yr.finish();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  draw_axes(dl, p0, p1, xr, yr, title, "log10 f [Hz]");
+  dl->PushClipRect(p0, p1, true);
+  const float w = p1.x - p0.x, h = p1.y - p0.y;
+  auto curve = [&](const std::vector<double>& f, const std::vector<double>& y, ImU32 color, float thickness) {
+    std::vector<ImVec2> line;
+    for (std::size_t i = 0; i < f.size() && i < y.size(); ++i) {
+      if (!(f[i] > 0.0) || !std::isfinite(y[i])) continue;
+      line.push_back(ImVec2(p0.x + static_cast<float>((std::log10(f[i]) - xr.lo) / (xr.hi - xr.lo)) * w,
+                            p1.y - static_cast<float>((y[i] - yr.lo) / (yr.hi - yr.lo)) * h));
+    }
+    if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), color, ImDrawFlags_None, thickness);
+  };
+  for (const BodeSeries& s : series) {
+    curve(*s.f_hz, s.measured_dB, s.color, 1.5f);
+    const ImVec4 c = ImGui::ColorConvertU32ToFloat4(s.color);
+    curve(*s.f_hz, s.model_dB, ImGui::ColorConvertFloat4ToU32(ImVec4(c.x * 0.5f, c.y * 0.5f, c.z * 0.5f, 1.0f)), 1.0f);
+  }
+  dl->PopClipRect();
+}
+
 }  // namespace phd::gui

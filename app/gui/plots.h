@@ -27,6 +27,15 @@ void plot_time_series(const char* id, ImVec2 size, const std::vector<TimeSeries>
 void plot_xy(const char* id, ImVec2 size, const std::vector<double>& x, const std::vector<double>& y, ImU32 color,
              const char* title, const char* x_label, const char* y_label);
 
+// A Bode magnitude plot: |H| in dB over log frequency, one measured curve and one model curve (thinner,
+// darker) per series.
+struct BodeSeries {
+  const std::vector<double>* f_hz = nullptr;
+  std::vector<double> measured_dB, model_dB;   // [f_hz->size()]
+  ImU32 color = IM_COL32(0, 0, 0, 255);
+};
+void plot_bode(const char* id, ImVec2 size, const std::vector<BodeSeries>& series, const char* title);
+
 // The colour of case c (the same in every plot).
 ImU32 case_color(int c);
 

@@ -10,7 +10,7 @@ namespace {
 
 // The step's one action key, and what each kind expects.
 ScriptStep read_step(const toml::table& t, const std::string& where) {
-  static const char* const kKinds[] = {"set", "input", "match", "press", "ticks", "frames", "wait_file", "screenshot",
+  static const char* const kKinds[] = {"set", "input", "match", "wait", "press", "ticks", "frames", "wait_file", "screenshot",
                                        "window_screenshot", "state", "save", "open", "quit"};
   std::string kind;
   for (const char* k : kKinds) {
@@ -19,13 +19,13 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     kind = k;
   }
   if (kind.empty()) {
-    throw InputError(where + ": expected one of set, input, match, press, ticks, frames, wait_file, screenshot, "
+    throw InputError(where + ": expected one of set, input, match, wait, press, ticks, frames, wait_file, screenshot, "
                      "window_screenshot, state, save, open, quit");
   }
   for (const auto& [key, node] : t) {
     const std::string_view k = key.str();
     const bool allowed = k == kind || (kind == "set" && k == "value") ||
-                         (kind == "input" && (k == "args" || k == "case")) || (kind == "wait_file" && k == "timeout_s") ||
+                         (kind == "input" && (k == "args" || k == "case")) || ((kind == "wait_file" || kind == "wait") && k == "timeout_s") ||
                          (kind == "screenshot" && (k == "width" || k == "height" || k == "camera"));
     if (!allowed) throw InputError(where + ": unknown key '" + std::string(k) + "' in a '" + kind + "' step");
   }
@@ -45,6 +45,14 @@ ScriptStep read_step(const toml::table& t, const std::string& where) {
     s.key = text("set");
     if (!t.contains("value")) throw InputError(where + ": a 'set' step needs 'value' (the value as TOML text)");
     s.value = text("value");
+  } else if (kind == "wait") {
+    if (text("wait") != "identify") throw InputError(where + ": 'wait' expects \"identify\"");
+    s.kind = ScriptStep::Kind::kWaitIdentify;
+    if (t.contains("timeout_s")) {
+      const auto v = t["timeout_s"].value<double>();
+      if (!v || !(*v > 0.0 && *v <= 3600.0)) throw InputError(where + ": 'timeout_s' expects a number in (0, 3600]");
+      s.timeout_s = *v;
+    }
   } else if (kind == "match") {
     s.kind = ScriptStep::Kind::kMatch;
     s.key = text("match");

@@ -12,6 +12,9 @@
 //   match = "pd"                    # the "Match PD to PHD" button of a controller: PD's b = "match",
 //                                   #   a PHD's k by eq. 26
 //   [[step]]
+//   wait = "identify"               # wait until a running "Identify" (press = "identify") is done,
+//   timeout_s = 60                  #   at most timeout_s; the window keeps drawing meanwhile
+//   [[step]]
 //   press = "run_pause"             # a control by its script name (see controls.h; `phdlab gui --help`)
 //   [[step]]
 //   ticks = 1000                    # that many ticks of every case, at once (deterministic)
@@ -48,7 +51,7 @@
 namespace phd::gui {
 
 struct ScriptStep {
-  enum class Kind { kSet, kInput, kMatch, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
+  enum class Kind { kSet, kInput, kMatch, kWaitIdentify, kPress, kTicks, kFrames, kWaitFile, kScreenshot, kWindowScreenshot, kState, kSave, kOpen, kQuit };
   Kind kind = Kind::kQuit;
   std::string key, value;     // kSet; kInput: key is the input's name; kMatch: the controller
   std::map<std::string, double> args;  // kInput

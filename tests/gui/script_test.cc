@@ -60,8 +60,13 @@ case = 2
 input = "stop"
 [[step]]
 match = "pd"
+[[step]]
+wait = "identify"
+timeout_s = 7
 )"));
-  ASSERT_EQ(steps.size(), 3u);
+  ASSERT_EQ(steps.size(), 4u);
+  EXPECT_EQ(steps[3].kind, ScriptStep::Kind::kWaitIdentify);
+  EXPECT_EQ(steps[3].timeout_s, 7.0);
   EXPECT_EQ(steps[2].kind, ScriptStep::Kind::kMatch);
   EXPECT_EQ(steps[2].key, "pd");
   EXPECT_EQ(steps[0].kind, ScriptStep::Kind::kInput);
@@ -92,6 +97,7 @@ TEST(Script, RefusesBadStepsNamingTheStep) {
   expect_refused("input_args", "[[step]]\ninput = \"sine\"\nargs = 3\n", "'args' expects a table of numbers");
   expect_refused("input_arg", "[[step]]\ninput = \"sine\"\nargs = { f_hz = \"x\" }\n", "args.f_hz expects a number");
   expect_refused("input_case", "[[step]]\ninput = \"sine\"\ncase = -2\n", "'case' expects a case index");
+  expect_refused("wait_what", "[[step]]\nwait = \"rain\"\n", "'wait' expects \"identify\"");
   expect_refused("empty", "", "at least one [[step]]");
   expect_refused("syntax", "[[step]\n", ":1:");
   expect_refused("top", "ticks = 3\n", "unknown top-level key 'ticks'");

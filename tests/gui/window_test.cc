@@ -692,6 +692,46 @@ quit = true
   expect_not_blank("window.png", 1000);
 }
 
+// "Identify" on a worker thread: the window keeps drawing frames and the live run goes on while the
+// batch path identifies the current parameters (the live beta 0.25, not the file's 0.3); then the Bode
+// plot and the eq. 13 fits, PHD's zeta beta/pi within 15 %.
+TEST_F(Window, IdentifyRunsOnAWorkerThreadAndShowsTheFit) {
+  const Result r = phdlab_gui("rod_chirp --set sim.duration_s=20 --script " + script(R"(
+[[step]]
+set = "controller.phd.beta"
+value = "0.25"
+[[step]]
+press = "run_pause"
+[[step]]
+press = "identify"
+[[step]]
+state = "during.json"
+[[step]]
+wait = "identify"
+timeout_s = 60
+[[step]]
+frames = 3
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json during = json("during.json"), after = json("after.json");
+  ASSERT_TRUE(after.contains("identify")) << after.dump();
+  const nlohmann::json& id = after["identify"];
+  EXPECT_EQ(id["finished"], true);
+  EXPECT_EQ(id["error"], "");
+  ASSERT_EQ(id["cases"].size(), 4u) << id.dump();
+  EXPECT_EQ(id["cases"][0]["name"], "phd_m0.66kg");
+  EXPECT_NEAR(id["cases"][0]["zeta"].get<double>(), 0.25 / 3.141592653589793, 0.15 * 0.25 / 3.141592653589793);
+  EXPECT_GT(after["frames"].get<long>(), during["frames"].get<long>() + 2) << "frames drawn while it ran";
+  EXPECT_GT(after["time_s"].get<double>(), during["time_s"].get<double>()) << "the live run went on";
+  expect_not_blank("window.png", 1000);
+}
+
 // One renderer, two front ends: the window's view at t = 2 s under the experiment's camera equals
 // `phdlab snapshot --time 2` except for the snapshot's captions (time, excitation, case labels: about
 // 0.5 % of the pixels), and it is not near-equal by accident (a different time differs more).
