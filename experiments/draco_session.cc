@@ -14,6 +14,7 @@
 #include "experiments/experiment.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
+#include "render/pick.h"
 
 namespace phd::exp {
 namespace {
@@ -222,8 +223,46 @@ void DracoCaseSim::check_fall(double t) {
   tick_.fell = fell_;
 }
 
+void DracoCaseSim::hold_spring(const std::optional<LinkSpring>& spring) {
+  if (!spring) {
+    spring_.reset();
+    spring_state_.reset();
+    spring_x_prev_m_.reset();
+    return;
+  }
+  const physics::RobotModel& m = world_->model(body_);
+  const int link = m.link_index(spring->link);
+  if (link < 0) throw InputError(where_ + ": link '" + spring->link + "': not a link of the robot");
+  if (!(std::isfinite(spring->stiffness_per_s2) && spring->stiffness_per_s2 > 0.0)) {
+    throw InputError(where_ + ": spring stiffness: expected a number > 0 (1/s^2)");
+  }
+  if (link != spring_link_ || !spring_) spring_x_prev_m_.reset();
+  // The subtree's mass: the link and everything its child joints carry.
+  double mass_kg = 0.0;
+  std::vector<int> todo{link};
+  while (!todo.empty()) {
+    const int l = todo.back();
+    todo.pop_back();
+    mass_kg += m.links[static_cast<std::size_t>(l)].inertial.mass_kg;
+    for (int j : m.links[static_cast<std::size_t>(l)].child_joints) todo.push_back(m.joints[static_cast<std::size_t>(j)].child_link);
+  }
+  spring_ = spring;
+  spring_link_ = link;
+  spring_mass_kg_ = mass_kg;
+}
+
 void DracoCaseSim::apply_and_step() {
   world_->set_joint_torques(body_, tau_);
+  if (spring_) {
+    // F = -k m (x - x_target) - 2 sqrt(k) m v at the point; v from its motion over the last tick.
+    const Eigen::Vector3d x = world_->link_pose(body_, spring_link_) * spring_->point_link_m;
+    const Eigen::Vector3d v = spring_x_prev_m_ ? Eigen::Vector3d((x - *spring_x_prev_m_) / spec_.dt_s) : Eigen::Vector3d::Zero();
+    spring_x_prev_m_ = x;
+    const double k = spring_->stiffness_per_s2, m = spring_mass_kg_;
+    const Eigen::Vector3d f = -k * m * (x - spring_->target_world_m) - 2.0 * std::sqrt(k) * m * v;
+    world_->add_external_force(body_, spring_link_, f, x);
+    spring_state_ = LinkSpringState{.point_world_m = x, .target_world_m = spring_->target_world_m, .force_world_N = f};
+  }
   if (tick_.push_N != 0.0) {
     const Eigen::Vector3d& com = tick_.com_true_m;  // the true (plant) COM, this tick's state
     world_->add_external_force(body_, torso_link_, Eigen::Vector3d(0.0, 0.0, tick_.push_N),
@@ -485,6 +524,43 @@ class DracoSession final : public Session {
     return Session::case_parameter(c, name);
   }
 
+  bool takes_link_springs() const override { return true; }
+  // Springs in scene coordinates: each case's World stands at its rig offset in the scene.
+  void hold_link_spring(int c, const std::optional<LinkSpring>& spring) override {
+    DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    if (!spring) return sim.hold_spring(std::nullopt);
+    LinkSpring in_world = *spring;
+    in_world.target_world_m -= rig_offset(c);
+    sim.hold_spring(in_world);
+  }
+  std::optional<LinkSpringState> link_spring(int c) const override {
+    std::optional<LinkSpringState> st = sims_.at(static_cast<std::size_t>(c))->spring_state();
+    if (st) st->point_world_m += rig_offset(c), st->target_world_m += rig_offset(c);
+    return st;
+  }
+  std::optional<LinkPick> pick(const render::Ray& ray) const override {
+    ensure_drawn();
+    std::optional<LinkPick> best;
+    for (int c = 0; c < num_cases(); ++c) {
+      const std::vector<Eigen::Isometry3d>& poses = drawn_link_poses(c);
+      render::Scene s;
+      render::add_robot(s, *drawn_model_, poses);
+      const std::optional<render::RayHit> hit = render::ray_hit(s, ray);
+      if (!hit || (best && hit->distance_m >= best->distance_m)) continue;
+      const auto link = static_cast<std::size_t>(s.items[hit->item].link);
+      best = LinkPick{.case_index = c, .link = drawn_model_->links[link].name, .point_world_m = hit->point_m,
+                      .point_link_m = poses[link].inverse() * hit->point_m, .distance_m = hit->distance_m};
+    }
+    return best;
+  }
+  std::vector<std::pair<std::string, Eigen::Vector3d>> link_origins(int c) const override {
+    ensure_drawn();
+    const std::vector<Eigen::Isometry3d>& poses = drawn_link_poses(c);
+    std::vector<std::pair<std::string, Eigen::Vector3d>> out;
+    for (std::size_t l = 0; l < drawn_model_->links.size(); ++l) out.emplace_back(drawn_model_->links[l].name, poses[l].translation());
+    return out;
+  }
+
   render::Scene scene() const override {
     if (!drawn_model_) {
       drawn_model_ = physics::draco::load(file_.spec.urdf_path, /*load_meshes=*/true);
@@ -502,6 +578,13 @@ class DracoSession final : public Session {
     }
     render::Scene scene;
     builder_->build(ptrs, time_s(), scene);
+    for (int c = 0; c < num_cases(); ++c) {
+      const std::optional<LinkSpringState> st = link_spring(c);
+      const double n = st ? st->force_world_N.norm() : 0.0;
+      if (!(n > 1e-9) || !std::isfinite(n)) continue;
+      // The mouse spring: from the picked point along its force, 2 mm per newton up to 0.6 m.
+      scene.arrows.push_back({st->point_world_m, st->force_world_N / n * std::min(0.6, 0.002 * n), 0.008, {0.95, 0.55, 0.05, 1.0}});
+    }
     return scene;
   }
 
@@ -519,6 +602,19 @@ class DracoSession final : public Session {
     next.controllers = now.controllers;
     next.cases = now.cases;
     return next;
+  }
+
+  Eigen::Vector3d rig_offset(int c) const {
+    ensure_drawn();
+    return builder_->rig_offsets_m.at(static_cast<std::size_t>(c));
+  }
+  void ensure_drawn() const {
+    if (!drawn_model_) (void)scene();
+  }
+  // Case c's link poses in the scene at the drawn state (the builder's last build is of scene()).
+  const std::vector<Eigen::Isometry3d>& drawn_link_poses(int c) const {
+    (void)scene();
+    return builder_->link_poses.at(static_cast<std::size_t>(c));
   }
 
   // Case c as the file has it, with a payload set live (the "payload" input) kept.

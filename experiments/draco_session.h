@@ -21,6 +21,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -76,6 +77,11 @@ class DracoCaseSim {
   // true COM, a sine push on or off (it replaces the file's sine push), the Fig. 7 hip-pitch (torso
   // pitch reference) impulse. They add to the file's disturbance in push_N and pitch_ref_rad.
   void start_input(const std::string& name, const std::map<std::string, double>& args);
+  // The mouse spring (session.h's LinkSpring, in this case's World frame) from the next tick until
+  // released; m_eff is the mass of the link's subtree (MuJoCo's choice). Applied as an external force
+  // at the picked point. Throws InputError for an unknown link.
+  void hold_spring(const std::optional<LinkSpring>& spring);
+  const std::optional<LinkSpringState>& spring_state() const { return spring_state_; }
 
   std::int64_t ticks() const { return i_; }    // ticks done
   std::int64_t steps() const { return steps_; }
@@ -128,6 +134,11 @@ class DracoCaseSim {
     bool sine_on = false;
     double sine_amplitude_N = 0.0, sine_f_hz = 0.0, sine_phase_rad = 0.0;
   } live_;
+  std::optional<LinkSpring> spring_;
+  int spring_link_ = -1;
+  double spring_mass_kg_ = 0.0;
+  std::optional<Eigen::Vector3d> spring_x_prev_m_;
+  std::optional<LinkSpringState> spring_state_;
 };
 
 // Every live input a DRACO session takes (Session::inputs()).

@@ -54,9 +54,42 @@ TEST(DracoLiveInputs, PayloadPerCaseIsKeptAcrossLiveKeysAndBadInputIsRefused) {
   EXPECT_NE(error_of([&] { s->input("payload", {{"payload_kg", 80.0}}, 0); }).find("[0, 50]"), std::string::npos);
   EXPECT_NE(error_of([&] { s->input("kick", {}, 0); }).find("input 'kick': unknown (expected one of push"), std::string::npos);
   EXPECT_NE(error_of([&] { s->input("push", {}, 3); }).find("case 3"), std::string::npos);
-  EXPECT_FALSE(s->takes_link_springs());
   s->reset();
   EXPECT_EQ(s->case_parameter(0, "payload_kg"), 0.0) << "reset: the file's payloads";
+}
+
+Eigen::Vector3d origin_of(const Session& s, int c, const std::string& link) {
+  for (const auto& [name, origin] : s.link_origins(c))
+    if (name == link) return origin;
+  ADD_FAILURE() << "no link " << link;
+  return Eigen::Vector3d::Zero();
+}
+
+// The mouse spring on the torso (scene coordinates; the second robot stands 1 m to the side of the
+// first) pulls it toward the target; the release lets go; a ray from above picks the torso.
+TEST(DracoLiveInputs, MouseSpringPullsTheTorsoInSceneCoordinates) {
+  RunOptions o;
+  o.progress = false;
+  o.overrides = {"cases.controllers=[\"phd_phd\", \"pd_pd\"]", "sim.duration_s=2"};
+  const auto s = open_draco_session("draco_stand", o), still = open_draco_session("draco_stand", o);
+  ASSERT_TRUE(s->takes_link_springs());
+  s->step(100), still->step(100);
+  const Eigen::Vector3d x0 = origin_of(*s, 1, "torso");
+  const auto hit = s->pick(render::Ray{x0 + Eigen::Vector3d(0, 0, 2.0), -Eigen::Vector3d::UnitZ()});
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->case_index, 1);
+  s->hold_link_spring(1, LinkSpring{.link = "torso", .point_link_m = Eigen::Vector3d::Zero(),
+                                    .target_world_m = x0 + Eigen::Vector3d(0.0, 0.08, 0.0), .stiffness_per_s2 = 100.0});
+  s->step(300), still->step(300);
+  const LinkSpringState st = *s->link_spring(1);
+  EXPECT_NEAR((st.target_world_m - x0).y(), 0.08, 1e-12);
+  const double moved_m = origin_of(*s, 1, "torso").y() - origin_of(*still, 1, "torso").y();
+  EXPECT_GT(moved_m, 0.01) << "pulled sideways";
+  EXPECT_GT(st.force_world_N.y(), 0.0);
+  EXPECT_NEAR(origin_of(*s, 0, "torso").y(), origin_of(*still, 0, "torso").y(), 1e-9) << "the other robot is left alone";
+  s->hold_link_spring(1, std::nullopt);
+  EXPECT_FALSE(s->link_spring(1).has_value());
+  EXPECT_NE(error_of([&] { s->hold_link_spring(0, LinkSpring{.link = "wing"}); }).find("link 'wing'"), std::string::npos);
 }
 
 }  // namespace
