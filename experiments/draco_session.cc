@@ -483,11 +483,12 @@ class DracoSession final : public Session {
     }
   }
 
-  std::span<const InputSpec> inputs() const override { return draco_inputs(); }
+  // draco_inputs() and "controller": the case's controller, one of the file's (cases.controllers).
+  std::span<const InputSpec> inputs() const override { return inputs_; }
 
   void input(const std::string& name, const std::map<std::string, double>& given, int c) override {
     std::map<std::string, double> args = given;
-    check_input(draco_inputs(), name, args);
+    check_input(inputs_, name, args);
     if (c < -1 || c >= num_cases()) {
       throw InputError("input '" + name + "': case " + std::to_string(c) + ": expected -1 (every case) or 0.." +
                        std::to_string(num_cases() - 1));
@@ -498,6 +499,13 @@ class DracoSession final : public Session {
       if (name == "payload") {
         live_payload_kg_[i] = args.at("payload_kg");
         sims_[i]->update(file_.spec, case_now(i), false);
+      } else if (name == "controller") {
+        // The first case of that controller gives its complete parameters (gains matched as built).
+        const std::string& wanted = controller_names_.at(static_cast<std::size_t>(args.at("controller")));
+        for (std::size_t j = 0; j < file_.spec.cases.size(); ++j) {
+          if (file_.spec.cases[j].controller == wanted) live_controller_[i] = j;
+        }
+        sims_[i]->update(file_.spec, case_now(i), true);
       } else {
         sims_[i]->start_input(name, args);
       }
@@ -508,6 +516,10 @@ class DracoSession final : public Session {
   double case_parameter(int c, const std::string& name) const override {
     const DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
     if (name == "payload_kg") return sim.case_spec().payload_kg;
+    if (name == "controller") {
+      const auto it = std::find(controller_names_.begin(), controller_names_.end(), sim.case_spec().controller);
+      if (it != controller_names_.end()) return static_cast<double>(it - controller_names_.begin());
+    }
     if (name == "fell") return sim.fell() ? 1.0 : 0.0;
     // "k_Nm_per_rad:<joint>": the low-level (torque) law's stiffness of that joint.
     if (name.rfind("k_Nm_per_rad:", 0) == 0) {
@@ -620,13 +632,36 @@ class DracoSession final : public Session {
   // Case c as the file has it, with a payload set live (the "payload" input) kept.
   DracoCase case_now(std::size_t c) const {
     DracoCase dc = file_.spec.cases.at(c);
+    if (const auto it = live_controller_.find(c); it != live_controller_.end()) {
+      const DracoCase& other = file_.spec.cases.at(it->second);
+      dc.controller = other.controller;
+      dc.wbc = other.wbc;
+    }
     if (const auto it = live_payload_kg_.find(c); it != live_payload_kg_.end()) dc.payload_kg = it->second;
     return dc;
   }
 
+  // The "controller" input over the file's controllers, after draco_inputs().
+  void make_inputs() {
+    controller_names_.clear();
+    for (const DracoCase& dc : file_.spec.cases) {
+      if (std::find(controller_names_.begin(), controller_names_.end(), dc.controller) == controller_names_.end()) {
+        controller_names_.push_back(dc.controller);
+      }
+    }
+    const std::span<const InputSpec> base = draco_inputs();
+    inputs_.assign(base.begin(), base.end());
+    InputArg arg{"controller", 0.0, 0.0, static_cast<double>(controller_names_.size() - 1),
+                 "the controller table (cases.controllers)"};
+    inputs_.push_back({.name = "controller", .description = "the case's controller, from the next tick (restarted)",
+                       .args = {arg}, .per_case_setting = true, .choices = controller_names_});
+  }
+
   // Every case at t = 0 with the current parameters.
   void build() {
-    live_payload_kg_.clear();  // reset: the file's payloads again
+    live_payload_kg_.clear();  // reset: the file's payloads and controllers again
+    live_controller_.clear();
+    make_inputs();
     sims_.clear();
     samples_.clear();
     poses_.clear();
@@ -654,6 +689,9 @@ class DracoSession final : public Session {
   std::vector<Pose> poses_;
   std::int64_t tick_ = 0;
   std::map<std::size_t, double> live_payload_kg_;  // per case, set by the "payload" input [kg]
+  std::map<std::size_t, std::size_t> live_controller_;  // per case: the file case whose controller it runs
+  std::vector<std::string> controller_names_;
+  std::vector<InputSpec> inputs_;
   mutable std::shared_ptr<const physics::RobotModel> drawn_model_;
   mutable std::unique_ptr<DracoSceneBuilder> builder_;
 };

@@ -42,6 +42,13 @@ const InputSpec& check_input(std::span<const InputSpec> specs, const std::string
       for (const InputArg& x : it->args) names += (names.empty() ? "" : ", ") + x.name;
       throw InputError("input '" + name + "': unknown argument '" + arg + "' (expected " + (names.empty() ? "none" : names) + ")");
     }
+    const std::vector<std::string>& choices = it->choices;
+    if (!choices.empty() && a == it->args.begin() &&
+        !(value >= 0.0 && value < static_cast<double>(choices.size()) && value == std::floor(value))) {
+      std::string names;
+      for (std::size_t i = 0; i < choices.size(); ++i) names += (i ? ", " : "") + std::to_string(i) + " " + choices[i];
+      throw InputError("input '" + name + "': argument '" + arg + "': expected the index of one of " + names);
+    }
     if (!(std::isfinite(value) && value >= a->min && value <= a->max)) {
       std::ostringstream o;
       o << "input '" << name << "': argument '" << arg << "' = " << value << ": expected a number in [" << a->min << ", "

@@ -45,6 +45,8 @@ struct InputSpec {
   std::vector<InputArg> args;
   // A setting kept per case (a slider showing case_parameter(c, args[0].name)), not a one-off event.
   bool per_case_setting = false;
+  // Non-empty: args[0] is a choice, a whole index into these (its range 0 .. size - 1).
+  std::vector<std::string> choices = {};
 };
 
 // The mouse perturbation of MuJoCo and Gazebo: a picked point of a link pulled toward a target by a

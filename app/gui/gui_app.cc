@@ -857,7 +857,7 @@ nlohmann::json GuiApp::state() const {
                      {"target_m", {sp->target_world_m.x(), sp->target_world_m.y(), sp->target_world_m.z()}},
                      {"force_N", {sp->force_world_N.x(), sp->force_world_N.y(), sp->force_world_N.z()}}};
     }
-    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta", "payload_kg"}) {
+    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta", "payload_kg", "controller"}) {
       const double v = session_->case_parameter(c, p);
       if (std::isfinite(v)) k["parameters"][p] = v;
     }
@@ -1077,6 +1077,20 @@ void GuiApp::panel_inputs() {
       ImGui::PopStyleColor();
       ImGui::SameLine(ImGui::GetContentRegionAvail().x * 0.42f);
       ImGui::SetNextItemWidth(-1.0f);
+      if (!in.choices.empty()) {  // a choice (DRACO's controller per case): a list, applied on selection
+        const int now_i = std::isfinite(now) ? static_cast<int>(now) : 0;
+        const char* shown = now_i >= 0 && now_i < static_cast<int>(in.choices.size()) ? in.choices[now_i].c_str() : "?";
+        if (ImGui::BeginCombo(label.c_str(), shown)) {
+          for (std::size_t k = 0; k < in.choices.size(); ++k) {
+            if (ImGui::Selectable(in.choices[k].c_str(), static_cast<int>(k) == now_i)) {
+              apply_input(in.name, {{a.name, static_cast<double>(k)}}, c);
+            }
+          }
+          ImGui::EndCombo();
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
+        continue;
+      }
       const bool log = a.min > 0.0 && a.max / a.min >= 50.0;
       if (ImGui::SliderFloat(label.c_str(), &v, static_cast<float>(a.min), static_cast<float>(a.max),
                              (a.name + " %.3g").c_str(), log ? ImGuiSliderFlags_Logarithmic : 0)) {

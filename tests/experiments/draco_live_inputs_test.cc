@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace phd::exp {
@@ -56,6 +57,33 @@ TEST(DracoLiveInputs, PayloadPerCaseIsKeptAcrossLiveKeysAndBadInputIsRefused) {
   EXPECT_NE(error_of([&] { s->input("push", {}, 3); }).find("case 3"), std::string::npos);
   s->reset();
   EXPECT_EQ(s->case_parameter(0, "payload_kg"), 0.0) << "reset: the file's payloads";
+}
+
+// The controller of one case switched live to another of the file's (a per-case choice): its laws from
+// the next tick, the state kept; reset gives the file's back.
+TEST(DracoLiveInputs, ControllerPerCaseSwitchesToAnotherOfTheFile) {
+  RunOptions o;
+  o.progress = false;
+  o.overrides = {"cases.controllers=[\"phd_phd\", \"pd_pd\"]", "sim.duration_s=2"};
+  const auto s = open_draco_session("draco_stand", o), same = open_draco_session("draco_stand", o);
+  const auto inputs = s->inputs();
+  const auto it = std::find_if(inputs.begin(), inputs.end(), [](const InputSpec& i) { return i.name == "controller"; });
+  ASSERT_NE(it, inputs.end());
+  EXPECT_EQ(it->choices, (std::vector<std::string>{"phd_phd", "pd_pd"}));
+  EXPECT_EQ(s->case_parameter(1, "controller"), 1.0);
+  s->step(100), same->step(100);
+  s->input("controller", {{"controller", 0.0}}, 1);
+  EXPECT_EQ(s->case_parameter(1, "controller"), 0.0);
+  EXPECT_NE(error_of([&] { s->input("controller", {{"controller", 0.5}}, 1); }).find("expected the index of one of 0 phd_phd, 1 pd_pd"),
+            std::string::npos);
+  s->step(1), same->step(1);
+  EXPECT_EQ(s->value(1, "torso_pitch_ref_rad"), same->value(1, "torso_pitch_ref_rad"));
+  s->step(200), same->step(200);
+  EXPECT_NE(s->value(1, "l_hip_pitch_tau_ll_Nm"), same->value(1, "l_hip_pitch_tau_ll_Nm")) << "another law";
+  EXPECT_EQ(s->value(0, "l_hip_pitch_tau_ll_Nm"), same->value(0, "l_hip_pitch_tau_ll_Nm")) << "the other case untouched";
+  EXPECT_EQ(s->value(1, "fell"), 0.0);
+  s->reset();
+  EXPECT_EQ(s->case_parameter(1, "controller"), 1.0);
 }
 
 Eigen::Vector3d origin_of(const Session& s, int c, const std::string& link) {

@@ -649,7 +649,7 @@ quit = true
   EXPECT_EQ(json("nope.json")["error"], "");
 }
 
-// DRACO's panels: the torso payload of one case set live, a sine push through the COM and the Fig. 7
+// DRACO's panels: the controller and the torso payload of a case set live, a sine push through the COM and the Fig. 7
 // hip-pitch impulse as inputs; the plots show the hip pitch's q, tau_LL and its loop over q_des - q.
 TEST_F(Window, PhdlabGuiDracoPayloadPushesAndTheHipPitchLoop) {
   const Result r = phdlab_gui("draco_stand --script " + script(R"(
@@ -659,6 +659,10 @@ ticks = 200
 input = "payload"
 args = { payload_kg = 10.0 }
 case = 1
+[[step]]
+input = "controller"
+args = { controller = 1 }
+case = 0
 [[step]]
 input = "sine_push"
 args = { amplitude_N = 60.0, f_hz = 2.0 }
@@ -684,6 +688,7 @@ quit = true
   for (int c = 0; c < 3; ++c) {
     const auto& k = s["cases"][c];
     EXPECT_EQ(k["parameters"]["payload_kg"], c == 1 ? 10.0 : 0.0) << k.dump();
+    EXPECT_EQ(k["parameters"]["controller"], c == 0 ? 1.0 : double(c)) << "case 0 switched to the second controller";
     EXPECT_NEAR(k["values"]["torso_pitch_ref_rad"].get<double>(), 0.1, 1e-12) << "inside the impulse";
     EXPECT_NE(k["values"]["push_force_z_N"].get<double>(), 0.0);
     EXPECT_EQ(k["values"]["fell"], 0.0);
