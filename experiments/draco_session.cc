@@ -14,6 +14,7 @@
 #include "experiments/experiment.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
+#include "render/pick.h"
 
 namespace phd::exp {
 namespace {
@@ -103,12 +104,64 @@ void DracoCaseSim::compute_disturbance(double t) {
     pitch_ref = spec_.impulse_rad_s / spec_.impulse_width_s;
   }
   refs_.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0_;
-  if (spec_.disturbance == DracoDisturbance::kSinePush && t >= spec_.push_start_s) {
+  for (const Pulse& p : live_.pitch_impulses) pitch_ref += p.value(t);
+  if (!live_.pitch_impulses.empty()) {
+    refs_.torso_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pitch_ref, Eigen::Vector3d::UnitY())) * torso_q0_;
+    std::erase_if(live_.pitch_impulses, [&](const Pulse& p) { return t >= p.start_s + p.width_s; });
+  }
+  if (spec_.disturbance == DracoDisturbance::kSinePush && t >= spec_.push_start_s && live_.file_sine_push) {
     const double period_s = 1.0 / spec_.push_frequency_hz;
     push = spec_.push_amplitude_N * std::sin(2.0 * M_PI * (t - spec_.push_start_s) / period_s);
   }
+  for (const Pulse& p : live_.pushes) push += p.value(t);
+  std::erase_if(live_.pushes, [&](const Pulse& p) { return t >= p.start_s + p.width_s; });
+  if (live_.sine_on) {
+    push += live_.sine_amplitude_N * std::sin(live_.sine_phase_rad);
+    live_.sine_phase_rad = std::fmod(live_.sine_phase_rad + 2.0 * M_PI * live_.sine_f_hz * spec_.dt_s, 2.0 * M_PI);
+  }
   tick_.pitch_ref_rad = pitch_ref;
   tick_.push_N = push;
+}
+
+std::span<const InputSpec> draco_inputs() {
+  static const std::vector<InputSpec> specs{
+      {.name = "push", .description = "a vertical push impulse through the true COM (+z up), from now",
+       .args = {{"impulse_Ns", -20.0, -500.0, 500.0, "push impulse (the pulse's area) [N s]"},
+                {"width_s", 0.1, 1e-3, 2.0, "pulse width [s]"}}},
+      {.name = "sine_push", .description = "a vertical sine push through the COM from now (replaces the file's)",
+       .args = {{"amplitude_N", 50.0, 0.0, 2000.0, "force amplitude [N]"}, {"f_hz", 1.0, 0.01, 50.0, "frequency [Hz]"}}},
+      {.name = "push_off", .description = "stops the sine push: the file's and the live one", .args = {}},
+      {.name = "hip_impulse", .description = "the Fig. 7 hip-pitch impulse: a torso pitch reference pulse, from now",
+       .args = {{"impulse_rad_s", 0.005, -1.0, 1.0, "pitch impulse (the pulse's area) [rad s]"},
+                {"width_s", 0.05, 1e-3, 1.0, "pulse width [s]"}}},
+      {.name = "payload", .description = "the case's torso payload, changed in the running World (state kept)",
+       .args = {{"payload_kg", 0.0, 0.0, 50.0, "payload on the payload link [kg]"}}, .per_case_setting = true},
+  };
+  return specs;
+}
+
+void DracoCaseSim::start_input(const std::string& name, const std::map<std::string, double>& args) {
+  // A pulse over whole ticks, its edges half a tick from them (t = i dt is rounded).
+  auto pulse = [&](double impulse, double width_s) {
+    const double ticks = std::max(1.0, std::round(width_s / spec_.dt_s));
+    return Pulse{.impulse = impulse, .start_s = (static_cast<double>(i_) - 0.5) * spec_.dt_s, .width_s = ticks * spec_.dt_s};
+  };
+  if (name == "push") {
+    live_.pushes.push_back(pulse(args.at("impulse_Ns"), args.at("width_s")));
+  } else if (name == "sine_push") {
+    if (!live_.sine_on) live_.sine_phase_rad = 0.0;
+    live_.sine_on = true;
+    live_.sine_amplitude_N = args.at("amplitude_N");
+    live_.sine_f_hz = args.at("f_hz");
+    live_.file_sine_push = false;
+  } else if (name == "push_off") {
+    live_.sine_on = false;
+    live_.file_sine_push = false;
+  } else if (name == "hip_impulse") {
+    live_.pitch_impulses.push_back(pulse(args.at("impulse_rad_s"), args.at("width_s")));
+  } else {
+    throw InputError("input '" + name + "': not a disturbance of DRACO");
+  }
 }
 
 void DracoCaseSim::check_torques(double t) const {
@@ -171,8 +224,46 @@ void DracoCaseSim::check_fall(double t) {
   tick_.fell = fell_;
 }
 
+void DracoCaseSim::hold_spring(const std::optional<LinkSpring>& spring) {
+  if (!spring) {
+    spring_.reset();
+    spring_state_.reset();
+    spring_x_prev_m_.reset();
+    return;
+  }
+  const physics::RobotModel& m = world_->model(body_);
+  const int link = m.link_index(spring->link);
+  if (link < 0) throw InputError(where_ + ": link '" + spring->link + "': not a link of the robot");
+  if (!(std::isfinite(spring->stiffness_per_s2) && spring->stiffness_per_s2 > 0.0)) {
+    throw InputError(where_ + ": spring stiffness: expected a number > 0 (1/s^2)");
+  }
+  if (link != spring_link_ || !spring_) spring_x_prev_m_.reset();
+  // The subtree's mass: the link and everything its child joints carry.
+  double mass_kg = 0.0;
+  std::vector<int> todo{link};
+  while (!todo.empty()) {
+    const int l = todo.back();
+    todo.pop_back();
+    mass_kg += m.links[static_cast<std::size_t>(l)].inertial.mass_kg;
+    for (int j : m.links[static_cast<std::size_t>(l)].child_joints) todo.push_back(m.joints[static_cast<std::size_t>(j)].child_link);
+  }
+  spring_ = spring;
+  spring_link_ = link;
+  spring_mass_kg_ = mass_kg;
+}
+
 void DracoCaseSim::apply_and_step() {
   world_->set_joint_torques(body_, tau_);
+  if (spring_) {
+    // F = -k m (x - x_target) - 2 sqrt(k) m v at the point; v from its motion over the last tick.
+    const Eigen::Vector3d x = world_->link_pose(body_, spring_link_) * spring_->point_link_m;
+    const Eigen::Vector3d v = spring_x_prev_m_ ? Eigen::Vector3d((x - *spring_x_prev_m_) / spec_.dt_s) : Eigen::Vector3d::Zero();
+    spring_x_prev_m_ = x;
+    const double k = spring_->stiffness_per_s2, m = spring_mass_kg_;
+    const Eigen::Vector3d f = -k * m * (x - spring_->target_world_m) - 2.0 * std::sqrt(k) * m * v;
+    world_->add_external_force(body_, spring_link_, f, x);
+    spring_state_ = LinkSpringState{.point_world_m = x, .target_world_m = spring_->target_world_m, .force_world_N = f};
+  }
   if (tick_.push_N != 0.0) {
     const Eigen::Vector3d& com = tick_.com_true_m;  // the true (plant) COM, this tick's state
     world_->add_external_force(body_, torso_link_, Eigen::Vector3d(0.0, 0.0, tick_.push_N),
@@ -387,10 +478,100 @@ class DracoSession final : public Session {
     if (!live) return build();
     const bool laws = starts_with(key, "controller.") || starts_with(key, "wbc.");
     for (std::size_t c = 0; c < sims_.size(); ++c) {
-      const DracoCase& dc = file_.spec.cases[c];
+      const DracoCase dc = case_now(c);
       const bool rescaled = file_.spec.controller_of(dc).damping_scale != scales[c];  // a new overshoot match
       sims_[c]->update(file_.spec, dc, laws || rescaled);
     }
+  }
+
+  // draco_inputs() and "controller": the case's controller, one of the file's (cases.controllers).
+  std::span<const InputSpec> inputs() const override { return inputs_; }
+
+  void input(const std::string& name, const std::map<std::string, double>& given, int c) override {
+    std::map<std::string, double> args = given;
+    check_input(inputs_, name, args);
+    if (c < -1 || c >= num_cases()) {
+      throw InputError("input '" + name + "': case " + std::to_string(c) + ": expected -1 (every case) or 0.." +
+                       std::to_string(num_cases() - 1));
+    }
+    const std::size_t first = c < 0 ? 0 : static_cast<std::size_t>(c);
+    const std::size_t last = c < 0 ? sims_.size() : first + 1;
+    for (std::size_t i = first; i < last; ++i) {
+      if (name == "payload") {
+        live_payload_kg_[i] = args.at("payload_kg");
+        sims_[i]->update(file_.spec, case_now(i), false);
+      } else if (name == "controller") {
+        // The first case of that controller gives its complete parameters (gains matched as built).
+        const std::string& wanted = controller_names_.at(static_cast<std::size_t>(args.at("controller")));
+        for (std::size_t j = 0; j < file_.spec.cases.size(); ++j) {
+          if (file_.spec.cases[j].controller == wanted) live_controller_[i] = j;
+        }
+        sims_[i]->update(file_.spec, case_now(i), true);
+      } else {
+        sims_[i]->start_input(name, args);
+      }
+    }
+  }
+
+  // payload_kg (the case's, live), fell (0 or 1), k_Nm_per_rad:<joint>.
+  double case_parameter(int c, const std::string& name) const override {
+    const DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    if (name == "payload_kg") return sim.case_spec().payload_kg;
+    if (name == "controller") {
+      const auto it = std::find(controller_names_.begin(), controller_names_.end(), sim.case_spec().controller);
+      if (it != controller_names_.end()) return static_cast<double>(it - controller_names_.begin());
+    }
+    if (name == "fell") return sim.fell() ? 1.0 : 0.0;
+    // "k_Nm_per_rad:<joint>": the low-level (torque) law's stiffness of that joint.
+    if (name.rfind("k_Nm_per_rad:", 0) == 0) {
+      const std::string joint = name.substr(13);
+      const physics::RobotModel& m = sim.nominal();
+      const ctrl::JointLawParams& law = sim.case_spec().wbc.torque_law;
+      for (int d = 0; d < m.num_dofs; ++d) {
+        if (m.joints[m.dof_joints[d]].name != joint) continue;
+        const auto i = static_cast<std::size_t>(d);
+        if (law.type == ctrl::JointLawType::Phd && i < law.phd.size()) return law.phd[i].k_Nm_per_rad;
+        if (law.type != ctrl::JointLawType::Phd && i < law.pd.size()) return law.pd[i].k_Nm_per_rad;
+      }
+    }
+    return Session::case_parameter(c, name);
+  }
+
+  bool takes_link_springs() const override { return true; }
+  // Springs in scene coordinates: each case's World stands at its rig offset in the scene.
+  void hold_link_spring(int c, const std::optional<LinkSpring>& spring) override {
+    DracoCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
+    if (!spring) return sim.hold_spring(std::nullopt);
+    LinkSpring in_world = *spring;
+    in_world.target_world_m -= rig_offset(c);
+    sim.hold_spring(in_world);
+  }
+  std::optional<LinkSpringState> link_spring(int c) const override {
+    std::optional<LinkSpringState> st = sims_.at(static_cast<std::size_t>(c))->spring_state();
+    if (st) st->point_world_m += rig_offset(c), st->target_world_m += rig_offset(c);
+    return st;
+  }
+  std::optional<LinkPick> pick(const render::Ray& ray) const override {
+    ensure_drawn();
+    std::optional<LinkPick> best;
+    for (int c = 0; c < num_cases(); ++c) {
+      const std::vector<Eigen::Isometry3d>& poses = drawn_link_poses(c);
+      render::Scene s;
+      render::add_robot(s, *drawn_model_, poses);
+      const std::optional<render::RayHit> hit = render::ray_hit(s, ray);
+      if (!hit || (best && hit->distance_m >= best->distance_m)) continue;
+      const auto link = static_cast<std::size_t>(s.items[hit->item].link);
+      best = LinkPick{.case_index = c, .link = drawn_model_->links[link].name, .point_world_m = hit->point_m,
+                      .point_link_m = poses[link].inverse() * hit->point_m, .distance_m = hit->distance_m};
+    }
+    return best;
+  }
+  std::vector<std::pair<std::string, Eigen::Vector3d>> link_origins(int c) const override {
+    ensure_drawn();
+    const std::vector<Eigen::Isometry3d>& poses = drawn_link_poses(c);
+    std::vector<std::pair<std::string, Eigen::Vector3d>> out;
+    for (std::size_t l = 0; l < drawn_model_->links.size(); ++l) out.emplace_back(drawn_model_->links[l].name, poses[l].translation());
+    return out;
   }
 
   render::Scene scene() const override {
@@ -410,6 +591,13 @@ class DracoSession final : public Session {
     }
     render::Scene scene;
     builder_->build(ptrs, time_s(), scene);
+    for (int c = 0; c < num_cases(); ++c) {
+      const std::optional<LinkSpringState> st = link_spring(c);
+      const double n = st ? st->force_world_N.norm() : 0.0;
+      if (!(n > 1e-9) || !std::isfinite(n)) continue;
+      // The mouse spring: from the picked point along its force, 2 mm per newton up to 0.6 m.
+      scene.arrows.push_back({st->point_world_m, st->force_world_N / n * std::min(0.6, 0.002 * n), 0.008, {0.95, 0.55, 0.05, 1.0}});
+    }
     return scene;
   }
 
@@ -429,8 +617,52 @@ class DracoSession final : public Session {
     return next;
   }
 
+  Eigen::Vector3d rig_offset(int c) const {
+    ensure_drawn();
+    return builder_->rig_offsets_m.at(static_cast<std::size_t>(c));
+  }
+  void ensure_drawn() const {
+    if (!drawn_model_) (void)scene();
+  }
+  // Case c's link poses in the scene at the drawn state (the builder's last build is of scene()).
+  const std::vector<Eigen::Isometry3d>& drawn_link_poses(int c) const {
+    (void)scene();
+    return builder_->link_poses.at(static_cast<std::size_t>(c));
+  }
+
+  // Case c as the file has it, with a payload set live (the "payload" input) kept.
+  DracoCase case_now(std::size_t c) const {
+    DracoCase dc = file_.spec.cases.at(c);
+    if (const auto it = live_controller_.find(c); it != live_controller_.end()) {
+      const DracoCase& other = file_.spec.cases.at(it->second);
+      dc.controller = other.controller;
+      dc.wbc = other.wbc;
+    }
+    if (const auto it = live_payload_kg_.find(c); it != live_payload_kg_.end()) dc.payload_kg = it->second;
+    return dc;
+  }
+
+  // The "controller" input over the file's controllers, after draco_inputs().
+  void make_inputs() {
+    controller_names_.clear();
+    for (const DracoCase& dc : file_.spec.cases) {
+      if (std::find(controller_names_.begin(), controller_names_.end(), dc.controller) == controller_names_.end()) {
+        controller_names_.push_back(dc.controller);
+      }
+    }
+    const std::span<const InputSpec> base = draco_inputs();
+    inputs_.assign(base.begin(), base.end());
+    InputArg arg{"controller", 0.0, 0.0, static_cast<double>(controller_names_.size() - 1),
+                 "the controller table (cases.controllers)"};
+    inputs_.push_back({.name = "controller", .description = "the case's controller, from the next tick (restarted)",
+                       .args = {arg}, .per_case_setting = true, .choices = controller_names_});
+  }
+
   // Every case at t = 0 with the current parameters.
   void build() {
+    live_payload_kg_.clear();  // reset: the file's payloads and controllers again
+    live_controller_.clear();
+    make_inputs();
     sims_.clear();
     samples_.clear();
     poses_.clear();
@@ -457,6 +689,10 @@ class DracoSession final : public Session {
   std::vector<std::vector<double>> samples_;
   std::vector<Pose> poses_;
   std::int64_t tick_ = 0;
+  std::map<std::size_t, double> live_payload_kg_;  // per case, set by the "payload" input [kg]
+  std::map<std::size_t, std::size_t> live_controller_;  // per case: the file case whose controller it runs
+  std::vector<std::string> controller_names_;
+  std::vector<InputSpec> inputs_;
   mutable std::shared_ptr<const physics::RobotModel> drawn_model_;
   mutable std::unique_ptr<DracoSceneBuilder> builder_;
 };

@@ -15,7 +15,8 @@
 // law and parameters before the next tick; a new robot.tip_masses_kg (same count) rebuilds a case's
 // plant at its present state. sim.*, cases.*, output.*, seed, name, kind, robot.urdf and robot.tip_link
 // change only at t = 0 (after reset()), when the cases are rebuilt. PD's b = "match" is identified when
-// the cases are built (the target simulated and fitted as the batch does) and kept while running.
+// the cases are built (the target simulated and fitted as the batch does) and kept while running; a b
+// set to "match" while running is identified then, with the parameters of that moment.
 // A case that diverges throws SimulationError from step(); the cases before it have stepped that tick.
 #pragma once
 
@@ -29,6 +30,7 @@
 
 #include "controllers/signal_filters.h"
 #include "experiments/experiment.h"
+#include "experiments/rod_live_inputs.h"
 #include "experiments/rod_spec.h"
 #include "experiments/session.h"
 #include "physics/single_dof.h"
@@ -89,7 +91,17 @@ class RodCaseSim {
   // joint state; compensation and inertia follow it.
   void set_model(std::shared_ptr<const physics::RobotModel> model, double tip_mass_kg);
 
+  // Live inputs (rod_live_inputs.h): excitations started between two ticks; cleared by reset().
+  RodLiveInputs& live_inputs() { return live_; }
+  // The mouse spring (session.h's LinkSpring) in the frame where the rig stands at world_from_root,
+  // from the next tick until released (nullopt); cleared by reset(). Its joint torque
+  // (J_point^T F, with m_eff = J / |dx/dq|^2 the inertia the point carries) enters tau_ext like any
+  // disturbance. Throws InputError for a link the joint does not move.
+  void hold_spring(const std::optional<LinkSpring>& spring, const Eigen::Isometry3d& world_from_root);
+  const std::optional<LinkSpringState>& spring_state() const { return spring_state_; }
+
  private:
+  double spring_torque_Nm(double q_rad, double qd_rad_s);
   void build_plant(double q_rad, double qd_rad_s);
   void start_signal_chain();
   void check_state(double t_s, double q, double qd) const;
@@ -107,6 +119,12 @@ class RodCaseSim {
   Eigen::VectorXd qv_{1}, qdv_{1}, tauv_{1};
   RodSample sample_;
   CustomLaw custom_law_;
+  RodLiveInputs live_;
+  std::optional<LinkSpring> spring_;
+  int spring_link_ = -1;
+  Eigen::Isometry3d spring_root_ = Eigen::Isometry3d::Identity();
+  std::optional<LinkSpringState> spring_state_;
+  std::vector<Eigen::Isometry3d> spring_poses_;
 };
 
 // Case c of a rod session (open_session of a rod file) takes a law of the caller's own from the next

@@ -11,6 +11,9 @@
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,10 +21,13 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 #include <thread>
 
 #include "app/gui/case_law.h"
+#include "experiments/rod_identify.h"
 #include "app/gui/controls.h"
 #include "app/gui/live_signals.h"
 #include "app/gui/params_panel.h"
@@ -35,6 +41,7 @@
 #include "render/glfw_context.h"
 #include "render/font.h"
 #include "render/image.h"
+#include "render/pick.h"
 #include "render/scene_renderer.h"
 #include "render/video_writer.h"
 
@@ -199,6 +206,15 @@ class GuiApp {
   void panel_controls();
   void panel_view();
   void panel_params();
+  void panel_inputs();
+  bool identify_finished() const { return !ident_ || ident_->finished.load(); }
+  // Mouse perturbation (Ctrl+left drag): pick, pull, release.
+  void start_perturbation(double x_px, double y_px);
+  void drag_perturbation(double x_px, double y_px);
+  void end_perturbation();
+  void panel_match();
+  std::vector<std::pair<std::string, std::string>> match_targets() const;
+  std::string match(const std::string& controller);  // a "Match" button: "" when applied, else the reason
   void panel_plots();
   void overlay_help();
   void popup_error();
@@ -217,6 +233,12 @@ class GuiApp {
   void record_tick();
   void refresh_scene();
   void update_damping();
+  void refresh_laws();
+  // The joint whose q, tau_LL and loop the plots show (sessions with "<joint>_tau_ll_Nm" channels).
+  void choose_loop_joint(int j, bool clear_plots);
+  // A live input of the session (a button or a script step): "" when applied, else the reason (also
+  // put in the status line).
+  std::string apply_input(const std::string& name, const std::map<std::string, double>& args, int c);
   void reset_session();
   void screenshot(const std::string& path, int width = 0, int height = 0, bool experiment_camera = false);
   void window_screenshot(const std::string& path);
@@ -252,6 +274,8 @@ class GuiApp {
   RealtimeSync sync_;
   LiveSignals live_;
   PlotChannels channels_;
+  std::vector<std::string> loop_joints_;      // joints with a tau_LL channel (DRACO), else empty
+  int loop_joint_ = 0;
   std::vector<CaseLaw> laws_;
   ParamsPanel params_;
   ViewCamera camera_;
@@ -260,6 +284,30 @@ class GuiApp {
   std::string error_;                         // the session's SimulationError, while not reset
   double error_time_s_ = 0.0;
   std::string save_path_;                     // "Save as experiment" field
+  std::map<std::string, std::map<std::string, double>> input_args_;  // the inputs panel's fields
+  int input_case_ = -1;                       // the inputs panel's target: -1 every case
+  struct Perturbation {
+    exp::LinkPick pick;
+    Eigen::Vector3d plane_normal;             // the drag plane: through the picked point, facing the camera
+    exp::LinkSpring spring;
+  };
+  std::optional<Perturbation> perturb_;
+  // "Identify": the batch path's chirp identification on a worker thread (experiments/rod_identify.h).
+  struct Identification {
+    std::thread worker;
+    std::atomic<int> done{0}, total{1};
+    std::atomic<bool> cancel{false}, finished{false};
+    std::vector<exp::RodIdentifiedCase> result;  // written by the worker before `finished`
+    std::string error;                           // likewise
+    bool cancelled = false;
+  };
+  std::unique_ptr<Identification> ident_;
+  void start_identify();
+  void stop_identify();                       // cancels and joins a running worker
+  void window_identify();
+  static constexpr double kPerturbStiffness_per_s2 = 200.0;  // k of the mouse spring [1/s^2]
+  std::array<float, 2> view_origin_{0.0f, 0.0f};  // the 3D view's top-left in the window [px]
+  std::map<std::pair<std::string, int>, float> setting_drag_;  // a per-case slider while dragged
   std::string message_;                       // last screenshot / video / refusal, shown in the status line
   double next_damping_s_ = 0.0;
   int view_w_ = 640, view_h_ = 480;
@@ -329,19 +377,38 @@ GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<ex
 
 // Takes on session_ (at start, or another file opened): channels, laws, panel, plots and camera.
 void GuiApp::adopt_session() {
+  perturb_.reset();
+  stop_identify();
+  ident_.reset();
   const auto& names = session_->channels();
   channels_ = PlotChannels{};
   channels_.q = find_channel(names, {"q_rad"});
   channels_.tau = find_channel(names, {"tau_controller_Nm", "tau_impedance_Nm", "tau_applied_Nm", "tau_Nm"});
   channels_.q_des = find_channel(names, {"q_des_rad"});
   channels_.disp = find_channel(names, {"dq_rad"});
+  // A session with per-joint low-level torques (DRACO: "<joint>_tau_ll_Nm") plots one joint, chosen in
+  // the plots panel: q, tau_LL and the loop tau_LL over q_des - q. The hip pitch first (Fig. 7).
+  loop_joints_.clear();
+  const std::string suffix = "_tau_ll_Nm";
+  for (const std::string& n : names) {
+    if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      loop_joints_.push_back(n.substr(0, n.size() - suffix.size()));
+    }
+  }
+  loop_joint_ = 0;
+  for (std::size_t j = 0; j < loop_joints_.size(); ++j) {
+    if (loop_joints_[j].find("hip_pitch") != std::string::npos) {
+      loop_joint_ = static_cast<int>(j);
+      break;
+    }
+  }
+  if (!loop_joints_.empty()) choose_loop_joint(loop_joint_, false);
   if (channels_.q < 0 && !names.empty()) channels_.q = 0;
   if (channels_.tau < 0 && names.size() > 1) channels_.tau = 1;
   live_ = LiveSignals(session_->num_cases(), session_->dt_s());
   params_ = ParamsPanel{};
   params_.refresh(*session_);
-  laws_.clear();
-  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  refresh_laws();
   scene_ = session_->scene();
   camera_.reset(scene_.camera);
   error_.clear();
@@ -370,6 +437,7 @@ void GuiApp::open_experiment(const std::string& path) {
 }
 
 GuiApp::~GuiApp() {
+  stop_identify();
   finish_recording();
   view_.reset();
   renderer_.reset();
@@ -477,6 +545,7 @@ void GuiApp::handle_shortcuts() {
       case GLFW_KEY_F: if (!ctrl) act(Action::kFollow); break;
       case GLFW_KEY_HOME: act(Action::kResetCamera); break;
       case GLFW_KEY_F1: act(Action::kHelp); break;
+      case GLFW_KEY_I: if (!ctrl) act(Action::kIdentify); break;
       case GLFW_KEY_ESCAPE: act(Action::kQuit); break;
       case GLFW_KEY_Q: if (ctrl) act(Action::kQuit); break;
       default: break;
@@ -506,6 +575,7 @@ void GuiApp::act(Action a) {
     case Action::kRecord: start_or_stop_recording(); break;
     case Action::kFollow: follow_ = !follow_; break;
     case Action::kResetCamera: camera_.reset(session_->scene().camera); break;
+    case Action::kIdentify: start_identify(); break;
     case Action::kHelp: help_ = !help_; break;
     case Action::kQuit: quit_ = true; break;
   }
@@ -586,14 +656,52 @@ void GuiApp::update_damping() {
   next_damping_s_ = session_->time_s() + 0.25;
 }
 
+void GuiApp::refresh_laws() {
+  laws_.clear();
+  for (int c = 0; c < session_->num_cases(); ++c) {
+    laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+    if (!loop_joints_.empty()) {
+      // eq. 14 with the chosen joint's low-level stiffness; no model line (the joint's inertia varies).
+      laws_.back().k_Nm_per_rad = session_->case_parameter(c, "k_Nm_per_rad:" + loop_joints_[loop_joint_]);
+    }
+  }
+}
+
+void GuiApp::choose_loop_joint(int j, bool clear_plots) {
+  loop_joint_ = std::clamp(j, 0, static_cast<int>(loop_joints_.size()) - 1);
+  const std::string& joint = loop_joints_[loop_joint_];
+  const auto& names = session_->channels();
+  channels_.q = find_channel(names, {(joint + "_q_rad").c_str()});
+  channels_.tau = find_channel(names, {(joint + "_tau_ll_Nm").c_str()});
+  channels_.q_des = find_channel(names, {(joint + "_q_des_rad").c_str()});
+  channels_.disp = -1;  // q_des - q
+  if (clear_plots) {
+    live_.clear();
+    refresh_laws();
+    next_damping_s_ = 0.0;
+  }
+}
+
+std::string GuiApp::apply_input(const std::string& name, const std::map<std::string, double>& args, int c) {
+  try {
+    session_->input(name, args, c);
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return message_;
+  }
+  message_ = "input " + name + (c < 0 ? std::string() : " on " + session_->case_name(c));
+  refresh_laws();  // a tip mass changes J, and with it PD's b/(2 sqrt(kJ))
+  return "";
+}
+
 void GuiApp::reset_session() {
+  perturb_.reset();  // the session's reset releases its springs
   finish_recording();
   session_->reset();
   error_.clear();
   live_.clear();
   params_.refresh(*session_);
-  laws_.clear();
-  for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  refresh_laws();
   scene_ = session_->scene();
   next_damping_s_ = 0.0;
   sync_.restart();
@@ -709,6 +817,22 @@ nlohmann::json GuiApp::state() const {
   j["camera"] = {{"eye_m", {cam.eye_m.x(), cam.eye_m.y(), cam.eye_m.z()}},
                  {"target_m", {cam.target_m.x(), cam.target_m.y(), cam.target_m.z()}}};
   j["refused"] = params_.refused();
+  if (ident_) {
+    nlohmann::json id;
+    id["finished"] = ident_->finished.load();
+    id["progress"] = static_cast<double>(ident_->done.load()) / ident_->total.load();
+    if (ident_->finished) {
+      id["error"] = ident_->error;
+      id["cancelled"] = ident_->cancelled;
+      for (const exp::RodIdentifiedCase& r : ident_->result) {
+        id["cases"].push_back({{"name", r.name}, {"zeta", r.fit.zeta()}, {"f_n_hz", r.fit.natural_frequency_hz()},
+                               {"bins", r.frf.f_hz.size()}});
+      }
+    }
+    j["identify"] = id;
+  }
+  j["loop_joint"] = loop_joints_.empty() ? "" : loop_joints_[loop_joint_];
+  j["perturbing"] = perturb_ ? session_->case_name(perturb_->pick.case_index) + "/" + perturb_->pick.link : "";
   for (int c = 0; c < session_->num_cases(); ++c) {
     nlohmann::json k;
     k["name"] = session_->case_name(c);
@@ -724,6 +848,19 @@ nlohmann::json GuiApp::state() const {
     k["law"] = laws_[c].law;
     k["zeta_model"] = num(laws_[c].zeta_model);
     k["zeta_model_text"] = laws_[c].model_text;
+    for (const auto& [link, origin] : session_->link_origins(c)) {
+      const Eigen::Vector3d px = render::project_to_pixel(cam, view_w_, view_h_, origin);
+      k["links_px"][link] = {view_origin_[0] + px.x(), view_origin_[1] + px.y()};  // window pixels
+    }
+    if (const auto sp = session_->link_spring(c)) {
+      k["spring"] = {{"point_m", {sp->point_world_m.x(), sp->point_world_m.y(), sp->point_world_m.z()}},
+                     {"target_m", {sp->target_world_m.x(), sp->target_world_m.y(), sp->target_world_m.z()}},
+                     {"force_N", {sp->force_world_N.x(), sp->force_world_N.y(), sp->force_world_N.z()}}};
+    }
+    for (const char* p : {"tip_mass_kg", "J_kgm2", "k_Nm_per_rad", "b_Nms_per_rad", "beta", "payload_kg", "controller"}) {
+      const double v = session_->case_parameter(c, p);
+      if (std::isfinite(v)) k["parameters"][p] = v;
+    }
     j["cases"].push_back(k);
   }
   return j;
@@ -735,9 +872,23 @@ bool GuiApp::run_script_step() {
     case ScriptStep::Kind::kSet: {
       const std::string why = params_.apply(*session_, s.key, s.value);
       message_ = why.empty() ? "set " + s.key + " = " + s.value : why;
-      laws_.clear();
-      for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+      refresh_laws();
       return true;
+    }
+    case ScriptStep::Kind::kInput: apply_input(s.key, s.args, s.case_index); return true;
+    case ScriptStep::Kind::kMatch: match(s.key); return true;
+    case ScriptStep::Kind::kWaitIdentify: {
+      if (script_wait_start_s_ < 0.0) script_wait_start_s_ = wall_s();
+      if (identify_finished()) {
+        script_wait_start_s_ = -1.0;
+        return true;
+      }
+      if (wall_s() - script_wait_start_s_ > s.timeout_s) {
+        std::cerr << "phdlab: gui script: step at line " << s.line << ": identify did not finish within " << s.timeout_s << " s\n";
+        quit_ = true;
+        script_pos_ = script_.size();
+      }
+      return false;
     }
     case ScriptStep::Kind::kPress: act(s.action); return true;
     case ScriptStep::Kind::kTicks:
@@ -813,6 +964,7 @@ void GuiApp::build_ui() {
   panel_view();
   panel_plots();
   if (help_) overlay_help();
+  if (ident_) window_identify();
   popup_error();
 }
 
@@ -858,6 +1010,7 @@ void GuiApp::panel_controls() {
   bool follow = follow_;
   if (ImGui::Checkbox("Follow", &follow)) act(Action::kFollow);
   ImGui::SameLine();
+  button(ident_ && !ident_->finished ? "Identifying..." : "Identify", Action::kIdentify);
   button("Help (F1)", Action::kHelp);
   ImGui::NewLine();
   // Row 2: time, speeds, frame rate, and what just happened.
@@ -898,11 +1051,293 @@ void GuiApp::panel_params() {
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && !open_path_.empty()) open_experiment(open_path_);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("open another experiment (or drop a .toml on the window)");
-  if (params_.draw(*session_)) {
-    laws_.clear();
-    for (int c = 0; c < session_->num_cases(); ++c) laws_.push_back(case_law(*session_, params_.resolved_toml(), c));
+  panel_inputs();
+  if (params_.draw(*session_)) refresh_laws();
+  ImGui::End();
+}
+
+// The session's live inputs: per-case settings (the tip mass) as sliders, one per case, applied on
+// release; events (impulse, step, chirp, sine, stop) as buttons with their arguments' fields, on every
+// case or the one chosen.
+void GuiApp::panel_inputs() {
+  const std::span<const exp::InputSpec> inputs = session_->inputs();
+  if (inputs.empty()) return;
+  if (!ImGui::CollapsingHeader("Excitation and inputs", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const int n = session_->num_cases();
+  for (const exp::InputSpec& in : inputs) {
+    if (!in.per_case_setting || in.args.empty()) continue;
+    const exp::InputArg& a = in.args.front();
+    for (int c = 0; c < n; ++c) {
+      const auto id = std::make_pair(in.name, c);
+      const double now = session_->case_parameter(c, a.name);
+      float v = setting_drag_.count(id) ? setting_drag_[id] : static_cast<float>(std::isfinite(now) ? now : a.def);
+      const std::string label = "##" + in.name + std::to_string(c);
+      ImGui::PushStyleColor(ImGuiCol_Text, case_color(c));
+      ImGui::TextUnformatted(session_->case_name(c).c_str());
+      ImGui::PopStyleColor();
+      ImGui::SameLine(ImGui::GetContentRegionAvail().x * 0.42f);
+      ImGui::SetNextItemWidth(-1.0f);
+      if (!in.choices.empty()) {  // a choice (DRACO's controller per case): a list, applied on selection
+        const int now_i = std::isfinite(now) ? static_cast<int>(now) : 0;
+        const char* shown = now_i >= 0 && now_i < static_cast<int>(in.choices.size()) ? in.choices[now_i].c_str() : "?";
+        if (ImGui::BeginCombo(label.c_str(), shown)) {
+          for (std::size_t k = 0; k < in.choices.size(); ++k) {
+            if (ImGui::Selectable(in.choices[k].c_str(), static_cast<int>(k) == now_i)) {
+              apply_input(in.name, {{a.name, static_cast<double>(k)}}, c);
+            }
+          }
+          ImGui::EndCombo();
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
+        continue;
+      }
+      const bool log = a.min > 0.0 && a.max / a.min >= 50.0;
+      if (ImGui::SliderFloat(label.c_str(), &v, static_cast<float>(a.min), static_cast<float>(a.max),
+                             (a.name + " %.3g").c_str(), log ? ImGuiSliderFlags_Logarithmic : 0)) {
+        setting_drag_[id] = v;
+      }
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", in.description.c_str(), a.description.c_str());
+      if (ImGui::IsItemDeactivatedAfterEdit()) {
+        apply_input(in.name, {{a.name, static_cast<double>(v)}}, c);
+        setting_drag_.erase(id);
+      }
+    }
+  }
+  // The events' target.
+  const std::string target = input_case_ < 0 ? std::string("every case") : session_->case_name(input_case_);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+  if (ImGui::BeginCombo("on##inputcase", target.c_str())) {
+    if (ImGui::Selectable("every case", input_case_ < 0)) input_case_ = -1;
+    for (int c = 0; c < n; ++c)
+      if (ImGui::Selectable(session_->case_name(c).c_str(), input_case_ == c)) input_case_ = c;
+    ImGui::EndCombo();
+  }
+  if (input_case_ >= n) input_case_ = -1;
+  for (const exp::InputSpec& in : inputs) {
+    if (in.per_case_setting) continue;
+    ImGui::PushID(in.name.c_str());
+    std::map<std::string, double>& args = input_args_[in.name];
+    for (const exp::InputArg& a : in.args) args.emplace(a.name, a.def);
+    if (ImGui::Button(in.name.c_str(), ImVec2(5.0f * ImGui::GetFontSize(), 0.0f))) apply_input(in.name, args, input_case_);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
+    const float w = in.args.empty() ? 0.0f
+                                    : (ImGui::GetContentRegionAvail().x - 5.5f * ImGui::GetFontSize()) /
+                                          static_cast<float>(in.args.size()) - ImGui::GetStyle().ItemSpacing.x;
+    for (const exp::InputArg& a : in.args) {
+      ImGui::SameLine();
+      ImGui::SetNextItemWidth(std::max(30.0f, w));
+      double& v = args[a.name];
+      ImGui::InputDouble(("##" + a.name).c_str(), &v, 0.0, 0.0, "%.4g");
+      if (ImGui::IsItemDeactivatedAfterEdit()) v = std::clamp(v, a.min, a.max);
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s, in [%g, %g]", a.name.c_str(), a.description.c_str(), a.min, a.max);
+    }
+    ImGui::PopID();
+  }
+  panel_match();
+  ImGui::Separator();
+}
+
+// "Match PD to PHD": PD's b by the b = "match" rule (its FRF synced to match_to's at the first tip mass,
+// identified now) and PHD's stiffness by eq. 26, k = k_PD / (1 - beta) with the PD of its matched_to,
+// through the file's own keys, so a saved experiment keeps them.
+void GuiApp::panel_match() {
+  bool first = true;
+  for (const auto& [controller, law] : match_targets()) {
+    if (!first) ImGui::SameLine();
+    first = false;
+    const bool pd = law == "pd";
+    const std::string label = "Match " + controller + (pd ? " b to PHD" : " k to PD (eq. 26)");
+    if (ImGui::Button(label.c_str())) match(controller);
+    if (ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s", pd ? "b = \"match\": PD's FRF magnitude synced to its match_to controller at the first "
+                                   "tip mass (identified now)"
+                                 : "k = k_PD / (1 - beta), eq. 26, with the PD controller named by matched_to");
+    }
+  }
+}
+
+// The controllers a "Match" button can tune: (name, "pd" or "phd") in case order.
+std::vector<std::pair<std::string, std::string>> GuiApp::match_targets() const {
+  const exp::KeyTable& t = session_->keys();
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const CaseLaw& law : laws_) {
+    const auto entry = std::make_pair(law.controller, law.law);
+    if (law.controller.empty() || std::find(out.begin(), out.end(), entry) != out.end()) continue;
+    const std::string p = "controller." + law.controller;
+    if ((law.law == "pd" && t.find(p + ".b") != nullptr) || (law.law == "phd" && t.find(p + ".matched_to") != nullptr)) {
+      out.push_back(entry);
+    }
+  }
+  return out;
+}
+
+std::string GuiApp::match(const std::string& controller) {
+  const auto targets = match_targets();
+  const auto it = std::find_if(targets.begin(), targets.end(), [&](const auto& e) { return e.first == controller; });
+  if (it == targets.end()) {
+    message_ = "match " + controller + ": not a PD or PHD controller of this experiment";
+    return message_;
+  }
+  const std::string p = "controller." + controller;
+  std::string key = p + ".b", value = "\"match\"";
+  if (it->second == "phd") {
+    // k_PD of the PD controller named by matched_to, and this PHD's beta, from the running cases.
+    toml::table doc;
+    try {
+      doc = toml::parse(params_.resolved_toml());
+    } catch (const toml::parse_error&) {
+    }
+    const std::string pd = doc["controller"][controller]["matched_to"].value_or(std::string("pd"));
+    double k_pd = NAN, beta = NAN;
+    for (int c = 0; c < session_->num_cases(); ++c) {
+      if (laws_[c].controller == pd && laws_[c].law == "pd") k_pd = session_->case_parameter(c, "k_Nm_per_rad");
+      if (laws_[c].controller == controller) beta = session_->case_parameter(c, "beta");
+    }
+    if (!std::isfinite(k_pd) || !std::isfinite(beta) || !(beta < 1.0)) {
+      message_ = "match " + controller + ": needs the PD controller '" + pd + "' (matched_to) among the cases";
+      return message_;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", k_pd / (1.0 - beta));
+    key = p + ".k", value = buf;
+  }
+  const std::string why = params_.apply(*session_, key, value);
+  message_ = why.empty() ? "set " + key + " = " + value : why;
+  refresh_laws();
+  return why;
+}
+
+// ---- Identify ----
+
+void GuiApp::start_identify() {
+  if (ident_ && !ident_->finished) return;  // one at a time
+  if (session_->kind() != "rod") {
+    message_ = "identify: the chirp identification is the rod's (this is a " + session_->kind() + " session)";
+    return;
+  }
+  stop_identify();
+  ident_ = std::make_unique<Identification>();
+  Identification* id = ident_.get();
+  // The worker reads only its copies: the settings as they stand, and the file's name.
+  id->worker = std::thread([id, toml = session_->resolved_toml(), source = options_.experiment] {
+    try {
+      id->result = exp::identify_rod(toml, source, [id](int done, int total) {
+        id->done = done, id->total = std::max(1, total);
+        return !id->cancel.load();
+      });
+    } catch (const std::exception& e) {
+      id->error = e.what();
+    }
+    id->cancelled = id->cancel.load();
+    id->finished = true;
+  });
+  message_ = "identifying the current parameters";
+}
+
+void GuiApp::stop_identify() {
+  if (!ident_) return;
+  ident_->cancel = true;
+  if (ident_->worker.joinable()) ident_->worker.join();
+}
+
+void GuiApp::window_identify() {
+  Identification& id = *ident_;
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.5f), ImGuiCond_FirstUseEver, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(d.x * 0.7f, 760.0f), std::min(d.y * 0.7f, 480.0f)), ImGuiCond_FirstUseEver);
+  bool open = true;
+  ImGui::Begin("Identify (chirp, eq. 13)", &open, ImGuiWindowFlags_NoCollapse);
+  if (!id.finished) {
+    const float frac = static_cast<float>(id.done.load()) / static_cast<float>(id.total.load());
+    char label[64];
+    std::snprintf(label, sizeof label, "case %d of %d", std::min(id.done.load() + 1, id.total.load()), id.total.load());
+    ImGui::ProgressBar(frac, ImVec2(-1.0f, 0.0f), label);
+    if (ImGui::Button("Cancel")) id.cancel = true;
+    ImGui::TextDisabled("the window and the live run go on meanwhile");
+  } else {
+    if (id.worker.joinable()) id.worker.join();
+    if (!id.error.empty()) {
+      ImGui::TextColored(ImVec4(0.75f, 0.1f, 0.1f, 1.0f), "%s", id.error.c_str());
+    } else if (id.cancelled) {
+      ImGui::TextDisabled("cancelled");
+    } else {
+      std::vector<BodeSeries> series;
+      for (std::size_t i = 0; i < id.result.size(); ++i) {
+        const exp::RodIdentifiedCase& r = id.result[i];
+        BodeSeries b{&r.frf.f_hz, {}, {}, case_color(static_cast<int>(i))};
+        for (std::size_t k = 0; k < r.frf.f_hz.size(); ++k) {
+          b.measured_dB.push_back(20.0 * std::log10(std::abs(r.frf.h[k])));
+          b.model_dB.push_back(20.0 * std::log10(std::abs(r.fit.model(r.frf.f_hz[k]))));
+        }
+        series.push_back(std::move(b));
+      }
+      const ImVec2 avail = ImGui::GetContentRegionAvail();
+      const float table_h = (static_cast<float>(id.result.size()) + 2.0f) * ImGui::GetFrameHeightWithSpacing();
+      plot_bode("bode", ImVec2(avail.x, std::max(120.0f, avail.y - table_h)), series,
+                "|H| [dB rad/(N m)]: measured, eq. 13 fit (darker)");
+      if (ImGui::BeginTable("fit", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingStretchSame)) {
+        for (const char* h : {"case", "zeta (eq. 13)", "f_n [Hz]", "J fit [kg m^2]", "rms log error"}) ImGui::TableSetupColumn(h);
+        ImGui::TableHeadersRow();
+        for (std::size_t i = 0; i < id.result.size(); ++i) {
+          const exp::RodIdentifiedCase& r = id.result[i];
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(case_color(static_cast<int>(i))), "%s", r.name.c_str());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4f", r.fit.zeta());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.3f", r.fit.natural_frequency_hz());
+          ImGui::TableNextColumn();
+          ImGui::Text("%.4f", r.fit.J);
+          ImGui::TableNextColumn();
+          ImGui::Text("%.3g", r.fit.rms_log_error);
+        }
+        ImGui::EndTable();
+      }
+    }
   }
   ImGui::End();
+  if (!open) {
+    stop_identify();
+    ident_.reset();
+  }
+}
+
+void GuiApp::start_perturbation(double x_px, double y_px) {
+  if (!session_->takes_link_springs()) {
+    message_ = "this " + session_->kind() + " session takes no mouse perturbation";
+    return;
+  }
+  const render::Camera cam = camera_.camera();
+  const render::Ray ray = render::pixel_ray(cam, view_w_, view_h_, x_px, y_px);
+  const std::optional<exp::LinkPick> pick = session_->pick(ray);
+  if (!pick) return;
+  Perturbation p{*pick, (cam.target_m - cam.eye_m).normalized(), {}};
+  p.spring = exp::LinkSpring{.link = pick->link, .point_link_m = pick->point_link_m, .target_world_m = pick->point_world_m,
+                             .stiffness_per_s2 = kPerturbStiffness_per_s2};
+  try {
+    session_->hold_link_spring(pick->case_index, p.spring);
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return;
+  }
+  perturb_ = p;
+  message_ = "pulling " + session_->case_name(pick->case_index) + " / " + pick->link;
+}
+
+void GuiApp::drag_perturbation(double x_px, double y_px) {
+  const render::Ray ray = render::pixel_ray(camera_.camera(), view_w_, view_h_, x_px, y_px);
+  const std::optional<Eigen::Vector3d> target = render::ray_plane(ray, perturb_->pick.point_world_m, perturb_->plane_normal);
+  if (!target || (*target - perturb_->spring.target_world_m).norm() < 1e-9) return;
+  perturb_->spring.target_world_m = *target;
+  session_->hold_link_spring(perturb_->pick.case_index, perturb_->spring);
+}
+
+void GuiApp::end_perturbation() {
+  if (perturb_ && perturb_->pick.case_index < session_->num_cases()) {
+    session_->hold_link_spring(perturb_->pick.case_index, std::nullopt);
+  }
+  perturb_.reset();
 }
 
 void GuiApp::panel_view() {
@@ -917,10 +1352,16 @@ void GuiApp::panel_view() {
   ImGui::InvisibleButton("view", ImVec2(static_cast<float>(view_w_), static_cast<float>(view_h_)),
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
   const ImGuiIO& io = ImGui::GetIO();
-  if (ImGui::IsItemActive()) {
+  const double mouse_x = io.MousePos.x - p0.x, mouse_y = io.MousePos.y - p0.y;
+  if (ImGui::IsItemActivated() && io.MouseDown[0] && io.KeyCtrl) start_perturbation(mouse_x, mouse_y);
+  if (ImGui::IsItemActive() && perturb_) {
+    drag_perturbation(mouse_x, mouse_y);
+  } else if (ImGui::IsItemActive()) {
     if (io.MouseDown[0] && !io.KeyShift) camera_.orbit(io.MouseDelta.x, io.MouseDelta.y);
     else camera_.pan(io.MouseDelta.x, io.MouseDelta.y, view_h_);
   }
+  if (!ImGui::IsItemActive() && perturb_) end_perturbation();
+  view_origin_ = {p0.x, p0.y};
   if (ImGui::IsItemHovered() && io.MouseWheel != 0.0f) camera_.zoom(io.MouseWheel);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p1(p0.x + view_w_, p0.y + view_h_);
@@ -951,6 +1392,17 @@ void GuiApp::panel_plots() {
   for (int c = 0; c < n; ++c) {
     q.push_back({&live_.time_s(c), &live_.q_rad(c), case_color(c), session_->case_name(c)});
     tau.push_back({&live_.time_s(c), &live_.tau_Nm(c), case_color(c), session_->case_name(c)});
+  }
+  if (!loop_joints_.empty()) {
+    ImGui::SetNextItemWidth(14.0f * ImGui::GetFontSize());
+    if (ImGui::BeginCombo("joint: q, tau_LL and the loop tau_LL over q_des - q", loop_joints_[loop_joint_].c_str())) {
+      for (std::size_t j = 0; j < loop_joints_.size(); ++j) {
+        if (ImGui::Selectable(loop_joints_[j].c_str(), static_cast<int>(j) == loop_joint_)) {
+          choose_loop_joint(static_cast<int>(j), true);
+        }
+      }
+      ImGui::EndCombo();
+    }
   }
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float col_w = avail.x * 0.5f - 4.0f;
@@ -1023,7 +1475,8 @@ void GuiApp::overlay_help() {
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(c.what.data(), c.what.data() + c.what.size());
     }
-    const char* mouse[][2] = {{"Left drag", "orbit the camera"}, {"Right / middle drag, Shift+left", "pan"}, {"Wheel", "zoom"}};
+    const char* mouse[][2] = {{"Left drag", "orbit the camera"}, {"Right / middle drag, Shift+left", "pan"}, {"Wheel", "zoom"},
+                              {"Ctrl+left drag on a link", "pull it (critically damped spring, drawn as an arrow)"}};
     for (const auto& m : mouse) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn();

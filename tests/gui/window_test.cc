@@ -9,6 +9,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -293,6 +294,68 @@ TEST_F(Window, MouseDragOrbitsTheCamera) {
   EXPECT_NE(before["eye_m"], after["eye_m"]) << log;
 }
 
+// Ctrl+left drag on the tip of a rod through the X server pulls it (MuJoCo's perturbation): while held,
+// that rod has turned toward the mouse, a spring is reported and drawn, the other rods are still; the
+// release lets go. The real rod session, unexcited, running at 1x.
+TEST_F(Window, CtrlDragOnTheTipMovesIt) {
+  const std::string steps = script(R"(
+[[step]]
+press = "run_pause"
+[[step]]
+frames = 5
+[[step]]
+state = "before.json"
+[[step]]
+wait_file = "held"
+[[step]]
+state = "held.json"
+[[step]]
+wait_file = "released"
+[[step]]
+frames = 3
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)");
+  Result r;
+  std::thread app([&] { r = phdlab_gui("rod_chirp --set controller.pd.b=0.5 --set excitation.type='\"none\"' --script " + steps); });
+  const bool up = wait_for(dir_ / "before.json", 60);
+  std::string log;
+  double x0 = 0, y0 = 0;
+  if (up) {
+    const nlohmann::json tip = json("before.json")["cases"][2]["links_px"]["tip"];  // pd_m0.66kg
+    x0 = tip[0].get<double>(), y0 = tip[1].get<double>();
+    const std::string wid = window_id();
+    auto at = [&](double x, double y) { return std::to_string(int(std::lround(x))) + " " + std::to_string(int(std::lround(y))); };
+    log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + at(x0, y0) + " keydown ctrl mousedown 1");
+    for (int k = 1; k <= 8; ++k) {
+      log += xdotool("mousemove --window " + wid + " " + at(x0, y0 - 10.0 * k));
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the rod follows the spring
+    std::ofstream(dir_ / "held") << "";
+    wait_for(dir_ / "held.json", 30);
+    log += xdotool("mouseup 1 keyup ctrl");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ofstream(dir_ / "released") << "";
+  }
+  app.join();
+  ASSERT_TRUE(up) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output << log;
+  const nlohmann::json before = json("before.json"), held = json("held.json"), after = json("after.json");
+  EXPECT_EQ(held["perturbing"], "pd_m0.66kg/tip") << held.dump() << log;
+  const nlohmann::json& pd = held["cases"][2];
+  ASSERT_TRUE(pd.contains("spring")) << pd.dump();
+  EXPECT_LT(pd["links_px"]["tip"][1].get<double>(), y0 - 15.0) << "the tip rose on the screen";
+  EXPECT_GT(std::abs(pd["values"]["q_rad"].get<double>() - before["cases"][2]["values"]["q_rad"].get<double>()), 0.03);
+  EXPECT_NE(pd["values"]["tau_chirp_Nm"].get<double>(), 0.0) << "the pull is recorded as a disturbance";
+  for (int c : {0, 1, 3}) EXPECT_LT(std::abs(held["cases"][c]["values"]["q_rad"].get<double>()), 1e-3) << c;
+  EXPECT_EQ(after["perturbing"], "");
+  EXPECT_FALSE(after["cases"][2].contains("spring"));
+  EXPECT_GT(after["time_s"].get<double>(), held["time_s"].get<double>());
+}
+
 // A slider dragged through the X server changes the parameter (applied on release): PD's b of the
 // fake session, whose model zeta b/(2 sqrt(kJ)) the state reports.
 TEST_F(Window, SliderDragChangesTheParameter) {
@@ -493,6 +556,184 @@ quit = true
   ASSERT_TRUE(cases["pd_m4.56kg"]["zeta_live"].is_number() && cases["pd_m0.66kg"]["zeta_live"].is_number());
   EXPECT_LT(cases["pd_m4.56kg"]["zeta_live"].get<double>(), 0.7 * cases["pd_m0.66kg"]["zeta_live"].get<double>());
   expect_not_blank("view.png", 300);
+  expect_not_blank("window.png", 1000);
+}
+
+// The issue's acceptance test: every rod at 4.56 kg (the live tip-mass input, state kept), then 30 s
+// of a sine torque at the heavy rod's natural frequency sqrt(k/J) / (2 pi) = 0.658 Hz. The live eq. 14
+// damping is the model's within 15 %: PHD's beta/pi, and PD's b/(2 sqrt(kJ)) with the b matched at
+// 0.66 kg, so PD's falls with the inertia while PHD's stays put.
+TEST_F(Window, PhdlabGuiSineAtTheNaturalFrequencyMatchesTheModels) {
+  const Result r = phdlab_gui("rod_chirp --script " + script(R"(
+[[step]]
+ticks = 1
+[[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 4.56 }
+[[step]]
+input = "sine"
+args = { f_hz = 600.0, amplitude_Nm = 0.3 }
+[[step]]
+state = "refused.json"
+[[step]]
+input = "sine"
+args = { f_hz = 0.658, amplitude_Nm = 0.3 }
+[[step]]
+ticks = 30000
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(json("refused.json")["message"].get<std::string>().find("input 'sine'"), std::string::npos);
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["tick"], 30001);
+  ASSERT_EQ(s["cases"].size(), 4u);
+  for (const auto& c : s["cases"]) {
+    EXPECT_EQ(c["parameters"]["tip_mass_kg"], 4.56) << c.dump();
+    ASSERT_TRUE(c["zeta_live"].is_number() && c["zeta_model"].is_number()) << c.dump();
+    const double model = c["zeta_model"].get<double>();
+    EXPECT_NEAR(c["zeta_live"].get<double>(), model, 0.15 * model) << c.dump();
+    const double J = c["parameters"]["J_kgm2"].get<double>(), k = c["parameters"]["k_Nm_per_rad"].get<double>();
+    if (c["law"] == "pd") {
+      EXPECT_EQ(c["zeta_model_text"], "b/(2 sqrt(kJ))");
+      EXPECT_NEAR(model, c["parameters"]["b_Nms_per_rad"].get<double>() / (2.0 * std::sqrt(k * J)), 1e-12);
+      EXPECT_LT(model, 0.5 * 0.3 / 3.141592653589793) << "PD's damping fell with the inertia";
+    } else {
+      EXPECT_EQ(c["zeta_model_text"], "beta/pi");
+      EXPECT_NEAR(model, 0.3 / 3.141592653589793, 1e-12);
+    }
+  }
+}
+
+// "Match PD to PHD" while running: PD's b by the b = "match" rule (identified then: rod_chirp's own
+// figure, 0.365 N m s/rad), then PHD's k by eq. 26 from PD's k and PHD's beta; an unknown controller is
+// refused in the status line.
+TEST_F(Window, MatchButtonsTunePdsDampingAndPhdsStiffness) {
+  const Result r = phdlab_gui("rod_chirp --set controller.pd.b=0.5 --script " + script(R"(
+[[step]]
+ticks = 100
+[[step]]
+match = "pd"
+[[step]]
+state = "b.json"
+[[step]]
+match = "phd"
+[[step]]
+state = "k.json"
+[[step]]
+match = "nope"
+[[step]]
+state = "nope.json"
+[[step]]
+ticks = 10
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json b = json("b.json"), k = json("k.json");
+  for (const auto& c : b["cases"]) {
+    if (c["law"] == "pd") {
+      EXPECT_NEAR(c["parameters"]["b_Nms_per_rad"].get<double>(), 0.365, 0.002) << c.dump();
+    } else {
+      EXPECT_EQ(c["parameters"]["k_Nm_per_rad"], 20.0) << c.dump();
+    }
+  }
+  for (const auto& c : k["cases"]) {
+    if (c["law"] == "phd") {
+      EXPECT_NEAR(c["parameters"]["k_Nm_per_rad"].get<double>(), 20.0 / 0.7, 1e-9) << c.dump();
+    }
+  }
+  EXPECT_NE(json("nope.json")["message"].get<std::string>().find("match nope: not a PD or PHD controller"), std::string::npos);
+  EXPECT_EQ(json("nope.json")["error"], "");
+}
+
+// DRACO's panels: the controller and the torso payload of a case set live, a sine push through the COM and the Fig. 7
+// hip-pitch impulse as inputs; the plots show the hip pitch's q, tau_LL and its loop over q_des - q.
+TEST_F(Window, PhdlabGuiDracoPayloadPushesAndTheHipPitchLoop) {
+  const Result r = phdlab_gui("draco_stand --script " + script(R"(
+[[step]]
+ticks = 200
+[[step]]
+input = "payload"
+args = { payload_kg = 10.0 }
+case = 1
+[[step]]
+input = "controller"
+args = { controller = 1 }
+case = 0
+[[step]]
+input = "sine_push"
+args = { amplitude_N = 60.0, f_hz = 2.0 }
+[[step]]
+ticks = 1200
+[[step]]
+input = "hip_impulse"
+[[step]]
+ticks = 10
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "state.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = json("state.json");
+  EXPECT_EQ(s["kind"], "draco");
+  EXPECT_EQ(s["error"], "");
+  EXPECT_EQ(s["loop_joint"], "l_hip_pitch");
+  ASSERT_EQ(s["cases"].size(), 3u);
+  for (int c = 0; c < 3; ++c) {
+    const auto& k = s["cases"][c];
+    EXPECT_EQ(k["parameters"]["payload_kg"], c == 1 ? 10.0 : 0.0) << k.dump();
+    EXPECT_EQ(k["parameters"]["controller"], c == 0 ? 1.0 : double(c)) << "case 0 switched to the second controller";
+    EXPECT_NEAR(k["values"]["torso_pitch_ref_rad"].get<double>(), 0.1, 1e-12) << "inside the impulse";
+    EXPECT_NE(k["values"]["push_force_z_N"].get<double>(), 0.0);
+    EXPECT_EQ(k["values"]["fell"], 0.0);
+    EXPECT_GT(k["cycles"].get<int>(), 0) << "loops of the hip pitch under the sine push";
+  }
+  expect_not_blank("window.png", 1000);
+}
+
+// "Identify" on a worker thread: the window keeps drawing frames and the live run goes on while the
+// batch path identifies the current parameters (the live beta 0.25, not the file's 0.3); then the Bode
+// plot and the eq. 13 fits, PHD's zeta beta/pi within 15 %.
+TEST_F(Window, IdentifyRunsOnAWorkerThreadAndShowsTheFit) {
+  const Result r = phdlab_gui("rod_chirp --set sim.duration_s=20 --script " + script(R"(
+[[step]]
+set = "controller.phd.beta"
+value = "0.25"
+[[step]]
+press = "run_pause"
+[[step]]
+press = "identify"
+[[step]]
+state = "during.json"
+[[step]]
+wait = "identify"
+timeout_s = 60
+[[step]]
+frames = 3
+[[step]]
+window_screenshot = "window.png"
+[[step]]
+state = "after.json"
+[[step]]
+quit = true
+)"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json during = json("during.json"), after = json("after.json");
+  ASSERT_TRUE(after.contains("identify")) << after.dump();
+  const nlohmann::json& id = after["identify"];
+  EXPECT_EQ(id["finished"], true);
+  EXPECT_EQ(id["error"], "");
+  ASSERT_EQ(id["cases"].size(), 4u) << id.dump();
+  EXPECT_EQ(id["cases"][0]["name"], "phd_m0.66kg");
+  EXPECT_NEAR(id["cases"][0]["zeta"].get<double>(), 0.25 / 3.141592653589793, 0.15 * 0.25 / 3.141592653589793);
+  EXPECT_GT(after["frames"].get<long>(), during["frames"].get<long>() + 2) << "frames drawn while it ran";
+  EXPECT_GT(after["time_s"].get<double>(), during["time_s"].get<double>()) << "the live run went on";
   expect_not_blank("window.png", 1000);
 }
 
