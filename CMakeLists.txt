@@ -54,6 +54,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(fmt 9 REQUIRED)  # Dragonbox digits for fast time-series CSV (experiments/csv_stream.cc)
 find_package(DART REQUIRED COMPONENTS utils-urdf CONFIG)
 find_package(mujoco REQUIRED CONFIG)
 # Debian's mujoco target lists /usr/include/libqhull_r/ (libqhull-dev, not needed by mujoco.h) among its

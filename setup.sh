@@ -17,7 +17,7 @@ case "$mode" in run|test|build) ;; *) echo "usage: bash setup.sh [run|test|build
 packages=(
   build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev libbullet-dev liburdfdom-dev libassimp-dev
-  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfftw3-dev
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfftw3-dev libfmt-dev
   libdart-dev libdart-utils-urdf-dev libdart-external-ikfast-dev libalglib-dev libmujoco-dev
   libosmesa6-dev libfreetype-dev fonts-dejavu-core libpng-dev
   libavcodec-dev libavformat-dev libavutil-dev

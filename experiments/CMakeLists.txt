@@ -5,4 +5,4 @@ target_include_directories(phd_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(phd_experiments PRIVATE PHDLAB_SOURCE_DATA_DIR="${PHDLAB_SOURCE_DATA_DIR}")
 target_link_libraries(phd_experiments
   PUBLIC phd_controllers phd_physics phd_render tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::FFTW3 phd_warnings)
+  PRIVATE PkgConfig::FFTW3 fmt::fmt phd_warnings)

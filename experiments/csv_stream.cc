@@ -1,7 +1,13 @@
 #include "experiments/csv_stream.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <bit>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "experiments/output.h"
 #include "physics/errors.h"
@@ -10,9 +16,84 @@ namespace phd::exp {
 namespace {
 
 constexpr std::size_t kBufferBytes = 64 * 1024;
-constexpr std::size_t kNumberBytes = 32;  // std::to_chars of any double fits in 24 characters
+constexpr std::size_t kNumberBytes = kShortestDoubleChars;
+
+// "00" "01" ... "99": two digits per division.
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// Eight digits of v < 10^8, zero padded, at p: short independent chains rather than one long one.
+[[gnu::always_inline]] inline void write_8_digits(std::uint32_t v, char* p) {
+  const std::uint32_t hi = v / 10000, lo = v % 10000;
+  std::memcpy(p, kDigitPairs + 2 * (hi / 100), 2);
+  std::memcpy(p + 2, kDigitPairs + 2 * (hi % 100), 2);
+  std::memcpy(p + 4, kDigitPairs + 2 * (lo / 100), 2);
+  std::memcpy(p + 6, kDigitPairs + 2 * (lo % 100), 2);
+}
+
+// The decimal digits of 0 < d < 10^24 in out[0..24), zero padded; returns their count (leading zeros
+// excluded).
+[[gnu::always_inline]] inline int write_24_digits(std::uint64_t d, char* out) {
+  const std::uint64_t top = d / 100000000, low = d % 100000000;
+  write_8_digits(static_cast<std::uint32_t>(top / 100000000), out);
+  write_8_digits(static_cast<std::uint32_t>(top % 100000000), out + 8);
+  write_8_digits(static_cast<std::uint32_t>(low), out + 16);
+  static constexpr std::uint64_t kPow10[20] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull,
+      10000000ull, 100000000ull, 1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull,
+      10000000000000ull, 100000000000000ull, 1000000000000000ull, 10000000000000000ull,
+      100000000000000000ull, 1000000000000000000ull, 10000000000000000000ull};
+  // digits = floor(log10 d) + 1: log10(2) ~ 1233 / 4096 gives it or one less, the table tells which.
+  const int guess = (std::bit_width(d) * 1233) >> 12;
+  return guess + (d >= kPow10[guess] ? 1 : 0);
+}
 
 }  // namespace
+
+char* write_shortest(char* p, double value) {
+  if (!std::isfinite(value) || value == 0.0) return std::to_chars(p, p + kNumberBytes, value).ptr;
+  // value = +-significand * 10^exponent, the significand the shortest that reads back as value (ties
+  // to the nearest, then to even: the digits std::to_chars's Ryu finds too).
+  const auto dec = fmt::detail::dragonbox::to_decimal(std::abs(value));
+  const int e = dec.exponent;
+  // Integers: std::to_chars prints a long one exactly rather than its shortest digits and zeros.
+  if (e >= 0) return std::to_chars(p, p + kNumberBytes, value).ptr;
+  // Fixed-size copies below (inlined, no calls) may write past the end; kShortestDoubleChars covers it.
+  char digits[48] = {};
+  const int n = write_24_digits(dec.significand, digits);  // at most 17
+  const char* d = digits + 24 - n;
+  const int sci = e + n - 1;  // the exponent of the scientific form
+  *p = '-';
+  p += value < 0.0 ? 1 : 0;
+  if (sci >= 0) {  // fixed, the point inside the digits (e < 0): shorter than any scientific form
+    std::memcpy(p, d, 16);                  // the integer part (sci + 1 <= 16 digits) and more
+    p[sci + 1] = '.';
+    std::memcpy(p + sci + 2, d + sci + 1, 16);  // the fraction: n - sci - 1 <= 16 digits
+    return p + n + 1;
+  }
+  const int sci_chars = n + (n > 1 ? 1 : 0) + 2 + (sci <= -100 ? 3 : 2);  // d[.ddd]e-XX
+  const int fixed_chars = n + 1 - sci;                                   // 0.000ddd
+  if (fixed_chars <= sci_chars) {  // then at most 4 zeros after the point
+    std::memcpy(p, "0.0000", 6);
+    p += 1 - sci;
+    std::memcpy(p, d, 24);
+    return p + n;
+  }
+  p[0] = d[0];
+  p[1] = '.';
+  std::memcpy(p + 2, d + 1, 16);
+  p += n > 1 ? n + 1 : 1;
+  std::memcpy(p, "e-", 2);
+  const int x = -sci;
+  if (x >= 100) {
+    p[2] = static_cast<char>('0' + x / 100);
+    std::memcpy(p + 3, kDigitPairs + 2 * (x % 100), 2);
+    return p + 5;
+  }
+  std::memcpy(p + 2, kDigitPairs + 2 * x, 2);
+  return p + 4;
+}
 
 CsvStream::CsvStream(const std::string& path, std::string target, const std::vector<std::string>& names)
     : target_(std::move(target)), columns_(names.size()) {
@@ -34,7 +115,7 @@ void CsvStream::row(const double* values) {
   if (buffer_.size() - used_ < columns_ * (kNumberBytes + 1)) flush();
   char* p = buffer_.data() + used_;
   for (std::size_t c = 0; c < columns_; ++c) {
-    p = std::to_chars(p, p + kNumberBytes, values[c]).ptr;
+    p = write_shortest(p, values[c]);
     *p++ = ',';
   }
   p[-1] = '\n';

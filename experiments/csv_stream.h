@@ -18,6 +18,16 @@ namespace phd::exp {
 
 class OutputDir;
 
+// Room write_shortest needs at p: the longest form of a double is 24 characters, but it may write
+// (and then not count) a few more.
+inline constexpr std::size_t kShortestDoubleChars = 48;
+
+// Writes at p exactly the characters of std::to_chars(p, p + 32, value) (shortest round-trip digits,
+// fixed or scientific, whichever is shorter, fixed on a tie) and returns the end. Faster than the
+// library's: the digits come from fmt's Dragonbox and the common cases are laid out here; zeros,
+// integers, infinities and NaN are left to std::to_chars.
+char* write_shortest(char* p, double value);
+
 class CsvStream {
  public:
   // path: the file written (inside a run's temporary folder); target: the name a write error gives (the

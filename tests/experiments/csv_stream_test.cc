@@ -4,11 +4,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <random>
 
 #include "experiments/output.h"
 #include "physics/errors.h"
@@ -84,6 +88,52 @@ TEST(CsvStream, SameBytesAsCsvTableWrite) {
     EXPECT_GT(a.size(), 100000u);
     EXPECT_EQ(a, b);
   }
+}
+
+// write_shortest against the library it replaces, character for character.
+void expect_as_to_chars(double x, int& failures) {
+  char want[64], got[64];
+  char* want_end = std::to_chars(want, want + sizeof want, x).ptr;
+  char* got_end = write_shortest(got, x);
+  const std::string a(want, want_end), b(got, got_end);
+  if (a != b && ++failures <= 10) ADD_FAILURE() << "std::to_chars gives " << a << ": write_shortest gives " << b;
+}
+
+TEST(WriteShortest, SameCharactersAsStdToChars) {
+  int failures = 0;
+  std::mt19937_64 rng(14);
+  // Every exponent and bit pattern: random bits (subnormals, NaNs and infinities among them).
+  for (int i = 0; i < 400000; ++i) {
+    const std::uint64_t bits = rng();
+    double x;
+    std::memcpy(&x, &bits, sizeof x);
+    expect_as_to_chars(x, failures);
+  }
+  // Magnitudes of a time series, with the scientific/fixed boundary at 1e-4 and 1e-5 inside.
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < 200000; ++i) expect_as_to_chars(normal(rng) * std::pow(10.0, static_cast<int>(rng() % 24) - 12), failures);
+  for (int k = 0; k < 100000; ++k) {
+    expect_as_to_chars(k * 1e-3, failures);  // sample times
+    expect_as_to_chars(-k * 1e-7, failures);
+  }
+  // The shorter rounding interval of every power of two, the tie rules at every power of ten.
+  for (int e = -1074; e <= 1023; ++e) {
+    const double p = std::ldexp(1.0, e);
+    for (double x : {p, -p, std::nextafter(p, 0.0), std::nextafter(p, 2.0 * p)}) expect_as_to_chars(x, failures);
+  }
+  for (int e = -323; e <= 308; ++e) {
+    const double p = std::pow(10.0, e);
+    for (double x : {p, std::nextafter(p, 0.0), std::nextafter(p, 2.0 * p), 1.5 * p, -9.5 * p, p / 3.0}) {
+      expect_as_to_chars(x, failures);
+    }
+  }
+  for (double x : {0.0, -0.0, 1.0, -1.0, 0.1, 1e-4, 1.2e-4, 1e-5, 1.25e-5, 100000.0, 1e16, 1e22, 1e23, 123456789012345680000.0,
+                   9007199254740993.0, 0.30000000000000004, 5e-324, 2.2250738585072014e-308,
+                   std::numeric_limits<double>::max(), std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    expect_as_to_chars(x, failures);
+  }
+  EXPECT_EQ(failures, 0);
 }
 
 TEST(CsvStream, HeaderOnlyAndOneColumnMatchCsvTable) {
