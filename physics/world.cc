@@ -116,6 +116,17 @@ struct World::Impl {
     btAlignedObjectArray<btQuaternion> scratch_q;
     btAlignedObjectArray<btVector3> scratch_m;
     bool kinematics_stale = false;                 // link world transforms need a forward pass
+    // The direct step: what can make a constraint row, scratch for the articulated-body algorithm.
+    struct Limit {
+      int bt_link;
+      double lower_rad, upper_rad;                 // as the limit constraint holds them
+    };
+    std::vector<Limit> limits;
+    bool has_motor = false;                        // friction motors make a row every step
+    bool colliders_stale = false;                  // collider transforms lag a direct step
+    btAlignedObjectArray<btScalar> scratch_r;
+    btAlignedObjectArray<btVector3> scratch_v;
+    btAlignedObjectArray<btMatrix3x3> scratch_mat;
 
     // world_from_bt of an owner link.
     btTransform bt_pose(int owner_link) const {
@@ -134,6 +145,8 @@ struct World::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btCollisionObject> ground;
   std::vector<std::unique_ptr<Body>> bodies;
+  bool contact_capable = false;  // a body has collision shapes: contacts need the world's collision stages
+  std::int64_t direct_steps = 0;
 
   Body& body(int i) {
     if (i < 0 || i >= static_cast<int>(bodies.size())) throw std::out_of_range("World: no body " + std::to_string(i));
@@ -141,11 +154,89 @@ struct World::Impl {
   }
   const Body& body(int i) const { return const_cast<Impl*>(this)->body(i); }
 
+  // True when btMultiBodyDynamicsWorld would make no contact and no constraint row this step: no
+  // collision shapes, no friction motor, and every limited joint strictly inside its limits (a
+  // btMultiBodyJointLimitConstraint adds a row only when q - lower <= 0 or upper - q <= 0).
+  bool step_is_free() const {
+    if (!options.direct_steps || contact_capable || !world_holds_only_ours()) return false;
+    for (const auto& bp : bodies) {
+      const Body& b = *bp;
+      if (b.has_motor || b.mb->isUsingRK4Integration() || b.mb->isPosUpdated() || b.mb->getCanSleep()) return false;
+      for (const Body::Limit& l : b.limits) {
+        const double q = b.mb->getJointPos(l.bt_link);
+        if (!(q - l.lower_rad > 0.0) || !(l.upper_rad - q > 0.0)) return false;
+      }
+    }
+    return true;
+  }
+  // What this class put into the world: anything else (added through native_world()) needs the world.
+  bool world_holds_only_ours() const {
+    int objects = ground ? 1 : 0, constraints = 0;
+    for (const auto& bp : bodies) {
+      objects += static_cast<int>(bp->colliders.size());
+      constraints += static_cast<int>(bp->constraints.size());
+    }
+    return world->getNumCollisionObjects() == objects && world->getNumMultiBodyConstraints() == constraints &&
+           world->getNumMultibodies() == static_cast<int>(bodies.size()) && world->getNumConstraints() == 0;
+  }
+
+  // One step of every body as btMultiBodyDynamicsWorld::stepSimulation(dt, 0, dt) runs it on a
+  // multibody that is awake, not RK4-integrated and has no constraint row (Bullet 3.24):
+  //   applyGravity                addBaseForce(g m_base), addLinkForce(j, g m_j)
+  //   solveExternalForces         clearConstraintForces, computeAccelerations...(dt, not a constraint pass)
+  //   (islands, solver: no rows, so no impulse and no velocity change)
+  //   solveInternalConstraints    the constraint pass only if joint feedback is wanted; processDeltaVeeMultiDof2
+  //   integrateMultiBodyTransforms addSplitV, stepPositionsMultiDof(dt), substractSplitV
+  //   updateActivationState       checkMotionAndSleepIfRequired
+  //   clearForces                 clearForcesAndTorques
+  // Skipped, as they change no state of the dynamics: forwardKinematics (a cache), the predicted
+  // (interpolation) transforms, AABBs, broadphase, islands, and collider transforms, brought up to
+  // date before the world next steps.
+  void step_directly() {
+    const btScalar dt = options.dt_s;
+    const btVector3 g = world->getGravity();
+    const btContactSolverInfo& info = world->getSolverInfo();
+    for (auto& bp : bodies) {
+      Body& b = *bp;
+      btMultiBody& mb = *b.mb;
+      mb.addBaseForce(g * mb.getBaseMass());
+      for (int j = 0; j < mb.getNumLinks(); ++j) mb.addLinkForce(j, g * mb.getLinkMass(j));
+      mb.clearConstraintForces();
+      mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, b.scratch_r, b.scratch_v, b.scratch_mat, false,
+                                                               info.m_jointFeedbackInWorldSpace,
+                                                               info.m_jointFeedbackInJointFrame);
+      if (mb.internalNeedsJointFeedback()) {
+        mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt, b.scratch_r, b.scratch_v, b.scratch_mat, true,
+                                                                 info.m_jointFeedbackInWorldSpace,
+                                                                 info.m_jointFeedbackInJointFrame);
+      }
+      mb.processDeltaVeeMultiDof2();
+      mb.addSplitV();
+      mb.stepPositionsMultiDof(dt);
+      mb.substractSplitV();
+      mb.checkMotionAndSleepIfRequired(dt);
+      mb.clearForcesAndTorques();
+      b.colliders_stale = !b.colliders.empty();
+    }
+    ++direct_steps;
+  }
+
+  // Collider transforms as the world's last integration would have left them.
+  void refresh_colliders() {
+    for (auto& bp : bodies) {
+      Body& b = *bp;
+      if (!b.colliders_stale) continue;
+      b.mb->updateCollisionObjectWorldTransforms(b.scratch_q, b.scratch_m);
+      b.colliders_stale = false;
+    }
+  }
+
   // Link world transforms are computed on demand: stepping alone does not need them.
   void update_kinematics(Body& b) {
     b.mb->forwardKinematics(b.scratch_q, b.scratch_m);
     b.mb->updateCollisionObjectWorldTransforms(b.scratch_q, b.scratch_m);
     b.kinematics_stale = false;
+    b.colliders_stale = false;
   }
   void ensure_kinematics(const Body& b) const {
     if (b.kinematics_stale) {
@@ -328,11 +419,13 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
     const int bt_link = b.dof_bt_link[d];
     if (options.joint_limits && joint.has_position_limits) {
       auto c = std::make_unique<btMultiBodyJointLimitConstraint>(b.mb, bt_link, joint.lower, joint.upper);
+      b.limits.push_back({bt_link, c->getLowerBound(), c->getUpperBound()});
       w.world->addMultiBodyConstraint(c.get());
       b.constraints.push_back(std::move(c));
     }
     if (joint.friction > 0.0) {
       auto c = std::make_unique<btMultiBodyJointMotor>(b.mb, bt_link, 0.0, joint.friction * w.options.dt_s);
+      b.has_motor = true;
       w.world->addMultiBodyConstraint(c.get());
       b.constraints.push_back(std::move(c));
     }
@@ -356,6 +449,7 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
       if (!compound) continue;
       auto col = std::make_unique<btMultiBodyLinkCollider>(b.mb, b.bt_index[o]);
       col->setCollisionShape(compound);
+      w.contact_capable = true;
       col->setFriction(options.link_friction);
       col->setRestitution(0.0);
       col->setActivationState(DISABLE_DEACTIVATION);
@@ -551,13 +645,20 @@ void World::step() {
       b.mb->addJointTorque(link, b.pending_tau[d] - damping * b.mb->getJointVel(link));
     }
   }
-  w.world->stepSimulation(w.options.dt_s, 0, w.options.dt_s);
+  if (w.step_is_free()) {
+    w.step_directly();
+  } else {
+    w.refresh_colliders();
+    w.world->stepSimulation(w.options.dt_s, 0, w.options.dt_s);
+  }
   w.time_s += w.options.dt_s;
   for (auto& bp : w.bodies) {
     bp->pending_tau.setZero();
     bp->kinematics_stale = true;
   }
 }
+
+std::int64_t World::direct_steps() const { return impl_->direct_steps; }
 
 Eigen::Isometry3d World::link_pose(int body, int link) const {
   const auto& b = impl_->body(body);

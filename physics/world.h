@@ -9,9 +9,16 @@
 // Joint damping from the URDF <dynamics> is applied as an explicit torque -c*qd, joint friction as a
 // velocity motor of bounded impulse, joint limits as Bullet limit constraints (both optional).
 // The Bullet link frame is the principal inertial frame; all poses given here are URDF link frames.
+//
+// A step that can involve no contact and no constraint row (no body with collision shapes, no friction
+// motor, every joint strictly inside its limits) skips btMultiBodyDynamicsWorld's collision detection,
+// islands and solver set-up and runs on each btMultiBody the stages the world runs on it (gravity,
+// articulated-body accelerations, velocity update, position integration, force clearing) in the
+// world's order: the same numbers bit for bit. Other steps go through the world.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -28,6 +35,7 @@ struct WorldOptions {
   int solver_iterations = 10;                            // contact/limit constraint solver iterations
   bool ground_plane = false;                             // static plane z = 0
   double ground_friction = 0.8;                          // Coulomb coefficient of the plane
+  bool direct_steps = true;  // contact-free steps bypass the dynamics world (same numbers; false: never)
   void validate() const;                                 // throws std::invalid_argument naming the field
 };
 
@@ -87,6 +95,8 @@ class World {
                           const Eigen::Vector3d& point_world_m);
 
   void step();
+  // Steps taken so far that bypassed the dynamics world (see the top of this file).
+  std::int64_t direct_steps() const;
 
   // Changes a link's mass between two steps, the state kept: its inertia tensor scales with the mass
   // about the same centre of mass (as UrdfLoadOptions::link_mass_kg does when a model is loaded), so a
