@@ -24,29 +24,50 @@ constexpr char kDigitPairs[] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 
-// Eight digits of v < 10^8, zero padded, at p: short independent chains rather than one long one.
-[[gnu::always_inline]] inline void write_8_digits(std::uint32_t v, char* p) {
-  const std::uint32_t hi = v / 10000, lo = v % 10000;
-  std::memcpy(p, kDigitPairs + 2 * (hi / 100), 2);
-  std::memcpy(p + 2, kDigitPairs + 2 * (hi % 100), 2);
-  std::memcpy(p + 4, kDigitPairs + 2 * (lo / 100), 2);
-  std::memcpy(p + 6, kDigitPairs + 2 * (lo % 100), 2);
-}
+constexpr std::uint64_t kPow10[20] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull,
+    100000000ull, 1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull, 10000000000000ull,
+    100000000000000ull, 1000000000000000ull, 10000000000000000ull, 100000000000000000ull,
+    1000000000000000000ull, 10000000000000000000ull};
 
-// The decimal digits of 0 < d < 10^24 in out[0..24), zero padded; returns their count (leading zeros
-// excluded).
-[[gnu::always_inline]] inline int write_24_digits(std::uint64_t d, char* out) {
-  const std::uint64_t top = d / 100000000, low = d % 100000000;
-  write_8_digits(static_cast<std::uint32_t>(top / 100000000), out);
-  write_8_digits(static_cast<std::uint32_t>(top % 100000000), out + 8);
-  write_8_digits(static_cast<std::uint32_t>(low), out + 16);
-  static constexpr std::uint64_t kPow10[20] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull,
-      10000000ull, 100000000ull, 1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull,
-      10000000000000ull, 100000000000000ull, 1000000000000000ull, 10000000000000000ull,
-      100000000000000000ull, 1000000000000000000ull, 10000000000000000000ull};
-  // digits = floor(log10 d) + 1: log10(2) ~ 1233 / 4096 gives it or one less, the table tells which.
+// The number of decimal digits of d > 0: log10(2) ~ 1233 / 4096 gives it or one less, the table tells.
+[[gnu::always_inline]] inline int digit_count(std::uint64_t d) {
   const int guess = (std::bit_width(d) * 1233) >> 12;
   return guess + (d >= kPow10[guess] ? 1 : 0);
+}
+
+static_assert(std::endian::native == std::endian::little, "digit words are laid out little-endian");
+
+// The eight digits of v < 10^8, zero padded, as the bytes of one word (first digit lowest): stored
+// with one write, never read back from memory (a load across small stores stalls).
+[[gnu::always_inline]] inline std::uint64_t ascii_8_digits(std::uint32_t v) {
+  const std::uint32_t hi = v / 10000, lo = v % 10000;
+  std::uint16_t a, b, c, d;
+  std::memcpy(&a, kDigitPairs + 2 * (hi / 100), 2);
+  std::memcpy(&b, kDigitPairs + 2 * (hi % 100), 2);
+  std::memcpy(&c, kDigitPairs + 2 * (lo / 100), 2);
+  std::memcpy(&d, kDigitPairs + 2 * (lo % 100), 2);
+  return std::uint64_t{a} | std::uint64_t{b} << 16 | std::uint64_t{c} << 32 | std::uint64_t{d} << 48;
+}
+
+// The low n digits of v (1 <= n <= 20, zero padded) at dst; may write up to 8 bytes beyond them.
+[[gnu::always_inline]] inline void write_digits(char* dst, std::uint64_t v, int n) {
+  if (n <= 8) {
+    const std::uint64_t w = ascii_8_digits(static_cast<std::uint32_t>(v)) >> (8 * (8 - n));
+    std::memcpy(dst, &w, 8);
+    return;
+  }
+  const std::uint64_t low = v % 100000000, high = v / 100000000;
+  const std::uint64_t w = ascii_8_digits(static_cast<std::uint32_t>(low));
+  if (n <= 16) {
+    const std::uint64_t h = ascii_8_digits(static_cast<std::uint32_t>(high)) >> (8 * (16 - n));
+    std::memcpy(dst, &h, 8);
+  } else {  // doubles have at most 17 significant digits
+    const std::uint64_t t = ascii_8_digits(static_cast<std::uint32_t>(high / 100000000)) >> (8 * (24 - n));
+    const std::uint64_t m = ascii_8_digits(static_cast<std::uint32_t>(high % 100000000));
+    std::memcpy(dst, &t, 8);
+    std::memcpy(dst + n - 16, &m, 8);
+  }
+  std::memcpy(dst + n - 8, &w, 8);
 }
 
 }  // namespace
@@ -59,17 +80,18 @@ char* write_shortest(char* p, double value) {
   const int e = dec.exponent;
   // Integers: std::to_chars prints a long one exactly rather than its shortest digits and zeros.
   if (e >= 0) return std::to_chars(p, p + kNumberBytes, value).ptr;
-  // Fixed-size copies below (inlined, no calls) may write past the end; kShortestDoubleChars covers it.
-  char digits[48] = {};
-  const int n = write_24_digits(dec.significand, digits);  // at most 17
-  const char* d = digits + 24 - n;
-  const int sci = e + n - 1;  // the exponent of the scientific form
+  // The word-sized writes below may pass the end by up to 8 bytes; kShortestDoubleChars covers it.
+  const std::uint64_t sig = dec.significand;
+  const int n = digit_count(sig);  // at most 17
+  const int sci = e + n - 1;       // the exponent of the scientific form
   *p = '-';
   p += value < 0.0 ? 1 : 0;
   if (sci >= 0) {  // fixed, the point inside the digits (e < 0): shorter than any scientific form
-    std::memcpy(p, d, 16);                  // the integer part (sci + 1 <= 16 digits) and more
+    const int fraction = n - sci - 1;
+    const std::uint64_t whole = sig / kPow10[fraction];
+    write_digits(p, whole, sci + 1);
     p[sci + 1] = '.';
-    std::memcpy(p + sci + 2, d + sci + 1, 16);  // the fraction: n - sci - 1 <= 16 digits
+    write_digits(p + sci + 2, sig - whole * kPow10[fraction], fraction);
     return p + n + 1;
   }
   const int sci_chars = n + (n > 1 ? 1 : 0) + 2 + (sci <= -100 ? 3 : 2);  // d[.ddd]e-XX
@@ -77,12 +99,12 @@ char* write_shortest(char* p, double value) {
   if (fixed_chars <= sci_chars) {  // then at most 4 zeros after the point
     std::memcpy(p, "0.0000", 6);
     p += 1 - sci;
-    std::memcpy(p, d, 24);
+    write_digits(p, sig, n);
     return p + n;
   }
-  p[0] = d[0];
+  write_digits(p + 1, sig, n);  // d.ddd: the first digit moved before the point
+  p[0] = p[1];
   p[1] = '.';
-  std::memcpy(p + 2, d + 1, 16);
   p += n > 1 ? n + 1 : 1;
   std::memcpy(p, "e-", 2);
   const int x = -sci;

@@ -1,11 +1,15 @@
-// Speed of the rod pipeline: controller evaluation, one physics step (Bullet and the RK4 reference),
-// and the whole default rod_chirp run (4 cases x 60 s at 1 kHz, analysis and outputs included).
+// Speed of the rod pipeline: controller evaluation, one physics step (Bullet's bare multibody step,
+// through btMultiBodyDynamicsWorld, through World's direct path; the RK4 reference), time-series CSV
+// writing, and the whole default rod_chirp run (4 cases x 60 s at 1 kHz, analysis and outputs included).
+#include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <filesystem>
 #include <random>
 
 #include "controllers/impedance.h"
+#include "experiments/csv_stream.h"
 #include "experiments/experiment.h"
 #include "experiments/rod_experiment.h"
 #include "physics/single_dof.h"
@@ -52,9 +56,12 @@ std::shared_ptr<const physics::RobotModel> rod_model() {
       physics::load_urdf(std::string(PHDLAB_SOURCE_DATA_DIR) + "/assets/rod/rod.urdf", opt));
 }
 
-// One controlled step of the rod rig in Bullet; Arg: 1 with the URDF's joint-limit constraint, 0 without.
-void BM_BulletRodStep(benchmark::State& state) {
-  physics::World world({});
+// One controlled step of the rod rig in Bullet through btMultiBodyDynamicsWorld (World's direct path
+// off); Arg: 1 with the URDF's joint-limit constraint, 0 without.
+void rod_world_step(benchmark::State& state, bool direct) {
+  physics::WorldOptions wo;
+  wo.direct_steps = direct;
+  physics::World world(wo);
   physics::BodyOptions bo;
   bo.collisions = false;
   bo.joint_limits = state.range(0) != 0;
@@ -68,8 +75,60 @@ void BM_BulletRodStep(benchmark::State& state) {
     world.set_joint_torques(0, tau);
     world.step();
   }
+  state.counters["direct_share"] = static_cast<double>(world.direct_steps()) / static_cast<double>(state.iterations());
 }
+void BM_BulletRodStep(benchmark::State& state) { rod_world_step(state, false); }
 BENCHMARK(BM_BulletRodStep)->Arg(1)->Arg(0)->ArgName("limits")->Unit(benchmark::kMicrosecond);
+
+// The same through World's direct path (a contact-free step run on the btMultiBody, same numbers).
+void BM_BulletRodDirectStep(benchmark::State& state) { rod_world_step(state, true); }
+BENCHMARK(BM_BulletRodDirectStep)->Arg(1)->Arg(0)->ArgName("limits")->Unit(benchmark::kMicrosecond);
+
+// Bullet's bare step of the same multibody, no World and no controller: gravity, articulated-body
+// accelerations, velocity and position integration, forces cleared. The floor the paths above approach.
+void BM_BulletRodBareStep(benchmark::State& state) {
+  physics::WorldOptions wo;
+  physics::World world(wo);
+  physics::BodyOptions bo;
+  bo.collisions = false;
+  world.add_body(rod_model(), bo);
+  btMultiBody& mb = *world.native_body(0);
+  const btVector3 g(0.0, 0.0, -9.81);
+  btAlignedObjectArray<btScalar> r;
+  btAlignedObjectArray<btVector3> v;
+  btAlignedObjectArray<btMatrix3x3> m;
+  for (auto _ : state) {
+    mb.addJointTorque(0, -20.0 * mb.getJointPos(0) - 0.3 * mb.getJointVel(0));
+    mb.addBaseForce(g * mb.getBaseMass());
+    for (int j = 0; j < mb.getNumLinks(); ++j) mb.addLinkForce(j, g * mb.getLinkMass(j));
+    mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1e-3, r, v, m, false, false, false);
+    mb.stepPositionsMultiDof(1e-3);
+    mb.clearForcesAndTorques();
+  }
+  benchmark::DoNotOptimize(mb.getJointPos(0));
+}
+BENCHMARK(BM_BulletRodBareStep)->Unit(benchmark::kMicrosecond);
+
+// One timeseries.csv row of a rod case (15 numbers of a simulated record) into a CsvStream buffer and
+// the file; per row. Arg 1: the numbers as a 60 s chirp run has them.
+void BM_RodTimeseriesRow(benchmark::State& state) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  std::vector<std::array<double, 15>> rows(4096);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (size_t c = 0; c < 15; ++c) rows[i][c] = c == 0 ? static_cast<double>(i) * 1e-3 : nd(rng) * std::pow(10.0, -static_cast<double>(c % 4));
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / "phdlab_bench_row.csv").string();
+  {
+    exp::CsvStream csv(path, path, std::vector<std::string>(15, "x"));
+    size_t i = 0;
+    for (auto _ : state) csv.row(rows[i++ & 4095].data());
+    csv.close();
+  }
+  std::filesystem::remove(path);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RodTimeseriesRow)->Unit(benchmark::kMicrosecond);
 
 void BM_Rk4RodStep(benchmark::State& state) {
   const auto model = rod_model();
