@@ -122,6 +122,8 @@ CsvStream::CsvStream(const std::string& path, std::string target, const std::vec
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) throw InputError(target_ + ": cannot write file");
   buffer_.resize(std::max(kBufferBytes, columns_ * (kNumberBytes + 1) + 1));
+  magnitudes_.resize(columns_);
+  starts_.resize(columns_ + 1);
   std::string head;
   for (std::size_t c = 0; c < names.size(); ++c) head += (c ? "," : "") + names[c];
   head += '\n';
@@ -132,13 +134,41 @@ CsvStream::~CsvStream() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
+// A row often repeats a magnitude (a measured signal equal to the true one, an error that is its
+// negation): such a number copies the characters of the earlier one, the sign set, since
+// std::to_chars(-x) is "-" followed by std::to_chars(x). Only the previous kLookBack numbers are searched.
 void CsvStream::row(const double* values) {
   if (columns_ == 0) return;
   if (buffer_.size() - used_ < columns_ * (kNumberBytes + 1)) flush();
-  char* p = buffer_.data() + used_;
+  char* const row_start = buffer_.data() + used_;
+  char* p = row_start;
+  constexpr std::uint64_t kMagnitude = ~(std::uint64_t{1} << 63);
   for (std::size_t c = 0; c < columns_; ++c) {
-    p = write_shortest(p, values[c]);
+    const double v = values[c];
+    const std::uint64_t magnitude = std::bit_cast<std::uint64_t>(v) & kMagnitude;
+    std::size_t match = c;  // none
+    for (std::size_t k = c, first = c > kLookBack ? c - kLookBack : 0; k-- > first;) {
+      if (magnitudes_[k] == magnitude) {
+        match = k;
+        break;
+      }
+    }
+    char* const start = p;
+    if (match < c) {
+      const char* from = row_start + starts_[match];
+      const char* to = row_start + starts_[match + 1] - 1;  // before its comma
+      if (*from == '-') ++from;
+      *p = '-';
+      p += std::signbit(v) ? 1 : 0;
+      std::memmove(p, from, 24);  // the text (at most 23 characters without its sign) and what follows
+      p += to - from;
+    } else {
+      p = write_shortest(p, v);
+    }
+    magnitudes_[c] = magnitude;
+    starts_[c] = static_cast<std::uint32_t>(start - row_start);
     *p++ = ',';
+    starts_[c + 1] = static_cast<std::uint32_t>(p - row_start);
   }
   p[-1] = '\n';
   used_ = static_cast<std::size_t>(p - buffer_.data());

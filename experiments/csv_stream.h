@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <initializer_list>
 #include <memory>
@@ -56,6 +57,11 @@ class CsvStream {
   std::size_t columns_ = 0;
   std::vector<char> buffer_;
   std::size_t used_ = 0;
+  // The row being written: each number's magnitude (its bits without the sign) and where its text
+  // starts in the row ([columns + 1], the last one past the row's last comma).
+  static constexpr std::size_t kLookBack = 16;
+  std::vector<std::uint64_t> magnitudes_;
+  std::vector<std::uint32_t> starts_;
 };
 
 // The stream for `relative` in out's temporary folder, errors naming its final path.

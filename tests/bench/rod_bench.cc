@@ -12,6 +12,7 @@
 #include "experiments/csv_stream.h"
 #include "experiments/experiment.h"
 #include "experiments/rod_experiment.h"
+#include "experiments/rod_session.h"
 #include "physics/single_dof.h"
 #include "physics/world.h"
 
@@ -109,18 +110,20 @@ void BM_BulletRodBareStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BulletRodBareStep)->Unit(benchmark::kMicrosecond);
 
-// One timeseries.csv row of a rod case (15 numbers of a simulated record) into a CsvStream buffer and
-// the file; per row. Arg 1: the numbers as a 60 s chirp run has them.
+// One timeseries.csv row of a rod case (15 numbers) into a CsvStream buffer and the file, per row:
+// the rows of rod_chirp's first case over its first 4 s, written again and again.
 void BM_RodTimeseriesRow(benchmark::State& state) {
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> nd(0.0, 1.0);
+  exp::RunOptions opt;
+  auto session = exp::open_rod_session(std::string(PHDLAB_SOURCE_DATA_DIR) + "/experiments/rod_chirp.toml", opt);
   std::vector<std::array<double, 15>> rows(4096);
-  for (size_t i = 0; i < rows.size(); ++i) {
-    for (size_t c = 0; c < 15; ++c) rows[i][c] = c == 0 ? static_cast<double>(i) * 1e-3 : nd(rng) * std::pow(10.0, -static_cast<double>(c % 4));
+  for (auto& row : rows) {
+    session->step(1);
+    const auto s = session->sample(0);
+    std::copy(s.begin(), s.end(), row.begin());
   }
   const std::string path = (std::filesystem::temp_directory_path() / "phdlab_bench_row.csv").string();
   {
-    exp::CsvStream csv(path, path, std::vector<std::string>(15, "x"));
+    exp::CsvStream csv(path, path, exp::rod_sample_channels());
     size_t i = 0;
     for (auto _ : state) csv.row(rows[i++ & 4095].data());
     csv.close();

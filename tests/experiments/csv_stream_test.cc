@@ -136,6 +136,26 @@ TEST(WriteShortest, SameCharactersAsStdToChars) {
   EXPECT_EQ(failures, 0);
 }
 
+// Rows that repeat magnitudes with either sign, near and beyond the look-back, NaNs and zeros among them.
+TEST(CsvStream, RepeatedMagnitudesInARowSameBytesAsCsvTable) {
+  const fs::path d = scratch("repeats");
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const size_t cols = 40, rows = 3000;
+  std::vector<std::vector<double>> c(cols, std::vector<double>(rows));
+  for (size_t i = 0; i < rows; ++i) {
+    const double specials[] = {nan, -nan, inf, -inf, 0.0, -0.0, 1e300, -5e-324, 123456789012345680000.0, 42.0};
+    for (size_t j = 0; j < cols; ++j) {
+      const size_t from = rng() % (j + 1);  // an earlier column (or this one: a fresh number)
+      const double sign = rng() % 2 ? -1.0 : 1.0;
+      c[j][i] = from < j ? sign * c[from][i] : (rng() % 5 == 0 ? specials[rng() % 10] : normal(rng) * std::pow(10.0, static_cast<int>(rng() % 12) - 6));
+    }
+  }
+  const std::vector<std::string> names(cols, "x");
+  EXPECT_EQ(streamed(d / "a.csv", names, c, 1), tabled(d / "b.csv", names, c, 1));
+}
+
 TEST(CsvStream, HeaderOnlyAndOneColumnMatchCsvTable) {
   const fs::path d = scratch("small");
   EXPECT_EQ(streamed(d / "a.csv", {"t_s", "q_rad"}, columns(0, 2), 1), tabled(d / "b.csv", {"t_s", "q_rad"}, columns(0, 2), 1));
