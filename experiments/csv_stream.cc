@@ -160,7 +160,9 @@ void CsvStream::row(const double* values) {
       if (*from == '-') ++from;
       *p = '-';
       p += std::signbit(v) ? 1 : 0;
-      std::memmove(p, from, 24);  // the text (at most 23 characters without its sign) and what follows
+      char text[24];  // the text (at most 23 characters without its sign) and what follows it
+      std::memcpy(text, from, sizeof text);
+      std::memcpy(p, text, sizeof text);
       p += to - from;
     } else {
       p = write_shortest(p, v);
