@@ -18,4 +18,4 @@ target_include_directories(phd_experiments PRIVATE ${PROJECT_BINARY_DIR}/generat
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_run.cc PROPERTIES COMPILE_DEFINITIONS PHDLAB_PROGRAM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(phd_experiments
   PUBLIC phd_controllers phd_physics phd_render tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::FFTW3 phd_warnings)
+  PRIVATE PkgConfig::FFTW3 fmt::fmt phd_warnings)

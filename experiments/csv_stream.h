@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <initializer_list>
 #include <memory>
@@ -17,6 +18,16 @@
 namespace phd::exp {
 
 class OutputDir;
+
+// Room write_shortest needs at p: the longest form of a double is 24 characters, but it may write
+// (and then not count) a few more.
+inline constexpr std::size_t kShortestDoubleChars = 48;
+
+// Writes at p exactly the characters of std::to_chars(p, p + 32, value) (shortest round-trip digits,
+// fixed or scientific, whichever is shorter, fixed on a tie) and returns the end. Faster than the
+// library's: the digits come from fmt's Dragonbox and the common cases are laid out here; zeros,
+// integers, infinities and NaN are left to std::to_chars.
+char* write_shortest(char* p, double value);
 
 class CsvStream {
  public:
@@ -46,6 +57,11 @@ class CsvStream {
   std::size_t columns_ = 0;
   std::vector<char> buffer_;
   std::size_t used_ = 0;
+  // The row being written: each number's magnitude (its bits without the sign) and where its text
+  // starts in the row ([columns + 1], the last one past the row's last comma).
+  static constexpr std::size_t kLookBack = 16;
+  std::vector<std::uint64_t> magnitudes_;
+  std::vector<std::uint32_t> starts_;
 };
 
 // The stream for `relative` in out's temporary folder, errors naming its final path.
