@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # PHD Lab set-up for a fresh Debian 12 machine (run as root, or with sudo available).
 #
 #   bash setup.sh run    install what is missing, build, run the default experiment (rod_chirp)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phd_app: command-line front end (phdlab) over the experiments library.
 file(GLOB PHD_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER PHD_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The phdlab command line. Exit statuses: 0 done, 1 internal error (a bug), 2 bad input (nothing written),
 // 3 simulation failure (diverged; nothing written), 128 + N interrupted by signal N (130 Ctrl-C,
 // 143 SIGTERM, 129 SIGHUP; nothing written).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab sweep plan|run|collect|submit`: the command-line face of experiments/sweep_*.h.
 #pragma once
 

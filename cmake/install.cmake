@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # `cmake --install build --prefix P`:
 #   P/bin/phdlab
 #   P/share/phdlab/{experiments,assets}      the shipped data, found by phdlab relative to its own path

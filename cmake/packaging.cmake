@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # `cpack -G DEB` in the build tree: build/phdlab_<version>_amd64.deb, installing under /usr what
 # cmake/install.cmake installs. Depends: the shared libraries phdlab links, as dpkg-shlibdeps (dpkg-dev)
 # finds them, plus what it reads at run time without linking (the default font).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Writes OUTPUT from INPUT (phdlab_build_info.h.in) with PHDLAB_VERSION = VERSION (project(VERSION)) and
 # PHDLAB_GIT_COMMIT = the commit SOURCE_DIR is checked out at, "-dirty" appended when tracked files differ
 # from it, or "unknown" when SOURCE_DIR is not the top of a git work tree (a release tarball; also a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phd_controllers: control laws as pure functions of (parameters, state, reference). No Bullet.
 file(GLOB PHD_CONTROLLERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(phd_controllers STATIC ${PHD_CONTROLLERS_SOURCES})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DynWBC: the WBLC quadratic programme of the paper, eq. 15-22, rebuilt every tick.
 //
 // Variables  x = [ delta (nv) ; F_r (3 k) ; xdd_c (3 k) ]   (k contact points, world-frame forces)

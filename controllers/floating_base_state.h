@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What the whole-body controller knows of a floating-base robot at one tick: plain data, filled by the
 // rigid-body model (physics/control_model.h: MuJoCo or DART) and read by the controllers (which never see
 // a physics engine).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Joint impedance laws of the paper, as pure functions of (parameters, displacement, velocity).
 //
 //   dq  = q_des - q        [rad]      joint displacement error

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One joint impedance law chosen at run time (PD, PHD, hyperbola or Reid), for plumbing that picks the
 // law from an experiment file. The laws themselves are in impedance.h.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "controllers/kin_wbc.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // KinWBC: prioritised inverse kinematics of the WBLC (paper Section IV, Fig. 3; Kim et al., WBLC).
 //
 // Contact constraint first, then the tasks in the order given (e.g. centre of mass, torso

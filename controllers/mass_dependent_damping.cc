@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "controllers/mass_dependent_damping.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mass-dependent damping matrix, paper eq. 3-6: a damping B that gives the damping ratio zeta in
 // every mode of the contact-constrained system M_c xdd + B xd + K x = 0 (x = J_e q):
 //

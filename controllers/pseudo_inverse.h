@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Truncated pseudo-inverse of a dense matrix, singular values below a threshold dropped.
 //
 //   J = U S V'  (m x n),   J^+ = V S_k^-1 U'   with  S_k^-1 = diag(1/s_i if s_i >= threshold else 0).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Goldfarb-Idnani dual active-set method for dense strictly convex QPs.
 //
 // Reference: D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Dense convex quadratic programme, solved by a Goldfarb-Idnani dual active-set method.
 //
 //   minimise   1/2 x' H x + f' x

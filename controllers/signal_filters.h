@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Signal conditioning between the plant and a controller: a second-order low-pass filter and a
 // sensor model (Gaussian noise with a seed, quantisation). Both are small value types with explicit state.
 //

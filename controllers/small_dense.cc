@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "controllers/small_dense.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Dense kernels for the whole-body controller's small matrices (sizes up to a few dozen).
 //
 // Eigen's general matrix product packs both operands into blocks before its kernel runs; at the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "controllers/wbc_laws.h"
 
 #include <cmath>

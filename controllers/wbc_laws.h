@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Joint-space laws of the whole-body controller (paper Section IV), per joint j, with
 //   dq_j = q_des_j - q_j [rad],  dqd_j = qd_des_j - qd_j [rad/s]  (q_des, qd_des from KinWBC).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "controllers/whole_body_controller.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Whole-body controller of the paper's DRACO experiments (Section IV, Fig. 3): one tick maps
 // (parameters, controller state, FloatingBaseState, references) to joint torques.
 //

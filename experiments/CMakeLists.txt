@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phd_experiments: experiment files (TOML), runners, analysis (FRF, fits, loop energy), outputs.
 file(GLOB PHD_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(phd_experiments STATIC ${PHD_EXPERIMENTS_SOURCES})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Analysis of recorded signals: FRF, the eq. 13 fit, the eq. 14 loop energy, step/impulse metrics.
 //
 //   FRF:        H(f) = Y(f)/U(f), ratio of the DFTs of the whole records (a chirp that starts and ends at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/build_info.h"
 
 #include "phdlab_build_info.h"  // generated into the build tree at every build (cmake/write_build_info.cmake)

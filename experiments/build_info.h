@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Which program made a result: phdlab's version (CMake's project(VERSION)) and the git commit it was built
 // from. `phdlab --version` prints them; every summary.json records them under "program".
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Experiment files: TOML read key by key, with command-line overrides (--set a.b.c=value).
 //
 // Every key that is read is recorded with the value actually used (defaults included), so the fully

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Config's reads through a key table: the table's entry gives default, range and choices.
 #include <algorithm>
 #include <cmath>

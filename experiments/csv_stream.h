@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Writing a CSV file row by row while a simulation produces it, so a long run never holds its time
 // series in memory. The bytes are those of CsvTable::write for the same rows (header, then every number
 // in shortest round-trip form, comma-separated, one line per row).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The DRACO experiments of the paper's Section IV (eq. 15-26, Figs. 7-9): the floating-base biped on its
 // line feet, balanced by the whole-body controller (controllers/whole_body_controller.h) with PD or PHD
 // at the acceleration level (eq. 21 / 23) and PD, PHD or the mass-dependent damping (eq. 3-6) at the low

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Video and snapshots of the DRACO experiments (phd_render, headless through OSMesa), as in Fig. 9:
 // the cases stand side by side, each with its centre of mass as a ball and the sinusoidal push as an
 // arrow along the vertical through the centre of mass.

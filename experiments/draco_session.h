@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DRACO cases as steppable objects.
 //
 // DracoCaseSim is the per-case loop of the batch runner lifted into an object: the Bullet World, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A DRACO experiment file read (through draco_keys()) and its physics derived: controllers, the PD
 // dampings matched to a PHD controller (zeta = beta/pi at the nominal joint inertias M_jj(q0)), and the
 // cases (controllers x payloads) with complete whole-body controller parameters. See draco_experiment.h

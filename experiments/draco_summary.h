@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What the DRACO batch runner makes of the cases' ticks: the recorder (metrics, timeseries.csv rows,
 // the analysis signals, poses for video and snapshots), the impulse and loop analyses, the PD damping
 // scale matched by impulse overshoot (Fig. 7 a-b), and the summary.json entries of each case.

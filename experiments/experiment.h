@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Running an experiment file end to end: resolve it, read it, dispatch on its `kind`, write the outputs.
 //
 //   phd::exp::RunOptions opt;  opt.overrides = {"controller.phd.beta=0.3"};

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The keys of an experiment kind, declared once: dotted key, type, default, allowed range or choices,
 // unit and a one-line description. The experiment reader (Config's table reads), --set, sessions'
 // set(), the GUI's widgets and `phdlab keys` all read this one table, so a range is checked in one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Media code shared by the rod and DRACO experiments: the [render] settings (keys in
 // experiments/media_keys.h), the snapshot and video loop over a scene builder, the camera, and the
 // ticks whose states frames show.

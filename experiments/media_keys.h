@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The [render] keys, shared by the rod and DRACO experiments (video, snapshot and figure settings,
 // camera). The kinds differ only in a few defaults, given by MediaDefaults; media_keys() declares the
 // entries of a kind's key table with them, and read_media_spec (experiments/media.h) reads through them.

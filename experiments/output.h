@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Writing results safely: a run writes into a temporary sibling directory that is renamed into place
 // only when the run completes; a failed or interrupted run leaves nothing at the output path.
 #pragma once

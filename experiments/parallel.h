@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Runs independent cases on a few threads. Each case must touch only its own data (its own World,
 // its own results slot); the outcome is then identical to a serial run, bit for bit.
 #pragma once

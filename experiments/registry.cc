@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The experiment kinds the application knows. Add a kind here when adding a runner.
 #include <stdexcept>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bounded resources: how many cases a run may have, and whether its memory fits the machine.
 //
 // A run is refused up front (InputError, exit 2) rather than dying half-way of bad_alloc or the OOM

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod experiments (section III): chirp identification (Fig. 5), step and impulse responses,
 // hardware-like conditions (Fig. 6). Cases are controllers x tip masses. The batch runner: every case
 // simulated to the end (rod_session.h) through a recorder (rod_summary.h), analysed, written.

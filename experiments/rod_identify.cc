@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/rod_identify.h"
 
 #include "experiments/config.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // "Identify" (the desktop app's button): the chirp identification of a rod experiment's cases through
 // the batch path (simulate_rod_case, analyse_rod_case: the FRF and the eq. 13 fit with its zeta), for the
 // settings of a running session, meant for a worker thread: it touches no session, reports progress

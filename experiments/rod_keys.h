@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod experiment's keys (section III of the paper), declared once: the reader (rod_spec.cc), --set,
 // RodSession::set, the GUI and `phdlab keys` read this table. Includes the [render] keys (media_keys.h).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/rod_live_inputs.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The live inputs of a rod session (Session::input): what the desktop app's excitation buttons and a
 // script's `input` steps start on a running case, on top of the experiment file.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Figures, video and snapshots of the rod experiments (phd_render, headless through OSMesa).
 //
 // Experiment-file keys: the [render] keys of experiments/media.h, with the rod defaults

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod simulation as steppable objects.
 //
 // RodCaseSim is one case (one controller on one tip mass) lifted out of the batch loop: constructed

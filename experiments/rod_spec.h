@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod experiment file read into a RodSpec (section III): every key through rod_keys(), mode
 // strings as enums. Cases are controllers x tip masses.
 #pragma once

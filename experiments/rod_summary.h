@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What a rod run records and reports: the recorder fed one RodSample per tick (timeseries.csv rows,
 // the analysis signals, the summary maxima, the figure series and the frame states), the analysis of a
 // case (FRF, eq. 13 fit, cycles, eq. 14 zeta, single loops; step or impulse metrics), the per-case CSV

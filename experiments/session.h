@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A running experiment stepped tick by tick: the seam shared by the batch runner, the desktop app,
 // sweeps and the Python module. MuJoCo-style: the model (spec, robot models) is built once when the
 // session opens; the mutable state (worlds, controllers, filters, sensor noise) is stepped.

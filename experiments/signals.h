@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Excitation and reference signals of the experiments.
 //
 //   Exponential chirp (eq. 12):  f(t) = f0 (f1/f0)^(t/T),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Joining a sweep's manifest and its points' summaries into one table (`phdlab sweep collect DIR`).
 //
 // One row per point and case: index, run_id, the axis columns of manifest.csv, status ("ok", "failed",

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Figures of a sweep: a metric of each case's summary over one axis, one line per controller, with the
 // theory lines where they exist (a metric holding "zeta": PD b / (2 sqrt(k J)) from each case's law and
 // inertia, PHD beta / pi), log axes along a log axis ([[figure]] in the sweep file, sweep_spec.h).

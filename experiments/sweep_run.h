@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Running a sweep's points in-process, resumably, into one output folder:
 //
 //   DIR/manifest.csv                 the plan (sweep_spec.h), written first; a DIR holding another

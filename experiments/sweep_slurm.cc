@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/sweep_slurm.h"
 
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Submitting a sweep to Slurm (`phdlab sweep submit`): a job array whose tasks each run K points with
 // `phdlab sweep run SWEEP --out DIR --index A-B`, and a collect job after it (afterany). The output
 // folder is the only shared state: every write of a point is atomic and its own (sweep_run.h), so tasks

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sweep files: a base experiment, fixed overrides and axes, planned into points before anything runs.
 //
 //   name = "rod_inertia_sweep"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phd_physics: robot model (URDF via urdfdom, meshes via assimp), Bullet multibody world, reference integrator.
 file(GLOB PHD_PHYSICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)  # urdfdom's XML parser, for urdf_check.cc

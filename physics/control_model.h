@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Rigid-body model of a floating-base robot for whole-body control: the interface the controllers'
 // data contract (ctrl::FloatingBaseState, controllers/floating_base_state.h) is filled through, and the
 // options both implementations share. Two libraries compute it from the same RobotModel:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The whole-body-control model (control_model.h) computed with DART from the same URDF file the Bullet
 // World simulates: DART's DartLoader reads model.source_path as a floating-base skeleton (root FreeJoint).
 // The base velocity convention of the contract is DART's FreeJoint convention; joints follow the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/dart_world.h"
 
 #include <dart/collision/dart/DARTCollisionDetector.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A robot from a RobotModel simulated in DART's own world (for comparison with the Bullet World): the
 // URDF loaded by DartLoader with a floating base, a static ground box (top face z = 0), DART's collision
 // detector and its LCP contact solver. Inputs are joint torques (e.g. joint PD computed by the caller).

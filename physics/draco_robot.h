@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A biped for the whole-body controller (the DRACO experiments): the quantities a URDF cannot carry, as a
 // layout read from the experiment file ([robot.joints], [robot.left_foot], ...; experiments/draco_keys.cc).
 // The shipped values are PHD Lab's DRACO-like biped (assets/draco/draco.urdf); any URDF with two legs of five

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Error kinds shared by the whole application. The CLI maps them to exit statuses.
 #pragma once
 

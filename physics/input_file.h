@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Reading user-named input files safely: only regular files, and only up to a size cap.
 //
 // A path naming a FIFO, a device (/dev/zero), a socket or a folder is refused before it is opened (a FIFO

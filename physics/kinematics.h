@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Forward kinematics over the RobotModel alone (no physics engine): link frames from joint positions.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MJCF generated from a RobotModel, and its compilation by MuJoCo: shared by MujocoWorld (a peer
 // simulator) and MujocoRobotModel (the whole-body-control model). Internal to phd_physics.
 //

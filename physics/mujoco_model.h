@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The whole-body-control model (control_model.h) computed with MuJoCo 2.2 from an MJCF generated from the
 // RobotModel (physics/mjcf.h: no colliders, a site per task frame and contact point).
 //

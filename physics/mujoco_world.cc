@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/mujoco_world.h"
 
 #include <cmath>

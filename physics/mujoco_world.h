@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A robot from a RobotModel simulated in MuJoCo (for comparison with the Bullet World). The MJCF is
 // generated from the RobotModel (mjcf_from_model): bodies nested along the tree, a free joint at the
 // root, hinge/slide joints with MuJoCo's (diagonal) armature, <inertial> with the full inertia tensor,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/output_file.h"
 
 #include <sys/stat.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Output files written whole or not at all, and only ever as regular files.
 //
 //   const std::string tmp = partial_path("frame.png");   // "frame.png.partial-<pid>-<n>", beside it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/robot_model.h"
 
 #include <assimp/Importer.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Immutable robot model: links, joints, inertials, visual and collision geometry, read once from URDF.
 //
 // Ordering invariant (relied upon by World, kinematics and the renderer):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Closed-form dynamics of a fixed-base robot with one moving joint (the rod rig), and the reference
 // integrator used to check Bullet.
 //

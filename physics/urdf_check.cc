@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/urdf_check.h"
 
 #include <tinyxml2.h>

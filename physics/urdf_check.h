@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Strict reading of a URDF's XML before urdfdom sees it.
 //
 // urdfdom drops some malformed elements without failing: an <inertial> whose mass is "abc" or "nan", or

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "physics/world.h"
 
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bullet multibody world (Featherstone, double precision) hosting robots built from a RobotModel.
 //
 //   World world({.dt_s = 1e-3});                       // the mutable simulation

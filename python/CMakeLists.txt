@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The Python module `phdlab` (pybind11 from Debian): the compiled core phdlab/_core and the pure-Python
 # package around it, laid out under ${CMAKE_BINARY_DIR}/python so that PYTHONPATH=build/python imports
 # it, and installed by `cmake --install` into the interpreter's site-packages (dist-packages on Debian).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // phdlab._core: the C++ side of the Python module (python/phdlab/ wraps it). Experiments run, sessions
 // step and laws evaluate here with the GIL released; Python sees InputError / SimulationError with the
 // command line's one-line messages, and Ctrl-C (KeyboardInterrupt) stops a run through phd::Interrupted.

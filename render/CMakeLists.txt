@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phd_render: scene description, OpenGL drawing (OSMesa or window), figures, PNG and video output.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)

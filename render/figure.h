@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Figures for papers and for a live GUI: one pure description (axes, series, labels, legend, linear or
 // log axes, subplots), laid out once into a Drawing (pixel-space rectangles, polylines and text), which
 // is then drawn either with OpenGL (FigureRenderer, same context as the scene) or written as SVG.

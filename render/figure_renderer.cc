@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "render/figure_renderer.h"
 
 #include <cmath>

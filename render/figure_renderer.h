@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Draws a laid-out figure (Drawing) with OpenGL 3.3 core into the same kind of context as the scene,
 // so a GUI can show the very figures that are written to PNG. Lines become quads of their width (dashes
 // split on the CPU), text is drawn from a glyph atlas (FreeType bitmaps in an R8 texture), everything

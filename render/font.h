@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A TrueType font rasterised through FreeType: glyph bitmaps and metrics for figure text.
 // The default is DejaVu Sans from Debian's fonts-dejavu-core.
 #pragma once

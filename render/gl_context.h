@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // An OpenGL 3.3+ core context and the GL functions the renderer uses, loaded through the context.
 //
 // The renderer never knows what it draws into: it gets a GlContext (OSMesa for headless runs; a window

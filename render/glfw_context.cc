@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "render/glfw_context.h"
 
 #define GLFW_INCLUDE_NONE  // the GL declarations come from glcorearb.h (gl_context.h)

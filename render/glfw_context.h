@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The GlContext of a GLFW window (the desktop app's 3D view): the window's OpenGL 3.3 core context,
 // functions loaded through glfwGetProcAddress. The window is the caller's (created with
 // GLFW_CONTEXT_VERSION 3.3 and GLFW_OPENGL_CORE_PROFILE) and must outlive the context object.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // 8-bit RGBA images, rows top to bottom; PNG files through libpng; an image-difference metric for
 // golden-image tests.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "render/gl_context.h"  // glcorearb.h first: gl.h (from osmesa.h) would hide its 1.x typedefs
 
 #include <GL/osmesa.h>

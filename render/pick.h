@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Picking: the ray under a pixel and the nearest drawable it meets (for the desktop app's mouse
 // perturbation). Primitives are hit exactly in their unit frames (box, sphere, cylinder of scene.h);
 // a mesh by its bounding box.

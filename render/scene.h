@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scene description: what to draw, built from a robot model and its link poses. Pure data, no GL, so
 // it is testable without a context; the renderer (OSMesa or a window) draws a Scene as given.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Draws a Scene with OpenGL 3.3 core into any GL context (OSMesa headless, or a window).
 //
 // Passes per frame:

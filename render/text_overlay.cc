@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "render/text_overlay.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Text drawn straight onto an Image on the CPU (glyph coverage alpha-blended), for captions over
 // rendered frames (time stamp, case names) without another GL pass.
 #pragma once

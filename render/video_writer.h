@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MP4 video through FFmpeg's libraries: H.264 when this FFmpeg has an encoder for it (libx264 on
 // Debian), else MPEG-4 part 2 (the choice is reported by codec_name()). Frames are RGBA Images,
 // converted to YUV 4:2:0 (BT.601 limited range, as swscale would, in a plain vectorised loop). The

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Tests: one GoogleTest binary per library folder (tests/<folder>/*_test.cc) linked to that library
 # only, plus one Google Benchmark binary (tests/bench/*.cc) over the whole application.
 include(GoogleTest)

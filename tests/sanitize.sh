@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Sanitizer run of the test suite (called by .ci/run after the Release `bash setup.sh test`):
 # one clang build directory, build-asan, with AddressSanitizer + UndefinedBehaviorSanitizer on all our
 # code (and libFuzzer coverage, so that tests/fuzz/run.sh uses the same build), then CTest in it.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Licence lines: every source file of the repository starts with its SPDX identifier,
 #   // SPDX-License-Identifier: BSD-3-Clause        C++ (*.cc, *.h, *.h.in)
 #   # SPDX-License-Identifier: BSD-3-Clause         CMake, shell, Python, TOML, pkg-config, scripts with #!

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/case_law.h"
 
 #include <algorithm>

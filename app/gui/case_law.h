@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The impedance law of each case of a session as the damping panel needs it: the controller's
 // stiffness k (for eq. 14's zeta = E / (2 pi k q_m^2)) and the model's damping ratio to compare with,
 // beta/pi for PHD and b/(2 sqrt(kJ)) for PD. Read from the session's resolved experiment and, where

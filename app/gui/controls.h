@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The window's controls: one list of actions shared by the keyboard shortcuts, the buttons, the F1
 // help overlay and scripted runs (`phdlab gui --script`), so a script presses exactly what a person does.
 #pragma once

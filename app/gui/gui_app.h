@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab gui`: a running experiment in a Dear ImGui window (GLFW, OpenGL 3.3 core). The 3D view is
 // render::SceneRenderer drawing the session's scene into the window's context; physics follows the
 // wall clock (realtime_sync.h) and never holds up the drawing for more than a frame's budget; the

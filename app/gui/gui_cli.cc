@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/gui_cli.h"
 
 namespace phd::gui {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The options of `phdlab gui`, declared once for the phdlab command line (app/cli.cc) and for test
 // front ends that open the same window over another session.
 #pragma once

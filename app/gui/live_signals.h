@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // What the window plots while a session runs: per case, a rolling record of time, joint angle,
 // torque and displacement (q_des - q), and the live damping ratio of eq. 14 on each complete cycle of
 // the response (the batch analysis' response_cycles over the record), with the latest cycle's

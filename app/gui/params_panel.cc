@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/params_panel.h"
 
 #include <imgui.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The parameter panel: every key of the session's key table that the running experiment holds, as a
 // widget built from its table entry (slider over the range, applied on release, logarithmic over wide positive ranges,
 // and a typed field beside it; a checkbox for bools; a list for choices), grouped by table

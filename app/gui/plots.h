@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Line plots drawn with ImGui's draw lists (ImPlot is not packaged): time series over a window of
 // time, and x-y curves (a torque-displacement loop). Non-finite samples are never drawn (a line
 // breaks there); a series is decimated to one min/max pair per pixel column.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/realtime_sync.h"
 
 #include <algorithm>

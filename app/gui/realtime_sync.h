@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Simulation time kept in step with the wall clock, as MuJoCo's simulate does it: the physics advances
 // while (sim - sync_sim) < speed * (wall - sync_wall), at most a frame's budget of wall time per frame,
 // and the reference point is taken again (re-synchronised) on the first frame after a pause or a speed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scripted runs of the window (`phdlab gui EXP --script actions.toml`), for tests and demos: a list of
 // steps done one per frame, in order, on the real window.
 //

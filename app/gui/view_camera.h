@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The 3D view's camera under the mouse: orbit about the target (left drag), pan in the view plane
 // (right or middle drag), zoom towards the target (wheel), and follow (the target tracks a point, e.g.
 // the rigs' centre, keeping the eye's offset). Starts from, and resets to, the experiment's camera.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes PHD Lab's own DRACO-like biped: draco.urdf and the visual meshes in meshes/.
 
 Run from this folder (python3 generate.py); the outputs are committed. Figures (joint origins, masses,

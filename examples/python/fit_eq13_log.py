@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Fitting eq. 13 to a recorded log: FRF, complex-stiffness fit and loop damping from a CSV time series.
 
 The log is any CSV with a header: a time column and the excitation torque and joint angle columns (a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Damping ratio over inertia, PD against PHD (the paper's Fig. 5 claim as a curve).
 
 PD's damping ratio falls as 1/sqrt(J) when the load grows; PHD's hysteretic damping (eq. 10) keeps

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """PHD Lab from Python: experiments, sessions, impedance laws and analysis, with the command line's numbers.
 
     import phdlab

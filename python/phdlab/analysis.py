@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Analysis of recorded signals (experiments/analysis.h) on your own data, e.g. a measured hardware log.
 
     frf(u, y, dt_s, f_lo_hz, f_hi_hz)      H(f) = Y(f)/U(f) on the bins inside [f_lo, f_hi]

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The joint impedance laws of controllers/impedance.h over numpy arrays (each element by the C++ law).
 
     dq  = q_des - q     [rad]     displacement error

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The biped layout (issue 15 §2) through the real phdlab: a URDF that does not fit the layout, a layout
 // naming what the URDF does not have, a stance outside the joint limits and malformed layout keys are
 // refused with exit 2, one line naming the file and the key, nothing created.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab gui` refuses bad input and a missing display with one line and exit 2, before any window
 // opens (issue 13, section 2); nothing is created in the working folder. Run without a display, so a
 // case that wrongly got as far as the window would fail with the display message instead.

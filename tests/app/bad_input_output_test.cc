@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Output paths, options and signals as a hostile user meets them (issue 11, sections 1 and 3): every
 // refused case exits 2 with one line and leaves its folder exactly as it was.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bounded resources (issue 11 §4) through the real phdlab: runs that cannot fit in memory, too many
 // cases and step counts beyond 2^31 are refused up front with exit 2, one line and nothing created; meshes
 // are read only when a scene is drawn (video, snapshot), but every mesh path is checked up front.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bad sweep files and sweep options (issue 14): one line, exit 2, nothing written — the sweep file is
 // read and every point checked against the base experiment's key table before anything runs.
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bad values, bad URDFs and non-regular input files (issue 11, section 2 and the array/number parts of
 // section 5): each is refused with exit 2, one line naming the file and the key or element, and nothing
 // created. URDFs are generated here: a small rod (boxes, no meshes) and the shipped DRACO with one edit.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Files of the other biped (tests/physics/other_biped.h) for runs of the real phdlab: other.urdf and
 // other.toml (draco_stand.toml with its [robot] tables for the other names, feet from their collision boxes).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Issue 15 §2 through the real phdlab: the other biped (other names, pitched ankle frames, box feet;
 // tests/physics/other_biped.h) balances in draco_stand by configuration alone, as the shipped one does.
 #include <nlohmann/json.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Running the real phdlab executable in a scratch folder, for the table-driven bad-input suites.
 //
 //   const BadInput cases[] = {

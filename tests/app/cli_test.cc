@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The phdlab executable as a user meets it: exit statuses, one-line messages, nothing left behind.
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Every shipped experiment's outputs, byte for byte, against those saved before the experiments were
 // rebuilt as steppable sessions (issue 12): summary.json, experiment.toml, every CSV and every SVG
 // figure, for --jobs 1 and 2. PNGs are left out (llvmpipe's rasteriser may differ across CPUs; the

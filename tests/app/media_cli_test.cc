@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // phdlab's figure, video and snapshot outputs and their bad-input paths, through the real executable.
 #include <gtest/gtest.h>
 

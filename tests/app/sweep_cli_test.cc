@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab sweep` end to end (issue 14): a point is `phdlab run BASE --set ...`; kill -9 at any moment,
 // then resume, gives the results.csv of an uninterrupted sweep, byte for byte.
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab --version` and the "program" entry of summary.json: which phdlab made a result.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DRACO whole-body control: cost of one controller tick (ControlModel::set_state_from_world + update,
 // then WholeBodyController::update: KinWBC, eq. 21/23, the QP of eq. 15-22, the low level of eq. 25)
 // and the real-time factor of the shipped draco_stand experiment (Bullet + model + controller at 1 kHz).

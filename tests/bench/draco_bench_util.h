@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared by the DRACO benchmarks: the plain joint PD that holds the nominal stance, and Bullet's bare
 // step of the robot under it (the machine-speed reference the DRACO issue quotes: about 29 us).
 #pragma once

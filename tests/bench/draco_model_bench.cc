@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DRACO-like biped: cost of one 1 ms step under plain joint PD in Bullet (physics::World, 10 solver
 // iterations), DART (its own world, LCP contacts) and MuJoCo (generated MJCF), standing on both line
 // feet; and the cost of the whole-body-control model update (World state -> FloatingBaseState).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Benchmarks of the Goldfarb-Idnani solver (controllers/qp_solver.h), against ALGLIB's dense IPM.
 //  - BM_QpGoldfarbIdnani: each iteration solves the next of 64 independent random feasible
 //    problems (same generator as the tests), cold.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Renderer speed (OSMesa / llvmpipe, this machine): frames per second of the rod scene, wall time per
 // second of 30 fps video (render + H.264 encode), and MuJoCo's renderer on a comparable scene.
 //

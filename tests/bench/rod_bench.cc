@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Speed of the rod pipeline: controller evaluation, one physics step (Bullet's bare multibody step,
 // through btMultiBodyDynamicsWorld, through World's direct path; the RK4 reference), time-series CSV
 // writing, and the whole default rod_chirp run (4 cases x 60 s at 1 kHz, analysis and outputs included).

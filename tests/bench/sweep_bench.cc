@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sweeps (issue 14): rod_inertia_sweep's throughput on 1 and 2 threads (points_per_s), and the sweep's
 // own cost per point — planning (reading and checking the point with the base's reader, hashing), the
 // point's folder (staging, status.json, rename) and collecting — beside a bare run_experiment of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Whole-body controller timings at DRACO's size: nv = 16 (6 + 10 joints), 4 contact points (toe and
 // heel of two line feet, J_c 12 x 16 of rank 10) -> a QP of 40 variables, 18 equalities, 44
 // inequalities. Random but consistent model (the control model's update is measured separately).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # A project of its own (not part of phdlab's build): uses an installed phdlab through find_package.
 #   cmake -S tests/consumer -B /tmp/consumer -DCMAKE_PREFIX_PATH=<phdlab prefix> [-DWITH_EXPERIMENTS=ON]
 #   cmake --build /tmp/consumer && /tmp/consumer/phd_law && /tmp/consumer/wbc_tick

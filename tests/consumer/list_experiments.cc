@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The simulation side through find_package(phdlab COMPONENTS experiments): list the shipped experiments
 // of the data folder given as argument (an installed <prefix>/share/phdlab).
 #include <cstdio>

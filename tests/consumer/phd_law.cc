@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The PHD law (eq. 10) on a joint swinging A sin(w t) about its set point dissipates 2 k beta A^2 per cycle.
 #include <cmath>
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // One whole-body controller tick on a model built here: a 10 kg box standing on its four bottom corners,
 // with a two-joint arm (two rotors of 0.05 kg m^2 that do not move the box). At rest, with references at
 // the current state, the QP must carry the weight: the contact forces add up to m g upward.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Closed-form checks of the impedance laws (eq. 7, 8, 10, 26), filters and the sensor model.
 #include "controllers/impedance.h"
 

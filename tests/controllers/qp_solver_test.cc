@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tests of the Goldfarb-Idnani QP solver (controllers/qp_solver.h):
 //  - hand-checked problems with closed-form optima;
 //  - random feasible problems of the whole-body controller's size, against ALGLIB's dense IPM,

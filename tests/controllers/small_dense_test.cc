@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The small dense kernels against Eigen's products and inverse.
 #include "controllers/small_dense.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // WholeBodyController: one tick over a random consistent model, checked against its parts by hand.
 #include <gtest/gtest.h>
 

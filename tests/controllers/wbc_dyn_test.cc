@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DynWBC (QP of eq. 15-22) on random but consistent floating-base "models": M SPD, h, J_c.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // KinWBC (prioritised inverse kinematics) and the truncated pseudo-inverse, on random Jacobians.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Joint laws of the WBC (eq. 21, 23, 25) and the mass-dependent damping matrix (eq. 3-6).
 #include <gtest/gtest.h>
 

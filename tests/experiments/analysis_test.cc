@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Analysis against systems with known answers: an exact complex-stiffness FRF, a simulated linear
 // mass-spring-damper under a chirp, analytic loops, and the step response of a second-order system.
 #include "experiments/analysis.h"

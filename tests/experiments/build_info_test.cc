@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The program's version and commit (experiments/build_info.h), as summary.json records them.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Experiment-file reading: types, ranges, overrides, unknown keys, and the resolved file.
 #include "tests/experiments/input_error_of.h"
 #include "experiments/config.h"

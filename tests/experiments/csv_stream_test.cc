@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // CsvStream: the bytes of CsvTable::write for the same rows, and write errors named by the final target.
 #include "experiments/csv_stream.h"
 

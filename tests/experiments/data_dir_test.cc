@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Where the shipped experiments are read from: $PHDLAB_DATA_DIR, an installed <prefix>/share/phdlab
 // beside <prefix>/bin, else the source tree.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DRACO experiments (Section IV): balance of every controller flavour on short stand and push runs, a
 // hard push that makes the robot fall (reported, not garbage), bad input, determinism.
 #include "experiments/draco_experiment.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Live inputs of a DRACO session (draco_inputs()): a push impulse and a sine push through the COM, the
 // Fig. 7 hip-pitch impulse, the torso payload per case; recorded in the disturbance channels.
 #include "tests/experiments/input_error_of.h"

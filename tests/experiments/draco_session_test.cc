@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // DRACO sessions: a session's ticks are the batch run's (timeseries.csv rows bit for bit), the torso
 // payload changes between ticks (the contact forces then carry the new weight), set() refuses bad keys
 // and values with the table's messages, reset() reproduces the first ticks. And the key table: every key

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The message of the phd::InputError a call throws, or "" when it throws none (for tests that check
 // what a reader says about bad input).
 #pragma once

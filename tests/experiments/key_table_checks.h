@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Checks that an experiment kind's key table is the one source of its keys, usable for every kind:
 //   - every key a shipped file uses has an entry (expect_file_keys_in_table);
 //   - for every numeric entry with a constant bound, a value just outside it is refused by the kind's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Key tables: one declaration per key gives the reader its default, range and choices.
 #include "experiments/key_table.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // OutputDir: a run only ever replaces what PHD Lab wrote, creates nothing before open(), locks its
 // target and cleans up after runs that died.
 #include "experiments/output.h"

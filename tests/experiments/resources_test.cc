@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bounded resources: the case limit, the memory estimate and its refusal, 64-bit step counts.
 #include "experiments/resources.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A rod session case can run a law of the caller's own (the Python module's set_law): the same law
 // written by hand gives the built-in law's run bit for bit; it stays through reset() and set(); bad
 // cases and non-rod sessions are refused.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper's rod result (Fig. 5) from the shipped default experiment, and its determinism.
 #include "experiments/rod_experiment.h"
 

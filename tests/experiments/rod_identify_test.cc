@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // "Identify" (rod_identify.h): the batch path's chirp identification of a running session's settings,
 // with progress and cancel.
 #include "experiments/rod_identify.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod key table is the reader's one source: every key of the shipped rod files has an entry, and
 // the reader refuses a value just outside each constant bound with the table's range.
 #include "experiments/rod_keys.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Live inputs of a rod session (rod_live_inputs.h): excitations started between two ticks, the tip mass
 // per case with the state kept, the case parameters the GUI's model line reads, and the mouse spring.
 #include "tests/experiments/input_error_of.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A rod session steps every case of a file tick by tick: its samples are the batch run's, a parameter
 // change takes effect at the next tick, bad changes are refused with the key table's messages.
 #include "tests/experiments/input_error_of.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // RunOptions::records: a rod run's tables kept in memory (what the Python module hands out as numpy
 // arrays) hold the rows the files would, and keeping them changes no number of the summary.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sweep figures (experiments/sweep_figure.h): one line per controller, theory lines, log axes.
 #include "experiments/sweep_figure.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Running, resuming and collecting sweeps in-process (experiments/sweep_run.h, sweep_collect.h), and the
 // Slurm scripts (sweep_slurm.h, without a cluster: tests/slurm/run.sh submits to a real one).
 #include "experiments/sweep_run.h"

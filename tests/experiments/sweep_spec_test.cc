@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Sweep files planned into points (experiments/sweep_spec.h): modes, ranges, repeats, run ids.
 #include "experiments/sweep_spec.h"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # libFuzzer targets (configure with -DPHDLAB_FUZZ=ON and clang; run with tests/fuzz/run.sh):
 #   experiment_reader_fuzz  TOML text + --set strings through Config and the rod / DRACO spec readers
 #   urdf_loader_fuzz        URDF text + mesh files through physics::load_urdf (meshes via assimp)

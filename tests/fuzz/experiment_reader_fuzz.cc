@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the experiment reader, as `phdlab run FILE --set ...` reads a file before simulating.
 //
 // Input: TOML text, then up to four `--set` strings, separated by NUL bytes. The file is read through

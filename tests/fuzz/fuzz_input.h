@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Fuzz inputs with several parts: the bytes are split at NUL characters (which no TOML, URDF or text
 // mesh contains), the first part is the main text, the others are extra strings or files.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Writes the seed corpora of the fuzz targets from the files shipped in the tree (nothing is copied into
 # the repository): bash tests/fuzz/make_seeds.sh OUT_DIR  ->  OUT_DIR/experiment_reader, OUT_DIR/urdf_loader
 # Parts of one input are separated by NUL bytes (tests/fuzz/fuzz_input.h).

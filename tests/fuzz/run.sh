@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Runs each libFuzzer target of tests/fuzz for a while (default 60 s each; .ci/run uses the default):
 #   bash tests/fuzz/run.sh [SECONDS] [TARGET...]      TARGET: experiment_reader, urdf_loader
 # Builds build-asan first (tests/sanitize.sh build). Seeds are made from the shipped files at each run;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the URDF and mesh loader (physics::load_urdf with meshes, and the DRACO layout check).
 //
 // Input: URDF text, then up to three mesh files, separated by NUL bytes. They are written to a private

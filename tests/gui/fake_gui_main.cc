@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // `phdlab_gui_fake gui [EXPERIMENT] [options]`: the real window (phd_gui) over the tests' FakeRodSession,
 // so the window's tests run before the real sessions exist. Same options and exit statuses as `phdlab gui`.
 #include <csignal>

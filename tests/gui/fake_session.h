@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A stand-in Session for the window's tests, used only here: one analytic rod per case, a linear
 // mass-spring-damper J q'' = -k q - b_eff q' + A sin(2 pi f_n t) stepped by semi-implicit Euler, with
 // PHD's damping taken as the viscous b_eff = 2 sqrt(kJ) beta/pi (so eq. 14 at resonance gives beta/pi)

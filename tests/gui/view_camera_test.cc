@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/view_camera.h"
 
 #include <gtest/gtest.h>

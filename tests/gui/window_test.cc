@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The real window under Xvfb (Mesa llvmpipe GLX), driven by scripts (--script) and by real X input
 // (xdotool): screenshots not blank, the state JSON, pausing, resizing, divergence, recording, bad input
 // and no display. Runs the window over the tests' fake session (phdlab_gui_fake), the same phd_gui code

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # CTest build_info_outside_git: cmake/write_build_info.cmake writes the commit "unknown" for a source
 # tree outside git (a release tarball), also when that tree lies inside another repository (here: the
 # checkout's own cmake/ folder, which is inside a work tree but not its top), and the version it was given.

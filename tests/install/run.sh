@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # PHD Lab installed as a user installs it (issue 17), from a built tree (bash setup.sh build):
 #   1. `cmake --install` into a fresh prefix: phdlab runs from there and finds its experiments in
 #      <prefix>/share/phdlab without PHDLAB_DATA_DIR;

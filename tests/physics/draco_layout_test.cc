@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The biped layout (physics/draco_robot.h) on a URDF that is not the shipped one: other names, pitched
 // ankle frames, box feet (tests/physics/other_biped.h); the feet from collision geometry; layouts that do
 // not fit and stances outside the joint limits refused.

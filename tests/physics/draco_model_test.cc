@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Cross-checks of the DART whole-body-control model of the DRACO-like biped against the Bullet World and
 // the RobotModel's own forward kinematics. Random states are seeded. Tolerances reached (and asserted):
 //   M^-1 S' e_i and -M^-1 h vs Bullet's one-step acceleration response: 1e-7 relative (armature modelled

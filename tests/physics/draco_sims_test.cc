@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The DRACO-like biped in DART's and MuJoCo's own worlds (used for the step-cost comparison in
 // tests/bench/draco_model_bench.cc): both must load the same robot and keep it standing on its line feet
 // under the same stiff joint PD as the Bullet test, with the COM where Bullet has it.

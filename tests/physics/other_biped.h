@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // A biped that is not the shipped one, generated from the shipped URDF's text for the layout tests (issue
 // 15 §2): every joint and link renamed (LeftHipYaw ..., Pelvis, LeftSole), each ankle joint frame pitched
 // by -1.57 rad as in DRACO's published URDF (limits shifted by +1.57 rad, so the foot link frame at

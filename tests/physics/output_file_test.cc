@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Output files: written whole through a partial name, only ever as regular files.
 #include "physics/output_file.h"
 

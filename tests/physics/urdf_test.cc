@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // URDF loading: structure, overrides, and one clear error per kind of bad input.
 #include <gtest/gtest.h>
 #include <sys/stat.h>

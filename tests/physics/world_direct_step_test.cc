@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // World's direct step (a contact-free step run on the btMultiBody without btMultiBodyDynamicsWorld's
 // collision, island and solver stages) against the dynamics world itself: the same bits, step after
 // step, and the world whenever a contact or a constraint row is possible.

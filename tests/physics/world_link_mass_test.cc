@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // World::set_link_mass: a link's mass changed in a running world equals a world built from the model
 // loaded with that mass (UrdfLoadOptions::link_mass_kg), and bad changes are refused.
 #include <gtest/gtest.h>

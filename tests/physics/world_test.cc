@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Bullet world against closed forms and against the model-only code: forward kinematics, the RK4
 // reference on the controlled rod, a free pendulum's energy and period, and Bullet's defaults switched off.
 #include "physics/world.h"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Benchmark of the Python module (figures for the README's "Python" section; not part of the tests).
 
     PYTHONPATH=build/python /usr/bin/python3 tests/python/bench.py [--build build] [--repeat 5]

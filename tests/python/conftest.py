@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # pytest set-up for the phdlab module: PHDLAB_BUILD (default: build/) gives the build tree whose
 # python/ folder is imported and whose bin/phdlab is the command line the module is compared with.
 import os

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The Python module's tests (pytest, Debian's /usr/bin/python3) against a build tree: imports
 # build/python/phdlab, compares with build/bin/phdlab, runs the examples headless. ~1 min on 2 cores.
 #

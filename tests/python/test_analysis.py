@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phdlab.analysis on a run's own time series gives the run's summary back bit for bit: the FRF, the
 # eq. 13 fit and the eq. 14 loop zeta are the functions the rod analysis calls.
 import numpy as np

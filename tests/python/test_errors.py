@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Errors: InputError (a ValueError) and SimulationError (a RuntimeError) with the command line's one-line
 # messages; nothing written by a refused or failed run.
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # The examples run headless (matplotlib's Agg backend) and produce their figures.
 import os
 import pathlib

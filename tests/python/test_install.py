@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # `cmake --install` puts the package into site-packages (here under a scratch prefix); it imports
 # from there and finds the shipped experiments.
 import glob

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Ctrl-C: KeyboardInterrupt stops a run or a session between two ticks and leaves nothing half-written;
 # the module works normally afterwards.
 import _thread

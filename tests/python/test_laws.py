@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phdlab.laws: the C++ laws over numpy arrays. Checked against the paper's equations written out in
 # numpy (same operations, so equal bit for bit) and against the torques the simulation itself computed.
 import numpy as np

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phdlab.run against the command line: the same summary bit for bit, the same files, and the in-memory
 # tables equal to the CSV files, as views of the C++ results (no copy per sample).
 import filecmp

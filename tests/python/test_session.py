@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phdlab.Session: the numbers of phdlab.run tick for tick, live changes, a Python law, snapshots.
 import struct
 

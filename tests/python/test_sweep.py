@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # phdlab.sweep / phdlab.collect: the command line's sweep through Python, same results.csv.
 import csv
 import io

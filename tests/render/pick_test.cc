@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Picking (render/pick.h): the ray under a pixel goes through what projects there, and meets the
 // nearest primitive at its surface.
 #include "render/pick.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Shared helpers of the render tests: the reference rod scene and golden-image comparison.
 //
 // Golden images live in tests/render/golden/*.png (320x240, small on purpose). Metric (compare_images):

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Sourced by tests/sanitize.sh and tests/fuzz/run.sh: sanitizer options for the build-asan binaries.
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 # Any report fails the test (halt_on_error; UBSan is also built with -fno-sanitize-recover).

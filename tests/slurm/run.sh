@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # `phdlab sweep submit` against a real Slurm (issue 14): starts a single-node cluster on localhost from
 # Debian's packages (munged as user munge, slurmctld, slurmd; proctrack/linuxproc, task/none, no
 # accounting; MaxArraySize 2, so the array is split), submits a six-point sweep whose point 3 diverges,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes the rod rig's meshes (our own geometry). Run once; the outputs are committed.
 
 mount.obj        : a pedestal, 0.12 x 0.12 x 0.30 m box with a 0.05 m bearing drum at its top, z up,
