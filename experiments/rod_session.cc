@@ -212,7 +212,8 @@ bool fixed_while_running(const std::string& key) {
   for (const char* prefix : {"sim.", "cases.", "output."}) {
     if (key.rfind(prefix, 0) == 0) return true;
   }
-  return key == "robot.urdf" || key == "robot.tip_link" || key == "seed" || key == "name" || key == "kind";
+  if (key.rfind("robot.", 0) == 0) return key != "robot.tip_masses_kg";  // the model: URDF, joints, tip link
+  return key == "seed" || key == "name" || key == "kind";
 }
 
 // Every case of a rod file stepped in lockstep; set() re-reads the file with the change through the

@@ -13,7 +13,7 @@
 // batch runner gives it, so its samples are those of timeseries.csv bit for bit. set(key, value) re-reads
 // the file with the change through the same reader (rod_keys() checks it) and hands each case its new
 // law and parameters before the next tick; a new robot.tip_masses_kg (same count) rebuilds a case's
-// plant at its present state. sim.*, cases.*, output.*, seed, name, kind, robot.urdf and robot.tip_link
+// plant at its present state. sim.*, cases.*, output.*, seed, name, kind and robot.* but robot.tip_masses_kg
 // change only at t = 0 (after reset()), when the cases are rebuilt. PD's b = "match" is identified when
 // the cases are built (the target simulated and fitted as the batch does) and kept while running.
 // A case that diverges throws SimulationError from step(); the cases before it have stepped that tick.

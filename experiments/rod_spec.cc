@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 
 #include "experiments/experiment.h"
 #include "experiments/resources.h"
 #include "experiments/rod_keys.h"
+#include "physics/errors.h"
 #include "physics/single_dof.h"
 
 namespace phd::exp {
@@ -81,11 +83,121 @@ ControllerSpec read_controller(Config& c, const std::string& name) {
   return s;
 }
 
-// The tip link must exist and load the joint: it hangs below the moving joint, not on the fixed base.
-void check_tip_link(Config& c, const RodSpec& s) {
-  physics::UrdfLoadOptions probe_options;
-  probe_options.load_meshes = false;
-  const physics::RobotModel probe = physics::load_urdf(s.urdf_path, probe_options);
+physics::UrdfLoadOptions urdf_options(const RodSpec& s, bool load_meshes) {
+  physics::UrdfLoadOptions opt;
+  opt.load_meshes = load_meshes;
+  opt.fixed_base = true;  // the rig is bolted down: its base links are never simulated
+  opt.repair_inertia = s.repair_inertia;
+  opt.package_path = s.package_path;
+  opt.data_roots = s.data_roots;
+  return opt;
+}
+
+std::string moving_joint_names(const physics::RobotModel& m) {
+  std::string names;
+  for (const physics::Joint& j : m.joints) {
+    if (j.moves()) names += (names.empty() ? "" : ", ") + j.name;
+  }
+  return names.empty() ? std::string("none") : names;
+}
+
+std::string limits_text(const physics::Joint& j) {
+  char buf[120];
+  std::snprintf(buf, sizeof buf, "[%g, %g] %s", j.lower, j.upper, j.type == physics::JointType::Prismatic ? "m" : "rad");
+  return buf;
+}
+
+// robot.joint picks the moving joint (default: the model's only one).
+int select_joint(Config& c, const RodSpec& s, const physics::RobotModel& m) {
+  const KeyTable& t = rod_keys();
+  if (!c.has("robot.joint")) {  // not read otherwise: the resolved file of a one-joint rig stays as it was
+    if (m.num_dofs == 1) return m.dof_joints[0];
+    c.fail("robot.joint", "the name of the joint to move (" + s.urdf_path + " has " + std::to_string(m.num_dofs) +
+                              " moving joints: " + moving_joint_names(m) + ")");
+  }
+  const std::string name = c.text(t, "robot.joint");
+  const int j = m.joint_index(name);
+  if (j < 0 || !m.joints[j].moves()) {
+    c.fail("robot.joint", "a moving joint of " + s.urdf_path + " (" + (j < 0 ? "no joint '" : "joint '") + name +
+                              (j < 0 ? "'" : "' is fixed") + "; its moving joints: " + moving_joint_names(m) + ")");
+  }
+  const physics::Joint& joint = m.joints[j];
+  if (joint.type != physics::JointType::Revolute && joint.type != physics::JointType::Continuous) {
+    c.fail("robot.joint", "a revolute or continuous joint (joint '" + name + "' is prismatic)");
+  }
+  if (!joint.mimic_joint.empty()) {
+    c.fail("robot.joint", "a joint that is not a <mimic> (joint '" + name + "' follows '" + joint.mimic_joint +
+                              "': select that one)");
+  }
+  return j;
+}
+
+// Every other moving joint is locked: at robot.locked_positions_rad.<name>, default 0 clamped into its
+// limits; a <mimic> joint at multiplier * (its master's position) + offset, as the URDF says.
+std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::RobotModel& m, int moving) {
+  const KeyTable& t = rod_keys();
+  const std::string table = "robot.locked_positions_rad";
+  for (const std::string& name : c.table_keys(table)) {
+    const int j = m.joint_index(name);
+    const std::string key = table + "." + name;
+    if (j < 0 || !m.joints[j].moves()) {
+      c.fail(key, "a moving joint's name (" + s.urdf_path + " moves " + moving_joint_names(m) + ")");
+    }
+    if (j == moving) c.fail(key, "no entry for robot.joint '" + name + "' (it moves; its start is reference.q_des_rad)");
+    if (!m.joints[j].mimic_joint.empty()) {
+      c.fail(key, "no entry: joint '" + name + "' follows joint '" + m.joints[j].mimic_joint + "' by its <mimic> (lock that one)");
+    }
+  }
+  std::vector<double> q(m.joints.size(), 0.0);
+  for (int pass = 0; pass < 2; ++pass) {  // masters first, then the joints that mimic them
+    for (size_t j = 0; j < m.joints.size(); ++j) {
+      const physics::Joint& joint = m.joints[j];
+      if (!joint.moves() || static_cast<int>(j) == moving || joint.mimic_joint.empty() != (pass == 0)) continue;
+      if (pass == 1) {
+        const int master = m.joint_index(joint.mimic_joint);
+        if (master == moving) {
+          c.fail("robot.joint", "a joint no <mimic> follows (joint '" + joint.name + "' mimics '" + joint.mimic_joint +
+                                    "', and the rod experiment moves one rigid body)");
+        }
+        q[j] = joint.mimic_multiplier * q[master] + joint.mimic_offset;
+        continue;
+      }
+      const std::string key = table + "." + joint.name;
+      if (c.has(key)) {
+        q[j] = c.number(t, key);
+        if (joint.has_position_limits && (q[j] < joint.lower || q[j] > joint.upper)) {
+          c.fail(key, "a position inside joint '" + joint.name + "''s limits " + limits_text(joint) + ", got " +
+                          Config::format_number(q[j]));
+        }
+      } else if (joint.has_position_limits) {
+        q[j] = std::clamp(0.0, joint.lower, joint.upper);
+      }
+    }
+  }
+  for (size_t j = 0; j < m.joints.size(); ++j) {
+    if (m.joints[j].moves() && static_cast<int>(j) != moving) s.locked_positions_rad[m.joints[j].name] = q[j];
+  }
+  return q;
+}
+
+// The set point is the start position too: it, and the stepped set point, must be inside the joint's limits
+// (outside them Bullet's limit constraint throws the link).
+void check_reference_limits(Config& c, const RodSpec& s, const physics::Joint& joint) {
+  if (!joint.has_position_limits) return;
+  auto outside = [&](double q) { return q < joint.lower || q > joint.upper; };
+  if (outside(s.q_des_rad)) {
+    c.fail("reference.q_des_rad", "a set point (also the start position) inside joint '" + joint.name + "''s limits " +
+                                      limits_text(joint) + ", got " + Config::format_number(s.q_des_rad));
+  }
+  if (s.reference == RodReference::kStep && outside(s.q_des_rad + s.step_rad)) {
+    c.fail("reference.step_rad", "a step keeping the set point inside joint '" + joint.name + "''s limits " +
+                                     limits_text(joint) + " (q_des + step = " +
+                                     Config::format_number(s.q_des_rad + s.step_rad) + ")");
+  }
+}
+
+// The tip link must exist and load the joint: it is carried by the moving joint, not on the fixed base.
+void check_tip_link(Config& c, const RodSpec& s, const physics::RobotModel& probe) {
   physics::single_dof_dynamics(probe, Eigen::Isometry3d::Identity(), Eigen::Vector3d(0.0, 0.0, -s.gravity_mps2));
   const int tip = probe.link_index(s.tip_link);
   if (tip < 0) {
@@ -104,7 +216,8 @@ void check_tip_link(Config& c, const RodSpec& s) {
     for (size_t l = 0; l < probe.links.size(); ++l) {
       if (moved_by_joint(static_cast<int>(l))) names += (names.empty() ? "" : ", ") + probe.links[l].name;
     }
-    c.fail("robot.tip_link", "a link moved by the joint of " + s.urdf_path + " (" + names + "), not one fixed to the base");
+    c.fail("robot.tip_link", "a link carried by joint '" + s.joint + "' of " + s.urdf_path + " (" + names +
+                                 "), not one fixed to the base");
   }
 }
 
@@ -116,7 +229,25 @@ void read_sim_and_robot(Config& c, RodSpec& s) {
   s.engine = c.text(t, "sim.engine") == "rk4" ? RodEngine::kRk4 : RodEngine::kBullet;
   s.urdf_path = resolve_data_path(c, "robot.urdf", c.text(t, "robot.urdf"));
   s.tip_link = c.text(t, "robot.tip_link");
-  check_tip_link(c, s);
+  // Read only when given, so the resolved file of a shipped rig is unchanged.
+  if (c.has("robot.repair_inertia")) s.repair_inertia = c.flag(t, "robot.repair_inertia");
+  if (c.has("robot.package_path")) {
+    for (const std::string& p : c.texts(t, "robot.package_path")) {
+      const std::filesystem::path path(p);
+      s.package_path.push_back(path.is_absolute() ? p : (std::filesystem::path(c.source()).parent_path() / path).string());
+    }
+  }
+  s.data_roots = {std::filesystem::path(c.source()).parent_path().string(), data_dir()};
+}
+
+// The model read once to choose and lock the joints and to check the tip link and the set point.
+void read_joints(Config& c, RodSpec& s) {
+  const physics::RobotModel full = physics::load_urdf(s.urdf_path, urdf_options(s, false));
+  const int moving = select_joint(c, s, full);
+  s.joint = full.joints[moving].name;
+  const std::vector<double> locked = locked_positions(c, s, full, moving);
+  check_reference_limits(c, s, full.joints[moving]);
+  check_tip_link(c, s, physics::lock_all_joints_but(full, moving, locked));
 }
 
 // Keys of the variants not chosen are still read (and checked), so that switching a type with --set
@@ -257,6 +388,7 @@ RodSpec read_rod_spec(Config& c) {
   // Distinct: each mass names a case folder.
   const std::vector<double> masses = c.numbers(rod_keys(), "robot.tip_masses_kg");
   read_reference_and_excitation(c, s);
+  read_joints(c, s);
   read_plant(c, s);
   read_analysis_and_output(c, s);
   read_cases(c, s, masses);
@@ -264,10 +396,16 @@ RodSpec read_rod_spec(Config& c) {
 }
 
 std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg, bool load_meshes) {
-  physics::UrdfLoadOptions opt;
+  physics::UrdfLoadOptions opt = urdf_options(spec, load_meshes);
   opt.link_mass_kg[spec.tip_link] = tip_mass_kg;
-  opt.load_meshes = load_meshes;
-  return std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));
+  const physics::RobotModel full = physics::load_urdf(spec.urdf_path, opt);
+  const int moving = full.joint_index(spec.joint);
+  if (moving < 0) throw InputError(spec.urdf_path + ": no joint '" + spec.joint + "' (the file changed since it was read)");
+  std::vector<double> locked(full.joints.size(), 0.0);
+  for (size_t j = 0; j < full.joints.size(); ++j) {
+    if (auto it = spec.locked_positions_rad.find(full.joints[j].name); it != spec.locked_positions_rad.end()) locked[j] = it->second;
+  }
+  return std::make_shared<const physics::RobotModel>(physics::lock_all_joints_but(full, moving, locked));
 }
 
 std::int64_t rod_steps(const RodSpec& spec) { return std::llround(spec.duration_s / spec.dt_s); }

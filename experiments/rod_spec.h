@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +39,11 @@ struct RodSpec {
   // [robot]
   std::string urdf_path;
   std::string tip_link = "tip";
+  std::string joint;                                    // the moving joint (robot.joint, or the only one)
+  std::map<std::string, double> locked_positions_rad;   // every other moving joint's position [rad or m]
+  bool repair_inertia = false;                          // robot.repair_inertia
+  std::vector<std::string> package_path;                // robot.package_path
+  std::vector<std::string> data_roots;                  // mesh lookup after the URDF's folder
   // [reference]
   RodReference reference = RodReference::kConstant;
   double q_des_rad = 0.0;
@@ -76,7 +82,8 @@ std::int64_t rod_steps(const RodSpec& spec);
 // true time, which prints short), else i dt. The same for every case and engine.
 double rod_sample_time(const RodSpec& spec, std::int64_t i);
 
-// The rod model with the given tip mass [kg]; meshes are read only when it is drawn.
+// The rod model with the given tip mass [kg]: the URDF with every joint but spec.joint locked at
+// spec.locked_positions_rad; meshes are read only when it is drawn.
 std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, double tip_mass_kg,
                                                           bool load_meshes = false);
 

@@ -10,6 +10,12 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "physics/errors.h"
@@ -42,28 +48,113 @@ Eigen::Isometry3d to_iso(const urdf::Pose& p) {
   return t;
 }
 
-std::string resolve_mesh_path(const std::string& urdf_path, const std::string& filename) {
-  std::string f = filename;
-  const std::string file_prefix = "file://";
-  const std::string package_prefix = "package://";
-  if (f.rfind(file_prefix, 0) == 0) return f.substr(file_prefix.size());
-  const fs::path base = fs::path(urdf_path).parent_path();
-  if (f.rfind(package_prefix, 0) == 0) {
-    // package://<pkg>/<rest>: resolved as <rest> relative to the URDF's folder, then its parent.
-    std::string rest = f.substr(package_prefix.size());
-    const auto slash = rest.find('/');
-    rest = slash == std::string::npos ? rest : rest.substr(slash + 1);
-    for (const fs::path& root : {base, base.parent_path()}) {
-      if (fs::exists(root / rest)) return (root / rest).string();
-    }
-    return (base / rest).string();
+// The package.xml <name> of a folder, empty when it has none (read only far enough to find it).
+std::string package_xml_name(const fs::path& folder) {
+  std::error_code ec;
+  const fs::path xml = folder / "package.xml";
+  if (!fs::is_regular_file(xml, ec)) return {};
+  std::ifstream in(xml);
+  std::string text(8192, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  const auto open = text.find("<name>");
+  if (open == std::string::npos) return {};
+  const auto close = text.find("</name>", open);
+  if (close == std::string::npos) return {};
+  std::string name = text.substr(open + 6, close - open - 6);
+  const auto first = name.find_first_not_of(" \t\r\n"), last = name.find_last_not_of(" \t\r\n");
+  return first == std::string::npos ? std::string() : name.substr(first, last - first + 1);
+}
+
+// Colon-separated folders of an environment variable, in order.
+std::vector<fs::path> env_path_list(const char* variable) {
+  std::vector<fs::path> out;
+  const char* value = std::getenv(variable);
+  if (value == nullptr) return out;
+  std::stringstream ss(value);
+  for (std::string item; std::getline(ss, item, ':');) {
+    if (!item.empty()) out.emplace_back(item);
   }
-  if (fs::path(f).is_absolute()) return f;
-  return (base / f).string();
+  return out;
+}
+
+// Candidate folders of package `pkg` below a search root: the root itself when it is the package (by
+// folder name or package.xml), root/pkg, and root's sub-folders whose package.xml names it.
+void package_candidates(const fs::path& root, const std::string& pkg, std::vector<fs::path>& out) {
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) {
+    out.push_back(root / pkg);  // listed among the places looked
+    return;
+  }
+  if (root.filename() == pkg || package_xml_name(root) == pkg) out.push_back(root);
+  out.push_back(root / pkg);
+  for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->is_directory(ec) && it->path().filename() != pkg && package_xml_name(it->path()) == pkg) {
+      out.push_back(it->path());
+    }
+  }
+}
+
+}  // namespace
+
+MeshLookup resolve_mesh_path(const std::string& urdf_path, const std::string& filename, const UrdfLoadOptions& options) {
+  MeshLookup look;
+  std::error_code ec;
+  auto try_file = [&](const fs::path& p) {
+    if (!look.path.empty()) return;
+    look.tried.push_back(p.lexically_normal().string());
+    if (fs::exists(p, ec)) look.path = look.tried.back();
+  };
+  const std::string file_prefix = "file://", package_prefix = "package://";
+  const fs::path base = fs::path(urdf_path).parent_path();
+  if (filename.rfind(package_prefix, 0) == 0) {
+    const std::string rest_all = filename.substr(package_prefix.size());
+    const auto slash = rest_all.find('/');
+    const std::string pkg = rest_all.substr(0, slash);
+    const std::string rest = slash == std::string::npos ? std::string() : rest_all.substr(slash + 1);
+    std::vector<fs::path> roots;
+    for (const std::string& p : options.package_path) roots.emplace_back(p);
+    for (const char* var : {"PHDLAB_PACKAGE_PATH", "ROS_PACKAGE_PATH"}) {
+      for (const fs::path& p : env_path_list(var)) roots.push_back(p);
+    }
+    std::vector<fs::path> folders;
+    for (const fs::path& r : roots) package_candidates(r, pkg, folders);
+    // The URDF's ancestors: a folder named pkg or whose package.xml names it (ROS and
+    // example-robot-data layouts), or a folder holding such a one.
+    const fs::path absolute_base = fs::absolute(base, ec);
+    for (fs::path a = absolute_base; !a.empty(); a = a.parent_path()) {
+      if (a.filename() == pkg || package_xml_name(a) == pkg) folders.push_back(a);
+      if (a == a.parent_path()) break;
+    }
+    for (const fs::path& f : folders) try_file(f / rest);
+    // Last, as before: the rest beside the URDF's folder and its parent (pkg/urdf + pkg/meshes).
+    try_file(base / rest);
+    try_file(base.parent_path() / rest);
+    return look;
+  }
+  std::string f = filename;
+  if (f.rfind(file_prefix, 0) == 0) f = f.substr(file_prefix.size());  // file:///abs or file://relative
+  if (fs::path(f).is_absolute()) {
+    try_file(f);
+    return look;
+  }
+  try_file(base / f);  // relative: beside the URDF, not the working directory
+  for (const std::string& root : options.data_roots) try_file(fs::path(root) / f);
+  return look;
+}
+
+namespace {
+
+// A Git LFS pointer (a small text file standing in for the real object) starts with this line.
+bool is_lfs_pointer(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[64] = {};
+  in.read(head, sizeof head - 1);
+  return std::string(head, static_cast<std::size_t>(in.gcount())).rfind("version https://git-lfs", 0) == 0;
 }
 
 Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& urdf_path,
-                          const std::string& where, bool load_meshes) {
+                          const std::string& where, const UrdfLoadOptions& options) {
   if (!g) throw InputError(urdf_path + ": " + where + ": missing <geometry>");
   Geometry out;
   switch (g->type) {
@@ -96,21 +187,32 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(*g);
       out.kind = Geometry::Kind::Mesh;
-      out.mesh_path = resolve_mesh_path(urdf_path, m.filename);
+      const MeshLookup look = resolve_mesh_path(urdf_path, m.filename, options);
       out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      if (!out.mesh_scale.allFinite() || (out.mesh_scale.array() == 0.0).any()) {
+        throw InputError(urdf_path + ": " + where + ": <mesh scale> must be finite and non-zero");
+      }
       // Checked even when the meshes are not read (they are read only when a scene is drawn), so a bad
       // path is refused before anything runs.
-      std::error_code ec;
-      if (!fs::exists(out.mesh_path, ec)) {
-        throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "' not found (looked for " +
-                         out.mesh_path + ")");
+      if (look.path.empty()) {
+        std::string tried;
+        for (const std::string& t : look.tried) tried += (tried.empty() ? "" : ", ") + t;
+        const bool package = m.filename.rfind("package://", 0) == 0;
+        throw InputError(urdf_path + ": " + where + ": mesh file '" + m.filename + "' not found (looked in " + tried +
+                         (package ? "; add the folder holding the package to $PHDLAB_PACKAGE_PATH or robot.package_path)"
+                                  : ")"));
       }
+      out.mesh_path = look.path;
       try {
         check_regular_file(out.mesh_path, kMaxMeshFileBytes, "mesh file");
       } catch (const InputError& e) {
         throw InputError(urdf_path + ": " + where + ": " + e.what());
       }
-      if (load_meshes) {
+      if (is_lfs_pointer(out.mesh_path)) {
+        throw InputError(urdf_path + ": " + where + ": " + out.mesh_path +
+                         " is a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
+      }
+      if (options.load_meshes) {
         try {
           out.mesh = load_mesh(out.mesh_path);
         } catch (const InputError& e) {
@@ -123,20 +225,57 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
   return out;
 }
 
-void check_inertial(const Inertial& in, const std::string& urdf_path, const std::string& link) {
+// The mass must be a finite number >= 0 and the tensor finite, always (even a placeholder's).
+void check_mass(const Inertial& in, const std::string& urdf_path, const std::string& link) {
   const std::string where = urdf_path + ": link '" + link + "' <inertial>: ";
   if (!std::isfinite(in.mass_kg) || in.mass_kg < 0.0) {
     throw InputError(where + "<mass value> must be a finite number >= 0, got " + std::to_string(in.mass_kg));
   }
   if (!in.inertia_kgm2.allFinite()) throw InputError(where + "<inertia> has a non-finite entry");
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(in.inertia_kgm2);
-  const Eigen::Vector3d ev = eig.eigenvalues();
+}
+
+// Why the tensor is not a real body's, empty when it is one.
+std::string inertia_problem(const Eigen::Matrix3d& inertia_kgm2) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia_kgm2);
+  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
   const double scale = std::max(1e-12, ev.cwiseAbs().maxCoeff());
-  if (ev.minCoeff() < -1e-9 * scale) throw InputError(where + "<inertia> is not positive semi-definite");
+  char principal[120];
+  std::snprintf(principal, sizeof principal, " (principal moments %.6g, %.6g, %.6g kg m^2)", ev(0), ev(1), ev(2));
+  if (ev.minCoeff() < -1e-9 * scale) return std::string("is not positive semi-definite") + principal;
   // Principal moments of a real body obey the triangle inequality.
-  if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-6)) {
-    throw InputError(where + "<inertia> violates the triangle inequality of principal moments");
+  if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-6)) return std::string("violates the triangle inequality of principal moments") + principal;
+  return {};
+}
+
+std::string inertia_values(const Eigen::Matrix3d& i) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "ixx=%g iyy=%g izz=%g ixy=%g ixz=%g iyz=%g", i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2),
+                i(1, 2));
+  return buf;
+}
+
+// Records a warning in the model and prints it on stderr once per process (models are loaded per case).
+void warn(RobotModel& model, const std::string& text) {
+  model.warnings.push_back(text);
+  static std::mutex mutex;
+  static std::set<std::string> shown;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (shown.insert(text).second) std::fprintf(stderr, "phdlab: warning: %s\n", text.c_str());
+}
+
+// A simulated link's tensor must be physical; a never-simulated link's (placeholder) is not looked at.
+void check_inertia(RobotModel& model, Inertial& in, bool simulated, const UrdfLoadOptions& options,
+                   const std::string& urdf_path, const std::string& link) {
+  if (!simulated) return;
+  const std::string problem = inertia_problem(in.inertia_kgm2);
+  if (problem.empty()) return;
+  const std::string where = urdf_path + ": link '" + link + "' <inertial>: <inertia> " + inertia_values(in.inertia_kgm2);
+  if (!options.repair_inertia) {
+    throw InputError(where + " " + problem + "; set " + options.repair_key +
+                     " = true to use the nearest physical tensor");
   }
+  in.inertia_kgm2 = nearest_physical_inertia(in.inertia_kgm2);
+  warn(model, where + " " + problem + ": replaced by the nearest physical tensor " + inertia_values(in.inertia_kgm2));
 }
 
 // urdfdom's XML parser (TinyXML 2.6) takes a UTF-8 lead byte's word for the length of its character and
@@ -158,12 +297,47 @@ void check_utf8_text(const std::string& text, const std::string& path) {
   }
 }
 
+// STL files often carry all-zero facet normals, which assimp keeps (it generates normals only when there
+// are none): a vertex whose normal is zero or not finite gets the area-weighted normal of its triangles.
+void compute_missing_normals(MeshData::Part& part) {
+  std::vector<bool> missing(part.normals.size());
+  bool any = false;
+  for (size_t v = 0; v < part.normals.size(); ++v) {
+    const float n = part.normals[v].norm();
+    missing[v] = !(std::isfinite(n) && n > 1e-6f);
+    any = any || missing[v];
+    if (!missing[v]) part.normals[v] /= n;
+  }
+  if (!any) return;
+  std::vector<Eigen::Vector3f> sum(part.normals.size(), Eigen::Vector3f::Zero());
+  for (size_t t = 0; t + 2 < part.indices.size(); t += 3) {
+    const unsigned a = part.indices[t], b = part.indices[t + 1], c = part.indices[t + 2];
+    const Eigen::Vector3f area_normal = (part.positions[b] - part.positions[a]).cross(part.positions[c] - part.positions[a]);
+    for (unsigned v : {a, b, c}) sum[v] += area_normal;
+  }
+  for (size_t v = 0; v < part.normals.size(); ++v) {
+    if (!missing[v]) continue;
+    const float n = sum[v].norm();
+    part.normals[v] = n > 0.0f ? Eigen::Vector3f(sum[v] / n) : Eigen::Vector3f::UnitZ();
+  }
+}
+
 }  // namespace
+
+Eigen::Matrix3d nearest_physical_inertia(const Eigen::Matrix3d& inertia_kgm2) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (inertia_kgm2 + inertia_kgm2.transpose()));
+  Eigen::Vector3d ev = eig.eigenvalues().cwiseMax(0.0);  // ascending
+  // Euclidean projection onto {ev(2) <= ev(0) + ev(1)}: along (1, 1, -1) onto the plane of equality.
+  const double excess = ev(2) - ev(0) - ev(1);
+  if (excess > 0.0) ev += Eigen::Vector3d(1.0, 1.0, -1.0) * (excess / 3.0);
+  return eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
+}
 
 std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": mesh file not found");
   check_regular_file(path, kMaxMeshFileBytes, "mesh file");
+  if (is_lfs_pointer(path)) throw InputError(path + ": a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
@@ -173,6 +347,14 @@ std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
     if (why.empty()) why = "no triangle mesh in the file";
     throw InputError(path + ": cannot read mesh: " + why);
   }
+  // assimp turns every Collada scene Y-up (a Z-up file comes out rotated -90 deg about x); URDF meshes
+  // are drawn in a z-up world, as rviz, Gazebo and DART draw them: turn assimp's +y back to +z. Its
+  // <unit meter> scale is kept (metres, as rviz and Gazebo read it).
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool collada = ext == ".dae" || ext == ".zae";
+  const Eigen::Matrix3f z_from_assimp = collada ? Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitX()).toRotationMatrix()
+                                                : Eigen::Matrix3f::Identity();
   auto mesh = std::make_shared<MeshData>();
   mesh->path = path;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -183,16 +365,17 @@ std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
     part.normals.reserve(am->mNumVertices);
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
       const aiVector3D& p = am->mVertices[v];
-      part.positions.emplace_back(p.x, p.y, p.z);
+      part.positions.emplace_back(z_from_assimp * Eigen::Vector3f(p.x, p.y, p.z));
       mesh->bounds.extend(part.positions.back());
-      const aiVector3D n = am->HasNormals() ? am->mNormals[v] : aiVector3D(0, 0, 1);
-      part.normals.emplace_back(Eigen::Vector3f(n.x, n.y, n.z).normalized());
+      const aiVector3D n = am->HasNormals() ? am->mNormals[v] : aiVector3D(0, 0, 0);
+      part.normals.emplace_back(z_from_assimp * Eigen::Vector3f(n.x, n.y, n.z));
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
       for (int k = 0; k < 3; ++k) part.indices.push_back(face.mIndices[k]);
     }
+    compute_missing_normals(part);
     if (am->mMaterialIndex < scene->mNumMaterials) {
       aiColor4D c;
       if (scene->mMaterials[am->mMaterialIndex]->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) {
@@ -297,8 +480,9 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   }
 
   // Depth-first from the root; joints[j] is the parent joint of links[j + 1].
-  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit = [&](const urdf::LinkConstSharedPtr& ul,
-                                                                         int parent_joint) {
+  // welded: the link is the fixed-base root or welded to it by fixed joints, so never simulated.
+  std::function<void(const urdf::LinkConstSharedPtr&, int, bool)> visit = [&](const urdf::LinkConstSharedPtr& ul,
+                                                                               int parent_joint, bool welded) {
     const int link_id = static_cast<int>(model.links.size());
     model.links.emplace_back();
     {
@@ -311,7 +495,8 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
         link.inertial.link_from_com = to_iso(in.origin);
         link.inertial.inertia_kgm2 << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
       }
-      check_inertial(link.inertial, path, link.name);
+      check_mass(link.inertial, path, link.name);
+      check_inertia(model, link.inertial, !welded, options, path, link.name);
       if (auto it = options.link_mass_kg.find(link.name); it != options.link_mass_kg.end()) {
         const double old_mass = link.inertial.mass_kg;
         if (old_mass > 0.0) link.inertial.inertia_kgm2 *= it->second / old_mass;
@@ -321,7 +506,7 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
         const auto& uv = ul->visual_array[v];
         VisualShape vis;
         vis.geometry = convert_geometry(uv->geometry, path, "link '" + link.name + "' <visual> " + std::to_string(v),
-                                        options.load_meshes);
+                                        options);
         vis.link_from_shape = to_iso(uv->origin);
         vis.material_name = uv->material_name;
         if (uv->material) {
@@ -335,7 +520,7 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
         const auto& uc = ul->collision_array[c];
         CollisionShape col;
         col.geometry = convert_geometry(uc->geometry, path, "link '" + link.name + "' <collision> " + std::to_string(c),
-                                        options.load_meshes);
+                                        options);
         col.link_from_shape = to_iso(uc->origin);
         link.collisions.push_back(std::move(col));
       }
@@ -378,6 +563,14 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
             throw InputError(where + "<limit> effort and velocity must be >= 0");
           }
         }
+        if (uj->mimic) {
+          j.mimic_joint = uj->mimic->joint_name;
+          j.mimic_multiplier = uj->mimic->multiplier;
+          j.mimic_offset = uj->mimic->offset;
+          if (!std::isfinite(j.mimic_multiplier) || !std::isfinite(j.mimic_offset)) {
+            throw InputError(where + "<mimic> multiplier and offset must be finite");
+          }
+        }
         if (uj->dynamics) {
           j.damping = uj->dynamics->damping;
           j.friction = uj->dynamics->friction;
@@ -387,10 +580,10 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
       const auto child = urdf_model->getLink(uj->child_link_name);
       if (!child) throw InputError(path + ": joint '" + uj->name + "': child link '" + uj->child_link_name + "' not found");
       model.joints[joint_id].child_link = static_cast<int>(model.links.size());
-      visit(child, joint_id);
+      visit(child, joint_id, welded && uj->type == urdf::Joint::FIXED);
     }
   };
-  visit(root, -1);
+  visit(root, -1, options.fixed_base);
   for (const auto& [name, link] : urdf_model->links_) {
     if (model.link_index(name) < 0) {
       throw InputError(path + ": link '" + name + "' is not connected to the root link '" + root->name +
@@ -412,6 +605,18 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
         throw InputError(path + ": link '" + child.name + "' moves on joint '" + model.joints[j].name +
                          "' but has no mass: give it an <inertial>");
       }
+    }
+  }
+  for (const Joint& j : model.joints) {
+    if (j.mimic_joint.empty()) continue;
+    const int master = model.joint_index(j.mimic_joint);
+    if (master < 0 || !model.joints[master].moves() || !j.moves()) {
+      throw InputError(path + ": joint '" + j.name + "': <mimic joint=\"" + j.mimic_joint +
+                       "\"> must name another moving joint of the URDF, and the mimic joint must move");
+    }
+    if (!model.joints[master].mimic_joint.empty()) {
+      throw InputError(path + ": joint '" + j.name + "': <mimic> names joint '" + j.mimic_joint +
+                       "', which mimics another joint itself (chains of mimics are not supported)");
     }
   }
   // Depth-first order makes joint j the parent of link j + 1: check the invariant stated in the header.

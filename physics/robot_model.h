@@ -85,6 +85,9 @@ struct Joint {
   double damping = 0.0;                             // N m s/rad or N s/m, from <dynamics>
   double friction = 0.0;                            // N m or N, from <dynamics>
   int dof_index = -1;                               // index into q for moving joints, -1 for fixed
+  // <mimic>: q = multiplier * q(mimic_joint) + offset (rad or m); mimic_joint empty when the joint is free.
+  std::string mimic_joint;
+  double mimic_multiplier = 1.0, mimic_offset = 0.0;
   bool moves() const { return type != JointType::Fixed; }
 };
 
@@ -95,6 +98,7 @@ struct RobotModel {
   std::vector<Joint> joints;
   int num_dofs = 0;                 // moving joints (floating-base DoFs not included)
   std::vector<int> dof_joints;      // [num_dofs] joint index of each DoF
+  std::vector<std::string> warnings;  // one line each (e.g. an undefined material, a repaired inertia)
 
   int link_index(const std::string& name) const;   // -1 when absent
   int joint_index(const std::string& name) const;  // -1 when absent
@@ -109,14 +113,44 @@ struct UrdfLoadOptions {
   // same density distribution), e.g. to set the rod's tip mass from an experiment file.
   std::map<std::string, double> link_mass_kg;
   bool load_meshes = true;          // false: keep mesh paths, skip assimp (checks existence still)
+  // true: the root link and the links welded to it by fixed joints are never simulated (a fixed-base
+  // rig), so their <inertial> is not validated (published models put placeholders on a `world` root).
+  bool fixed_base = true;
+  // true: an unphysical inertia tensor of a simulated link is replaced by the nearest physical one
+  // (eigenvalues clamped to >= 0 and to the triangle inequality), with a warning per link; false: refused,
+  // the message naming repair_key.
+  bool repair_inertia = false;
+  std::string repair_key = "robot.repair_inertia";
+  // Folders searched for package://<name>/... before $PHDLAB_PACKAGE_PATH, $ROS_PACKAGE_PATH and the
+  // URDF's ancestors (each entry: a package folder, or a folder holding package folders).
+  std::vector<std::string> package_path;
+  // Folders tried, in order, for a relative mesh path not found beside the URDF (the experiment file's
+  // folder, the data root).
+  std::vector<std::string> data_roots;
 };
 
 // Reads a URDF through urdfdom and its meshes through assimp. Throws phd::InputError with a one-line
 // message naming the file and the element when the file is missing or malformed, a mesh cannot be read,
-// a mass is negative, an inertia is not positive definite, or a joint type is unsupported.
+// a mass is negative, an inertia is not positive definite, or a joint type is unsupported. Warnings go
+// to model.warnings and, once per process and text, to stderr.
 RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options = {});
 
 // Reads a mesh file (STL, OBJ, COLLADA and other formats assimp knows). Throws phd::InputError.
+// Collada files are in the frame their <up_axis> names is z (as rviz, Gazebo and DART draw them, not
+// assimp's Y-up); <unit meter> scales them to metres. Zero or missing normals are computed; a Git LFS
+// pointer in place of the mesh is said to be one.
 std::shared_ptr<const MeshData> load_mesh(const std::string& path);
+
+// The where-looked list and result of resolving a URDF mesh reference (package://, file://, relative).
+struct MeshLookup {
+  std::string path;                  // the file found, empty when none
+  std::vector<std::string> tried;    // every candidate looked at, in order
+};
+MeshLookup resolve_mesh_path(const std::string& urdf_path, const std::string& filename,
+                             const UrdfLoadOptions& options = {});
+
+// The nearest physical inertia tensor: eigenvalues clamped to >= 0 and each to <= the sum of the other
+// two (the triangle inequality of principal moments), same principal axes [kg m^2].
+Eigen::Matrix3d nearest_physical_inertia(const Eigen::Matrix3d& inertia_kgm2);
 
 }  // namespace phd::physics

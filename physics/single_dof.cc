@@ -1,11 +1,35 @@
 #include "physics/single_dof.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "physics/errors.h"
 #include "physics/kinematics.h"
 
 namespace phd::physics {
+
+RobotModel lock_all_joints_but(const RobotModel& model, int moving, const std::vector<double>& locked) {
+  if (moving < 0 || moving >= static_cast<int>(model.joints.size()) || locked.size() != model.joints.size()) {
+    throw std::invalid_argument("lock_all_joints_but: joint index or locked positions of the wrong size");
+  }
+  RobotModel out = model;
+  out.num_dofs = 0;
+  out.dof_joints.clear();
+  for (size_t j = 0; j < out.joints.size(); ++j) {
+    Joint& joint = out.joints[j];
+    if (!joint.moves()) continue;
+    if (static_cast<int>(j) == moving) {
+      joint.dof_index = out.num_dofs++;
+      out.dof_joints.push_back(static_cast<int>(j));
+      continue;
+    }
+    joint.parent_from_joint = joint.parent_from_joint * joint_motion(joint, locked[j]);
+    joint.type = JointType::Fixed;
+    joint.dof_index = -1;
+    joint.mimic_joint.clear();
+  }
+  return out;
+}
 
 SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isometry3d& world_from_root,
                                       const Eigen::Vector3d& gravity, const std::map<std::string, double>& mass_scale) {

@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "physics/robot_model.h"
 
@@ -40,6 +41,12 @@ struct SingleDofDynamics {
     return height_cos_J * (std::cos(q_rad) - 1.0) + height_sin_J * std::sin(q_rad);
   }
 };
+
+// The model with only joint `moving` left moving: every other moving joint j becomes a fixed joint at
+// position locked[j] (rad or m; its frame moved by that motion, so forward kinematics at q = 0 puts the
+// links where the full model puts them at the locked positions). locked has one entry per joint (those
+// of fixed joints and of `moving` are ignored). The DoF numbering then has the one DoF of `moving`.
+RobotModel lock_all_joints_but(const RobotModel& model, int moving, const std::vector<double>& locked);
 
 // Throws InputError unless the model has exactly one moving joint that is revolute or continuous and
 // everything after it is fixed. mass_scale multiplies the mass of the named links (e.g. a tip-mass

@@ -28,7 +28,7 @@ using PhdGlTexSubImage2D = void(APIENTRYP)(GLenum, GLint, GLint, GLint, GLsizei,
   X(PFNGLENABLEPROC, Enable) X(PFNGLDISABLEPROC, Disable) X(PFNGLVIEWPORTPROC, Viewport)                         \
   X(PFNGLSCISSORPROC, Scissor) X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear)                       \
   X(PFNGLCLEARDEPTHPROC, ClearDepth) X(PFNGLDEPTHFUNCPROC, DepthFunc) X(PFNGLDEPTHMASKPROC, DepthMask)            \
-  X(PFNGLBLENDFUNCPROC, BlendFunc) X(PFNGLCULLFACEPROC, CullFace) X(PhdGlPolygonOffset, PolygonOffset)       \
+  X(PFNGLBLENDFUNCPROC, BlendFunc) X(PFNGLCULLFACEPROC, CullFace) X(PFNGLFRONTFACEPROC, FrontFace) X(PhdGlPolygonOffset, PolygonOffset)       \
   X(PFNGLPIXELSTOREIPROC, PixelStorei) X(PFNGLREADPIXELSPROC, ReadPixels) X(PFNGLFINISHPROC, Finish)             \
   X(PFNGLREADBUFFERPROC, ReadBuffer) X(PFNGLDRAWBUFFERPROC, DrawBuffer)                                          \
   X(PFNGLGENBUFFERSPROC, GenBuffers) X(PFNGLDELETEBUFFERSPROC, DeleteBuffers) X(PFNGLBINDBUFFERPROC, BindBuffer)  \

@@ -892,7 +892,12 @@ struct SceneRenderer::Impl {
       const Eigen::Matrix3f nm = d.model.topLeftCorner<3, 3>().inverse().transpose();
       gl.UniformMatrix3fv(items_prog.u_normal, 1, GL_FALSE, nm.data());
       gl.Uniform4f(items_prog.u_color, d.rgba[0], d.rgba[1], d.rgba[2], d.rgba[3]);
+      // A mirroring scale (negative determinant, e.g. scale="1 -1 1") reverses the winding: the front
+      // faces are then the clockwise ones, or the shader would light their back side.
+      const bool mirrored = d.model.topLeftCorner<3, 3>().determinant() < 0.0f;
+      if (mirrored) gl.FrontFace(GL_CW);
       draw_one(d);
+      if (mirrored) gl.FrontFace(GL_CCW);
     }
     gl.BindVertexArray(0);
     gl.Disable(GL_SCISSOR_TEST);
