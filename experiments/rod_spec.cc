@@ -107,6 +107,12 @@ std::string limits_text(const physics::Joint& j) {
   return buf;
 }
 
+std::string short_number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 // robot.joint picks the moving joint (default: the model's only one).
 int select_joint(Config& c, const RodSpec& s, const physics::RobotModel& m) {
   const KeyTable& t = rod_keys();
@@ -122,12 +128,12 @@ int select_joint(Config& c, const RodSpec& s, const physics::RobotModel& m) {
                               (j < 0 ? "'" : "' is fixed") + "; its moving joints: " + moving_joint_names(m) + ")");
   }
   const physics::Joint& joint = m.joints[j];
-  if (joint.type != physics::JointType::Revolute && joint.type != physics::JointType::Continuous) {
-    c.fail("robot.joint", "a revolute or continuous joint (joint '" + name + "' is prismatic)");
-  }
   if (!joint.mimic_joint.empty()) {
     c.fail("robot.joint", "a joint that is not a <mimic> (joint '" + name + "' follows '" + joint.mimic_joint +
                               "': select that one)");
+  }
+  if (joint.type != physics::JointType::Revolute && joint.type != physics::JointType::Continuous) {
+    c.fail("robot.joint", "a revolute or continuous joint (joint '" + name + "' is prismatic)");
   }
   return j;
 }
@@ -191,8 +197,7 @@ void check_reference_limits(Config& c, const RodSpec& s, const physics::Joint& j
   }
   if (s.reference == RodReference::kStep && outside(s.q_des_rad + s.step_rad)) {
     c.fail("reference.step_rad", "a step keeping the set point inside joint '" + joint.name + "''s limits " +
-                                     limits_text(joint) + " (q_des + step = " +
-                                     Config::format_number(s.q_des_rad + s.step_rad) + ")");
+                                     limits_text(joint) + " (q_des + step = " + short_number(s.q_des_rad + s.step_rad) + ")");
   }
 }
 
@@ -399,8 +404,11 @@ std::shared_ptr<const physics::RobotModel> load_rod_model(const RodSpec& spec, d
   physics::UrdfLoadOptions opt = urdf_options(spec, load_meshes);
   opt.link_mass_kg[spec.tip_link] = tip_mass_kg;
   const physics::RobotModel full = physics::load_urdf(spec.urdf_path, opt);
-  const int moving = full.joint_index(spec.joint);
-  if (moving < 0) throw InputError(spec.urdf_path + ": no joint '" + spec.joint + "' (the file changed since it was read)");
+  // No joint named (a spec built by hand): the model's only moving joint.
+  const int moving = spec.joint.empty() && full.num_dofs == 1 ? full.dof_joints[0] : full.joint_index(spec.joint);
+  if (moving < 0 || !full.joints[moving].moves()) {
+    throw InputError(spec.urdf_path + ": no moving joint '" + spec.joint + "'; its moving joints: " + moving_joint_names(full));
+  }
   std::vector<double> locked(full.joints.size(), 0.0);
   for (size_t j = 0; j < full.joints.size(); ++j) {
     if (auto it = spec.locked_positions_rad.find(full.joints[j].name); it != spec.locked_positions_rad.end()) locked[j] = it->second;

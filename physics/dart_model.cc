@@ -1,5 +1,6 @@
 #include "physics/dart_model.h"
 
+#include <filesystem>
 #include <dart/dynamics/BodyNode.hpp>
 #include <dart/dynamics/FreeJoint.hpp>
 #include <dart/dynamics/Inertia.hpp>
@@ -80,7 +81,7 @@ DartRobotModel::DartRobotModel(std::shared_ptr<const RobotModel> model, const Co
   Impl& s = *impl_;
 
   dart::utils::DartLoader loader;  // root joint: FLOATING (FreeJoint) by default
-  s.skel = loader.parseSkeleton(dart::common::Uri::createFromPath(m.source_path));
+  s.skel = loader.parseSkeleton(dart::common::Uri::createFromPath(std::filesystem::absolute(m.source_path).string()));
   if (!s.skel) throw InputError(m.source_path + ": DART could not load the URDF");
   if (!dynamic_cast<dart::dynamics::FreeJoint*>(s.skel->getRootJoint())) {
     throw InputError(m.source_path + ": DART root joint is not a FreeJoint");

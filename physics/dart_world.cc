@@ -1,5 +1,6 @@
 #include "physics/dart_world.h"
 
+#include <filesystem>
 #include <dart/collision/dart/DARTCollisionDetector.hpp>
 #include <dart/constraint/ConstraintSolver.hpp>
 #include <dart/dynamics/BodyNode.hpp>
@@ -42,7 +43,7 @@ DartWorld::DartWorld(std::shared_ptr<const RobotModel> model, const DartWorldOpt
   options.validate(m);
   Impl& s = *impl_;
   dart::utils::DartLoader loader;
-  s.robot = loader.parseSkeleton(dart::common::Uri::createFromPath(m.source_path));
+  s.robot = loader.parseSkeleton(dart::common::Uri::createFromPath(std::filesystem::absolute(m.source_path).string()));
   if (!s.robot) throw InputError(m.source_path + ": DART could not load the URDF");
   for (int d = 0; d < m.num_dofs; ++d) {
     const Joint& joint = m.joints[m.dof_joints[d]];

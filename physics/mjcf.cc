@@ -24,11 +24,26 @@ std::string quat(const Eigen::Matrix3d& r) {
   return s.str();
 }
 
+// name, or name + "_urdf" (+ "_" until no item of `items` has it) when name is reserved.
+template <class Items>
+std::string unreserved(const std::string& name, const char* reserved, const Items& items) {
+  if (name != reserved) return name;
+  std::string n = name + "_urdf";
+  auto taken = [&](const std::string& c) {
+    for (const auto& it : items) {
+      if (it.name == c) return true;
+    }
+    return false;
+  };
+  while (taken(n)) n += "_";
+  return n;
+}
+
 void write_body(const RobotModel& m, const MjcfSpec& o, int link, const Eigen::Isometry3d& parent_from_body,
                 int depth, std::ostringstream& x) {
   const Link& l = m.links[link];
   const std::string ind(2 * depth, ' ');
-  x << ind << "<body name=\"" << l.name << "\" pos=\"" << vec(parent_from_body.translation()) << "\" quat=\""
+  x << ind << "<body name=\"" << mjcf_body_name(m, link) << "\" pos=\"" << vec(parent_from_body.translation()) << "\" quat=\""
     << quat(parent_from_body.linear()) << "\">\n";
   if (link == 0) {
     x << ind << "  <freejoint name=\"root\"/>\n";
@@ -36,7 +51,7 @@ void write_body(const RobotModel& m, const MjcfSpec& o, int link, const Eigen::I
     const Joint& j = m.joints[l.parent_joint];
     if (j.moves()) {
       const double a = o.joint_armature_kgm2.empty() ? 0.0 : o.joint_armature_kgm2[j.dof_index];
-      x << ind << "  <joint name=\"" << j.name << "\" type=\"" << (j.type == JointType::Prismatic ? "slide" : "hinge")
+      x << ind << "  <joint name=\"" << mjcf_joint_name(m, l.parent_joint) << "\" type=\"" << (j.type == JointType::Prismatic ? "slide" : "hinge")
         << "\" axis=\"" << vec(j.axis) << "\" armature=\"" << a << "\" damping=\"" << (o.joint_damping ? j.damping : 0.0)
         << "\" limited=\"false\"/>\n";
     }
@@ -80,6 +95,14 @@ void write_body(const RobotModel& m, const MjcfSpec& o, int link, const Eigen::I
 }
 
 }  // namespace
+
+std::string mjcf_body_name(const RobotModel& model, int link) {
+  return unreserved(model.links.at(link).name, "world", model.links);
+}
+
+std::string mjcf_joint_name(const RobotModel& model, int joint) {
+  return unreserved(model.joints.at(joint).name, "root", model.joints);
+}
 
 std::string write_mjcf(const RobotModel& model, const MjcfSpec& o) {
   std::ostringstream x;

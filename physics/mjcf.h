@@ -35,6 +35,12 @@ struct MjcfSpec {
 
 std::string write_mjcf(const RobotModel& model, const MjcfSpec& spec);
 
+// The MJCF names of a link's body and of a joint: the URDF's, except names MuJoCo or this writer reserve
+// (the body "world", the free joint "root"), which get a suffix that no other link or joint has. Look
+// bodies and joints of the compiled model up by these.
+std::string mjcf_body_name(const RobotModel& model, int link);
+std::string mjcf_joint_name(const RobotModel& model, int joint);
+
 // Compiles MJCF text held in memory. Throws InputError naming source_path and MuJoCo's message.
 mjModel* compile_mjcf(const std::string& xml, const std::string& source_path);
 

@@ -66,14 +66,14 @@ MujocoRobotModel::MujocoRobotModel(std::shared_ptr<const RobotModel> model, cons
     throw InputError(rm.source_path + ": MuJoCo model has " + std::to_string(s.m->nv) + " DoFs, expected 6 + " +
                      std::to_string(rm.num_dofs));
   }
-  s.root_body = mj_name2id(s.m, mjOBJ_BODY, rm.links[0].name.c_str());
+  s.root_body = mj_name2id(s.m, mjOBJ_BODY, mjcf_body_name(rm, 0).c_str());
   if (s.root_body < 0 || s.m->body_jntnum[s.root_body] != 1 || s.m->jnt_type[s.m->body_jntadr[s.root_body]] != mjJNT_FREE ||
       s.m->body_dofadr[s.root_body] != 0) {
     throw InputError(rm.source_path + ": MuJoCo model's root body '" + rm.links[0].name + "' has no free joint first");
   }
   for (int dof = 0; dof < rm.num_dofs; ++dof) {
     const std::string& jn = rm.joints[rm.dof_joints[dof]].name;
-    const int id = mj_name2id(s.m, mjOBJ_JOINT, jn.c_str());
+    const int id = mj_name2id(s.m, mjOBJ_JOINT, mjcf_joint_name(rm, rm.dof_joints[dof]).c_str());
     if (id < 0) throw InputError(rm.source_path + ": MuJoCo model has no joint '" + jn + "'");
     s.mj_dof.push_back(s.m->jnt_dofadr[id]);
     s.mj_qpos.push_back(s.m->jnt_qposadr[id]);
@@ -83,7 +83,7 @@ MujocoRobotModel::MujocoRobotModel(std::shared_ptr<const RobotModel> model, cons
     for (int dof = 0; dof < rm.num_dofs; ++dof) {
       const Joint& joint = rm.joints[rm.dof_joints[dof]];
       const Inertial& in = rm.links[joint.child_link].inertial;
-      const int b = mj_name2id(s.m, mjOBJ_BODY, rm.links[joint.child_link].name.c_str());
+      const int b = mj_name2id(s.m, mjOBJ_BODY, mjcf_body_name(rm, joint.child_link).c_str());
       if (b < 0) throw InputError(rm.source_path + ": MuJoCo model has no body '" + rm.links[joint.child_link].name + "'");
       const Eigen::Matrix3d Rc = in.link_from_com.linear();
       const Eigen::Matrix3d I = Rc * in.inertia_kgm2 * Rc.transpose() +

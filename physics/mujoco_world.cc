@@ -48,7 +48,7 @@ MujocoWorld::MujocoWorld(std::shared_ptr<const RobotModel> model, const MujocoWo
   impl_->d = mj_makeData(impl_->m);
   for (int dof = 0; dof < model_->num_dofs; ++dof) {
     const std::string& jn = model_->joints[model_->dof_joints[dof]].name;
-    const int id = mj_name2id(impl_->m, mjOBJ_JOINT, jn.c_str());
+    const int id = mj_name2id(impl_->m, mjOBJ_JOINT, mjcf_joint_name(*model_, model_->dof_joints[dof]).c_str());
     if (id < 0) throw InputError(model_->source_path + ": MuJoCo model has no joint '" + jn + "'");
     impl_->qpos_adr.push_back(impl_->m->jnt_qposadr[id]);
     impl_->dof_adr.push_back(impl_->m->jnt_dofadr[id]);

@@ -4,6 +4,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
@@ -322,6 +323,38 @@ void compute_missing_normals(MeshData::Part& part) {
   }
 }
 
+// urdfdom refuses a <visual> whose <material name> is defined nowhere; published models have such names
+// (a material of a xacro not expanded). Drop those elements, each with a warning: the visual is drawn in
+// the default grey. Returns the text urdfdom is to read (unchanged when no material is undefined).
+std::string drop_undefined_materials(const std::string& text, const std::string& path, std::vector<std::string>& warnings) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) return text;  // urdfdom says why
+  tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return text;
+  std::set<std::string> defined;
+  for (auto* m = robot->FirstChildElement("material"); m; m = m->NextSiblingElement("material")) {
+    if (const char* n = m->Attribute("name")) defined.insert(n);
+  }
+  bool dropped = false;
+  for (auto* link = robot->FirstChildElement("link"); link; link = link->NextSiblingElement("link")) {
+    int index = 0;
+    for (auto* visual = link->FirstChildElement("visual"); visual; visual = visual->NextSiblingElement("visual"), ++index) {
+      tinyxml2::XMLElement* m = visual->FirstChildElement("material");
+      const char* name = m ? m->Attribute("name") : nullptr;
+      if (name == nullptr || defined.count(name) || m->FirstChildElement("color") || m->FirstChildElement("texture")) continue;
+      warnings.push_back(path + ":" + std::to_string(m->GetLineNum()) + ": link '" + (link->Attribute("name") ? link->Attribute("name") : "") +
+                         "' <visual> " + std::to_string(index) + ": material '" + name +
+                         "' is defined nowhere in the file: drawn in the default grey");
+      visual->DeleteChild(m);
+      dropped = true;
+    }
+  }
+  if (!dropped) return text;
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
 }  // namespace
 
 Eigen::Matrix3d nearest_physical_inertia(const Eigen::Matrix3d& inertia_kgm2) {
@@ -435,9 +468,11 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   check_utf8_text(text, path);  // before any XML parser reads it (TinyXML trusts UTF-8 lead bytes)
   check_urdf_xml(text, path);   // urdfdom silently drops some malformed elements: check them first
 
+  std::vector<std::string> material_warnings;
+  const std::string urdf_text = drop_undefined_materials(text, path, material_warnings);
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
-  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(text);
+  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(urdf_text);
   console_bridge::restorePreviousOutputHandler();
   // An error urdfdom logs is a refusal even when it still returned a model (it then dropped something).
   if (!urdf_model || !handler.first_error.empty()) {
@@ -468,6 +503,7 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   }
 
   RobotModel model;
+  for (const std::string& w : material_warnings) warn(model, w);
   model.name = urdf_model->getName();
   model.source_path = path;
   for (const auto& [link_name, mass] : options.link_mass_kg) {

@@ -115,7 +115,8 @@ struct UrdfLoadOptions {
   bool load_meshes = true;          // false: keep mesh paths, skip assimp (checks existence still)
   // true: the root link and the links welded to it by fixed joints are never simulated (a fixed-base
   // rig), so their <inertial> is not validated (published models put placeholders on a `world` root).
-  bool fixed_base = true;
+  // false (a floating base): every link is simulated and validated.
+  bool fixed_base = false;
   // true: an unphysical inertia tensor of a simulated link is replaced by the nearest physical one
   // (eigenvalues clamped to >= 0 and to the triangle inequality), with a warning per link; false: refused,
   // the message naming repair_key.

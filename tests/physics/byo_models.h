@@ -3,7 +3,7 @@
 // Collada (Z-up or Y-up, any <unit meter>) and ASCII STL (with true or all-zero facet normals).
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
 #include <array>
 #include <cstdio>
 #include <string>

@@ -10,6 +10,7 @@
 
 #include "physics/errors.h"
 #include "physics/kinematics.h"
+#include "physics/mjcf.h"
 #include "physics/robot_model.h"
 #include "physics/single_dof.h"
 #include "test_util.h"
@@ -33,6 +34,12 @@ void write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
+UrdfLoadOptions fixed() {
+  UrdfLoadOptions o;
+  o.fixed_base = true;
+  return o;
+}
+
 std::string message_of(const std::function<void()>& f) {
   try {
     f();
@@ -46,12 +53,11 @@ TEST(ByoUrdf, PlaceholderInertiaOfNeverSimulatedLinksIsNotValidated) {
   const fs::path d = folder("placeholder");
   write(d / "arm.urdf", test::byo::arm6_urdf());
   // world and base are welded to the fixed base: their (unphysical) placeholders are not looked at.
-  const RobotModel m = load_urdf((d / "arm.urdf").string());
+  const RobotModel m = load_urdf((d / "arm.urdf").string(), fixed());
   EXPECT_EQ(m.num_dofs, 8);
   EXPECT_TRUE(m.warnings.empty());
   // A floating base simulates the root: the same placeholder is then refused, with the values and the key.
-  UrdfLoadOptions floating;
-  floating.fixed_base = false;
+  const UrdfLoadOptions floating;  // the default: every link simulated
   const std::string e = message_of([&] { load_urdf((d / "arm.urdf").string(), floating); });
   for (const char* part : {"arm.urdf", "link 'world'", "ixx=0.0001", "ixy=0.0001", "triangle inequality",
                            "robot.repair_inertia = true"}) {
@@ -68,10 +74,10 @@ TEST(ByoUrdf, UnphysicalInertiaOfAMovingLinkIsRepairedOnRequestWithAWarning) {
   const std::string l1_inertia = good.substr(good.find("<inertia "), good.find("/>", good.find("<inertia ")) + 2 - good.find("<inertia "));
   urdf.replace(urdf.find(l1_inertia), l1_inertia.size(), R"(<inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="1e-4" ixz="1e-4" iyz="1e-4"/>)");
   write(d / "arm.urdf", urdf);
-  const std::string e = message_of([&] { load_urdf((d / "arm.urdf").string()); });
+  const std::string e = message_of([&] { load_urdf((d / "arm.urdf").string(), fixed()); });
   EXPECT_NE(e.find("link 'l1'"), std::string::npos) << e;
   EXPECT_NE(e.find("robot.repair_inertia"), std::string::npos) << e;
-  UrdfLoadOptions repair;
+  UrdfLoadOptions repair = fixed();
   repair.repair_inertia = true;
   const RobotModel m = load_urdf((d / "arm.urdf").string(), repair);
   ASSERT_EQ(m.warnings.size(), 1u);
@@ -131,7 +137,7 @@ TEST(ByoUrdf, GitLfsPointerIsSaidToBeOne) {
   write(d / "meshes" / "hand.stl",
         "version https://git-lfs.github.com/spec/v1\noid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\nsize 12345\n");
   write(d / "arm.urdf", test::byo::arm6_urdf(R"(<visual><geometry><mesh filename="meshes/hand.stl"/></geometry></visual>)"));
-  UrdfLoadOptions no_meshes;
+  UrdfLoadOptions no_meshes = fixed();
   no_meshes.load_meshes = false;  // checked even when the meshes are not read
   const std::string e = message_of([&] { load_urdf((d / "arm.urdf").string(), no_meshes); });
   EXPECT_NE(e.find("Git LFS pointer, not the mesh: fetch the LFS object"), std::string::npos) << e;
@@ -153,7 +159,7 @@ TEST(ByoUrdf, PackageUrisResolveInRosAndExampleRobotDataLayouts) {
   write(ros / "package.xml", "<package format=\"2\">\n  <name>arm_description</name>\n</package>\n");
   write(ros / "meshes" / "visual" / "hand.stl", stl);
   write(ros / "urdf" / "arm.urdf", urdf_with("arm_description/meshes/visual/hand.stl"));
-  const RobotModel ros_model = load_urdf((ros / "urdf" / "arm.urdf").string());
+  const RobotModel ros_model = load_urdf((ros / "urdf" / "arm.urdf").string(), fixed());
   EXPECT_EQ(fs::path(ros_model.links[ros_model.link_index("hand")].visuals[0].geometry.mesh_path),
             (ros / "meshes" / "visual" / "hand.stl").lexically_normal());
   // example-robot-data: <repo>/{package.xml naming example-robot-data, robots/arm_description/urdf/arm.urdf},
@@ -163,19 +169,19 @@ TEST(ByoUrdf, PackageUrisResolveInRosAndExampleRobotDataLayouts) {
   write(erd / "robots" / "arm_description" / "meshes" / "hand.stl", stl);
   write(erd / "robots" / "arm_description" / "urdf" / "arm.urdf",
         urdf_with("example-robot-data/robots/arm_description/meshes/hand.stl"));
-  EXPECT_NO_THROW(load_urdf((erd / "robots" / "arm_description" / "urdf" / "arm.urdf").string()));
+  EXPECT_NO_THROW(load_urdf((erd / "robots" / "arm_description" / "urdf" / "arm.urdf").string(), fixed()));
   // A package elsewhere: found through the search path (option, then $PHDLAB_PACKAGE_PATH, $ROS_PACKAGE_PATH).
   const fs::path lone = d / "lone";
   write(lone / "arm.urdf", urdf_with("arm_description/meshes/visual/hand.stl"));
-  const std::string e = message_of([&] { load_urdf((lone / "arm.urdf").string()); });
+  const std::string e = message_of([&] { load_urdf((lone / "arm.urdf").string(), fixed()); });
   EXPECT_NE(e.find("not found (looked in"), std::string::npos) << e;
   EXPECT_NE(e.find((lone / "meshes/visual/hand.stl").string()), std::string::npos) << e;
   EXPECT_NE(e.find("PHDLAB_PACKAGE_PATH"), std::string::npos) << e;
-  UrdfLoadOptions with_path;
+  UrdfLoadOptions with_path = fixed();
   with_path.package_path = {(d / "ws" / "src").string()};
   EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string(), with_path));
   ::setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (d / "ws" / "src").string()).c_str(), 1);
-  EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string()));
+  EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string(), fixed()));
   ::unsetenv("ROS_PACKAGE_PATH");
 }
 
@@ -184,7 +190,7 @@ TEST(ByoUrdf, RelativeFileUriIsBesideTheUrdf) {
   write(d / "robot" / "meshes" / "hand.stl", test::byo::stl_box({0, 0, 0}, {0.01, 0.01, 0.01}, false));
   write(d / "robot" / "arm.urdf",
         test::byo::arm6_urdf(R"(<visual><geometry><mesh filename="file://meshes/hand.stl"/></geometry></visual>)"));
-  const RobotModel m = load_urdf((d / "robot" / "arm.urdf").string());  // whatever the working directory
+  const RobotModel m = load_urdf((d / "robot" / "arm.urdf").string(), fixed());  // whatever the working directory
   EXPECT_EQ(fs::path(m.links[m.link_index("hand")].visuals[0].geometry.mesh_path),
             (d / "robot" / "meshes" / "hand.stl").lexically_normal());
 }
@@ -192,7 +198,7 @@ TEST(ByoUrdf, RelativeFileUriIsBesideTheUrdf) {
 TEST(ByoUrdf, MimicJointsAreRead) {
   const fs::path d = folder("mimic");
   write(d / "arm.urdf", test::byo::arm6_urdf());
-  const RobotModel m = load_urdf((d / "arm.urdf").string());
+  const RobotModel m = load_urdf((d / "arm.urdf").string(), fixed());
   const Joint& f2 = m.joints[m.joint_index("finger_joint2")];
   EXPECT_EQ(f2.mimic_joint, "finger_joint1");
   EXPECT_DOUBLE_EQ(f2.mimic_multiplier, 1.0);
@@ -204,7 +210,7 @@ TEST(ByoUrdf, MimicJointsAreRead) {
 TEST(ByoUrdf, LockedModelHasOneDofAndTheFullModelsKinematics) {
   const fs::path d = folder("lock");
   write(d / "arm.urdf", test::byo::arm6_urdf());
-  const RobotModel full = load_urdf((d / "arm.urdf").string());
+  const RobotModel full = load_urdf((d / "arm.urdf").string(), fixed());
   Eigen::VectorXd q(full.num_dofs);
   q << 0.3, 0.0, -0.5, 1.1, -0.4, 0.7, 0.02, 0.02;  // j1..j6, fingers (the mimic follows finger_joint1)
   std::vector<double> locked(full.joints.size(), 0.0);
@@ -224,6 +230,35 @@ TEST(ByoUrdf, LockedModelHasOneDofAndTheFullModelsKinematics) {
   double moving_mass = 0.0;
   for (const char* l : {"l2", "l3", "l4", "l5", "l6", "hand", "finger1", "finger2"}) moving_mass += full.links[full.link_index(l)].inertial.mass_kg;
   EXPECT_NEAR(dyn.mass_kg, moving_mass, 1e-12);
+}
+
+TEST(ByoUrdf, UndefinedMaterialNameIsAWarning) {
+  const fs::path d = folder("material");
+  write(d / "arm.urdf",
+        test::byo::arm6_urdf(R"(<visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="LightGrey"/></visual>)"));
+  const RobotModel m = load_urdf((d / "arm.urdf").string(), fixed());
+  ASSERT_EQ(m.warnings.size(), 1u);
+  EXPECT_NE(m.warnings[0].find("material 'LightGrey' is defined nowhere"), std::string::npos) << m.warnings[0];
+  EXPECT_NE(m.warnings[0].find("link 'hand'"), std::string::npos) << m.warnings[0];
+  EXPECT_FALSE(m.links[m.link_index("hand")].visuals[0].has_color);
+}
+
+// MuJoCo names its world body "world" and the writer names the free joint "root": a URDF's link `world`
+// and joint `root` are renamed in the generated model, never refused.
+TEST(ByoUrdf, ReservedNamesAreRenamedInTheMjcf) {
+  const fs::path d = folder("mjcf");
+  write(d / "w.urdf", std::string(R"(<robot name="w"><link name="world">)") + test::byo::box_inertial(1, 0.1, 0.1, 0.1, "0 0 0") +
+                          R"(</link><link name="world_urdf">)" + test::byo::box_inertial(1, 0.1, 0.1, 0.1, "0 0 0") +
+                          R"(</link><joint name="root" type="revolute"><parent link="world"/><child link="world_urdf"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)");
+  const RobotModel m = load_urdf((d / "w.urdf").string());
+  EXPECT_EQ(mjcf_body_name(m, 0), "world_urdf_");  // "world_urdf" is the other link's
+  EXPECT_EQ(mjcf_body_name(m, 1), "world_urdf");
+  EXPECT_EQ(mjcf_joint_name(m, 0), "root_urdf");
+  const std::string xml = write_mjcf(m, MjcfSpec{});
+  EXPECT_NE(xml.find("<body name=\"world_urdf_\""), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("<body name=\"world\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<joint name=\"root_urdf\""), std::string::npos) << xml;
 }
 
 }  // namespace

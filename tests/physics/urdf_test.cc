@@ -72,13 +72,6 @@ void expect_input_error(const std::string& path, const std::vector<std::string>&
 
 const char* kLink = R"(<link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)";
 
-// A lone root link is simulated only on a floating base (a fixed base never simulates it).
-UrdfLoadOptions floating_base() {
-  UrdfLoadOptions o;
-  o.fixed_base = false;
-  return o;
-}
-
 TEST(Urdf, BadInputs) {
   expect_input_error("/nonexistent/robot.urdf", {"cannot open"});
   expect_input_error(write_temp("malformed.urdf", "<robot name='x'><link name='a'>"), {"malformed URDF"});
@@ -87,7 +80,7 @@ TEST(Urdf, BadInputs) {
                      {"link 'a'", "mass"});
   expect_input_error(write_temp("badinertia.urdf", R"(<robot name="x"><link name="a"><inertial><mass value="1"/>
       <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="5"/></inertial></link></robot>)"),
-                     {"link 'a'", "triangle inequality"}, floating_base());
+                     {"link 'a'", "triangle inequality"});
   expect_input_error(write_temp("nomesh.urdf", std::string(R"(<robot name="x">)") + kLink +
                                                    R"(<link name="b"><visual><geometry><mesh filename="missing.stl"/></geometry></visual></link>
       <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>)"),
