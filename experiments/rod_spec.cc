@@ -172,8 +172,7 @@ std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::Robot
       if (c.has(key)) {
         q[j] = c.number(t, key);
         if (joint.has_position_limits && (q[j] < joint.lower || q[j] > joint.upper)) {
-          c.fail(key, "a position inside joint '" + joint.name + "''s limits " + limits_text(joint) + ", got " +
-                          Config::format_number(q[j]));
+          c.fail(key, "a position inside joint '" + joint.name + "''s limits " + limits_text(joint));
         }
       } else if (joint.has_position_limits) {
         q[j] = std::clamp(0.0, joint.lower, joint.upper);
@@ -193,7 +192,7 @@ void check_reference_limits(Config& c, const RodSpec& s, const physics::Joint& j
   auto outside = [&](double q) { return q < joint.lower || q > joint.upper; };
   if (outside(s.q_des_rad)) {
     c.fail("reference.q_des_rad", "a set point (also the start position) inside joint '" + joint.name + "''s limits " +
-                                      limits_text(joint) + ", got " + Config::format_number(s.q_des_rad));
+                                      limits_text(joint));
   }
   if (s.reference == RodReference::kStep && outside(s.q_des_rad + s.step_rad)) {
     c.fail("reference.step_rad", "a step keeping the set point inside joint '" + joint.name + "''s limits " +

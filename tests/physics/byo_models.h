@@ -111,13 +111,21 @@ inline std::string arm6_urdf(const std::string& hand_visual = "", const std::str
                            R"(lower="-2" upper="2")", R"(lower="-3" upper="3")"};
   std::string parent = "base";
   for (int i = 1; i <= 6; ++i) {
-    const std::string link = "l" + std::to_string(i), joint = "j" + std::to_string(i);
+    std::string link = "l", joint = "j";  // l<i>, j<i>, built by += (see below)
+    link += std::to_string(i);
+    joint += std::to_string(i);
     const bool continuous = std::string(limits[i - 1]).empty();
-    s += "  <joint name=\"" + joint + "\" type=\"" + (continuous ? "continuous" : "revolute") + "\"><parent link=\"" +
-         parent + "\"/><child link=\"" + link + "\"/><origin xyz=\"0 0 " + (i == 1 ? "0.1" : "0.2") + "\"/><axis xyz=\"" +
-         axes[i - 1] + "\"/><limit " + limits[i - 1] + " effort=\"50\" velocity=\"3\"/></joint>\n";
-    s += "  <link name=\"" + link + "\">" + box_inertial(1.0 - 0.1 * i, 0.05, 0.05, 0.2, "0 0 0.1") +
-         "<visual><origin xyz=\"0 0 0.1\"/><geometry><box size=\"0.05 0.05 0.2\"/></geometry></visual></link>\n";
+    // Appended piece by piece: GCC 12 warns, wrongly, about "literal" + std::string&& here (-Wrestrict).
+    for (const std::string& piece :
+         {std::string("  <joint name=\""), joint, std::string("\" type=\""), std::string(continuous ? "continuous" : "revolute"),
+          std::string("\"><parent link=\""), parent, std::string("\"/><child link=\""), link,
+          std::string("\"/><origin xyz=\"0 0 "), std::string(i == 1 ? "0.1" : "0.2"), std::string("\"/><axis xyz=\""),
+          std::string(axes[i - 1]), std::string("\"/><limit "), std::string(limits[i - 1]),
+          std::string(" effort=\"50\" velocity=\"3\"/></joint>\n  <link name=\""), link, std::string("\">"),
+          box_inertial(1.0 - 0.1 * i, 0.05, 0.05, 0.2, "0 0 0.1"),
+          std::string("<visual><origin xyz=\"0 0 0.1\"/><geometry><box size=\"0.05 0.05 0.2\"/></geometry></visual></link>\n")}) {
+      s += piece;
+    }
     parent = link;
   }
   s += R"(  <joint name="hand_joint" type="fixed"><parent link="l6"/><child link="hand"/><origin xyz="0 0 0.2"/></joint>
