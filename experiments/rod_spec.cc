@@ -220,7 +220,7 @@ void check_tip_link(Config& c, const RodSpec& s, const physics::RobotModel& prob
     for (size_t l = 0; l < probe.links.size(); ++l) {
       if (moved_by_joint(static_cast<int>(l))) names += (names.empty() ? "" : ", ") + probe.links[l].name;
     }
-    c.fail("robot.tip_link", "a link carried by joint '" + s.joint + "' of " + s.urdf_path + " (" + names +
+    c.fail("robot.tip_link", "a link moved by the joint '" + s.joint + "' of " + s.urdf_path + " (" + names +
                                  "), not one fixed to the base");
   }
 }

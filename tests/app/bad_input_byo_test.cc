@@ -61,7 +61,7 @@ TEST(BadInputByo, RefusedUpFront) {
       {"locked_unknown", run + "--set robot.joint=j2 --set robot.locked_positions_rad.j9=0.1", 2,
        {"robot.locked_positions_rad.j9", "moving joint's name"}, [](const fs::path& d) { arm(d); }},
       {"tip_on_the_base", run + "--set robot.joint=j2 --set robot.tip_link=l1", 2,
-       {"robot.tip_link", "carried by joint 'j2'", "l2, l3"}, [](const fs::path& d) { arm(d); }},
+       {"robot.tip_link", "moved by the joint 'j2'", "l2, l3"}, [](const fs::path& d) { arm(d); }},
       {"unphysical_inertia", run + "--set robot.joint=j2", 2,
        {"arm.urdf", "link 'l2'", "ixx=0.0001", "triangle inequality", "robot.repair_inertia = true"},
        [](const fs::path& d) {
@@ -103,6 +103,16 @@ TEST(BadInputByo, TheArmRunsOnOneJoint) {
   const CliResult s = phdlab_in(d, "snapshot exp.toml --time 0.5 --out s.png " + set);
   EXPECT_EQ(s.status, 0) << s.output;
   EXPECT_TRUE(fs::exists(d / "s.png")) << s.output;
+}
+
+// DART's URDF loader takes a URI: an experiment file given by a relative path (so a relative URDF path)
+// failed with "DART could not load the URDF".
+TEST(BadInputByo, DartControlModelWithARelativeExperimentPath) {
+  const fs::path d = scratch_dir("byo_dart_relative");
+  const std::string rel = fs::relative(shipped("experiments/draco_stand.toml"), d).string();
+  const CliResult r = phdlab_in(d, "run " + rel + " --set sim.duration_s=0.05 --set robot.control_model=dart --quiet --no-figures --out o");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "o" / "summary.json")) << r.output;
 }
 
 }  // namespace
