@@ -180,9 +180,12 @@ TEST(ByoUrdf, PackageUrisResolveInRosAndExampleRobotDataLayouts) {
   UrdfLoadOptions with_path = fixed();
   with_path.package_path = {(d / "ws" / "src").string()};
   EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string(), with_path));
-  ::setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (d / "ws" / "src").string()).c_str(), 1);
-  EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string(), fixed()));
-  ::unsetenv("ROS_PACKAGE_PATH");
+  for (const char* variable : {"PHDLAB_PACKAGE_PATH", "ROS_PACKAGE_PATH"}) {
+    SCOPED_TRACE(variable);
+    ::setenv(variable, ("/nonexistent:" + (d / "ws" / "src").string()).c_str(), 1);
+    EXPECT_NO_THROW(load_urdf((lone / "arm.urdf").string(), fixed()));
+    ::unsetenv(variable);
+  }
 }
 
 TEST(ByoUrdf, RelativeFileUriIsBesideTheUrdf) {
