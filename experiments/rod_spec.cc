@@ -88,6 +88,7 @@ physics::UrdfLoadOptions urdf_options(const RodSpec& s, bool load_meshes) {
   opt.load_meshes = load_meshes;
   opt.fixed_base = true;  // the rig is bolted down: its base links are never simulated
   opt.repair_inertia = s.repair_inertia;
+  opt.repair_key = "robot.repair_inertia";
   opt.package_path = s.package_path;
   opt.data_roots = s.data_roots;
   return opt;

@@ -272,8 +272,9 @@ void check_inertia(RobotModel& model, Inertial& in, bool simulated, const UrdfLo
   if (problem.empty()) return;
   const std::string where = urdf_path + ": link '" + link + "' <inertial>: <inertia> " + inertia_values(in.inertia_kgm2);
   if (!options.repair_inertia) {
-    throw InputError(where + " " + problem + "; set " + options.repair_key +
-                     " = true to use the nearest physical tensor");
+    throw InputError(where + " " + problem + (options.repair_key.empty()
+                                                  ? std::string("; give the link a physical tensor")
+                                                  : "; set " + options.repair_key + " = true to use the nearest physical tensor"));
   }
   in.inertia_kgm2 = nearest_physical_inertia(in.inertia_kgm2);
   warn(model, where + " " + problem + ": replaced by the nearest physical tensor " + inertia_values(in.inertia_kgm2));

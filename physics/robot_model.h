@@ -119,9 +119,9 @@ struct UrdfLoadOptions {
   bool fixed_base = false;
   // true: an unphysical inertia tensor of a simulated link is replaced by the nearest physical one
   // (eigenvalues clamped to >= 0 and to the triangle inequality), with a warning per link; false: refused,
-  // the message naming repair_key.
+  // the message naming repair_key (the experiment key that sets repair_inertia; empty: none).
   bool repair_inertia = false;
-  std::string repair_key = "robot.repair_inertia";
+  std::string repair_key;
   // Folders searched for package://<name>/... before $PHDLAB_PACKAGE_PATH, $ROS_PACKAGE_PATH and the
   // URDF's ancestors (each entry: a package folder, or a folder holding package folders).
   std::vector<std::string> package_path;

@@ -37,6 +37,7 @@ void write(const fs::path& p, const std::string& text) {
 UrdfLoadOptions fixed() {
   UrdfLoadOptions o;
   o.fixed_base = true;
+  o.repair_key = "robot.repair_inertia";
   return o;
 }
 
@@ -57,7 +58,8 @@ TEST(ByoUrdf, PlaceholderInertiaOfNeverSimulatedLinksIsNotValidated) {
   EXPECT_EQ(m.num_dofs, 8);
   EXPECT_TRUE(m.warnings.empty());
   // A floating base simulates the root: the same placeholder is then refused, with the values and the key.
-  const UrdfLoadOptions floating;  // the default: every link simulated
+  UrdfLoadOptions floating;  // the default: every link simulated
+  floating.repair_key = "robot.repair_inertia";
   const std::string e = message_of([&] { load_urdf((d / "arm.urdf").string(), floating); });
   for (const char* part : {"arm.urdf", "link 'world'", "ixx=0.0001", "ixy=0.0001", "triangle inequality",
                            "robot.repair_inertia = true"}) {
