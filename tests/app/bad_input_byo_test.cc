@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bring your own robot (issue 15) through the real phdlab: a generated 6-joint arm with a mimic finger
 // pair run as the rod rig on one joint, and each way a published model goes wrong refused with exit 2,
 // one line naming the key or the place, and nothing created.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The rod experiment on one joint of a many-joint model (issue 15 §1): the joint chosen by name, the others
 // locked (a <mimic> finger with its master), and Bullet on the locked model agreeing with the closed form.
 #include <gtest/gtest.h>

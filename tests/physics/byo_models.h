@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Small robot descriptions and meshes written by the tests themselves (issue 15, "bring your own robot"):
 // a 6-joint arm with a mimic finger pair and a placeholder-inertia `world` root, axis-aligned boxes as
 // Collada (Z-up or Y-up, any <unit meter>) and ASCII STL (with true or all-zero facet normals).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Published-model details (issue 15 §3): placeholder inertias, unphysical tensors and their repair,
 // Collada up axis and units, zero STL normals, package:// and file:// lookup, Git LFS pointers, and the
 // one-joint lock of a many-joint model (§1).

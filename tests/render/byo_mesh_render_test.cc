@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Published meshes drawn right (issue 15 §3), checked by pixels: a Z-up and a Y-up (centimetre) Collada
 // file of one box draw the same upright box; an STL with all-zero facet normals is lit, not black; a
 // mirrored mesh (scale "1 -1 1") is lit like the unmirrored one.
