@@ -75,6 +75,8 @@ std::vector<KeySpec> top_and_sim() {
        .description = "reflected rotor inertia (rotor inertia x gear ratio^2) per leg joint, simulated and modelled" +
                       std::string(kRole),
        .min_items = 1, .max_items = 5},
+      flag("robot.repair_inertia", false,
+           "replace an unphysical <inertia> of a moving link by the nearest physical tensor (a warning per link)"),
       text("robot.torso_link", layout.torso, "the torso: the URDF's root link, the floating base (z up, x forward)"),
       {.key = "robot.payloads_kg", .type = KeyType::kNumbers, .def = V{0.0}, .min = 0.0, .max = 200.0, .unit = "kg",
        .description = "extra mass on robot.payload_link of the simulated robot, one case per value (controller not told)",

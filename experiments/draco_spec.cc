@@ -202,6 +202,7 @@ void read_sim_and_robot(Config& c, DracoSpec& s) {
   s.knee_rad = c.number(t, "robot.knee_rad");
   if (c.has("robot.torso_height_m")) s.torso_height_m = c.number(t, "robot.torso_height_m");
   read_layout(c, s.layout_spec);
+  s.repair_inertia = c.flag(t, "robot.repair_inertia");
   s.payload_link = c.text(t, "robot.payload_link", {.def = KeyDefault(s.layout_spec.torso)});
   s.payloads_kg = c.numbers(t, "robot.payloads_kg");  // distinct: each payload names a case folder
   s.control_model = c.text(t, "robot.control_model") == "dart" ? physics::ControlModelLibrary::Dart
@@ -387,6 +388,7 @@ DracoSpec read_draco_spec(Config& c) {
   read_sim_and_robot(c, s);
   physics::UrdfLoadOptions opt;
   opt.load_meshes = false;
+  opt.repair_inertia = s.repair_inertia;
   const auto model = std::make_shared<const physics::RobotModel>(physics::load_urdf(s.urdf_path, opt));
   s.layout = physics::draco::resolve_layout(*model, s.layout_spec);
   if (model->link_index(s.payload_link) < 0) {
@@ -434,6 +436,7 @@ DracoPlants load_plants(const DracoSpec& spec, const std::shared_ptr<const physi
     }
     physics::UrdfLoadOptions opt;
     opt.load_meshes = false;
+    opt.repair_inertia = spec.repair_inertia;
     const int li = nominal->link_index(spec.payload_link);
     opt.link_mass_kg[spec.payload_link] = nominal->links[li].inertial.mass_kg + m;
     plants[m] = std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));

@@ -69,6 +69,7 @@ struct DracoSpec {
   std::string payload_link = "torso";
   double knee_rad = 1.6;                    // robot.knee_rad, or the one solved for robot.torso_height_m
   std::optional<double> torso_height_m;     // robot.torso_height_m when given
+  bool repair_inertia = false;              // robot.repair_inertia
   physics::draco::LayoutSpec layout_spec;                              // [robot.joints], feet, armature
   physics::draco::Layout layout = physics::draco::shipped_layout();    // checked against the URDF, feet resolved
   std::vector<double> payloads_kg{0.0};

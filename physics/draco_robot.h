@@ -107,7 +107,9 @@ Layout resolve_layout(const RobotModel& model, const LayoutSpec& spec = {});
 const Layout& shipped_layout();
 
 // Loads the URDF and checks it against the layout. Throws InputError.
-std::shared_ptr<const RobotModel> load(const std::string& urdf_path, const LayoutSpec& spec, bool load_meshes);
+// repair_inertia: UrdfLoadOptions::repair_inertia (robot.repair_inertia).
+std::shared_ptr<const RobotModel> load(const std::string& urdf_path, const LayoutSpec& spec, bool load_meshes,
+                                       bool repair_inertia = false);
 std::shared_ptr<const RobotModel> load(const std::string& urdf_path, bool load_meshes = true);  // shipped layout
 
 // Joint names of one leg in chain order, e.g. leg_joint_names("l") = l_hip_yaw ... l_ankle ("l" or "r").
