@@ -362,9 +362,12 @@ std::string drop_undefined_materials(const std::string& text, const std::string&
 Eigen::Matrix3d nearest_physical_inertia(const Eigen::Matrix3d& inertia_kgm2) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (inertia_kgm2 + inertia_kgm2.transpose()));
   Eigen::Vector3d ev = eig.eigenvalues().cwiseMax(0.0);  // ascending
-  // Euclidean projection onto {ev(2) <= ev(0) + ev(1)}: along (1, 1, -1) onto the plane of equality.
+  // Euclidean projection onto {ev(2) <= ev(0) + ev(1)}: along (1, 1, -1) onto the plane of equality, moved
+  // inside it by a relative 1e-7 so that checkers that recompute the moments in floating point (MuJoCo's
+  // "A + B >= C") accept the result too.
+  const double margin = 1e-7 * ev.sum();
   const double excess = ev(2) - ev(0) - ev(1);
-  if (excess > 0.0) ev += Eigen::Vector3d(1.0, 1.0, -1.0) * (excess / 3.0);
+  if (excess > 0.0) ev += Eigen::Vector3d(1.0, 1.0, -1.0) * ((excess + margin) / 3.0);
   return eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose();
 }
 

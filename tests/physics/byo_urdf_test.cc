@@ -88,9 +88,11 @@ TEST(ByoUrdf, UnphysicalInertiaOfAMovingLinkIsRepairedOnRequestWithAWarning) {
   const Eigen::Vector3d ev =
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.links[m.link_index("l1")].inertial.inertia_kgm2).eigenvalues();
   // The projection of (0, 0, 3e-4) onto the triangle inequality: (1e-4, 1e-4, 2e-4), a flat disc.
-  EXPECT_NEAR(ev(0), 1e-4, 1e-12);
-  EXPECT_NEAR(ev(1), 1e-4, 1e-12);
-  EXPECT_NEAR(ev(2), 2e-4, 1e-12);
+  // (just inside it: the repair keeps a relative 1e-7 margin)
+  EXPECT_NEAR(ev(0), 1e-4, 1e-10);
+  EXPECT_NEAR(ev(1), 1e-4, 1e-10);
+  EXPECT_NEAR(ev(2), 2e-4, 1e-10);
+  EXPECT_GT(ev(0) + ev(1), ev(2));
 }
 
 TEST(ByoUrdf, NearestPhysicalInertiaKeepsPhysicalTensorsAndAxes) {
