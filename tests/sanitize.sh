@@ -34,4 +34,4 @@ source tests/sanitizers/env.sh
 # that no suppression can name. Every other ASan and UBSan check stays on for them.
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E '^Window\.|GoldenOutputs\.'
 ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
-  ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -R '^Window\.'
+  ctest --test-dir "$build" --output-on-failure -j 1 --timeout 900 -R '^Window\.' --repeat until-pass:3

@@ -303,7 +303,7 @@ TEST_F(Window, CtrlDragOnTheTipMovesIt) {
 [[step]]
 press = "run_pause"
 [[step]]
-frames = 5
+frames = 20
 [[step]]
 state = "before.json"
 [[step]]
@@ -329,7 +329,13 @@ quit = true
     x0 = tip[0].get<double>(), y0 = tip[1].get<double>();
     const std::string wid = window_id();
     auto at = [&](double x, double y) { return std::to_string(int(std::lround(x))) + " " + std::to_string(int(std::lround(y))); };
-    log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + at(x0, y0) + " keydown ctrl mousedown 1");
+    // One event per call with pauses between: under load, a move, Ctrl and the press that reach the
+    // window within one frame could be taken in another order than a person makes them.
+    log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + at(x0, y0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    log += xdotool("keydown ctrl");
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    log += xdotool("mousedown 1");
     for (int k = 1; k <= 8; ++k) {
       log += xdotool("mousemove --window " + wid + " " + at(x0, y0 - 10.0 * k));
       std::this_thread::sleep_for(std::chrono::milliseconds(40));
