@@ -47,13 +47,13 @@ DracoRun read_run(RunContext& ctx) {
   Config& config = ctx.config;
   DracoRun run{ctx, read_draco_spec(config), nullptr, {}, {}, false, nullptr, {}, {}, {}};
   DracoSpec& spec = run.spec;
-  run.nominal = physics::draco::load(spec.urdf_path, spec.layout_spec, false, spec.repair_inertia);
+  run.nominal = physics::draco::load(spec.urdf_path, spec.layout_spec, false, draco_urdf_options(spec));
   run.aj = read_analysis(config, *run.nominal, spec.layout);
   run.media = read_media_spec(config, draco_keys(), draco_media_defaults());
   config.check_unknown_keys();
   run.record_poses = (ctx.out != nullptr && ctx.options.video) || ctx.options.snapshot_time_s.has_value();
   // Meshes only when a scene is drawn, read before the run (a mesh that cannot be read is refused first).
-  if (run.record_poses) run.drawn_model = physics::draco::load(spec.urdf_path, spec.layout_spec, /*load_meshes=*/true, spec.repair_inertia);
+  if (run.record_poses) run.drawn_model = physics::draco::load(spec.urdf_path, spec.layout_spec, /*load_meshes=*/true, draco_urdf_options(spec));
   if (ctx.options.snapshot_time_s.has_value()) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
   // A snapshot alone (nothing written) needs the cases only up to its time; the frame is the one a full
   // run shows at that time. Not when a PD's damping is matched on the whole impulse response.

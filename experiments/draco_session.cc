@@ -379,7 +379,7 @@ DracoFile read_file(const std::string& path, const std::vector<std::string>& ove
   c.text(t, "kind");
   c.integer(t, "seed");
   f.spec = read_draco_spec(c);
-  f.nominal = physics::draco::load(f.spec.urdf_path, f.spec.layout_spec, false, f.spec.repair_inertia);
+  f.nominal = physics::draco::load(f.spec.urdf_path, f.spec.layout_spec, false, draco_urdf_options(f.spec));
   f.aj = read_analysis(c, *f.nominal, f.spec.layout);
   f.media = read_media_spec(c, draco_keys(), draco_media_defaults());
   c.check_unknown_keys();
@@ -578,7 +578,7 @@ class DracoSession final : public Session {
   render::Scene scene() const override {
     if (!drawn_model_) {
       drawn_model_ = physics::draco::load(file_.spec.urdf_path, file_.spec.layout_spec, /*load_meshes=*/true,
-                                           file_.spec.repair_inertia);
+                                           draco_urdf_options(file_.spec));
       builder_ = std::make_unique<DracoSceneBuilder>(file_.media, drawn_model_, sims_.size());
     }
     std::vector<DracoPoseTrace> traces(sims_.size());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 
@@ -203,6 +204,14 @@ void read_sim_and_robot(Config& c, DracoSpec& s) {
   if (c.has("robot.torso_height_m")) s.torso_height_m = c.number(t, "robot.torso_height_m");
   read_layout(c, s.layout_spec);
   s.repair_inertia = c.flag(t, "robot.repair_inertia");
+  // Read only when given, so the resolved file of a shipped experiment is unchanged.
+  if (c.has("robot.package_path")) {
+    for (const std::string& p : c.texts(t, "robot.package_path")) {
+      const std::filesystem::path path(p);
+      s.package_path.push_back(path.is_absolute() ? p : (std::filesystem::path(c.source()).parent_path() / path).string());
+    }
+  }
+  s.data_roots = {std::filesystem::path(c.source()).parent_path().string(), data_dir()};
   s.payload_link = c.text(t, "robot.payload_link", {.def = KeyDefault(s.layout_spec.torso)});
   s.payloads_kg = c.numbers(t, "robot.payloads_kg");  // distinct: each payload names a case folder
   s.control_model = c.text(t, "robot.control_model") == "dart" ? physics::ControlModelLibrary::Dart
@@ -383,12 +392,20 @@ std::vector<int> leg_slot_of_dof(const physics::RobotModel& model, const physics
   return physics::draco::role_of_dof(model, layout);
 }
 
+physics::UrdfLoadOptions draco_urdf_options(const DracoSpec& spec) {
+  physics::UrdfLoadOptions opt;
+  opt.load_meshes = false;
+  opt.repair_inertia = spec.repair_inertia;
+  opt.repair_key = "robot.repair_inertia";
+  opt.package_path = spec.package_path;
+  opt.data_roots = spec.data_roots;
+  return opt;
+}
+
 DracoSpec read_draco_spec(Config& c) {
   DracoSpec s;
   read_sim_and_robot(c, s);
-  physics::UrdfLoadOptions opt;
-  opt.load_meshes = false;
-  opt.repair_inertia = s.repair_inertia;
+  const physics::UrdfLoadOptions opt = draco_urdf_options(s);
   const auto model = std::make_shared<const physics::RobotModel>(physics::load_urdf(s.urdf_path, opt));
   s.layout = physics::draco::resolve_layout(*model, s.layout_spec);
   if (model->link_index(s.payload_link) < 0) {
@@ -434,9 +451,7 @@ DracoPlants load_plants(const DracoSpec& spec, const std::shared_ptr<const physi
       plants[m] = nominal;
       continue;
     }
-    physics::UrdfLoadOptions opt;
-    opt.load_meshes = false;
-    opt.repair_inertia = spec.repair_inertia;
+    physics::UrdfLoadOptions opt = draco_urdf_options(spec);
     const int li = nominal->link_index(spec.payload_link);
     opt.link_mass_kg[spec.payload_link] = nominal->links[li].inertial.mass_kg + m;
     plants[m] = std::make_shared<const physics::RobotModel>(physics::load_urdf(spec.urdf_path, opt));

@@ -70,6 +70,8 @@ struct DracoSpec {
   double knee_rad = 1.6;                    // robot.knee_rad, or the one solved for robot.torso_height_m
   std::optional<double> torso_height_m;     // robot.torso_height_m when given
   bool repair_inertia = false;              // robot.repair_inertia
+  std::vector<std::string> package_path;    // robot.package_path (absolute), searched for package://
+  std::vector<std::string> data_roots;      // the experiment's folder and the data root, for relative meshes
   physics::draco::LayoutSpec layout_spec;                              // [robot.joints], feet, armature
   physics::draco::Layout layout = physics::draco::shipped_layout();    // checked against the URDF, feet resolved
   std::vector<double> payloads_kg{0.0};
@@ -104,6 +106,10 @@ struct DracoSpec {
   const DracoController& controller_of(const DracoCase& dc) const;
   DracoController& controller_of(const DracoCase& dc);
 };
+
+// The URDF load options of the spec's robot (repair, package path, data roots; no meshes), for every
+// load of its URDF: the nominal model, the plants with their payloads, the drawn model.
+physics::UrdfLoadOptions draco_urdf_options(const DracoSpec& spec);
 
 // Reads every draco key of the experiment file but [analysis] and [render] (fails on bad values; call
 // check_unknown_keys after).

@@ -296,10 +296,9 @@ const Layout& shipped_layout() {
 }
 
 std::shared_ptr<const RobotModel> load(const std::string& urdf_path, const LayoutSpec& spec, bool load_meshes,
-                                       bool repair_inertia) {
-  UrdfLoadOptions opt;
+                                       const UrdfLoadOptions& options) {
+  UrdfLoadOptions opt = options;
   opt.load_meshes = load_meshes;
-  opt.repair_inertia = repair_inertia;
   auto model = std::make_shared<RobotModel>(load_urdf(urdf_path, opt));
   resolve_layout(*model, spec);
   return model;

@@ -106,10 +106,10 @@ Layout resolve_layout(const RobotModel& model, const LayoutSpec& spec = {});
 // The shipped layout (explicit feet, no model needed).
 const Layout& shipped_layout();
 
-// Loads the URDF and checks it against the layout. Throws InputError.
-// repair_inertia: UrdfLoadOptions::repair_inertia (robot.repair_inertia).
+// Loads the URDF (with `options`: repair, package path, data roots; load_meshes set here) and checks it
+// against the layout. Throws InputError.
 std::shared_ptr<const RobotModel> load(const std::string& urdf_path, const LayoutSpec& spec, bool load_meshes,
-                                       bool repair_inertia = false);
+                                       const UrdfLoadOptions& options = {});
 std::shared_ptr<const RobotModel> load(const std::string& urdf_path, bool load_meshes = true);  // shipped layout
 
 // Joint names of one leg in chain order, e.g. leg_joint_names("l") = l_hip_yaw ... l_ankle ("l" or "r").
