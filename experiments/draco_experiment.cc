@@ -75,9 +75,16 @@ std::vector<CaseResult> run_cases(DracoRun& run, const DracoNeeds& needs) {
   const int nc = static_cast<int>(spec.cases.size());
   const OutputDir* csv_out = spec.write_timeseries ? ctx.out : nullptr;  // timeseries.csv, written while a case runs
   const std::vector<std::int64_t>* poses = run.record_poses ? &run.pose_ticks : nullptr;
+  // Tables kept in memory (RunOptions::records): every case's timeseries rows, as the CSV has them.
+  RunRecords* records = spec.write_timeseries ? ctx.options.records : nullptr;
+  if (records != nullptr) {
+    records->cases.assign(static_cast<std::size_t>(nc), {});
+    for (int ci = 0; ci < nc; ++ci) records->cases[static_cast<std::size_t>(ci)].name = spec.cases[ci].name;
+  }
   auto simulate = [&](const DracoSpec& s, int ci) {
+    RecordTable* memory = records ? &records->cases[static_cast<std::size_t>(ci)].tables["timeseries"] : nullptr;
     return simulate_case(s, spec.cases[ci], run.plants.at(spec.cases[ci].payload_kg), run.nominal, needs, ctx.progress,
-                         static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses);
+                         static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses, memory);
   };
   std::vector<CaseResult> results(nc);
   std::vector<size_t> fixed, tuned;

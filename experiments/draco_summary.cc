@@ -194,8 +194,8 @@ DracoNeeds::DracoNeeds(const DracoSpec& spec, const AnalysisJoints& aj, int n) :
 }
 
 DracoRecorder::DracoRecorder(const DracoSpec& spec, DracoCaseSim& sim, const DracoNeeds& needs,
-                             const OutputDir* csv_out, const std::vector<std::int64_t>* pose_ticks)
-    : needs_(needs), decimate_(spec.decimate), poses_(pose_ticks != nullptr) {
+                             const OutputDir* csv_out, const std::vector<std::int64_t>* pose_ticks, RecordTable* memory)
+    : needs_(needs), decimate_(spec.decimate), poses_(pose_ticks != nullptr), memory_(memory) {
   const int n = sim.nominal().num_dofs;
   const std::int64_t steps = sim.steps();
   r_.torso_z0 = sim.torso_z0_m();
@@ -211,9 +211,14 @@ DracoRecorder::DracoRecorder(const DracoSpec& spec, DracoCaseSim& sim, const Dra
   r_.solve_time_us.reserve(static_cast<std::size_t>(steps));
   r_.poses.dt_s = spec.dt_s;
   if (pose_ticks) r_.poses.start(*pose_ticks, n);
-  if (csv_out) {
+  if (csv_out || memory_) {
     const std::vector<std::string> columns = draco_columns(sim.nominal(), sim.state());
-    csv_ = open_csv_stream(*csv_out, sim.case_spec().name + "/timeseries.csv", columns);
+    if (csv_out) csv_ = open_csv_stream(*csv_out, sim.case_spec().name + "/timeseries.csv", columns);
+    if (memory_) {
+      memory_->names = columns;
+      memory_->columns.assign(columns.size(), {});
+      for (auto& col : memory_->columns) col.reserve(static_cast<std::size_t>((steps + decimate_ - 1) / decimate_));
+    }
     row_.resize(columns.size());
     sim.read_contacts_every(decimate_);
   }
@@ -240,9 +245,12 @@ void DracoRecorder::add(const DracoTick& tk) {
       r_.tau_ll[d][i] = out.tau_ll_spring_Nm[d] + out.tau_ll_damping_Nm[d];
     }
   }
-  if (csv_ && i % decimate_ == 0) {
+  if ((csv_ || memory_) && i % decimate_ == 0) {
     draco_row(tk, row_.data());
-    csv_->row(row_.data());
+    if (csv_) csv_->row(row_.data());
+    if (memory_) {
+      for (std::size_t k = 0; k < row_.size(); ++k) memory_->columns[k].push_back(row_[k]);
+    }
   }
 }
 
@@ -266,9 +274,9 @@ CaseResult DracoRecorder::finish(const DracoCaseSim& sim) {
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
                          std::shared_ptr<const physics::RobotModel> nominal, const DracoNeeds& needs, Progress& progress,
                          double progress_lo, double progress_hi, const OutputDir* csv_out,
-                         const std::vector<std::int64_t>* pose_ticks) {
+                         const std::vector<std::int64_t>* pose_ticks, RecordTable* memory) {
   DracoCaseSim sim(spec, dc, std::move(plant), std::move(nominal));
-  DracoRecorder recorder(spec, sim, needs, csv_out, pose_ticks);
+  DracoRecorder recorder(spec, sim, needs, csv_out, pose_ticks, memory);
   const double steps = static_cast<double>(sim.steps());
   while (!sim.done()) {
     const DracoTick& tick = sim.step();

@@ -15,6 +15,7 @@
 #include "experiments/csv_stream.h"
 #include "experiments/draco_media.h"
 #include "experiments/draco_session.h"
+#include "experiments/experiment.h"
 #include "experiments/draco_spec.h"
 #include "experiments/output.h"
 
@@ -51,9 +52,10 @@ struct DracoNeeds {
 // Fed one DracoTick per tick of one case: `while (!sim.done()) recorder.add(sim.step())`.
 class DracoRecorder {
  public:
-  // csv_out: timeseries.csv every spec.decimate ticks (null: none); pose_ticks: ticks frames show (null: none).
+  // csv_out: timeseries.csv every spec.decimate ticks (null: none); pose_ticks: ticks frames show (null: none);
+  // memory: the same rows kept in memory as columns (RunOptions::records; null: none).
   DracoRecorder(const DracoSpec& spec, DracoCaseSim& sim, const DracoNeeds& needs, const OutputDir* csv_out,
-                const std::vector<std::int64_t>* pose_ticks);
+                const std::vector<std::int64_t>* pose_ticks, RecordTable* memory = nullptr);
   void add(const DracoTick& tick);
   CaseResult finish(const DracoCaseSim& sim);
 
@@ -63,6 +65,7 @@ class DracoRecorder {
   bool poses_;
   CaseResult r_;
   std::unique_ptr<CsvStream> csv_;
+  RecordTable* memory_ = nullptr;
   std::vector<double> row_;
 };
 
@@ -70,7 +73,7 @@ class DracoRecorder {
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
                          std::shared_ptr<const physics::RobotModel> nominal, const DracoNeeds& needs, Progress& progress,
                          double progress_lo, double progress_hi, const OutputDir* csv_out,
-                         const std::vector<std::int64_t>* pose_ticks = nullptr);
+                         const std::vector<std::int64_t>* pose_ticks = nullptr, RecordTable* memory = nullptr);
 
 // impulse_metrics of joint d's q about a baseline (see draco_experiment.h): q - q_ref with a reference
 // run, else q(t0) plus the drift fitted over disturbance.detrend_s before the impulse (its slope out).

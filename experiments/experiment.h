@@ -41,7 +41,7 @@ std::vector<ExperimentInfo> list_experiments();
 
 // Results kept in memory for a caller that reads them without files (the Python module): per case,
 // named tables of named columns ("timeseries": the timeseries.csv columns at every sample the file
-// keeps; "frf", "cycles", "loops": as the CSV files). A runner fills what it supports (rod runs).
+// keeps; "frf", "cycles", "loops": as the CSV files). Rod runs fill all four, DRACO runs "timeseries".
 struct RecordTable {
   std::vector<std::string> names;              // [columns], units in the names
   std::vector<std::vector<double>> columns;    // [columns][rows]

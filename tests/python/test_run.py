@@ -90,3 +90,21 @@ def test_seed_and_set_as_the_command_line(cli, tmp_path):
 def test_draco_run_in_memory():
     r = phdlab.run("draco_stand", set={"sim.duration_s": 0.2})
     assert r.summary["kind"] == "draco" and r.out is None
+
+
+def test_draco_timeseries_equal_the_csv_files(cli, tmp_path):
+    import numpy as np
+    sets = {"sim.duration_s": 0.5, "output.decimate": 5}
+    r = phdlab.run("draco_stand", set=sets, jobs=2)
+    p = cli("run", "draco_stand", "--quiet", "--no-figures", "--jobs", "1", "--out", tmp_path / "c",
+            "--set", "sim.duration_s=0.5", "--set", "output.decimate=5")
+    assert p.returncode == 0, p.stderr
+    assert [c.name for c in r.cases] == [c["name"] for c in r.summary["cases"]]
+    for case in r.cases:
+        path = tmp_path / "c" / case.name / "timeseries.csv"
+        header = path.open().readline().strip().split(",")
+        csv = np.loadtxt(path, delimiter=",", skiprows=1)
+        assert list(case.timeseries) == header
+        assert len(case.timeseries[header[0]]) == csv.shape[0] >= 99  # 0.5 s at 1 kHz, every 5th tick
+        for k, name in enumerate(header):
+            np.testing.assert_array_equal(case.timeseries[name], csv[:, k])  # the CSV's shortest digits read back exactly
