@@ -36,7 +36,9 @@ const InputSpec& check_input(std::span<const InputSpec> specs, const std::string
     for (const InputSpec& s : specs) names += (names.empty() ? "" : ", ") + s.name;
     throw InputError("input '" + name + "': unknown (expected one of " + (names.empty() ? "none" : names) + ")");
   }
-  for (const auto& [arg, value] : args) {
+  for (const auto& entry : args) {
+    const std::string& arg = entry.first;  // (not a structured binding: clang 14 cannot capture those)
+    const double value = entry.second;
     const auto a = std::find_if(it->args.begin(), it->args.end(), [&](const InputArg& x) { return x.name == arg; });
     if (a == it->args.end()) {
       std::string names;
