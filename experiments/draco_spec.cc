@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <stdexcept>
 
@@ -204,14 +203,8 @@ void read_sim_and_robot(Config& c, DracoSpec& s) {
   if (c.has("robot.torso_height_m")) s.torso_height_m = c.number(t, "robot.torso_height_m");
   read_layout(c, s.layout_spec);
   s.repair_inertia = c.flag(t, "robot.repair_inertia");
-  // Read only when given, so the resolved file of a shipped experiment is unchanged.
-  if (c.has("robot.package_path")) {
-    for (const std::string& p : c.texts(t, "robot.package_path")) {
-      const std::filesystem::path path(p);
-      s.package_path.push_back(path.is_absolute() ? p : (std::filesystem::path(c.source()).parent_path() / path).string());
-    }
-  }
-  s.data_roots = {std::filesystem::path(c.source()).parent_path().string(), data_dir()};
+  s.package_path = read_package_path(c, t);
+  s.data_roots = mesh_data_roots(c);
   s.payload_link = c.text(t, "robot.payload_link", {.def = KeyDefault(s.layout_spec.torso)});
   s.payloads_kg = c.numbers(t, "robot.payloads_kg");  // distinct: each payload names a case folder
   s.control_model = c.text(t, "robot.control_model") == "dart" ? physics::ControlModelLibrary::Dart

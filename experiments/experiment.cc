@@ -74,6 +74,19 @@ std::string resolve_experiment(const std::string& name_or_path) {
                    names + ")");
 }
 
+std::vector<std::string> read_package_path(Config& config, const KeyTable& table) {
+  std::vector<std::string> out;
+  if (!config.has("robot.package_path")) return out;
+  for (const std::string& p : config.texts(table, "robot.package_path")) {
+    out.push_back(fs::path(p).is_absolute() ? p : (fs::path(config.source()).parent_path() / p).string());
+  }
+  return out;
+}
+
+std::vector<std::string> mesh_data_roots(const Config& config) {
+  return {fs::path(config.source()).parent_path().string(), data_dir()};
+}
+
 std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path) {
   const fs::path p(path);
   std::error_code ec;

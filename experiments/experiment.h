@@ -32,6 +32,11 @@ std::string resolve_experiment(const std::string& name_or_path);
 // A path from an experiment file: absolute; else relative to the experiment file's folder if it exists
 // there; else relative to data_dir(). Throws InputError naming the key when nothing exists.
 std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path);
+// Where a robot's meshes are looked for (physics::UrdfLoadOptions): `robot.package_path` of `table`,
+// read only when given (so a shipped file's resolved form is unchanged), relative entries made relative
+// to the experiment file's folder; and the data roots of relative mesh paths (that folder, data_dir()).
+std::vector<std::string> read_package_path(Config& config, const KeyTable& table);
+std::vector<std::string> mesh_data_roots(const Config& config);
 
 struct ExperimentInfo {
   std::string name, description, path;

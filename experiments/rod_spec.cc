@@ -237,13 +237,8 @@ void read_sim_and_robot(Config& c, RodSpec& s) {
   s.tip_link = c.text(t, "robot.tip_link");
   // Read only when given, so the resolved file of a shipped rig is unchanged.
   if (c.has("robot.repair_inertia")) s.repair_inertia = c.flag(t, "robot.repair_inertia");
-  if (c.has("robot.package_path")) {
-    for (const std::string& p : c.texts(t, "robot.package_path")) {
-      const std::filesystem::path path(p);
-      s.package_path.push_back(path.is_absolute() ? p : (std::filesystem::path(c.source()).parent_path() / path).string());
-    }
-  }
-  s.data_roots = {std::filesystem::path(c.source()).parent_path().string(), data_dir()};
+  s.package_path = read_package_path(c, t);
+  s.data_roots = mesh_data_roots(c);
 }
 
 // The model read once to choose and lock the joints and to check the tip link and the set point.
