@@ -10,7 +10,10 @@
 # -O1 keeps the build and the suite inside the CI budget (README, "Fuzzing and sanitizers"). One family is
 # left out: GoldenOutputs.* compares the shipped experiments' output bytes with the Release build's hashes;
 # it runs in the Release suite, and under the sanitizers it only re-ran the same simulations that the
-# rod/DRACO experiment and session tests run here (its DRACO rows took 100-260 s each, a third of the run). Reports from uninstrumented third-party libraries that are not ours are suppressed in
+# rod/DRACO experiment and session tests run here (its DRACO rows took 100-260 s each, a third of the run).
+# Two paper-claim tests that run the whole 8-case draco_hip_impulse (overshoot matching included) are left
+# out for the same reason: ~125 s each here, and the code they drive (overshoot search, matched cases, the
+# session's opening) runs under the sanitizers in the shorter DRACO experiment and session tests. Reports from uninstrumented third-party libraries that are not ours are suppressed in
 # tests/sanitizers/lsan.supp, each with its reason; any other report fails the test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +35,6 @@ source tests/sanitizers/env.sh
 # The windowed tests (Window.*: phdlab gui under Xvfb) run without leak checking: Mesa's GLX driver is
 # dlopen'ed and unloaded before exit, so its few leaked blocks (112 bytes) come from an "<unknown module>"
 # that no suppression can name. Every other ASan and UBSan check stays on for them.
-ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E '^Window\.|GoldenOutputs\.'
+ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E '^Window\.|GoldenOutputs\.|^DracoExperiment\.HipImpulseFig7|^DracoSession\.OvershootMatched'
 ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
   ctest --test-dir "$build" --output-on-failure -j 1 --timeout 900 -R '^Window\.' --repeat until-pass:3
