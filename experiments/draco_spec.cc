@@ -398,7 +398,8 @@ physics::UrdfLoadOptions draco_urdf_options(const DracoSpec& spec) {
 DracoSpec read_draco_spec(Config& c) {
   DracoSpec s;
   read_sim_and_robot(c, s);
-  const physics::UrdfLoadOptions opt = draco_urdf_options(s);
+  physics::UrdfLoadOptions opt = draco_urdf_options(s);
+  opt.validate_meshes = true;  // meshes parsed once and dropped, as the snapshot reads them: no run that its snapshot refuses
   const auto model = std::make_shared<const physics::RobotModel>(physics::load_urdf(s.urdf_path, opt));
   s.layout = physics::draco::resolve_layout(*model, s.layout_spec);
   if (model->link_index(s.payload_link) < 0) {

@@ -9,6 +9,7 @@
 
 #include "physics/errors.h"
 #include "physics/kinematics.h"
+#include "physics/single_dof.h"
 #include "render/figure_renderer.h"
 #include "render/font.h"
 #include "render/gl_context.h"
@@ -222,7 +223,7 @@ void RodSceneBuilder::add_markers(size_t i, double tau, render::Scene& scene) co
   // The chirp (or impulse) torque as the equivalent force at the tip, pointing at the tip.
   const int tip = model.link_index(spec.tip_link);
   if (tip > 0 && model.num_dofs > 0 && std::abs(tau) > 1e-9 && media.arrow_scale > 0.0) {
-    const physics::Joint& j = model.joints[model.dof_joints[0]];
+    const physics::Joint& j = model.joints[model.dof_joints[physics::rod_dof(model)]];
     const Eigen::Isometry3d world_from_joint = link_poses[i][j.child_link];
     const Eigen::Vector3d axis = world_from_joint.linear() * j.axis;
     const Eigen::Vector3d r = link_poses[i][tip].translation() - world_from_joint.translation();
@@ -251,10 +252,10 @@ void RodSceneBuilder::build_state(const std::vector<double>& q_rad, const std::v
   scene.ground_half_size_m = 4.0 + media.rig_spacing_m * double(models.size());
   scene.markers.clear();
   scene.arrows.clear();
-  Eigen::VectorXd q(1);
+  Eigen::VectorXd q;
   for (size_t i = 0; i < models.size(); ++i) {
     const physics::RobotModel& model = *models[i];
-    q[0] = q_rad[i];
+    physics::rod_dof_positions(model, q_rad[i], q);  // <mimic> followers where the joint puts them
     physics::forward_kinematics(model, rig_poses[i], q, link_poses[i]);
     render::add_robot(scene, model, link_poses[i]);
     add_markers(i, tau_ext_Nm[i], scene);

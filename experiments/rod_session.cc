@@ -61,22 +61,29 @@ void RodCaseSim::start_signal_chain() {
 // Plant: Bullet, or the RK4 reference over the same equation of motion, at the given state.
 void RodCaseSim::build_plant(double q_rad, double qd_rad_s) {
   const Eigen::Vector3d g(0.0, 0.0, -spec_.gravity_mps2);
-  truth_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(), g);
+  // J (J_eff with <mimic> followers) at the set point, where the case starts.
+  truth_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(), g, {}, spec_.q_des_rad);
   predicted_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(), g,
-                                            {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}});
+                                            {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}}, spec_.q_des_rad);
+  dof_ = physics::rod_dof(*model_);
   world_.reset();
   rk4_.reset();
   if (spec_.engine == RodEngine::kBullet) {
     physics::WorldOptions wo;
     wo.dt_s = spec_.dt_s;
     wo.gravity_mps2 = g;
+    // <mimic> followers: one gear row each, coupled through the joint. The solver's sweeps converge
+    // geometrically; 10 leave a velocity residual that holds a follower ~1e-8 rad off under load, 100
+    // leave roundoff (a few rows: microseconds a step).
+    if (model_->num_dofs > 1) wo.solver_iterations = 100;
     world_ = std::make_unique<physics::World>(wo);
     physics::BodyOptions bo;
     bo.fixed_base = true;
     bo.collisions = false;  // nothing to touch: the rig stands alone
     world_->add_body(model_, bo);
-    qv_[0] = q_rad;
-    qdv_[0] = qd_rad_s;
+    physics::rod_dof_positions(*model_, q_rad, qv_);  // the followers where their <mimic> puts them
+    physics::rod_dof_velocities(*model_, qd_rad_s, qdv_);
+    tauv_.setZero(model_->num_dofs);
     world_->set_joint_state(0, qv_, qdv_);
   } else {
     rk4_ = std::make_unique<physics::Rk4SingleDof>(truth_);
@@ -86,15 +93,25 @@ void RodCaseSim::build_plant(double q_rad, double qd_rad_s) {
 }
 
 double RodCaseSim::q_rad() const {
-  if (world_) return world_->joint_positions(0)[0];
+  if (world_) return world_->joint_positions(0)[dof_];
   return rk4_->q_rad;
+}
+
+Eigen::VectorXd RodCaseSim::dof_positions_rad() const {
+  Eigen::VectorXd q;
+  if (world_) {
+    world_->joint_positions(0, q);
+  } else {
+    physics::rod_dof_positions(*model_, rk4_->q_rad, q);
+  }
+  return q;
 }
 
 void RodCaseSim::check_state(double t_s, double q, double qd) const {
   if (!std::isfinite(q) || !std::isfinite(qd) || std::abs(qd) > 1e3) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "case '%s': simulation diverged at t = %.3f s, joint '%s': q = %g rad, qd = %g rad/s",
-                  case_.name.c_str(), t_s, model_->joints[model_->dof_joints[0]].name.c_str(), q, qd);
+                  case_.name.c_str(), t_s, model_->joints[model_->dof_joints[dof_]].name.c_str(), q, qd);
     throw SimulationError(buf);
   }
 }
@@ -106,8 +123,8 @@ const RodSample& RodCaseSim::step() {
   if (world_) {
     world_->joint_positions(0, qv_);
     world_->joint_velocities(0, qdv_);
-    q = qv_[0];
-    qd = qdv_[0];
+    q = qv_[dof_];
+    qd = qdv_[dof_];
   } else {
     q = rk4_->q_rad;
     qd = rk4_->qd_rad_s;
@@ -147,7 +164,7 @@ const RodSample& RodCaseSim::step() {
   if (spec_.torque_limit_Nm > 0.0) tau = std::clamp(tau, -spec_.torque_limit_Nm, spec_.torque_limit_Nm);
   s.tau_applied_Nm = tau;
   if (world_) {
-    tauv_[0] = tau;
+    tauv_[dof_] = tau;  // the followers are driven by their gears only
     world_->set_joint_torques(0, tauv_);
     world_->step();
   } else {
@@ -177,7 +194,7 @@ void RodCaseSim::set_spec(const RodSpec& spec) {
   if (gcomp_changed) {
     predicted_ = physics::single_dof_dynamics(*model_, Eigen::Isometry3d::Identity(),
                                               Eigen::Vector3d(0.0, 0.0, -spec_.gravity_mps2),
-                                              {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}});
+                                              {{spec_.tip_link, 1.0 + spec_.gcomp_mass_error}}, spec_.q_des_rad);
   }
 }
 
@@ -186,8 +203,8 @@ void RodCaseSim::set_model(std::shared_ptr<const physics::RobotModel> model, dou
   if (world_) {
     world_->joint_positions(0, qv_);
     world_->joint_velocities(0, qdv_);
-    q = qv_[0];
-    qd = qdv_[0];
+    q = qv_[dof_];
+    qd = qdv_[dof_];
   } else if (rk4_) {
     q = rk4_->q_rad;
     qd = rk4_->qd_rad_s;
@@ -215,9 +232,9 @@ void RodCaseSim::hold_spring(const std::optional<LinkSpring>& spring, const Eige
 
 // F = -k m_eff (x - x_target) - 2 sqrt(k) m_eff v at the picked point, as the joint torque dx/dq . F.
 double RodCaseSim::spring_torque_Nm(double q_rad, double qd_rad_s) {
-  Eigen::VectorXd qk(1);
+  Eigen::VectorXd qk;
   auto point_at = [&](double qq) {
-    qk[0] = qq;
+    physics::rod_dof_positions(*model_, qq, qk);  // the followers move with it
     physics::forward_kinematics(*model_, spring_root_, qk, spring_poses_);
     return Eigen::Vector3d(spring_poses_[static_cast<std::size_t>(spring_link_)] * spring_->point_link_m);
   };
@@ -531,8 +548,8 @@ class RodSession final : public Session {
     const RodCaseSim& sim = *sims_.at(static_cast<std::size_t>(c));
     const Eigen::Isometry3d root = rig_pose(c);
     const physics::RobotModel& model = *drawn_.at(sim.rod_case().tip_mass_kg);
-    Eigen::VectorXd q(1);
-    q[0] = tick_ == 0 ? sim.q_rad() : sim.last().q_rad;
+    Eigen::VectorXd q;
+    physics::rod_dof_positions(model, tick_ == 0 ? sim.q_rad() : sim.last().q_rad, q);
     physics::forward_kinematics(model, root, q, poses);
     return model;
   }

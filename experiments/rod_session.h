@@ -72,8 +72,10 @@ class RodCaseSim {
   const RodSample& step();
   const RodSample& last() const { return sample_; }           // the latest tick's (zeros before the first)
   void reset();                                               // t = 0, state, filters and noise as at construction
-  double inertia_kgm2() const { return truth_.inertia_kgm2; } // J about the joint, from the model
+  double inertia_kgm2() const { return truth_.inertia_kgm2; } // J about the joint (J_eff = s'Ms with followers), from the model
   double q_rad() const;                                       // the present state
+  // Every DoF of the plant [model().num_dofs]: the joint and its <mimic> followers, as simulated.
+  Eigen::VectorXd dof_positions_rad() const;
   const physics::RobotModel& model() const { return *model_; }
   const RodCase& rod_case() const { return case_; }
 
@@ -112,6 +114,7 @@ class RodCaseSim {
   std::shared_ptr<const physics::RobotModel> model_;
   std::uint64_t seed_;
   std::int64_t steps_ = 0, tick_ = 0;
+  int dof_ = 0;                            // the joint's DoF in the plant model (the others follow it)
   physics::SingleDofDynamics truth_, predicted_;
   std::optional<ctrl::SensorModel> q_sensor_, qd_sensor_;
   ctrl::SecondOrderLowPass vel_filter_, tau_filter_;

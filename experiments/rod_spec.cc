@@ -140,8 +140,14 @@ int select_joint(Config& c, const RodSpec& s, const physics::RobotModel& m) {
   return j;
 }
 
+// Joint j is a <mimic> of the moving joint.
+bool follows(const physics::RobotModel& m, size_t j, int moving) {
+  return m.joints[j].moves() && !m.joints[j].mimic_joint.empty() && m.joint_index(m.joints[j].mimic_joint) == moving;
+}
+
 // Every other moving joint is locked: at robot.locked_positions_rad.<name>, default 0 clamped into its
-// limits; a <mimic> joint at multiplier * (its master's position) + offset, as the URDF says.
+// limits; a <mimic> joint at multiplier * (its master's position) + offset, as the URDF says, and one whose
+// master is the moving joint follows it (it is not locked).
 std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::RobotModel& m, int moving) {
   const KeyTable& t = rod_keys();
   const std::string table = "robot.locked_positions_rad";
@@ -153,7 +159,9 @@ std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::Robot
     }
     if (j == moving) c.fail(key, "no entry for robot.joint '" + name + "' (it moves; its start is reference.q_des_rad)");
     if (!m.joints[j].mimic_joint.empty()) {
-      c.fail(key, "no entry: joint '" + name + "' follows joint '" + m.joints[j].mimic_joint + "' by its <mimic> (lock that one)");
+      const bool follows_moving = m.joint_index(m.joints[j].mimic_joint) == moving;
+      c.fail(key, "no entry: joint '" + name + "' follows joint '" + m.joints[j].mimic_joint + "' by its <mimic> (" +
+                      (follows_moving ? std::string("robot.joint: it moves with it") : std::string("lock that one")) + ")");
     }
   }
   std::vector<double> q(m.joints.size(), 0.0);
@@ -163,12 +171,8 @@ std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::Robot
       if (!joint.moves() || static_cast<int>(j) == moving || joint.mimic_joint.empty() != (pass == 0)) continue;
       if (pass == 1) {
         const int master = m.joint_index(joint.mimic_joint);
-        if (master == moving) {
-          c.fail("robot.joint", "a joint no <mimic> follows (joint '" + joint.name + "' mimics '" + joint.mimic_joint +
-                                    "', and the rod experiment moves one rigid body)");
-        }
-        q[j] = joint.mimic_multiplier * q[master] + joint.mimic_offset;
-        continue;
+        if (master != moving) q[j] = joint.mimic_multiplier * q[master] + joint.mimic_offset;
+        continue;  // a follower of the moving joint is set by the simulation
       }
       const std::string key = table + "." + joint.name;
       if (c.has(key)) {
@@ -182,9 +186,36 @@ std::vector<double> locked_positions(Config& c, RodSpec& s, const physics::Robot
     }
   }
   for (size_t j = 0; j < m.joints.size(); ++j) {
-    if (m.joints[j].moves() && static_cast<int>(j) != moving) s.locked_positions_rad[m.joints[j].name] = q[j];
+    if (m.joints[j].moves() && static_cast<int>(j) != moving && !follows(m, j, moving)) {
+      s.locked_positions_rad[m.joints[j].name] = q[j];
+    }
   }
   return q;
+}
+
+// A <mimic> follower of the moving joint: the set point and the stepped one put it inside its own limits,
+// and the RK4 closed form (one rigid body) cannot integrate it.
+void check_followers(Config& c, const RodSpec& s, const physics::RobotModel& m, int moving) {
+  for (size_t j = 0; j < m.joints.size(); ++j) {
+    if (!follows(m, j, moving)) continue;
+    const physics::Joint& f = m.joints[j];
+    if (s.engine == RodEngine::kRk4) {
+      c.fail("sim.engine", "\"bullet\": joint '" + f.name + "' follows robot.joint '" + s.joint +
+                               "' by its <mimic>, and \"rk4\" integrates one rigid body on one joint");
+    }
+    if (!f.has_position_limits) continue;
+    auto outside = [&](double q) {
+      const double qf = f.mimic_multiplier * q + f.mimic_offset;
+      return qf < f.lower || qf > f.upper;
+    };
+    const std::string why = " (joint '" + f.name + "' follows it by its <mimic>: multiplier " +
+                            short_number(f.mimic_multiplier) + ", offset " + short_number(f.mimic_offset) +
+                            ", limits " + limits_text(f) + ")";
+    if (outside(s.q_des_rad)) c.fail("reference.q_des_rad", "a set point that keeps the <mimic> follower inside its limits" + why);
+    if (s.reference == RodReference::kStep && outside(s.q_des_rad + s.step_rad)) {
+      c.fail("reference.step_rad", "a step that keeps the <mimic> follower inside its limits" + why);
+    }
+  }
 }
 
 // The set point is the start position too: it, and the stepped set point, must be inside the joint's limits
@@ -242,12 +273,16 @@ void read_sim_and_robot(Config& c, RodSpec& s) {
 }
 
 // The model read once to choose and lock the joints and to check the tip link and the set point.
+// Its meshes are parsed once (and dropped), as a drawn scene reads them: a file that is no mesh is refused now.
 void read_joints(Config& c, RodSpec& s) {
-  const physics::RobotModel full = physics::load_urdf(s.urdf_path, urdf_options(s, false));
+  physics::UrdfLoadOptions opt = urdf_options(s, false);
+  opt.validate_meshes = true;
+  const physics::RobotModel full = physics::load_urdf(s.urdf_path, opt);
   const int moving = select_joint(c, s, full);
   s.joint = full.joints[moving].name;
   const std::vector<double> locked = locked_positions(c, s, full, moving);
   check_reference_limits(c, s, full.joints[moving]);
+  check_followers(c, s, full, moving);
   check_tip_link(c, s, physics::lock_all_joints_but(full, moving, locked));
 }
 

@@ -155,6 +155,24 @@ bool is_lfs_pointer(const std::string& path) {
   return std::string(head, static_cast<std::size_t>(in.gcount())).rfind("version https://git-lfs", 0) == 0;
 }
 
+// load_mesh once per file and process (UrdfLoadOptions::validate_meshes): the files that parsed, by
+// path, size and modification time, so that a file changed since is parsed again.
+void validate_mesh_once(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> parsed;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto stamp = fs::last_write_time(path, ec).time_since_epoch().count();
+  const std::string key = path + '\n' + std::to_string(size) + '\n' + std::to_string(stamp);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (parsed.count(key)) return;
+  }
+  load_mesh(path);  // the parsed mesh is dropped here
+  std::lock_guard<std::mutex> lock(mutex);
+  parsed.insert(key);
+}
+
 Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& urdf_path,
                           const std::string& where, const UrdfLoadOptions& options) {
   if (!g) throw InputError(urdf_path + ": " + where + ": missing <geometry>");
@@ -214,9 +232,13 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
         throw InputError(urdf_path + ": " + where + ": " + out.mesh_path +
                          " is a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
       }
-      if (options.load_meshes) {
+      if (options.load_meshes || options.validate_meshes) {
         try {
-          out.mesh = load_mesh(out.mesh_path);
+          if (options.load_meshes) {
+            out.mesh = load_mesh(out.mesh_path);
+          } else {
+            validate_mesh_once(out.mesh_path);
+          }
         } catch (const InputError& e) {
           throw InputError(urdf_path + ": " + where + ": " + e.what());
         }
@@ -610,6 +632,10 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
           j.mimic_offset = uj->mimic->offset;
           if (!std::isfinite(j.mimic_multiplier) || !std::isfinite(j.mimic_offset)) {
             throw InputError(where + "<mimic> multiplier and offset must be finite");
+          }
+          if (j.mimic_multiplier == 0.0) {
+            throw InputError(where + "<mimic multiplier=\"0\">: expected a non-zero multiplier (0 holds the joint at the "
+                             "offset whatever joint '" + j.mimic_joint + "' does: make it a fixed joint)");
           }
         }
         if (uj->dynamics) {

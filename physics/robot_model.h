@@ -114,6 +114,11 @@ struct UrdfLoadOptions {
   // same density distribution), e.g. to set the rod's tip mass from an experiment file.
   std::map<std::string, double> link_mass_kg;
   bool load_meshes = true;          // false: keep mesh paths, skip assimp (checks existence still)
+  // With load_meshes false: every mesh file (visual and collision) is still parsed by load_mesh, as a
+  // drawn scene reads it, and dropped at once (one in memory at a time), so a file that is no mesh is
+  // refused when a run starts, not only when it is drawn. Each file (path, size, modification time) is
+  // parsed once per process; a file that fails is parsed again next time.
+  bool validate_meshes = false;
   // true: the root link and the links welded to it by fixed joints are never simulated (a fixed-base
   // rig), so their <inertial> is not validated (published models put placeholders on a `world` root).
   // false (a floating base): every link is simulated and validated.

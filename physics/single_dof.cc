@@ -16,10 +16,11 @@ RobotModel lock_all_joints_but(const RobotModel& model, int moving, const std::v
   RobotModel out = model;
   out.num_dofs = 0;
   out.dof_joints.clear();
+  const std::string& master = model.joints[moving].name;
   for (size_t j = 0; j < out.joints.size(); ++j) {
     Joint& joint = out.joints[j];
     if (!joint.moves()) continue;
-    if (static_cast<int>(j) == moving) {
+    if (static_cast<int>(j) == moving || joint.mimic_joint == master) {  // the joint, or one that follows it
       joint.dof_index = out.num_dofs++;
       out.dof_joints.push_back(static_cast<int>(j));
       continue;
@@ -32,19 +33,163 @@ RobotModel lock_all_joints_but(const RobotModel& model, int moving, const std::v
   return out;
 }
 
+int rod_dof(const RobotModel& model) {
+  for (int d = 0; d < model.num_dofs; ++d) {
+    if (model.joints[model.dof_joints[d]].mimic_joint.empty()) return d;
+  }
+  throw std::invalid_argument("rod_dof: every DoF of the model follows a <mimic>");
+}
+
+void rod_dof_positions(const RobotModel& model, double q, Eigen::VectorXd& out) {
+  out.resize(model.num_dofs);
+  for (int d = 0; d < model.num_dofs; ++d) {
+    const Joint& j = model.joints[model.dof_joints[d]];
+    out[d] = j.mimic_joint.empty() ? q : j.mimic_multiplier * q + j.mimic_offset;
+  }
+}
+
+void rod_dof_velocities(const RobotModel& model, double qd, Eigen::VectorXd& out) {
+  out.resize(model.num_dofs);
+  for (int d = 0; d < model.num_dofs; ++d) {
+    const Joint& j = model.joints[model.dof_joints[d]];
+    out[d] = j.mimic_joint.empty() ? qd : j.mimic_multiplier * qd;
+  }
+}
+
+namespace {
+
+// Link motion at the rod's qd = 1 rad/s (followers at their multipliers): COM positions and velocities,
+// angular velocities, world frame, from the link frames at q.
+struct UnitMotion {
+  std::vector<Eigen::Isometry3d> poses;  // world_from_link
+  std::vector<Eigen::Vector3d> com_m, v_com, w;
+};
+
+UnitMotion unit_motion(const FollowerKinematics& f, double q_rad) {
+  const RobotModel& m = f.model;
+  UnitMotion u;
+  Eigen::VectorXd q;
+  rod_dof_positions(m, q_rad, q);
+  forward_kinematics(m, f.world_from_root, q, u.poses);
+  const size_t n = m.links.size();
+  std::vector<Eigen::Vector3d> v_origin(n, Eigen::Vector3d::Zero());
+  u.w.assign(n, Eigen::Vector3d::Zero());
+  u.com_m.assign(n, Eigen::Vector3d::Zero());
+  u.v_com.assign(n, Eigen::Vector3d::Zero());
+  for (size_t l = 0; l < n; ++l) {
+    if (l > 0) {  // joint l - 1 is the parent joint of link l
+      const Joint& j = m.joints[l - 1];
+      const size_t p = static_cast<size_t>(j.parent_link);
+      const Eigen::Vector3d origin = u.poses[l].translation();
+      u.w[l] = u.w[p];
+      v_origin[l] = v_origin[p] + u.w[p].cross(origin - u.poses[p].translation());
+      if (j.moves()) {
+        const double rate = j.mimic_joint.empty() ? 1.0 : j.mimic_multiplier;  // rad/s or m/s per rad/s
+        const Eigen::Vector3d axis = u.poses[l].linear() * j.axis;
+        if (j.type == JointType::Prismatic) {
+          v_origin[l] += rate * axis;
+        } else {
+          u.w[l] += rate * axis;
+        }
+      }
+    }
+    u.com_m[l] = u.poses[l] * m.links[l].inertial.link_from_com.translation();
+    u.v_com[l] = v_origin[l] + u.w[l].cross(u.com_m[l] - u.poses[l].translation());
+  }
+  return u;
+}
+
+}  // namespace
+
+double FollowerKinematics::gravity_torque_Nm(double q_rad) const {
+  const UnitMotion u = unit_motion(*this, q_rad);
+  double tau = 0.0;
+  for (size_t l = 0; l < model.links.size(); ++l) tau += mass_kg[l] * gravity_mps2.dot(u.v_com[l]);
+  return tau;
+}
+
+double FollowerKinematics::effective_inertia_kgm2(double q_rad) const {
+  const UnitMotion u = unit_motion(*this, q_rad);
+  double J = 0.0;
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    const Inertial& in = model.links[l].inertial;
+    const Eigen::Matrix3d R = u.poses[l].linear() * in.link_from_com.linear();
+    const Eigen::Matrix3d I_world = inertia_scale[l] * R * in.inertia_kgm2 * R.transpose();
+    J += mass_kg[l] * u.v_com[l].squaredNorm() + u.w[l].dot(I_world * u.w[l]);
+  }
+  return J;
+}
+
+double FollowerKinematics::potential_energy_J(double q_rad) const {
+  const UnitMotion at_q = unit_motion(*this, q_rad), at_0 = unit_motion(*this, 0.0);
+  double V = 0.0;
+  for (size_t l = 0; l < model.links.size(); ++l) V -= mass_kg[l] * gravity_mps2.dot(at_q.com_m[l] - at_0.com_m[l]);
+  return V;
+}
+
+namespace {
+
+// The rod's joint with <mimic> followers: inertia, gravity and energy through FollowerKinematics.
+SingleDofDynamics follower_dynamics(const RobotModel& model, int moving, const Eigen::Isometry3d& world_from_root,
+                                    const Eigen::Vector3d& gravity, const std::map<std::string, double>& mass_scale,
+                                    double q_ref_rad) {
+  auto f = std::make_shared<FollowerKinematics>();
+  f->model = model;
+  f->world_from_root = world_from_root;
+  f->gravity_mps2 = gravity;
+  f->mass_kg.resize(model.links.size());
+  f->inertia_scale.assign(model.links.size(), 1.0);
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    if (auto it = mass_scale.find(model.links[l].name); it != mass_scale.end()) f->inertia_scale[l] = it->second;
+    f->mass_kg[l] = model.links[l].inertial.mass_kg * f->inertia_scale[l];
+  }
+  const Joint& joint = model.joints[moving];
+  SingleDofDynamics d;
+  d.axis_joint = joint.axis;
+  d.gravity_mps2 = gravity;
+  const UnitMotion u0 = unit_motion(*f, 0.0);
+  d.world_from_joint0 = u0.poses[joint.child_link].linear();
+  const Eigen::Isometry3d joint_from_world = u0.poses[joint.child_link].inverse();
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  for (size_t l = 0; l < model.links.size(); ++l) {
+    if (u0.v_com[l].isZero(0.0) && u0.w[l].isZero(0.0)) continue;  // not moved by the joint or a follower
+    d.mass_kg += f->mass_kg[l];
+    first_moment += f->mass_kg[l] * (joint_from_world * u0.com_m[l]);
+  }
+  if (d.mass_kg <= 0.0) throw InputError(model.source_path + ": the moving part has no mass");
+  d.com_joint_m = first_moment / d.mass_kg;
+  d.inertia_kgm2 = f->effective_inertia_kgm2(q_ref_rad);
+  if (!(d.inertia_kgm2 > 0.0)) throw InputError(model.source_path + ": joint '" + joint.name + "' moves no inertia");
+  d.followers = std::move(f);
+  return d;
+}
+
+}  // namespace
+
 SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isometry3d& world_from_root,
-                                      const Eigen::Vector3d& gravity, const std::map<std::string, double>& mass_scale) {
+                                      const Eigen::Vector3d& gravity, const std::map<std::string, double>& mass_scale,
+                                      double q_ref_rad) {
   int moving = -1;
+  bool followed = false;
   for (size_t j = 0; j < model.joints.size(); ++j) {
-    if (!model.joints[j].moves()) continue;
+    if (!model.joints[j].moves() || !model.joints[j].mimic_joint.empty()) continue;
     if (moving >= 0) throw InputError(model.source_path + ": expected a single moving joint, found several");
     moving = static_cast<int>(j);
   }
   if (moving < 0) throw InputError(model.source_path + ": expected one moving joint, found none");
+  for (const Joint& j : model.joints) {
+    if (!j.moves() || j.mimic_joint.empty()) continue;
+    if (j.mimic_joint != model.joints[moving].name) {
+      throw InputError(model.source_path + ": expected a single moving joint, found several (joint '" + j.name +
+                       "' follows '" + j.mimic_joint + "', which does not move)");
+    }
+    followed = true;
+  }
   const Joint& joint = model.joints[moving];
   if (joint.type != JointType::Revolute && joint.type != JointType::Continuous) {
     throw InputError(model.source_path + ": joint '" + joint.name + "': expected revolute or continuous");
   }
+  if (followed) return follower_dynamics(model, moving, world_from_root, gravity, mass_scale, q_ref_rad);
   SingleDofDynamics d;
   d.axis_joint = joint.axis;
   d.gravity_mps2 = gravity;
@@ -88,6 +233,12 @@ SingleDofDynamics single_dof_dynamics(const RobotModel& model, const Eigen::Isom
   d.height_cos_J = -d.mass_kg * gravity.dot(u);
   d.height_sin_J = -d.mass_kg * gravity.dot(v);
   return d;
+}
+
+Rk4SingleDof::Rk4SingleDof(const SingleDofDynamics& dyn) : dyn_(dyn) {
+  if (dyn_.followers) {
+    throw std::invalid_argument("Rk4SingleDof: <mimic> joints follow the joint (J_eff varies with q), not one rigid body");
+  }
 }
 
 void Rk4SingleDof::step(double dt, double tau) {

@@ -6,6 +6,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -124,6 +125,7 @@ struct World::Impl {
     };
     std::vector<Limit> limits;
     bool has_motor = false;                        // friction motors make a row every step
+    bool has_gear = false;                         // so do the gears of <mimic> joints
     bool colliders_stale = false;                  // collider transforms lag a direct step
     btAlignedObjectArray<btScalar> scratch_r;
     btAlignedObjectArray<btVector3> scratch_v;
@@ -162,7 +164,7 @@ struct World::Impl {
     if (!options.direct_steps || contact_capable || !world_holds_only_ours()) return false;
     for (const auto& bp : bodies) {
       const Body& b = *bp;
-      if (b.has_motor || b.mb->isUsingRK4Integration() || b.mb->isPosUpdated() || b.mb->getCanSleep()) return false;
+      if (b.has_motor || b.has_gear || b.mb->isUsingRK4Integration() || b.mb->isPosUpdated() || b.mb->getCanSleep()) return false;
       for (const Body::Limit& l : b.limits) {
         const double q = b.mb->getJointPos(l.bt_link);
         if (!(q - l.lower_rad > 0.0) || !(l.upper_rad - q > 0.0)) return false;
@@ -229,6 +231,36 @@ struct World::Impl {
       if (!b.colliders_stale) continue;
       b.mb->updateCollisionObjectWorldTransforms(b.scratch_q, b.scratch_m);
       b.colliders_stale = false;
+    }
+  }
+
+  // A <mimic> joint follows its master, q_m = multiplier q + offset: a Bullet gear constraint, one row
+  // qd_m - multiplier qd = 0 solved with the step (exact for the row alone: a single row converges in one
+  // solver iteration), its position error fed back at the solver's erp, which leaves only roundoff to correct
+  // once the state is consistent (set_joint_state's caller sets q_m so). Unbounded impulse: the coupling is rigid.
+  void add_mimic_gears(Body& b) {
+    const RobotModel& model = *b.model;
+    for (int d = 0; d < model.num_dofs; ++d) {
+      const Joint& joint = model.joints[model.dof_joints[d]];
+      if (joint.mimic_joint.empty()) continue;
+      const int master = model.joint_index(joint.mimic_joint);
+      if (master < 0 || !model.joints[master].moves() || !model.joints[master].mimic_joint.empty()) {
+        throw std::invalid_argument("World::add_body: joint '" + joint.name + "' mimics '" + joint.mimic_joint +
+                                    "', which is not a moving joint that no <mimic> drives");
+      }
+      const int link_m = b.dof_bt_link[d], link_master = b.dof_bt_link[model.joints[master].dof_index];
+      auto c = std::make_unique<btMultiBodyGearConstraint>(b.mb, link_m, b.mb, link_master, btVector3(0, 0, 0),
+                                                           btVector3(0, 0, 0), btMatrix3x3::getIdentity(),
+                                                           btMatrix3x3::getIdentity());
+      // Bullet's row: qd_A + ratio qd_B, position error (ratio q_B + q_A) - target.
+      c->setGearRatio(-joint.mimic_multiplier);
+      c->setRelativePositionTarget(joint.mimic_offset);
+      c->setErp(1.0);
+      c->setMaxAppliedImpulse(1e30);
+      c->finalizeMultiDof();
+      world->addMultiBodyConstraint(c.get());
+      b.constraints.push_back(std::move(c));
+      b.has_gear = true;
     }
   }
 
@@ -431,6 +463,8 @@ int World::add_body(std::shared_ptr<const RobotModel> model_ptr, const BodyOptio
       b.constraints.push_back(std::move(c));
     }
   }
+
+  w.add_mimic_gears(b);
 
   if (options.collisions) {
     for (int o = 0; o < n_links; ++o) {

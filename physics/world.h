@@ -10,6 +10,8 @@
 // Joint damping from the URDF <dynamics> is applied as an explicit torque -c*qd, joint friction as a
 // velocity motor of bounded impulse, joint limits as Bullet limit constraints (both optional).
 // The Bullet link frame is the principal inertial frame; all poses given here are URDF link frames.
+// A <mimic> joint follows its master (q_m = multiplier q + offset) through a gear constraint; its steps
+// go through the dynamics world (the constraint makes a row every step).
 //
 // A step that can involve no contact and no constraint row (no body with collision shapes, no friction
 // motor, every joint strictly inside its limits) skips btMultiBodyDynamicsWorld's collision detection,

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Bounded resources (issue 11 §4) through the real phdlab: runs that cannot fit in memory, too many
 // cases and step counts beyond 2^31 are refused up front with exit 2, one line and nothing created; meshes
-// are read only when a scene is drawn (video, snapshot), but every mesh path is checked up front.
+// are kept in memory only when a scene is drawn (video, snapshot), but every mesh is checked up front (a
+// run that draws nothing parses each once: tests/app/bad_input_mesh_test.cc).
 #include <sys/stat.h>
 
 #include <string>
@@ -71,22 +72,6 @@ TEST(BadInputResources, RefusedUpFront) {
        2, {"mount.obj", "cannot read mesh"}, rod_with_unreadable_mesh},
   };
   for (const BadInput& c : cases) expect_refused(c);
-}
-
-// Not drawn: a run without video or snapshot never reads the meshes (figures are plots), so a mesh that
-// exists as a regular file but is not readable as one does not stop it. What reading it would cost (an
-// 85 MB OBJ: 2.2 GB and 11 s) is paid only by runs that draw the scene.
-TEST(BadInputResources, MeshesAreReadOnlyWhenASceneIsDrawn) {
-  const fs::path d = scratch_dir("mesh_not_drawn");
-  rod_with_unreadable_mesh(d);
-  for (const char* flags : {"--no-figures", ""}) {
-    SCOPED_TRACE(flags);
-    fs::remove_all(d / "o");
-    const CliResult r =
-        phdlab_in(d, std::string("run rig/rod_step.toml --set sim.duration_s=1 --set robot.urdf=rod.urdf --quiet --out o ") + flags);
-    EXPECT_EQ(r.status, 0) << r.output;
-    EXPECT_TRUE(fs::exists(d / "o" / "summary.json")) << r.output;
-  }
 }
 
 }  // namespace
