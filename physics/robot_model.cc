@@ -398,7 +398,13 @@ std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
   if (!fs::exists(path, ec)) throw InputError(path + ": mesh file not found");
   check_regular_file(path, kMaxMeshFileBytes, "mesh file");
   if (is_lfs_pointer(path)) throw InputError(path + ": a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
-  Assimp::Importer importer;
+  // One importer per thread, reused: constructing one registers every format and step assimp has (a few
+  // milliseconds), more than reading a small mesh. Its scene is freed on the way out, error or not.
+  thread_local Assimp::Importer importer;
+  struct FreeScene {
+    Assimp::Importer& importer;
+    ~FreeScene() { importer.FreeScene(); }
+  } free_scene{importer};
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
                 aiProcess_PreTransformVertices | aiProcess_SortByPType);
@@ -677,13 +683,28 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   for (const Joint& j : model.joints) {
     if (j.mimic_joint.empty()) continue;
     const int master = model.joint_index(j.mimic_joint);
-    if (master < 0 || !model.joints[master].moves() || !j.moves()) {
+    if (master < 0 || !model.joints[master].moves() || !j.moves() || j.mimic_joint == j.name) {
       throw InputError(path + ": joint '" + j.name + "': <mimic joint=\"" + j.mimic_joint +
                        "\"> must name another moving joint of the URDF, and the mimic joint must move");
     }
-    if (!model.joints[master].mimic_joint.empty()) {
-      throw InputError(path + ": joint '" + j.name + "': <mimic> names joint '" + j.mimic_joint +
-                       "', which mimics another joint itself (chains of mimics are not supported)");
+  }
+  // A chain of mimics (c follows b, which follows a) is composed to its first master, as MoveIt does:
+  // q_c = m_c (m_b q_a + o_b) + o_c. A chain that comes back to a joint of it is a loop.
+  const std::vector<Joint> as_given = model.joints;
+  for (Joint& j : model.joints) {
+    if (j.mimic_joint.empty()) continue;
+    std::string chain = j.name;
+    for (size_t steps = 0;; ++steps) {
+      const Joint& master = as_given[model.joint_index(j.mimic_joint)];
+      if (master.mimic_joint.empty()) break;
+      chain += " -> " + master.name;
+      if (steps == as_given.size()) {
+        throw InputError(path + ": joint '" + j.name + "': its <mimic> chain never reaches a joint that no <mimic> drives (" +
+                         chain + " ...: a loop)");
+      }
+      j.mimic_offset += j.mimic_multiplier * master.mimic_offset;
+      j.mimic_multiplier *= master.mimic_multiplier;
+      j.mimic_joint = master.mimic_joint;
     }
   }
   // Depth-first order makes joint j the parent of link j + 1: check the invariant stated in the header.

@@ -87,6 +87,7 @@ struct Joint {
   double friction = 0.0;                            // N m or N, from <dynamics>
   int dof_index = -1;                               // index into q for moving joints, -1 for fixed
   // <mimic>: q = multiplier * q(mimic_joint) + offset (rad or m); mimic_joint empty when the joint is free.
+  // A chain of mimics is composed: mimic_joint is its first master, one that no <mimic> drives.
   std::string mimic_joint;
   double mimic_multiplier = 1.0, mimic_offset = 0.0;
   bool moves() const { return type != JointType::Fixed; }

@@ -42,8 +42,10 @@ void gripper_arm(const fs::path& d, const std::string& find = "", const std::str
 TEST(BadInputMimic, RefusedUpFront) {
   const std::string run = "run exp.toml --no-figures --out o ";
   const BadInput cases[] = {
-      {"mimic_of_a_mimic", run, 2, {"arm.urdf", "joint 'jaw2_joint'", "jaw_tip_joint", "mimics another joint itself"},
-       [](const fs::path& d) { gripper_arm(d, R"(<mimic joint="jaw_joint" multiplier="-0.8")", R"(<mimic joint="jaw_tip_joint" multiplier="-0.8")"); }},
+      // A chain is composed to its first master (as MoveIt does); one that comes back on itself is a loop.
+      {"mimic_loop", run, 2, {"arm.urdf", "<mimic> chain never reaches a joint that no <mimic> drives", "a loop"},
+       [](const fs::path& d) { gripper_arm(d, R"(upper="1" effort="5" velocity="2"/></joint>)",
+                                           R"(upper="1" effort="5" velocity="2"/><mimic joint="jaw2_joint"/></joint>)"); }},
       {"mimic_multiplier_zero", run, 2, {"arm.urdf", "joint 'jaw2_joint'", "multiplier=\"0\"", "non-zero multiplier"},
        [](const fs::path& d) { gripper_arm(d, R"(multiplier="-0.8")", R"(multiplier="0")"); }},
       {"mimic_master_missing", run, 2, {"arm.urdf", "joint 'jaw2_joint'", "<mimic joint=\"jaw3_joint\">", "another moving joint"},

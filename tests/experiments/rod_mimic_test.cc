@@ -71,6 +71,23 @@ TEST(RodMimic, FollowersStayMovingJointsOfTheRodModel) {
   EXPECT_EQ(world.direct_steps(), 0);
 }
 
+// A chain (jaw2 follows the tip, which follows the jaw) is composed to its first master, as MoveIt does:
+// 0.8 (-1 q) + 0.1 is the sibling relation -0.8 q + 0.1.
+TEST(RodMimic, ChainsOfMimicsAreComposed) {
+  std::string g = test::byo::gripper();
+  const std::string find = R"(<mimic joint="jaw_joint" multiplier="-0.8" offset="0.1"/>)";
+  g.replace(g.find(find), find.size(), R"(<mimic joint="jaw_tip_joint" multiplier="0.8" offset="0.1"/>)");
+  const fs::path f = fs::path(gripper_arm_file()).parent_path() / "chain.urdf";
+  std::ofstream(f) << test::byo::arm6_urdf("", g);
+  physics::UrdfLoadOptions opt;
+  opt.fixed_base = true;
+  const physics::RobotModel m = physics::load_urdf(f.string(), opt);
+  const physics::Joint& jaw2 = m.joints[m.joint_index("jaw2_joint")];
+  EXPECT_EQ(jaw2.mimic_joint, "jaw_joint");
+  EXPECT_DOUBLE_EQ(jaw2.mimic_multiplier, -0.8);
+  EXPECT_DOUBLE_EQ(jaw2.mimic_offset, 0.1);
+}
+
 // tau_g = s' G is -dV/dq of the same kinematics (V from the COM heights), J_eff differs from the jaw's own J.
 TEST(RodMimic, GravityTorqueIsMinusTheSlopeOfThePotential) {
   const RodSpec s = spec_of();
