@@ -694,14 +694,15 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   for (Joint& j : model.joints) {
     if (j.mimic_joint.empty()) continue;
     std::string chain = j.name;
-    for (size_t steps = 0;; ++steps) {
+    std::set<std::string> seen{j.name};
+    for (;;) {
       const Joint& master = as_given[model.joint_index(j.mimic_joint)];
-      if (master.mimic_joint.empty()) break;
       chain += " -> " + master.name;
-      if (steps == as_given.size()) {
+      if (!seen.insert(master.name).second) {
         throw InputError(path + ": joint '" + j.name + "': its <mimic> chain never reaches a joint that no <mimic> drives (" +
-                         chain + " ...: a loop)");
+                         chain + ": a loop)");
       }
+      if (master.mimic_joint.empty()) break;
       j.mimic_offset += j.mimic_multiplier * master.mimic_offset;
       j.mimic_multiplier *= master.mimic_multiplier;
       j.mimic_joint = master.mimic_joint;
