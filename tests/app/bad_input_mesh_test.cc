@@ -42,9 +42,8 @@ void biped_with_bad_mesh(const fs::path& d, const std::string& ext) {
   write_file(d / "bad" / ("thigh." + ext), kNotAMesh);
 }
 
-TEST(BadInputMesh, NotAMeshIsRefusedByARunThatDrawsNothing) {
+TEST(BadInputMesh, NotAMeshInARodIsRefusedByARunThatDrawsNothing) {
   const std::string rod = "run exp.toml --no-figures --out o";
-  const std::string draco = "run other.toml --set sim.duration_s=0.05 --no-figures --out o";
   const BadInput cases[] = {
       {"rod_not_a_mesh_stl", rod, 2, {"arm.urdf", "link 'hand' <visual>", "meshes/hand.stl", "cannot read mesh"},
        [](const fs::path& d) { arm_with_bad_mesh(d, "stl"); }},
@@ -52,6 +51,13 @@ TEST(BadInputMesh, NotAMeshIsRefusedByARunThatDrawsNothing) {
        [](const fs::path& d) { arm_with_bad_mesh(d, "dae"); }},
       {"rod_not_a_mesh_obj", rod, 2, {"arm.urdf", "link 'hand' <visual>", "meshes/hand.obj", "cannot read mesh"},
        [](const fs::path& d) { arm_with_bad_mesh(d, "obj"); }},
+  };
+  for (const BadInput& c : cases) expect_refused(c);
+}
+
+TEST(BadInputMesh, NotAMeshInADracoModelIsRefusedByARunThatDrawsNothing) {
+  const std::string draco = "run other.toml --set sim.duration_s=0.05 --no-figures --out o";
+  const BadInput cases[] = {
       {"draco_not_a_mesh_stl", draco, 2, {"other.urdf", "link 'LeftThigh' <visual>", "bad/thigh.stl", "cannot read mesh"},
        [](const fs::path& d) { biped_with_bad_mesh(d, "stl"); }},
       {"draco_not_a_mesh_dae", draco, 2, {"other.urdf", "link 'LeftThigh' <visual>", "bad/thigh.dae", "cannot read mesh"},
