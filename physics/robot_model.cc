@@ -155,6 +155,24 @@ bool is_lfs_pointer(const std::string& path) {
   return std::string(head, static_cast<std::size_t>(in.gcount())).rfind("version https://git-lfs", 0) == 0;
 }
 
+// load_mesh once per file and process (UrdfLoadOptions::validate_meshes): the files that parsed, by
+// path, size and modification time, so that a file changed since is parsed again.
+void validate_mesh_once(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> parsed;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto stamp = fs::last_write_time(path, ec).time_since_epoch().count();
+  const std::string key = path + '\n' + std::to_string(size) + '\n' + std::to_string(stamp);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (parsed.count(key)) return;
+  }
+  load_mesh(path);  // the parsed mesh is dropped here
+  std::lock_guard<std::mutex> lock(mutex);
+  parsed.insert(key);
+}
+
 Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& urdf_path,
                           const std::string& where, const UrdfLoadOptions& options) {
   if (!g) throw InputError(urdf_path + ": " + where + ": missing <geometry>");
@@ -214,9 +232,13 @@ Geometry convert_geometry(const urdf::GeometrySharedPtr& g, const std::string& u
         throw InputError(urdf_path + ": " + where + ": " + out.mesh_path +
                          " is a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
       }
-      if (options.load_meshes) {
+      if (options.load_meshes || options.validate_meshes) {
         try {
-          out.mesh = load_mesh(out.mesh_path);
+          if (options.load_meshes) {
+            out.mesh = load_mesh(out.mesh_path);
+          } else {
+            validate_mesh_once(out.mesh_path);
+          }
         } catch (const InputError& e) {
           throw InputError(urdf_path + ": " + where + ": " + e.what());
         }
@@ -376,7 +398,13 @@ std::shared_ptr<const MeshData> load_mesh(const std::string& path) {
   if (!fs::exists(path, ec)) throw InputError(path + ": mesh file not found");
   check_regular_file(path, kMaxMeshFileBytes, "mesh file");
   if (is_lfs_pointer(path)) throw InputError(path + ": a Git LFS pointer, not the mesh: fetch the LFS object (git lfs pull)");
-  Assimp::Importer importer;
+  // One importer per thread, reused: constructing one registers every format and step assimp has (a few
+  // milliseconds), more than reading a small mesh. Its scene is freed on the way out, error or not.
+  thread_local Assimp::Importer importer;
+  struct FreeScene {
+    Assimp::Importer& importer;
+    ~FreeScene() { importer.FreeScene(); }
+  } free_scene{importer};
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
                 aiProcess_PreTransformVertices | aiProcess_SortByPType);
@@ -611,6 +639,10 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
           if (!std::isfinite(j.mimic_multiplier) || !std::isfinite(j.mimic_offset)) {
             throw InputError(where + "<mimic> multiplier and offset must be finite");
           }
+          if (j.mimic_multiplier == 0.0) {
+            throw InputError(where + "<mimic multiplier=\"0\">: expected a non-zero multiplier (0 holds the joint at the "
+                             "offset whatever joint '" + j.mimic_joint + "' does: make it a fixed joint)");
+          }
         }
         if (uj->dynamics) {
           j.damping = uj->dynamics->damping;
@@ -651,13 +683,29 @@ RobotModel load_urdf(const std::string& path, const UrdfLoadOptions& options) {
   for (const Joint& j : model.joints) {
     if (j.mimic_joint.empty()) continue;
     const int master = model.joint_index(j.mimic_joint);
-    if (master < 0 || !model.joints[master].moves() || !j.moves()) {
+    if (master < 0 || !model.joints[master].moves() || !j.moves() || j.mimic_joint == j.name) {
       throw InputError(path + ": joint '" + j.name + "': <mimic joint=\"" + j.mimic_joint +
                        "\"> must name another moving joint of the URDF, and the mimic joint must move");
     }
-    if (!model.joints[master].mimic_joint.empty()) {
-      throw InputError(path + ": joint '" + j.name + "': <mimic> names joint '" + j.mimic_joint +
-                       "', which mimics another joint itself (chains of mimics are not supported)");
+  }
+  // A chain of mimics (c follows b, which follows a) is composed to its first master, as MoveIt does:
+  // q_c = m_c (m_b q_a + o_b) + o_c. A chain that comes back to a joint of it is a loop.
+  const std::vector<Joint> as_given = model.joints;
+  for (Joint& j : model.joints) {
+    if (j.mimic_joint.empty()) continue;
+    std::string chain = j.name;
+    std::set<std::string> seen{j.name};
+    for (;;) {
+      const Joint& master = as_given[model.joint_index(j.mimic_joint)];
+      chain += " -> " + master.name;
+      if (!seen.insert(master.name).second) {
+        throw InputError(path + ": joint '" + j.name + "': its <mimic> chain never reaches a joint that no <mimic> drives (" +
+                         chain + ": a loop)");
+      }
+      if (master.mimic_joint.empty()) break;
+      j.mimic_offset += j.mimic_multiplier * master.mimic_offset;
+      j.mimic_multiplier *= master.mimic_multiplier;
+      j.mimic_joint = master.mimic_joint;
     }
   }
   // Depth-first order makes joint j the parent of link j + 1: check the invariant stated in the header.
