@@ -256,6 +256,12 @@ class GuiApp {
     int key, mods;
   };
   std::vector<KeyPress> keys_;                // pressed since the last frame (GLFW key callback)
+  struct MousePress {
+    double x_px, y_px;                        // window pixels, where the button went down
+    int mods;                                 // GLFW_MOD_* at that moment
+  };
+  std::optional<MousePress> left_press_;      // the first left press since the last frame (GLFW callback)
+  std::optional<std::pair<double, double>> cursor_px_;  // the cursor as of the events read so far [px]
   GuiOptions options_;
   SessionOpener open_;
   std::unique_ptr<exp::Session> session_;
@@ -362,6 +368,26 @@ GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<ex
   });
   glfwSetDropCallback(window_->get(), [](GLFWwindow* w, int count, const char** paths) {
     for (int i = 0; i < count; ++i) static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->dropped_.emplace_back(paths[i]);
+  });
+  // Where and with which modifiers the left button went down, from the events in their order: ImGui
+  // 1.86 polls the cursor once per frame, so a press followed by a move within one frame (a quick
+  // Ctrl+drag; more likely the slower the frames) would be seen where the mouse had moved to, and
+  // the pick made there missed a small link. The press callback is ours first, ImGui's chains to it.
+  glfwSetCursorPosCallback(window_->get(), [](GLFWwindow* w, double x, double y) {
+    static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->cursor_px_ = {x, y};
+  });
+  glfwSetMouseButtonCallback(window_->get(), [](GLFWwindow* w, int button, int action, int mods) {
+    GuiApp& app = *static_cast<GuiApp*>(glfwGetWindowUserPointer(w));
+    if (button != GLFW_MOUSE_BUTTON_LEFT || action != GLFW_PRESS || app.left_press_) return;  // the first since the last frame
+    if (!app.cursor_px_) {
+      double x = 0.0, y = 0.0;
+      glfwGetCursorPos(w, &x, &y);
+      app.cursor_px_ = {x, y};
+    }
+    app.left_press_ = MousePress{app.cursor_px_->first, app.cursor_px_->second, mods};
+  });
+  glfwSetCursorEnterCallback(window_->get(), [](GLFWwindow* w, int entered) {
+    if (!entered) static_cast<GuiApp*>(glfwGetWindowUserPointer(w))->cursor_px_.reset();
   });
   ImGui_ImplGlfw_InitForOpenGL(window_->get(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
@@ -1354,7 +1380,14 @@ void GuiApp::panel_view() {
                          ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
   const ImGuiIO& io = ImGui::GetIO();
   const double mouse_x = io.MousePos.x - p0.x, mouse_y = io.MousePos.y - p0.y;
-  if (ImGui::IsItemActivated() && io.MouseDown[0] && io.KeyCtrl) start_perturbation(mouse_x, mouse_y);
+  if (ImGui::IsItemActivated() && io.MouseDown[0]) {
+    // The pick where the button went down, with the modifiers of that moment (left_press_), not
+    // where the mouse is by this frame.
+    const bool ctrl = left_press_ ? (left_press_->mods & GLFW_MOD_CONTROL) != 0 : io.KeyCtrl;
+    if (ctrl && left_press_) start_perturbation(left_press_->x_px - p0.x, left_press_->y_px - p0.y);
+    else if (ctrl) start_perturbation(mouse_x, mouse_y);
+  }
+  left_press_.reset();
   if (ImGui::IsItemActive() && perturb_) {
     drag_perturbation(mouse_x, mouse_y);
   } else if (ImGui::IsItemActive()) {

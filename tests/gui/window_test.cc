@@ -297,11 +297,10 @@ TEST_F(Window, MouseDragOrbitsTheCamera) {
 
 // Ctrl+left drag on the tip of a rod through the X server pulls it (MuJoCo's perturbation): while held,
 // that rod has turned toward the mouse, a spring is reported and drawn, the other rods are still; the
-// release lets go. The real rod session, unexcited, running at 1x.
-// DISABLED: unreliable here (passed 1 of 4 to 2 of 3 runs on 2026-12-17 after the merges; a failed run's
-// drag orbits the camera, no pick was made). The perturbation itself works (drag it by hand); why the
-// scripted press misses is not found yet: issue 13 stays open on it.
-TEST_F(Window, DISABLED_CtrlDragOnTheTipMovesIt) {
+// release lets go. The real rod session, unexcited, running at 1x. The first move follows the press
+// at once, often within the same frame: the pick must be made where the button went down (ImGui 1.86
+// sees only where the mouse is by the frame; picked there, it missed the tip in most runs).
+TEST_F(Window, CtrlDragOnTheTipMovesIt) {
   const std::string steps = script(R"(
 [[step]]
 press = "run_pause"
@@ -332,7 +331,8 @@ quit = true
     x0 = tip[0].get<double>(), y0 = tip[1].get<double>();
     const std::string wid = window_id();
     auto at = [&](double x, double y) { return std::to_string(int(std::lround(x))) + " " + std::to_string(int(std::lround(y))); };
-    // Ctrl first, then the move, then the press, with pauses of a few frames: a person's order.
+    // Ctrl first, then the move, then the press, with pauses of a few frames: a person's order; then
+    // the drag without a pause.
     log += xdotool("windowfocus --sync " + wid + " mousemove --window " + wid + " " + at(x0, y0) +
                    " sleep 0.3 keydown ctrl sleep 0.3 mousedown 1");
     for (int k = 1; k <= 8; ++k) {
