@@ -30,6 +30,7 @@
 #include "app/gui/case_law.h"
 #include "experiments/rod_identify.h"
 #include "app/gui/controls.h"
+#include "app/gui/input_label.h"
 #include "app/gui/live_signals.h"
 #include "app/gui/params_panel.h"
 #include "app/gui/plots.h"
@@ -324,6 +325,7 @@ class GuiApp {
   double fps_ = 0.0, fps_window_start_s_ = 0.0;
   long fps_frames_ = 0, frames_ = 0;
   double stage_s_[5] = {};                    // wall time spent per stage over the run (benchmark)
+  long imgui_vertices_ = 0, imgui_draw_calls_ = 0;  // ImGui's draw data, summed over the frames (benchmark)
   // Recording.
   std::unique_ptr<render::VideoWriter> video_;
   std::string video_path_;
@@ -516,6 +518,9 @@ int GuiApp::run() {
     gl.Viewport(0, 0, dw, dh);
     gl.ClearColor(0.94f, 0.94f, 0.95f, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT);
+    const ImDrawData* draw_data = ImGui::GetDrawData();
+    imgui_vertices_ += draw_data->TotalVtxCount;
+    for (int i = 0; i < draw_data->CmdListsCount; ++i) imgui_draw_calls_ += draw_data->CmdLists[i]->CmdBuffer.Size;
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (screenshot_pending_) {
       window_screenshot(script_[script_pos_].path);  // the frame just drawn, before the swap
@@ -548,6 +553,8 @@ int GuiApp::run() {
     const double per = 1e3 / static_cast<double>(std::max(1L, frames_));
     std::printf("  per frame: physics %.2f ms, panels %.2f ms, 3D view %.2f ms, ImGui draw %.2f ms, swap %.2f ms\n",
                 stage_s_[0] * per, stage_s_[1] * per, stage_s_[2] * per, stage_s_[3] * per, stage_s_[4] * per);
+    std::printf("  ImGui per frame: %ld vertices, %ld draw calls\n", imgui_vertices_ / std::max(1L, frames_),
+                imgui_draw_calls_ / std::max(1L, frames_));
   }
   return 0;
 }
@@ -1120,7 +1127,7 @@ void GuiApp::panel_inputs() {
       }
       const bool log = a.min > 0.0 && a.max / a.min >= 50.0;
       if (ImGui::SliderFloat(label.c_str(), &v, static_cast<float>(a.min), static_cast<float>(a.max),
-                             (a.name + " %.3g").c_str(), log ? ImGuiSliderFlags_Logarithmic : 0)) {
+                             (input_arg_label(a) + " %.3g").c_str(), log ? ImGuiSliderFlags_Logarithmic : 0)) {
         setting_drag_[id] = v;
       }
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", in.description.c_str(), a.description.c_str());
@@ -1140,23 +1147,41 @@ void GuiApp::panel_inputs() {
     ImGui::EndCombo();
   }
   if (input_case_ >= n) input_case_ = -1;
+  // The events' buttons, as wide as the widest name.
+  float button_w = 0.0f;
+  for (const exp::InputSpec& in : inputs) {
+    if (!in.per_case_setting) button_w = std::max(button_w, ImGui::CalcTextSize(in.name.c_str()).x);
+  }
+  button_w += 2.0f * ImGui::GetStyle().FramePadding.x;
   for (const exp::InputSpec& in : inputs) {
     if (in.per_case_setting) continue;
     ImGui::PushID(in.name.c_str());
     std::map<std::string, double>& args = input_args_[in.name];
     for (const exp::InputArg& a : in.args) args.emplace(a.name, a.def);
-    if (ImGui::Button(in.name.c_str(), ImVec2(5.0f * ImGui::GetFontSize(), 0.0f))) apply_input(in.name, args, input_case_);
+    const float em = ImGui::GetFontSize(), gap = ImGui::GetStyle().ItemSpacing.x;
+    if (ImGui::Button(in.name.c_str(), ImVec2(button_w, 0.0f))) apply_input(in.name, args, input_case_);
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
-    const float w = in.args.empty() ? 0.0f
-                                    : (ImGui::GetContentRegionAvail().x - 5.5f * ImGui::GetFontSize()) /
-                                          static_cast<float>(in.args.size()) - ImGui::GetStyle().ItemSpacing.x;
+    // Each field after its name and unit, "f0 [Hz] [0.05]", flowing onto more rows (indented past the
+    // button) when the next does not fit.
+    const float indent = ImGui::GetCursorPosX() + button_w + gap, right = indent - button_w - gap + ImGui::GetContentRegionAvail().x;
+    const float field_w = 3.8f * em;
+    float x = indent;
     for (const exp::InputArg& a : in.args) {
-      ImGui::SameLine();
-      ImGui::SetNextItemWidth(std::max(30.0f, w));
+      const std::string label = input_arg_label(a);
+      const float inner = ImGui::GetStyle().ItemInnerSpacing.x;  // between a name and its field
+      const float need = ImGui::CalcTextSize(label.c_str()).x + inner + field_w;
+      if (x > indent && x + need > right) x = indent;  // a new row
+      else ImGui::SameLine();
+      ImGui::SetCursorPosX(x);
+      ImGui::AlignTextToFramePadding();
+      ImGui::TextDisabled("%s", label.c_str());
+      ImGui::SameLine(0.0f, inner);
+      ImGui::SetNextItemWidth(field_w);
       double& v = args[a.name];
       ImGui::InputDouble(("##" + a.name).c_str(), &v, 0.0, 0.0, "%.4g");
       if (ImGui::IsItemDeactivatedAfterEdit()) v = std::clamp(v, a.min, a.max);
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s, in [%g, %g]", a.name.c_str(), a.description.c_str(), a.min, a.max);
+      x += need + gap;
     }
     ImGui::PopID();
   }
