@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 #include <thread>
+#include <sys/resource.h>
 
 #include "app/gui/case_law.h"
 #include "experiments/rod_identify.h"
@@ -60,6 +61,13 @@ std::string settings_path() {
 namespace {
 
 namespace fs = std::filesystem;
+
+// User and system time of the whole process, all threads [s].
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 double wall_s() {
   using clock = std::chrono::steady_clock;
@@ -228,7 +236,13 @@ class GuiApp {
     ImGuiCond cond = ImGuiCond_FirstUseEver;
   };
   void layout(bool force);
-  void place(const Rect& r) const;
+  // Places a panel of the layout; returns its window flags: behind any floating window (help,
+  // Identify, the divergence box) always, and without a background of its own while every panel
+  // sits where the layout put it (the cleared frame is that background; llvmpipe spent a large part
+  // of a frame blending the panels' full-window fill).
+  ImGuiWindowFlags place(const Rect& r) const;
+  bool panels_tiled() const;
+  void nearest_font_atlas();
   // Actions and helpers.
   void act(Action a);
   bool tick_once();                           // false when the session diverged
@@ -325,7 +339,9 @@ class GuiApp {
   double fps_ = 0.0, fps_window_start_s_ = 0.0;
   long fps_frames_ = 0, frames_ = 0;
   double stage_s_[5] = {};                    // wall time spent per stage over the run (benchmark)
-  long imgui_vertices_ = 0, imgui_draw_calls_ = 0;  // ImGui's draw data, summed over the frames (benchmark)
+  static constexpr long kWarmUpFrames = 30;
+  double cpu_at_warm_up_s_ = 0.0;             // process_cpu_s() after kWarmUpFrames frames
+  long imgui_vertices_ = 0, imgui_indices_ = 0, imgui_draw_calls_ = 0;  // ImGui's draw data, summed over the frames (benchmark)
   // Recording.
   std::unique_ptr<render::VideoWriter> video_;
   std::string video_path_;
@@ -393,8 +409,17 @@ GuiApp::GuiApp(const GuiOptions& options, SessionOpener open, std::unique_ptr<ex
   });
   ImGui_ImplGlfw_InitForOpenGL(window_->get(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
-  if (fs::exists(render::kDefaultFontPath)) io.Fonts->AddFontFromFileTTF(render::kDefaultFontPath, 15.0f);
+  // Glyphs baked at 1:1 and snapped to whole pixels, so the atlas can be sampled nearest (run()):
+  // llvmpipe's bilinear lookups of it, made for every pixel ImGui draws, fills included, were a large
+  // share of a frame. Lines: no anti-aliasing (borders, grids and separators are all horizontal or
+  // vertical on pixel centres, where it changes nothing, and each of its fringes cost llvmpipe as much
+  // as the line); the plots' curves turn it on for themselves (plots.cc).
+  ImFontConfig font;
+  font.OversampleH = 1, font.OversampleV = 1, font.PixelSnapH = true;
+  if (fs::exists(render::kDefaultFontPath)) io.Fonts->AddFontFromFileTTF(render::kDefaultFontPath, 15.0f, &font);
   ImGui::StyleColorsLight();
+  ImGui::GetStyle().AntiAliasedLines = false;
+  ImGui::GetStyle().AntiAliasedLinesUseTex = false;  // the atlas's baked lines want bilinear sampling
   renderer_ = std::make_unique<render::SceneRenderer>(window_->context());
   view_ = std::make_unique<ViewTarget>(window_->context().gl());
   if (saved_window.width > 0) glfwGetWindowSize(window_->get(), &last_display_w_, &last_display_h_);  // keep the ini's layout
@@ -495,6 +520,7 @@ int GuiApp::run() {
       if (script_pos_ >= script_.size() && !quit_) quit_ = true;  // a script ends by quitting
     }
     ImGui_ImplOpenGL3_NewFrame();
+    if (frames_ == 0) nearest_font_atlas();  // made by the first NewFrame
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_shortcuts();
@@ -516,10 +542,13 @@ int GuiApp::run() {
     const render::GlApi& gl = window_->context().gl();
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     gl.Viewport(0, 0, dw, dh);
-    gl.ClearColor(0.94f, 0.94f, 0.95f, 1.0f);
+    // The panels' background (they draw none while tiled: tiled_panel_flags()).
+    const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+    gl.ClearColor(bg.x, bg.y, bg.z, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT);
     const ImDrawData* draw_data = ImGui::GetDrawData();
     imgui_vertices_ += draw_data->TotalVtxCount;
+    imgui_indices_ += draw_data->TotalIdxCount;
     for (int i = 0; i < draw_data->CmdListsCount; ++i) imgui_draw_calls_ += draw_data->CmdLists[i]->CmdBuffer.Size;
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (screenshot_pending_) {
@@ -533,6 +562,7 @@ int GuiApp::run() {
     stage_s_[3] += t_swap - t_present, stage_s_[4] += wall_s() - t_swap;
     // Statistics and pacing.
     ++frames_, ++fps_frames_;
+    if (frames_ == kWarmUpFrames) cpu_at_warm_up_s_ = process_cpu_s();
     const double now_s = wall_s();
     if (now_s - fps_window_start_s_ >= 0.5) {
       fps_ = fps_frames_ / (now_s - fps_window_start_s_);
@@ -553,8 +583,14 @@ int GuiApp::run() {
     const double per = 1e3 / static_cast<double>(std::max(1L, frames_));
     std::printf("  per frame: physics %.2f ms, panels %.2f ms, 3D view %.2f ms, ImGui draw %.2f ms, swap %.2f ms\n",
                 stage_s_[0] * per, stage_s_[1] * per, stage_s_[2] * per, stage_s_[3] * per, stage_s_[4] * per);
-    std::printf("  ImGui per frame: %ld vertices, %ld draw calls\n", imgui_vertices_ / std::max(1L, frames_),
+    std::printf("  ImGui per frame: %ld vertices, %ld indices, %ld draw calls\n", imgui_vertices_ / std::max(1L, frames_), imgui_indices_ / std::max(1L, frames_),
                 imgui_draw_calls_ / std::max(1L, frames_));
+    // CPU time of every thread of the process (llvmpipe's rasterisers included) per frame after the
+    // first frames (shader compilation): steadier than the frame rate on a loaded machine.
+    if (frames_ > kWarmUpFrames) {
+      std::printf("  CPU per frame (all threads, after %ld frames): %.2f ms\n", kWarmUpFrames,
+                  1e3 * (process_cpu_s() - cpu_at_warm_up_s_) / static_cast<double>(frames_ - kWarmUpFrames));
+    }
   }
   return 0;
 }
@@ -1017,14 +1053,42 @@ void GuiApp::layout(bool force) {
   layout_.cond = cond;
 }
 
-void GuiApp::place(const Rect& r) const {
+ImGuiWindowFlags GuiApp::place(const Rect& r) const {
   ImGui::SetNextWindowPos(ImVec2(r.x, r.y), layout_.cond);
   ImGui::SetNextWindowSize(ImVec2(std::max(r.w, 50.0f), std::max(r.h, 50.0f)), layout_.cond);
+  return ImGuiWindowFlags_NoBringToFrontOnFocus | (panels_tiled() ? ImGuiWindowFlags_NoBackground : 0);
+}
+
+// Whether the four panels stood at their layout rectangles on the last frame (none moved, resized or
+// collapsed by hand), so that none overlaps another.
+bool GuiApp::panels_tiled() const {
+  const std::pair<const char*, const Rect*> panels[] = {
+      {"Controls", &layout_.controls}, {"Parameters", &layout_.params}, {"3D view", &layout_.view}, {"Plots", &layout_.plots}};
+  for (const auto& [name, r] : panels) {
+    const ImGuiWindow* w = ImGui::FindWindowByName(name);
+    if (w == nullptr || w->Collapsed || std::abs(w->Pos.x - r->x) > 0.5f || std::abs(w->Pos.y - r->y) > 0.5f ||
+        std::abs(w->Size.x - std::max(r->w, 50.0f)) > 0.5f || std::abs(w->Size.y - std::max(r->h, 50.0f)) > 0.5f) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The font atlas sampled nearest: its glyphs are baked at 1:1 and drawn on whole pixels (the font's
+// configuration), so this changes no text; fills sample its one white texel either way.
+void GuiApp::nearest_font_atlas() {
+  const render::GlApi& gl = window_->context().gl();
+  GLint bound = 0;
+  gl.GetIntegerv(GL_TEXTURE_BINDING_2D, &bound);
+  gl.BindTexture(GL_TEXTURE_2D, static_cast<GLuint>(reinterpret_cast<std::intptr_t>(ImGui::GetIO().Fonts->TexID)));
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  gl.BindTexture(GL_TEXTURE_2D, static_cast<GLuint>(bound));
 }
 
 void GuiApp::panel_controls() {
-  place(layout_.controls);
-  ImGui::Begin("Controls", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+  const ImGuiWindowFlags tiled = place(layout_.controls);
+  ImGui::Begin("Controls", nullptr, tiled | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
   // Row 1: the buttons, each with its shortcut in its tooltip.
   auto button = [&](const char* label, Action a) {
     if (ImGui::Button(label)) act(a);
@@ -1068,8 +1132,8 @@ void GuiApp::panel_controls() {
 }
 
 void GuiApp::panel_params() {
-  place(layout_.params);
-  ImGui::Begin("Parameters");
+  const ImGuiWindowFlags tiled = place(layout_.params);
+  ImGui::Begin("Parameters", nullptr, tiled);
   ImGui::TextDisabled("%s: %d cases, dt %.4g s", session_->kind().c_str(), session_->num_cases(), session_->dt_s());
   if (save_path_.empty()) {
     save_path_ = (fs::path(options_.media_dir) / (fs::path(options_.experiment).stem().string() + "-saved.toml")).string();
@@ -1393,9 +1457,10 @@ void GuiApp::end_perturbation() {
 }
 
 void GuiApp::panel_view() {
-  place(layout_.view);
+  // No background ever: the view's image covers the whole window below its title bar.
+  const ImGuiWindowFlags tiled = place(layout_.view) | ImGuiWindowFlags_NoBackground;
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
-  ImGui::Begin("3D view", nullptr, ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  ImGui::Begin("3D view", nullptr, tiled | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   view_w_ = std::max(16, static_cast<int>(avail.x));
   view_h_ = std::max(16, static_cast<int>(avail.y));
@@ -1438,8 +1503,8 @@ void GuiApp::panel_view() {
 }
 
 void GuiApp::panel_plots() {
-  place(layout_.plots);
-  ImGui::Begin("Plots");
+  const ImGuiWindowFlags tiled = place(layout_.plots);
+  ImGui::Begin("Plots", nullptr, tiled);
   const int n = session_->num_cases();
   double t1 = 0.0;
   for (int c = 0; c < n; ++c)

@@ -23,6 +23,16 @@ struct Range {
   }
 };
 
+// A curve, anti-aliased (the window turns anti-aliasing off for its other lines, all horizontal or
+// vertical).
+void draw_curve(ImDrawList* dl, const std::vector<ImVec2>& points, ImU32 color, float thickness) {
+  if (points.size() < 2) return;
+  const ImDrawListFlags flags = dl->Flags;
+  dl->Flags |= ImDrawListFlags_AntiAliasedLines;
+  dl->AddPolyline(points.data(), static_cast<int>(points.size()), color, ImDrawFlags_None, thickness);
+  dl->Flags = flags;
+}
+
 // The frame, grid and tick labels; returns the plotting rectangle.
 void draw_axes(ImDrawList* dl, ImVec2 p0, ImVec2 p1, const Range& xr, const Range& yr, const char* title,
                const char* x_label) {
@@ -90,15 +100,23 @@ void plot_time_series(const char* id, ImVec2 size, const std::vector<TimeSeries>
   };
   std::vector<ImVec2> line;
   for (const TimeSeries& s : series) {
-    // One min/max pair per pixel column, in time order; a non-finite sample ends the line.
+    // One min/max pair per pixel column, in time order, or one point where the column spans less than
+    // a pixel (a smooth stretch: half the segments, each of which llvmpipe pays for); a non-finite
+    // sample ends the line.
     line.clear();
     int column = -1;
     double lo = 0.0, hi = 0.0, t_col = 0.0;
     auto flush = [&] {
-      if (column >= 0) line.push_back(px(t_col, lo)), line.push_back(px(t_col, hi));
+      if (column < 0) return;
+      const ImVec2 a = px(t_col, lo), b = px(t_col, hi);
+      if (a.y - b.y < 1.0f) {
+        line.push_back(ImVec2(a.x, 0.5f * (a.y + b.y)));
+      } else {
+        line.push_back(a), line.push_back(b);
+      }
     };
     auto draw = [&] {
-      if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), s.color, ImDrawFlags_None, 1.5f);
+      draw_curve(dl, line, s.color, 1.5f);
       line.clear();
     };
     for (std::size_t i = 0; i < s.t->size(); ++i) {
@@ -155,7 +173,7 @@ void plot_xy(const char* id, ImVec2 size, const std::vector<double>& x, const st
     line.push_back(ImVec2(p0.x + static_cast<float>((x[i] - xr.lo) / (xr.hi - xr.lo)) * w,
                           p1.y - static_cast<float>((y[i] - yr.lo) / (yr.hi - yr.lo)) * h));
   }
-  if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), color, ImDrawFlags_None, 1.5f);
+  draw_curve(dl, line, color, 1.5f);
   dl->PopClipRect();
 }
 
@@ -182,7 +200,7 @@ void plot_bode(const char* id, ImVec2 size, const std::vector<BodeSeries>& serie
       line.push_back(ImVec2(p0.x + static_cast<float>((std::log10(f[i]) - xr.lo) / (xr.hi - xr.lo)) * w,
                             p1.y - static_cast<float>((y[i] - yr.lo) / (yr.hi - yr.lo)) * h));
     }
-    if (line.size() >= 2) dl->AddPolyline(line.data(), static_cast<int>(line.size()), color, ImDrawFlags_None, thickness);
+    draw_curve(dl, line, color, thickness);
   };
   for (const BodeSeries& s : series) {
     curve(*s.f_hz, s.measured_dB, s.color, 1.5f);
