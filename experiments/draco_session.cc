@@ -444,7 +444,10 @@ class DracoSession final : public Session {
         if (sims_[c]->done()) continue;
         const DracoTick& t = sims_[c]->step();
         draco_row(t, samples_[c].data());
-        samples_[c].back() = t.fell ? 1.0 : 0.0;
+        const std::optional<LinkSpringState>& spring = sims_[c]->spring_state();
+        double* own = samples_[c].data() + samples_[c].size() - 4;
+        for (int a = 0; a < 3; ++a) own[a] = spring ? spring->force_world_N[a] : 0.0;
+        own[3] = t.fell ? 1.0 : 0.0;
         poses_[c] = {t.state->world_from_base, t.state->q_joints, t.com_true_m, t.push_N, t.i};
       }
       ++tick_;
@@ -675,6 +678,9 @@ class DracoSession final : public Session {
       poses_.push_back({s.state().world_from_base, s.state().q_joints, s.world().center_of_mass(s.body()), 0.0, 0});
     }
     channels_ = draco_columns(*file_.nominal, sims_.front()->state());
+    // The session's own channels after the CSV's: the mouse spring's force (a disturbance, zero when
+    // none is held), then the fall flag (the last).
+    for (const char* a : {"perturb_force_x_N", "perturb_force_y_N", "perturb_force_z_N"}) channels_.push_back(a);
     channels_.push_back("fell");
     samples_.assign(sims_.size(), std::vector<double>(channels_.size(), 0.0));
     tick_ = 0;

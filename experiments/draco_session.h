@@ -12,7 +12,8 @@
 // fall checks, then torques and push to the World and one Bullet step (not after a fall).
 //
 // DracoSession implements experiments/session.h over every case of a file in lockstep; its channels
-// are the columns of timeseries.csv plus "fell" (units in the names). set() re-reads the file with the
+// are the columns of timeseries.csv plus the mouse spring's force perturb_force_{x,y,z}_N (world
+// axes) and "fell" (units in the names). set() re-reads the file with the
 // new value through draco_keys() and hands the changed parameters to each case before the next tick:
 // robot.payloads_kg (the same count: each case's torso mass changes in its running World; the WBC's
 // model stays nominal, as in the batch runs), controller.*, wbc.*, disturbance.*, fall.*, balance.*.

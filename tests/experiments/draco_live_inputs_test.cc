@@ -115,9 +115,15 @@ TEST(DracoLiveInputs, MouseSpringPullsTheTorsoInSceneCoordinates) {
   const double moved_m = origin_of(*s, 1, "torso").y() - origin_of(*still, 1, "torso").y();
   EXPECT_GT(moved_m, 0.01) << "pulled sideways";
   EXPECT_GT(st.force_world_N.y(), 0.0);
+  // Recorded as a disturbance channel of the case (the force of the latest tick), not of the other.
+  EXPECT_EQ(s->value(1, "perturb_force_y_N"), st.force_world_N.y());
+  EXPECT_EQ(s->value(1, "perturb_force_z_N"), st.force_world_N.z());
+  EXPECT_EQ(s->value(0, "perturb_force_y_N"), 0.0);
   EXPECT_NEAR(origin_of(*s, 0, "torso").y(), origin_of(*still, 0, "torso").y(), 1e-9) << "the other robot is left alone";
   s->hold_link_spring(1, std::nullopt);
   EXPECT_FALSE(s->link_spring(1).has_value());
+  s->step(1);
+  EXPECT_EQ(s->value(1, "perturb_force_y_N"), 0.0);
   EXPECT_NE(error_of([&] { s->hold_link_spring(0, LinkSpring{.link = "wing"}); }).find("link 'wing'"), std::string::npos);
 }
 

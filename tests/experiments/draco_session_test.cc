@@ -74,7 +74,7 @@ TEST(DracoSession, SteppedTicksAreTheBatchRunsTimeseriesRows) {
     rows[c] = read_csv(out / s->case_name(c) / "timeseries.csv", header);
     ASSERT_EQ(rows[c].size(), 300u);
   }
-  ASSERT_EQ(header.size() + 1, s->channels().size());
+  ASSERT_EQ(header.size() + 4, s->channels().size());  // + the mouse spring's force and "fell"
   for (std::size_t k = 0; k < header.size(); ++k) EXPECT_EQ(header[k], s->channels()[k]);
   EXPECT_EQ(s->channels().back(), "fell");
   for (int i = 0; i < 300; ++i) {
