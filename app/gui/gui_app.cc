@@ -1045,7 +1045,8 @@ void GuiApp::build_ui() {
 void GuiApp::layout(bool force) {
   const ImVec2 d = ImGui::GetIO().DisplaySize;
   const ImGuiCond cond = force ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
-  const float top = 58.0f, left = std::min(390.0f, d.x * 0.32f), view_h = (d.y - top) * 0.56f;
+  // Whole pixels, as ImGui places windows (panels_tiled() compares them).
+  const float top = 58.0f, left = std::floor(std::min(390.0f, d.x * 0.32f)), view_h = std::floor((d.y - top) * 0.56f);
   layout_.controls = {0, 0, d.x, top};
   layout_.params = {0, top, left, d.y - top};
   layout_.view = {left, top, d.x - left, view_h};
@@ -1066,8 +1067,8 @@ bool GuiApp::panels_tiled() const {
       {"Controls", &layout_.controls}, {"Parameters", &layout_.params}, {"3D view", &layout_.view}, {"Plots", &layout_.plots}};
   for (const auto& [name, r] : panels) {
     const ImGuiWindow* w = ImGui::FindWindowByName(name);
-    if (w == nullptr || w->Collapsed || std::abs(w->Pos.x - r->x) > 0.5f || std::abs(w->Pos.y - r->y) > 0.5f ||
-        std::abs(w->Size.x - std::max(r->w, 50.0f)) > 0.5f || std::abs(w->Size.y - std::max(r->h, 50.0f)) > 0.5f) {
+    if (w == nullptr || w->Collapsed || std::abs(w->Pos.x - r->x) > 1.0f || std::abs(w->Pos.y - r->y) > 1.0f ||
+        std::abs(w->Size.x - std::max(r->w, 50.0f)) > 1.0f || std::abs(w->Size.y - std::max(r->h, 50.0f)) > 1.0f) {
       return false;
     }
   }
