@@ -95,10 +95,8 @@ int run_run(SweepCli& c) {
     spec = exp::load_sweep(c.file, c.options.jobs);
   }
   c.options.progress = !c.quiet;
+  c.options.figures = true;  // of a whole run
   const exp::SweepRunResult r = exp::run_sweep(spec, c.options);
-  if (!c.options.shard && c.options.indices.empty()) {
-    exp::write_sweep_figures(spec, exp::collect_sweep(r.out_dir), r.out_dir);
-  }
   std::fprintf(stderr, "sweep %s: %zu points, %zu run now, %zu complete before, %zu failed\n", spec.name.c_str(),
                r.selected, r.ran, r.skipped, r.failed);
   std::printf("%s\n", r.out_dir.c_str());

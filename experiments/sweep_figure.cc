@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <map>
 
 #include "experiments/config.h"
 #include "render/figure_renderer.h"
 #include "render/font.h"
 #include "render/gl_context.h"
+#include "render/image.h"
 
 namespace fs = std::filesystem;
 
@@ -170,6 +172,44 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
 }
 
 std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
+  SweepFigureWriter writer;
+  return writer.write(spec, table, dir);
+}
+
+struct SweepFigureWriter::Gl {
+  render::Font font;
+  std::unique_ptr<render::GlContext> context = render::create_osmesa_context();
+  std::unique_ptr<render::FigureRenderer> renderer;
+};
+
+SweepFigureWriter::SweepFigureWriter(int threads) : threads_(std::max(1, threads)) {}
+SweepFigureWriter::~SweepFigureWriter() = default;
+
+void SweepFigureWriter::open() {
+  if (!gl_) gl_ = std::make_unique<Gl>();
+}
+
+void SweepFigureWriter::prepare() {
+  open();
+  if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
+  if (prepared_) return;
+  // A figure as sweep_figure makes them: log axes, a solid and a dashed line, legend, labels, title.
+  render::Figure f;
+  f.width_px = 960;
+  f.height_px = 640;
+  f.title = "sweep: zeta over an axis";
+  f.axes.resize(1);
+  render::Axes& ax = f.axes[0];
+  ax.x = {"robot.tip_masses_kg", true, {}, {}};
+  ax.y = {"zeta_frf", true, {}, {}};
+  ax.series.push_back({"phd", {0.2, 1.0, 10.0}, {0.09, 0.1, 0.11}, kColors[0], 2.0});
+  ax.series.push_back({"phd theory beta/pi", {0.2, 10.0}, {0.095, 0.095}, kColors[0], 1.4, render::Series::Style::Dashed});
+  place_legend_and_range(ax);
+  gl_->renderer->render(render::layout_figure(f, gl_->font));
+  prepared_ = true;
+}
+
+std::vector<std::string> SweepFigureWriter::write(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
   std::vector<std::string> stems;
   if (spec.figures.empty()) return stems;
   std::vector<std::pair<std::string, render::Figure>> figures;
@@ -179,15 +219,29 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
     figures.emplace_back(sweep_figure_stem(fig), std::move(f));
   }
   if (figures.empty()) return stems;
-  render::Font font;
-  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
-  render::FigureRenderer renderer(*gl, font, 4);
+  open();
+  if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
+  // Drawn here, in order; written by the encoder (one figure behind) or here. Errors: the first figure's first.
+  std::future<void> encoding;
   for (const auto& [stem, f] : figures) {
-    render::write_figure(renderer, font, f, (out / stem).string());
+    const std::string path = (out / stem).string();
+    auto drawing = std::make_shared<const render::Drawing>(render::layout_figure(f, gl_->font));
+    auto image = std::make_shared<const render::Image>(gl_->renderer->render(*drawing));
+    auto encode = [path, drawing, image] {
+      render::write_png(path + ".png", *image);
+      render::write_svg(path + ".svg", *drawing);
+    };
+    if (encoding.valid()) encoding.get();
+    if (threads_ > 1) {
+      encoding = std::async(std::launch::async, encode);
+    } else {
+      encode();
+    }
     stems.push_back(stem);
   }
+  if (encoding.valid()) encoding.get();
   return stems;
 }
 
