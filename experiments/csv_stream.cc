@@ -1,6 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/csv_stream.h"
 
+// fmt's Dragonbox compiled into this file: header-only, with the full table of cached powers of ten
+// (the library's build recomputes each from a table of 1/27th the size: ~1.5x the time per number
+// here), in a namespace of its own so that it is never taken for the library's (same digits either
+// way: both are exact).
+#define FMT_HEADER_ONLY
+#define FMT_USE_FULL_CACHE_DRAGONBOX 1
+#define FMT_BEGIN_NAMESPACE \
+  namespace fmt {           \
+  inline namespace phd_csv_v9 {
+#define FMT_END_NAMESPACE \
+  }                       \
+  }
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -89,7 +101,11 @@ char* write_shortest(char* p, double value) {
   p += value < 0.0 ? 1 : 0;
   if (sci >= 0) {  // fixed, the point inside the digits (e < 0): shorter than any scientific form
     const int fraction = n - sci - 1;
-    const std::uint64_t whole = sig / kPow10[fraction];
+    // The whole part, sig / 10^fraction, without a division: the integer part of |value| (< 10^17,
+    // exact). The same, since value is not a whole number (that would have e >= 0) and no whole
+    // number lies between value and its shortest digits (it would be in the rounding interval too,
+    // with fewer digits).
+    const std::uint64_t whole = static_cast<std::uint64_t>(std::abs(value));
     write_digits(p, whole, sci + 1);
     p[sci + 1] = '.';
     write_digits(p + sci + 2, sig - whole * kPow10[fraction], fraction);
