@@ -86,7 +86,13 @@ static_assert(std::endian::native == std::endian::little, "digit words are laid 
 }  // namespace
 
 char* write_shortest(char* p, double value) {
-  if (!std::isfinite(value) || value == 0.0) return std::to_chars(p, p + kNumberBytes, value).ptr;
+  if (value == 0.0) {  // "0" or "-0" (a set point, an unused input: often a whole column)
+    *p = '-';
+    p += std::signbit(value) ? 1 : 0;
+    *p = '0';
+    return p + 1;
+  }
+  if (!std::isfinite(value)) return std::to_chars(p, p + kNumberBytes, value).ptr;
   // value = +-significand * 10^exponent, the significand the shortest that reads back as value (ties
   // to the nearest, then to even: the digits std::to_chars's Ryu finds too).
   const auto dec = fmt::detail::dragonbox::to_decimal(std::abs(value));

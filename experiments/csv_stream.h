@@ -26,8 +26,8 @@ inline constexpr std::size_t kShortestDoubleChars = 48;
 
 // Writes at p exactly the characters of std::to_chars(p, p + 32, value) (shortest round-trip digits,
 // fixed or scientific, whichever is shorter, fixed on a tie) and returns the end. Faster than the
-// library's: the digits come from fmt's Dragonbox and the common cases are laid out here; zeros,
-// integers, infinities and NaN are left to std::to_chars.
+// library's: the digits come from fmt's Dragonbox and the common cases (zeros among them) are laid
+// out here; integers, infinities and NaN are left to std::to_chars.
 char* write_shortest(char* p, double value);
 
 class CsvStream {
