@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <future>
 #include <map>
+#include <variant>
 
 #include "experiments/config.h"
 #include "render/figure_renderer.h"
@@ -182,7 +182,7 @@ struct SweepFigureWriter::Gl {
   std::unique_ptr<render::FigureRenderer> renderer;
 };
 
-SweepFigureWriter::SweepFigureWriter(int threads) : threads_(std::max(1, threads)) {}
+SweepFigureWriter::SweepFigureWriter() = default;
 SweepFigureWriter::~SweepFigureWriter() = default;
 
 void SweepFigureWriter::open() {
@@ -193,19 +193,20 @@ void SweepFigureWriter::prepare() {
   open();
   if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
   if (prepared_) return;
-  // A figure as sweep_figure makes them: log axes, a solid and a dashed line, legend, labels, title.
+  // A figure as sweep_figure makes them (log axes, a solid and a dashed line) but without text, so that
+  // the glyph atlas stays empty and the figures drawn after it are those of a fresh renderer.
   render::Figure f;
   f.width_px = 960;
   f.height_px = 640;
-  f.title = "sweep: zeta over an axis";
   f.axes.resize(1);
   render::Axes& ax = f.axes[0];
-  ax.x = {"robot.tip_masses_kg", true, {}, {}};
-  ax.y = {"zeta_frf", true, {}, {}};
-  ax.series.push_back({"phd", {0.2, 1.0, 10.0}, {0.09, 0.1, 0.11}, kColors[0], 2.0});
-  ax.series.push_back({"phd theory beta/pi", {0.2, 10.0}, {0.095, 0.095}, kColors[0], 1.4, render::Series::Style::Dashed});
-  place_legend_and_range(ax);
-  gl_->renderer->render(render::layout_figure(f, gl_->font));
+  ax.x.log = ax.y.log = true;
+  ax.legend = false;
+  ax.series.push_back({"", {0.2, 1.0, 10.0}, {0.09, 0.1, 0.11}, kColors[0], 2.0});
+  ax.series.push_back({"", {0.2, 10.0}, {0.095, 0.095}, kColors[0], 1.4, render::Series::Style::Dashed});
+  render::Drawing d = render::layout_figure(f, gl_->font);
+  std::erase_if(d.items, [](const render::DrawItem2d& item) { return std::holds_alternative<render::DrawText>(item); });
+  gl_->renderer->render(d);
   prepared_ = true;
 }
 
@@ -223,25 +224,14 @@ std::vector<std::string> SweepFigureWriter::write(const SweepSpec& spec, const S
   if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
-  // Drawn here, in order; written by the encoder (one figure behind) or here. Errors: the first figure's first.
-  std::future<void> encoding;
   for (const auto& [stem, f] : figures) {
     const std::string path = (out / stem).string();
-    auto drawing = std::make_shared<const render::Drawing>(render::layout_figure(f, gl_->font));
-    auto image = std::make_shared<const render::Image>(gl_->renderer->render(*drawing));
-    auto encode = [path, drawing, image] {
-      render::write_png(path + ".png", *image);
-      render::write_svg(path + ".svg", *drawing);
-    };
-    if (encoding.valid()) encoding.get();
-    if (threads_ > 1) {
-      encoding = std::async(std::launch::async, encode);
-    } else {
-      encode();
-    }
+    const render::Drawing drawing = render::layout_figure(f, gl_->font);
+    const render::Image image = gl_->renderer->render(drawing);
+    render::write_png(path + ".png", image);
+    render::write_svg(path + ".svg", drawing);
     stems.push_back(stem);
   }
-  if (encoding.valid()) encoding.get();
   return stems;
 }
 

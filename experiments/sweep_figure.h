@@ -27,12 +27,12 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
 // write_sweep_figures in stages, so that a sweep can get the renderer ready while its points run
 // (run_sweep): open() makes the OpenGL context (it sets llvmpipe's thread count in the environment, so
 // call it before other threads start), prepare() the renderer and one throw-away drawing of a sweep
-// figure's kind (llvmpipe compiles its shaders on the first draw: ~0.1 s of a figure's ~0.15 s), write()
-// the figures: the PNG and SVG of one are encoded on a second thread while the next is drawn when
-// `threads` > 1. Every call on one thread (the context's); the files are those of write_sweep_figures.
+// figure's kind (llvmpipe compiles its shaders on the first draw, most of a first figure's time), write()
+// the figures. Every call on one thread (the context's). The throw-away drawing has no text (the glyph
+// atlas stays empty), so the files are those of write_sweep_figures, bit for bit.
 class SweepFigureWriter {
  public:
-  explicit SweepFigureWriter(int threads = 1);
+  SweepFigureWriter();
   ~SweepFigureWriter();
   SweepFigureWriter(const SweepFigureWriter&) = delete;
   SweepFigureWriter& operator=(const SweepFigureWriter&) = delete;
@@ -43,7 +43,6 @@ class SweepFigureWriter {
 
  private:
   struct Gl;
-  int threads_;
   std::unique_ptr<Gl> gl_;
   bool prepared_ = false;
 };

@@ -242,8 +242,8 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
   return r;
 }
 
-// The points on threads of their own while this thread gets the figures' renderer ready (~0.1 s of
-// shader compilation that would otherwise follow the last point). The context is made first, before
+// The points on threads of their own while this thread gets the figures' renderer ready (the shader
+// compilation that would otherwise follow the last point). The context is made first, before
 // any other thread runs (it writes the environment). Getting ready is only a head start: if it fails,
 // write() tries again and reports.
 template <class Fn>
@@ -422,7 +422,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
     });
   };
   const bool figures = options.figures && whole && !spec.figures.empty();
-  SweepFigureWriter figure_writer(std::max(1, worker_count(options.jobs, spec.figures.size())));
+  SweepFigureWriter figure_writer;
   if (figures && point_jobs > 1) {
     run_points_beside_figures(figure_writer, run_points);
   } else {
