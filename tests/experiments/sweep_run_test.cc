@@ -35,7 +35,8 @@ SweepSpec small_sweep(const fs::path& d) {
   const fs::path p = d / "small.toml";
   std::ofstream(p) << "kind = \"sweep\"\nbase = \"rod_chirp\"\n"
                       "[set.sim]\nduration_s = 10.0\n[set.robot]\ntip_masses_kg = [0.66]\n[set.controller.pd]\nb = 0.4\n"
-                      "[[axis]]\nkey = \"controller.phd.k\"\nvalues = [10.0, 20.0, 1e9, 30.0, 40.0]\n";
+                      "[[axis]]\nkey = \"controller.phd.k\"\nvalues = [10.0, 20.0, 1e9, 30.0, 40.0]\n"
+                      "[[figure]]\nmetric = \"zeta_frf\"\n";
   return load_sweep(p.string(), 1);
 }
 
@@ -68,12 +69,17 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   for (const auto& row : partial.rows) pending += row[partial.column("status")] == "pending";
   EXPECT_EQ(pending, 2u);
 
-  // The whole sweep: 0-2 are complete (the failed one too), 3 and 4 run.
+  // The whole sweep: 0-2 are complete (the failed one too), 3 and 4 run, on two threads beside the
+  // figures' renderer getting ready.
   o.indices.clear();
+  o.figures = true;
   r = run_sweep(s, o);
   EXPECT_EQ(r.skipped, 3u);
   EXPECT_EQ(r.ran, 2u);
   EXPECT_EQ(r.failed, 1u);
+  const std::string figure = read(d / "out" / "figures" / "zeta_frf_over_k.png");
+  EXPECT_GT(figure.size(), 1000u);
+  o.figures = false;
   o.rerun_failed = true;
   r = run_sweep(s, o);
   EXPECT_EQ(r.ran, 1u);
@@ -83,8 +89,10 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   // Same results whatever --jobs, and collect is idempotent.
   const std::string csv = read(d / "out" / "results.csv");
   SweepOptions serial = quiet(d / "serial", 1);
+  serial.figures = true;
   run_sweep(s, serial);
   EXPECT_EQ(read(d / "serial" / "results.csv"), csv);
+  EXPECT_EQ(read(d / "serial" / "figures" / "zeta_frf_over_k.png"), figure) << "the same bits without the head start";
   write_sweep_results((d / "out").string(), collect_sweep((d / "out").string()));
   EXPECT_EQ(read(d / "out" / "results.csv"), csv);
 
