@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "experiments/config.h"
+#include "experiments/parallel.h"
 #include "render/figure_renderer.h"
 #include "render/font.h"
 #include "render/gl_context.h"
@@ -182,7 +183,7 @@ struct SweepFigureWriter::Gl {
   std::unique_ptr<render::FigureRenderer> renderer;
 };
 
-SweepFigureWriter::SweepFigureWriter() = default;
+SweepFigureWriter::SweepFigureWriter(int threads) : threads_(std::max(1, threads)) {}
 SweepFigureWriter::~SweepFigureWriter() = default;
 
 void SweepFigureWriter::open() {
@@ -224,14 +225,22 @@ std::vector<std::string> SweepFigureWriter::write(const SweepSpec& spec, const S
   if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
+  // Drawn one after another here (the context's thread; llvmpipe draws on every core), then written
+  // `threads` at a time.
+  std::vector<render::Drawing> drawings;
+  std::vector<render::Image> images;
+  std::vector<std::size_t> order;
   for (const auto& [stem, f] : figures) {
-    const std::string path = (out / stem).string();
-    const render::Drawing drawing = render::layout_figure(f, gl_->font);
-    const render::Image image = gl_->renderer->render(drawing);
-    render::write_png(path + ".png", image);
-    render::write_svg(path + ".svg", drawing);
+    drawings.push_back(render::layout_figure(f, gl_->font));
+    images.push_back(gl_->renderer->render(drawings.back()));
+    order.push_back(order.size());
     stems.push_back(stem);
   }
+  parallel_for(order, threads_, [&](std::size_t i) {
+    const std::string path = (out / stems[i]).string();
+    render::write_png(path + ".png", images[i]);
+    render::write_svg(path + ".svg", drawings[i]);
+  });
   return stems;
 }
 

@@ -28,11 +28,12 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
 // (run_sweep): open() makes the OpenGL context (it sets llvmpipe's thread count in the environment, so
 // call it before other threads start), prepare() the renderer and one throw-away drawing of a sweep
 // figure's kind (llvmpipe compiles its shaders on the first draw, most of a first figure's time), write()
-// the figures. Every call on one thread (the context's). The throw-away drawing has no text (the glyph
-// atlas stays empty), so the files are those of write_sweep_figures, bit for bit.
+// the figures, their PNG and SVG files `threads` at a time. Every call on one thread (the context's).
+// The throw-away drawing has no text (the glyph atlas stays empty), so the files are those of
+// write_sweep_figures, bit for bit.
 class SweepFigureWriter {
  public:
-  SweepFigureWriter();
+  explicit SweepFigureWriter(int threads = 1);
   ~SweepFigureWriter();
   SweepFigureWriter(const SweepFigureWriter&) = delete;
   SweepFigureWriter& operator=(const SweepFigureWriter&) = delete;
@@ -43,6 +44,7 @@ class SweepFigureWriter {
 
  private:
   struct Gl;
+  int threads_;
   std::unique_ptr<Gl> gl_;
   bool prepared_ = false;
 };

@@ -422,7 +422,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
     });
   };
   const bool figures = options.figures && whole && !spec.figures.empty();
-  SweepFigureWriter figure_writer;
+  SweepFigureWriter figure_writer(worker_count(options.jobs, spec.figures.size()));
   if (figures && point_jobs > 1) {
     run_points_beside_figures(figure_writer, run_points);
   } else {
