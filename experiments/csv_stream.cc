@@ -28,7 +28,7 @@
 namespace phd::exp {
 namespace {
 
-constexpr std::size_t kBufferBytes = 64 * 1024;
+constexpr std::size_t kBufferBytes = 1024 * 1024;
 constexpr std::size_t kNumberBytes = kShortestDoubleChars;
 
 // "00" "01" ... "99": two digits per division.

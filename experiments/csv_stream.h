@@ -4,7 +4,7 @@
 // in shortest round-trip form, comma-separated, one line per row).
 //
 //   auto csv = open_csv_stream(out, "case/timeseries.csv", {"t_s", "q_rad"});
-//   for (...) csv->row({t, q});      // buffered: one write per ~64 KB
+//   for (...) csv->row({t, q});      // buffered: one write per ~1 MB
 //   csv->close();                    // flushes; throws InputError naming the target on a write error
 #pragma once
 
