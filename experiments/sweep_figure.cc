@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <variant>
 
 #include "experiments/config.h"
 #include "experiments/parallel.h"
@@ -172,46 +171,8 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   return f;
 }
 
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
-  SweepFigureWriter writer;
-  return writer.write(spec, table, dir);
-}
-
-struct SweepFigureWriter::Gl {
-  render::Font font;
-  std::unique_ptr<render::GlContext> context = render::create_osmesa_context();
-  std::unique_ptr<render::FigureRenderer> renderer;
-};
-
-SweepFigureWriter::SweepFigureWriter(int threads) : threads_(std::max(1, threads)) {}
-SweepFigureWriter::~SweepFigureWriter() = default;
-
-void SweepFigureWriter::open() {
-  if (!gl_) gl_ = std::make_unique<Gl>();
-}
-
-void SweepFigureWriter::prepare() {
-  open();
-  if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
-  if (prepared_) return;
-  // A figure as sweep_figure makes them (log axes, a solid and a dashed line) but without text, so that
-  // the glyph atlas stays empty and the figures drawn after it are those of a fresh renderer.
-  render::Figure f;
-  f.width_px = 960;
-  f.height_px = 640;
-  f.axes.resize(1);
-  render::Axes& ax = f.axes[0];
-  ax.x.log = ax.y.log = true;
-  ax.legend = false;
-  ax.series.push_back({"", {0.2, 1.0, 10.0}, {0.09, 0.1, 0.11}, kColors[0], 2.0});
-  ax.series.push_back({"", {0.2, 10.0}, {0.095, 0.095}, kColors[0], 1.4, render::Series::Style::Dashed});
-  render::Drawing d = render::layout_figure(f, gl_->font);
-  std::erase_if(d.items, [](const render::DrawItem2d& item) { return std::holds_alternative<render::DrawText>(item); });
-  gl_->renderer->render(d);
-  prepared_ = true;
-}
-
-std::vector<std::string> SweepFigureWriter::write(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
+                                             int threads) {
   std::vector<std::string> stems;
   if (spec.figures.empty()) return stems;
   std::vector<std::pair<std::string, render::Figure>> figures;
@@ -221,22 +182,21 @@ std::vector<std::string> SweepFigureWriter::write(const SweepSpec& spec, const S
     figures.emplace_back(sweep_figure_stem(fig), std::move(f));
   }
   if (figures.empty()) return stems;
-  open();
-  if (!gl_->renderer) gl_->renderer = std::make_unique<render::FigureRenderer>(*gl_->context, gl_->font, 4);
+  render::Font font;
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
+  render::FigureRenderer renderer(*gl, font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
-  // Drawn one after another here (the context's thread; llvmpipe draws on every core), then written
-  // `threads` at a time.
   std::vector<render::Drawing> drawings;
   std::vector<render::Image> images;
   std::vector<std::size_t> order;
   for (const auto& [stem, f] : figures) {
-    drawings.push_back(render::layout_figure(f, gl_->font));
-    images.push_back(gl_->renderer->render(drawings.back()));
+    drawings.push_back(render::layout_figure(f, font));
+    images.push_back(renderer.render(drawings.back()));
     order.push_back(order.size());
     stems.push_back(stem);
   }
-  parallel_for(order, threads_, [&](std::size_t i) {
+  parallel_for(order, threads, [&](std::size_t i) {
     const std::string path = (out / stems[i]).string();
     render::write_png(path + ".png", images[i]);
     render::write_svg(path + ".svg", drawings[i]);

@@ -4,7 +4,6 @@
 // inertia, PHD beta / pi), log axes along a log axis ([[figure]] in the sweep file, sweep_spec.h).
 #pragma once
 
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,32 +20,9 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
 std::string sweep_figure_stem(const SweepFigure& figure);
 
 // Writes DIR/figures/<stem>.png and .svg of each [[figure]]; returns the stems written. A figure with
-// no point to draw yet (a partial sweep) is skipped.
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir);
-
-// write_sweep_figures in stages, so that a sweep can get the renderer ready while its points run
-// (run_sweep): open() makes the OpenGL context (it sets llvmpipe's thread count in the environment, so
-// call it before other threads start), prepare() the renderer and one throw-away drawing of a sweep
-// figure's kind (llvmpipe compiles its shaders on the first draw, most of a first figure's time), write()
-// the figures, their PNG and SVG files `threads` at a time. Every call on one thread (the context's).
-// The throw-away drawing has no text (the glyph atlas stays empty), so the files are those of
-// write_sweep_figures, bit for bit.
-class SweepFigureWriter {
- public:
-  explicit SweepFigureWriter(int threads = 1);
-  ~SweepFigureWriter();
-  SweepFigureWriter(const SweepFigureWriter&) = delete;
-  SweepFigureWriter& operator=(const SweepFigureWriter&) = delete;
-
-  void open();
-  void prepare();
-  std::vector<std::string> write(const SweepSpec& spec, const SweepTable& table, const std::string& dir);
-
- private:
-  struct Gl;
-  int threads_;
-  std::unique_ptr<Gl> gl_;
-  bool prepared_ = false;
-};
+// no point to draw yet (a partial sweep) is skipped. The figures are drawn one after another (llvmpipe
+// draws each on every core), then their files written `threads` at a time.
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
+                                             int threads = 1);
 
 }  // namespace phd::exp

@@ -15,8 +15,6 @@
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <optional>
-#include <thread>
 
 #include "experiments/experiment.h"
 #include "experiments/media.h"
@@ -242,34 +240,6 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
   return r;
 }
 
-// The points on threads of their own while this thread gets the figures' renderer ready (the shader
-// compilation that would otherwise follow the last point). The context is made first, before
-// any other thread runs (it writes the environment). Getting ready is only a head start: if it fails,
-// write() tries again and reports.
-template <class Fn>
-void run_points_beside_figures(SweepFigureWriter& writer, Fn& run_points) {
-  try {
-    writer.open();
-  } catch (const std::exception&) {
-    run_points();
-    return;
-  }
-  std::exception_ptr error;
-  std::thread points([&] {
-    try {
-      run_points();
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  try {
-    writer.prepare();
-  } catch (const std::exception&) {
-  }
-  points.join();
-  if (error) std::rethrow_exception(error);
-}
-
 }  // namespace
 
 std::string sweep_out_dir(const SweepSpec& spec, const SweepOptions& options) {
@@ -410,24 +380,16 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
   const int case_jobs = point_jobs <= 1 ? options.jobs : 1;  // a lone point runs its cases on the cores
   SweepReporter reporter(spec.name, todo.size(), options.progress);
   std::atomic<std::size_t> ran{0};
-  auto run_points = [&] {
-    parallel_for(todo, point_jobs, [&](std::size_t i) {
-      throw_if_interrupted();
-      const SweepPoint& p = spec.points[i];
-      reporter.started();
-      const PointRun r = run_point(spec, p, dir, case_jobs);
-      ++ran;
-      reporter.finished(r.ok, "sweep point " + std::to_string(p.index) + " (" + point_label(spec, p) + ") failed (exit " +
-                                  std::to_string(r.exit_status) + "): " + r.message);
-    });
-  };
+  parallel_for(todo, point_jobs, [&](std::size_t i) {
+    throw_if_interrupted();
+    const SweepPoint& p = spec.points[i];
+    reporter.started();
+    const PointRun r = run_point(spec, p, dir, case_jobs);
+    ++ran;
+    reporter.finished(r.ok, "sweep point " + std::to_string(p.index) + " (" + point_label(spec, p) + ") failed (exit " +
+                                std::to_string(r.exit_status) + "): " + r.message);
+  });
   const bool figures = options.figures && whole && !spec.figures.empty();
-  SweepFigureWriter figure_writer(worker_count(options.jobs, spec.figures.size()));
-  if (figures && point_jobs > 1) {
-    run_points_beside_figures(figure_writer, run_points);
-  } else {
-    run_points();
-  }
   result.ran = ran;
   for (std::size_t i : selected) {
     if (point_status(result.out_dir, spec.points[i]) == "failed") ++result.failed;
@@ -435,7 +397,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
   if (whole && (options.collect || figures)) {
     const SweepTable table = collect_sweep(result.out_dir);
     if (options.collect) write_sweep_results(result.out_dir, table);
-    if (figures) figure_writer.write(spec, table, result.out_dir);
+    if (figures) write_sweep_figures(spec, table, result.out_dir, worker_count(options.jobs, spec.figures.size()));
   }
   return result;
 }

@@ -37,7 +37,7 @@ struct SweepOptions {
   bool collect = true;                       // write results.csv and results.json at the end (of a
                                              // whole run; shards and indices leave it to `collect`)
   bool figures = false;                      // and the sweep's figures (DIR/figures, sweep_figure.h),
-                                             // the renderer got ready while the points run
+                                             // from the same collected table
 };
 
 struct SweepRunResult {
@@ -62,8 +62,7 @@ void check_sweep_dir(const SweepSpec& spec, const std::string& dir);
 bool adopt_manifest(SweepSpec& spec, const std::string& dir);
 
 // Runs the selected points that are not complete, `jobs` at once; a point that fails is recorded
-// (status.json) and printed at once, and the sweep goes on. With more than one job, the figures'
-// renderer is made ready on the calling thread while the points run on `jobs` threads of their own. Throws InputError for a bad DIR or a DIR
+// (status.json) and printed at once, and the sweep goes on. Throws InputError for a bad DIR or a DIR
 // in use by another run (before running anything), phd::Interrupted when a signal stopped it.
 SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options);
 

@@ -69,8 +69,7 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   for (const auto& row : partial.rows) pending += row[partial.column("status")] == "pending";
   EXPECT_EQ(pending, 2u);
 
-  // The whole sweep: 0-2 are complete (the failed one too), 3 and 4 run, on two threads beside the
-  // figures' renderer getting ready.
+  // The whole sweep: 0-2 are complete (the failed one too), 3 and 4 run; its figure is written.
   o.indices.clear();
   o.figures = true;
   r = run_sweep(s, o);
@@ -92,7 +91,7 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   serial.figures = true;
   run_sweep(s, serial);
   EXPECT_EQ(read(d / "serial" / "results.csv"), csv);
-  EXPECT_EQ(read(d / "serial" / "figures" / "zeta_frf_over_k.png"), figure) << "the same bits without the head start";
+  EXPECT_EQ(read(d / "serial" / "figures" / "zeta_frf_over_k.png"), figure) << "the same figure whatever --jobs";
   write_sweep_results((d / "out").string(), collect_sweep((d / "out").string()));
   EXPECT_EQ(read(d / "out" / "results.csv"), csv);
 
