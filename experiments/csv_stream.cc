@@ -1,6 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/csv_stream.h"
 
+// fmt's Dragonbox compiled into this file: header-only, with the full table of cached powers of ten
+// (the library's build recomputes each from a table of 1/27th the size: ~1.5x the time per number
+// here), in a namespace of its own so that it is never taken for the library's (same digits either
+// way: both are exact).
+#define FMT_HEADER_ONLY
+#define FMT_USE_FULL_CACHE_DRAGONBOX 1
+#define FMT_BEGIN_NAMESPACE \
+  namespace fmt {           \
+  inline namespace phd_csv_v9 {
+#define FMT_END_NAMESPACE \
+  }                       \
+  }
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -16,7 +28,7 @@
 namespace phd::exp {
 namespace {
 
-constexpr std::size_t kBufferBytes = 64 * 1024;
+constexpr std::size_t kBufferBytes = 1024 * 1024;
 constexpr std::size_t kNumberBytes = kShortestDoubleChars;
 
 // "00" "01" ... "99": two digits per division.
@@ -74,7 +86,13 @@ static_assert(std::endian::native == std::endian::little, "digit words are laid 
 }  // namespace
 
 char* write_shortest(char* p, double value) {
-  if (!std::isfinite(value) || value == 0.0) return std::to_chars(p, p + kNumberBytes, value).ptr;
+  if (value == 0.0) {  // "0" or "-0" (a set point, an unused input: often a whole column)
+    *p = '-';
+    p += std::signbit(value) ? 1 : 0;
+    *p = '0';
+    return p + 1;
+  }
+  if (!std::isfinite(value)) return std::to_chars(p, p + kNumberBytes, value).ptr;
   // value = +-significand * 10^exponent, the significand the shortest that reads back as value (ties
   // to the nearest, then to even: the digits std::to_chars's Ryu finds too).
   const auto dec = fmt::detail::dragonbox::to_decimal(std::abs(value));
@@ -89,7 +107,11 @@ char* write_shortest(char* p, double value) {
   p += value < 0.0 ? 1 : 0;
   if (sci >= 0) {  // fixed, the point inside the digits (e < 0): shorter than any scientific form
     const int fraction = n - sci - 1;
-    const std::uint64_t whole = sig / kPow10[fraction];
+    // The whole part, sig / 10^fraction, without a division: the integer part of |value| (< 10^17,
+    // exact). The same, since value is not a whole number (that would have e >= 0) and no whole
+    // number lies between value and its shortest digits (it would be in the rounding interval too,
+    // with fewer digits).
+    const std::uint64_t whole = static_cast<std::uint64_t>(std::abs(value));
     write_digits(p, whole, sci + 1);
     p[sci + 1] = '.';
     write_digits(p + sci + 2, sig - whole * kPow10[fraction], fraction);

@@ -20,6 +20,7 @@
 #include "experiments/media.h"
 #include "experiments/parallel.h"
 #include "experiments/sweep_collect.h"
+#include "experiments/sweep_figure.h"
 #include "physics/errors.h"
 #include "physics/input_file.h"
 #include "physics/output_file.h"
@@ -388,11 +389,16 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
     reporter.finished(r.ok, "sweep point " + std::to_string(p.index) + " (" + point_label(spec, p) + ") failed (exit " +
                                 std::to_string(r.exit_status) + "): " + r.message);
   });
+  const bool figures = options.figures && whole && !spec.figures.empty();
   result.ran = ran;
   for (std::size_t i : selected) {
     if (point_status(result.out_dir, spec.points[i]) == "failed") ++result.failed;
   }
-  if (options.collect && whole) write_sweep_results(result.out_dir, collect_sweep(result.out_dir));
+  if (whole && (options.collect || figures)) {
+    const SweepTable table = collect_sweep(result.out_dir);
+    if (options.collect) write_sweep_results(result.out_dir, table);
+    if (figures) write_sweep_figures(spec, table, result.out_dir, worker_count(options.jobs, spec.figures.size()));
+  }
   return result;
 }
 

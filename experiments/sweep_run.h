@@ -36,6 +36,8 @@ struct SweepOptions {
   bool force = false;                        // run every selected point again
   bool collect = true;                       // write results.csv and results.json at the end (of a
                                              // whole run; shards and indices leave it to `collect`)
+  bool figures = false;                      // and the sweep's figures (DIR/figures, sweep_figure.h),
+                                             // from the same collected table
 };
 
 struct SweepRunResult {
