@@ -16,7 +16,6 @@ add_custom_target(phdlab_build_info
   BYPRODUCTS ${PHDLAB_BUILD_INFO_HEADER} VERBATIM)
 add_dependencies(phd_experiments phdlab_build_info)
 target_include_directories(phd_experiments PRIVATE ${PROJECT_BINARY_DIR}/generated)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_run.cc PROPERTIES COMPILE_DEFINITIONS PHDLAB_PROGRAM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(phd_experiments
   PUBLIC phd_controllers phd_physics phd_render tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::FFTW3 fmt::fmt phd_warnings)

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/experiment.h"
+#include "experiments/build_info.h"
 #include "experiments/media.h"
 #include "experiments/parallel.h"
 #include "experiments/sweep_collect.h"
@@ -24,10 +25,6 @@
 #include "physics/errors.h"
 #include "physics/input_file.h"
 #include "physics/output_file.h"
-
-#ifndef PHDLAB_PROGRAM_VERSION
-#define PHDLAB_PROGRAM_VERSION "unknown"
-#endif
 
 namespace fs = std::filesystem;
 
@@ -233,7 +230,8 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
   status["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   status["host"] = host_name();
   status["pid"] = ::getpid();
-  status["program_version"] = PHDLAB_PROGRAM_VERSION;
+  status["program_version"] = program_version();
+  status["program_commit"] = program_commit();  // as summary.json's "program" (build_info.h)
   if (const char* job = std::getenv("SLURM_JOB_ID")) status["slurm_job_id"] = job;
   write_file_atomically((stage / "status.json").string(), status.dump(2) + "\n", "sweep point");
   publish(stage, dir / "runs" / p.folder(), partial);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "experiments/build_info.h"
 #include "experiments/sweep_collect.h"
 #include "experiments/sweep_slurm.h"
 #include "tests/experiments/input_error_of.h"
@@ -59,6 +60,8 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   const nlohmann::json status = nlohmann::json::parse(read(d / "out" / "runs" / s.points[2].folder() / "status.json"));
   EXPECT_EQ(status["status"], "failed");
   EXPECT_EQ(status["exit_status"], 3);
+  EXPECT_EQ(status["program_version"], program_version());
+  EXPECT_EQ(status["program_commit"], program_commit());  // the build's, as in summary.json
   EXPECT_NE(status["message"].get<std::string>().find("simulation failed"), std::string::npos) << status.dump();
   EXPECT_TRUE(fs::exists(d / "out" / "runs" / s.points[2].folder() / "experiment.toml"));
   EXPECT_EQ(point_status((d / "out").string(), s.points[1]), "ok");
