@@ -51,10 +51,10 @@ cmake --build build -j "$jobs"
 case "$mode" in
   run) build/bin/phdlab run rod_chirp ;;
   test)
-    # The windowed tests (Window.*: phdlab gui under its own Xvfb, driven by xdotool) one at a time and, as
-    # real X input under load can lose a race (Window.CtrlDragOnTheTipMovesIt, README "Tests"), up to 3 tries.
+    # The windowed tests (Window.*: phdlab gui under its own Xvfb, driven by xdotool) one at a time, each
+    # with its own display; no retries: a windowed test that fails here fails the suite (README "Tests").
     ctest --test-dir build --output-on-failure -j "$jobs" -E '^Window\.'
-    ctest --test-dir build --output-on-failure -j 1 -R '^Window\.' --repeat until-pass:3
+    ctest --test-dir build --output-on-failure -j 1 -R '^Window\.'
     bash tests/python/run.sh build                # pytest of import phdlab (build/python)
     bash tests/slurm/run.sh build/bin/phdlab      # a single-node Slurm cluster: phdlab sweep submit (skipped unless root)
     bash tests/install/run.sh build               # cmake --install, the consumer project, the .deb (as root)

@@ -34,7 +34,9 @@ source tests/sanitizers/env.sh
 # timeout is ample, 900 s says so.
 # The windowed tests (Window.*: phdlab gui under Xvfb) run without leak checking: Mesa's GLX driver is
 # dlopen'ed and unloaded before exit, so its few leaked blocks (112 bytes) come from an "<unknown module>"
-# that no suppression can name. Every other ASan and UBSan check stays on for them.
+# that no suppression can name. Every other ASan and UBSan check stays on for them. Here, and only here,
+# up to 3 tries: instrumented frames are ~10x slower, and a scripted xdotool gesture that spans frames can
+# then lose its race; a sanitizer report is no race and fails on every try.
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 -E '^Window\.|GoldenOutputs\.|^DracoExperiment\.HipImpulseFig7|^DracoSession\.OvershootMatched'
 ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
   ctest --test-dir "$build" --output-on-failure -j 1 --timeout 900 -R '^Window\.' --repeat until-pass:3
