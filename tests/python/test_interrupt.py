@@ -14,6 +14,15 @@ import phdlab
 LONG = {"sim.duration_s": 600.0, "cases.controllers": ["phd"], "robot.tip_masses_kg": [0.66]}
 
 
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    # A process started in the background by a non-interactive shell inherits SIGINT ignored; Python then
+    # installs no KeyboardInterrupt handler and interrupt_main() does nothing. Install it for these tests.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def interrupt_after(seconds, how):
     t = threading.Timer(seconds, how)
     t.start()
