@@ -438,6 +438,70 @@ class DracoSession final : public Session {
   std::span<const double> sample(int c) const override { return samples_.at(c); }
   std::string resolved_toml() const override { return file_.config->resolved_toml(); }
 
+  // The live payloads and controllers folded into robot.payloads_kg and cases.controllers (case i runs
+  // slot i / payloads of cases.controllers on payload i % payloads, build_cases' order).
+  std::string settings_toml(std::vector<std::string>* not_saved) const override {
+    const std::vector<double>& payloads = file_.spec.payloads_kg;
+    const std::size_t per = payloads.size();
+    std::vector<std::string> file_p, file_k, live_p, live_k;
+    std::vector<int> slot_p, slot_k;
+    std::map<std::string, double> number;  // each text back to its value, without a parse
+    for (double m : payloads) file_p.push_back(Config::format_number(m)), number[file_p.back()] = m;
+    for (std::size_t i = 0; i < file_.spec.cases.size(); ++i) {
+      const DracoCase now = case_now(i);
+      if (i % per == 0) file_k.push_back(file_.spec.cases[i].controller);
+      live_p.push_back(Config::format_number(now.payload_kg));
+      number[live_p.back()] = now.payload_kg;
+      live_k.push_back(now.controller);
+      slot_p.push_back(static_cast<int>(i % per));
+      slot_k.push_back(static_cast<int>(i / per));
+    }
+    std::vector<UnsavedCase> unsaved_p, unsaved_k;
+    const std::vector<std::string> saved_p = fold_case_values(file_p, slot_p, live_p, &unsaved_p);
+    std::vector<std::string> saved_k = fold_case_values(file_k, slot_k, live_k, &unsaved_k);
+    std::vector<std::string> lines;
+    for (const UnsavedCase& u : unsaved_p) {
+      const auto i = static_cast<std::size_t>(u.case_index);
+      const std::string where = "robot.payloads_kg[" + std::to_string(i % per) + "]";
+      lines.push_back(case_name(u.case_index) + "'s payload " + live_p[i] + " kg: " +
+                      (u.twice ? where + " cannot take a payload another element has (the payloads are distinct)"
+                               : where + " applies to every controller at once; move every case of that payload "
+                                         "together to save it"));
+    }
+    std::vector<double> values;
+    for (const std::string& m : saved_p) values.push_back(number.at(m));
+    std::vector<std::string> next = overrides_;
+    if (saved_p != file_p) next.push_back("robot.payloads_kg=" + toml_float_list(values));
+    std::string text = next.size() > overrides_.size() ? read_file(path_, next).config->resolved_toml()
+                                                       : file_.config->resolved_toml();
+    std::string refused;  // why the file refuses the new cases.controllers, if it does
+    if (saved_k != file_k) {
+      std::string list;
+      for (const std::string& k : saved_k) list += (list.empty() ? "\"" : ", \"") + k + "\"";
+      next.push_back("cases.controllers=[" + list + "]");
+      try {
+        text = read_file(path_, next).config->resolved_toml();
+      } catch (const InputError& e) {  // e.g. a match_to no longer listed: the file's controllers stay
+        refused = e.what();
+        unsaved_k.clear();
+        for (std::size_t i = 0; i < live_k.size(); ++i) {
+          if (live_k[i] != file_k[i / per]) unsaved_k.push_back({static_cast<int>(i), false});
+        }
+      }
+    }
+    for (const UnsavedCase& u : unsaved_k) {
+      const auto i = static_cast<std::size_t>(u.case_index);
+      const std::string where = "cases.controllers[" + std::to_string(i / per) + "]";
+      lines.push_back(case_name(u.case_index) + "'s controller " + live_k[i] + ": " +
+                      (!refused.empty() ? refused
+                       : u.twice ? where + " cannot name a controller another element names (each runs once)"
+                                 : where + " names the controller of every payload at once; switch every case of "
+                                           "that controller together to save it"));
+    }
+    if (not_saved) not_saved->insert(not_saved->end(), lines.begin(), lines.end());
+    return text;
+  }
+
   void step(std::int64_t n) override {
     for (std::int64_t k = 0; k < n && tick_ < total_ticks(); ++k) {
       for (std::size_t c = 0; c < sims_.size(); ++c) {

@@ -341,6 +341,46 @@ class RodSession final : public Session {
 
   std::string resolved_toml() const override { return loaded_.resolved_toml; }
 
+  // The live tip masses folded into robot.tip_masses_kg (case i has mass index i % masses, read_cases'
+  // order); a case's own law (set_rod_custom_law) is no key.
+  std::string settings_toml(std::vector<std::string>* not_saved) const override {
+    const std::vector<RodCase>& cases = loaded_.spec.cases;
+    std::vector<std::string> file;
+    for (const RodCase& c : cases) {
+      if (c.controller == cases.front().controller) file.push_back(Config::format_number(c.tip_mass_kg));
+    }
+    std::vector<int> slot;
+    std::vector<std::string> live;
+    for (std::size_t i = 0; i < sims_.size(); ++i) {
+      slot.push_back(static_cast<int>(i % file.size()));
+      live.push_back(Config::format_number(sims_[i]->rod_case().tip_mass_kg));
+    }
+    std::vector<UnsavedCase> unsaved;
+    const std::vector<std::string> masses = fold_case_values(file, slot, live, &unsaved);
+    if (not_saved) {
+      for (const UnsavedCase& u : unsaved) {
+        const auto i = static_cast<std::size_t>(u.case_index);
+        const std::string where = "robot.tip_masses_kg[" + std::to_string(i % file.size()) + "]";
+        not_saved->push_back(case_name(u.case_index) + "'s tip mass " + live[i] + " kg: " +
+                             (u.twice ? where + " cannot take a mass another element has (the masses are distinct)"
+                                      : where + " applies to every controller at once; move every case of that mass "
+                                                "together to save it"));
+      }
+      for (std::size_t c = 0; c < custom_.size(); ++c) {
+        if (custom_[c]) not_saved->push_back(case_name(static_cast<int>(c)) + "'s own law (set_rod_custom_law): no key says it");
+      }
+    }
+    if (masses == file) return loaded_.resolved_toml;
+    std::map<std::string, double> number;  // each text back to its value, without a parse
+    for (std::size_t i = 0; i < sims_.size(); ++i) number[live[i]] = sims_[i]->rod_case().tip_mass_kg;
+    for (const RodCase& c : cases) number[Config::format_number(c.tip_mass_kg)] = c.tip_mass_kg;
+    std::vector<double> values;
+    for (const std::string& m : masses) values.push_back(number.at(m));
+    std::vector<std::string> next = overrides_;
+    next.push_back("robot.tip_masses_kg=" + toml_float_list(values));
+    return load(next).resolved_toml;
+  }
+
   void set_custom_law(int c, RodCaseSim::CustomLaw law) {
     if (c < 0 || c >= num_cases()) {
       throw InputError(path_ + ": case " + std::to_string(c) + ": no such case (the session has " +

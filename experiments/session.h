@@ -103,6 +103,16 @@ class Session {
   virtual void set(const std::string& key, const std::string& value) = 0;
   // The experiment as a file `phdlab run` accepts, with every change made by set().
   virtual std::string resolved_toml() const = 0;
+  // "Save as experiment": resolved_toml() with the per-case settings (InputSpec::per_case_setting: the
+  // rod's tip mass, DRACO's payload and controller) folded into the file's keys wherever the keys can
+  // say them. The cases are the product of cases.controllers x a list of masses (robot.tip_masses_kg,
+  // robot.payloads_kg), so element i of that list takes the live value only when every case of mass
+  // index i carries the same one (a controller likewise for every case of its cases.controllers slot),
+  // and the list stays distinct. Each setting it cannot express is left at the file's value and named
+  // in one line appended to *not_saved (when given), e.g. "pd_m4.56kg's tip mass 6 kg: ...". Running the
+  // text opens cases with the saved settings: its resolved keys are the text's own. The default (no
+  // per-case settings): resolved_toml().
+  virtual std::string settings_toml(std::vector<std::string>* not_saved = nullptr) const;
 
   // Drawing: the scene as it stands now (render/scene.h).
   virtual render::Scene scene() const = 0;
@@ -130,6 +140,21 @@ class Session {
 // InputError "input 'sine': argument 'f_hz' ..." otherwise. Returns the spec.
 const InputSpec& check_input(std::span<const InputSpec> specs, const std::string& name,
                              std::map<std::string, double>& args);
+
+// settings_toml's folding of per-case values into a list key. file: the key's elements; case c
+// belongs to element slot[c] and carries live[c] (values as TOML text, numbers by
+// Config::format_number, so equal text is an equal value). Element i becomes its cases' value when
+// every case of slot i carries the same one and no other element has it (the lists are distinct);
+// the cases whose value is then not the saved one are returned in *unsaved with why: "shared" (the
+// cases of that slot differ) or "twice" (another element holds the value).
+struct UnsavedCase {
+  int case_index = -1;
+  bool twice = false;  // false: the cases of its slot carry different values
+};
+std::vector<std::string> fold_case_values(const std::vector<std::string>& file, const std::vector<int>& slot,
+                                          const std::vector<std::string>& live, std::vector<UnsavedCase>* unsaved);
+// A list of numbers as TOML text that reads back exactly, each element a float: "[0.66, 6.0]".
+std::string toml_float_list(const std::vector<double>& values);
 
 // Opens every case of an experiment file (shipped name or path) with the options' overrides and
 // seed. Throws InputError for bad input, before any case is built.

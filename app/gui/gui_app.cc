@@ -814,12 +814,20 @@ void GuiApp::window_screenshot(const std::string& path) {
   }
 }
 
-// "Save as experiment": the session's resolved file (every key, with the changes made here), which
-// `phdlab run` reads back to the same settings.
+// "Save as experiment": the session's resolved file (every key, with the changes made here) with the
+// per-case settings (tip mass, payload, controller) folded into its keys where they can say them
+// (Session::settings_toml), which `phdlab run` reads back to the same settings. The status line names
+// what the keys cannot say: the first such setting, and how many more.
 void GuiApp::save_experiment(const std::string& path) {
   try {
-    write_file_atomically(path, session_->resolved_toml(), "experiment file");
+    std::vector<std::string> not_saved;
+    const std::string text = session_->settings_toml(&not_saved);
+    write_file_atomically(path, text, "experiment file");
     message_ = "saved " + path;
+    if (!not_saved.empty()) {
+      message_ += "; not saved: " + not_saved.front();
+      if (not_saved.size() > 1) message_ += " (and " + std::to_string(not_saved.size() - 1) + " more)";
+    }
   } catch (const InputError& e) {
     message_ = e.what();
   }

@@ -140,6 +140,47 @@ TEST(DracoSession, ThePayloadChangesBetweenTicks) {
   EXPECT_NE(s->resolved_toml().find("payloads_kg = [10.0]"), std::string::npos);
 }
 
+// "Save as experiment": a payload or a controller set per case is saved in robot.payloads_kg or
+// cases.controllers when every case of its slot carries it; else the case is named as not saved.
+TEST(DracoSession, SavedSettingsFoldTheLivePayloadsAndControllersIntoTheFile) {
+  auto s = open_draco_session("draco_stand", with({"cases.controllers=[\"phd_phd\", \"pd_mdd\"]", "sim.duration_s=1"}));
+  s->step(5);
+  auto keys = [](const std::string& text) { return text.substr(text.find("\n\n")); };  // "# Source:" aside
+  std::vector<std::string> not_saved;
+  s->input("payload", {{"payload_kg", 5.0}}, 1);
+  EXPECT_EQ(s->settings_toml(&not_saved), s->resolved_toml());
+  ASSERT_EQ(not_saved.size(), 1u);
+  EXPECT_EQ(not_saved[0].rfind("pd_mdd_p0.00kg's payload 5 kg: robot.payloads_kg[0] applies to every controller", 0), 0u)
+      << not_saved[0];
+
+  s->input("payload", {{"payload_kg", 5.0}}, 0);
+  s->input("controller", {{"controller", 1.0}}, 0);  // the cases swap controllers: a new order of the list
+  s->input("controller", {{"controller", 0.0}}, 1);
+  not_saved.clear();
+  const std::string saved = s->settings_toml(&not_saved);
+  EXPECT_TRUE(not_saved.empty()) << not_saved.front();
+  EXPECT_NE(saved.find("payloads_kg = [5.0]"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("controllers = [\"pd_mdd\", \"phd_phd\"]"), std::string::npos) << saved;
+  const fs::path dir = fs::path(::testing::TempDir()) / ("phdlab_draco_save_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "saved.toml").string();
+  std::ofstream(path) << saved;
+  const auto again = open_draco_session(path, with({}));
+  EXPECT_EQ(keys(again->resolved_toml()), keys(saved));
+  for (int c = 0; c < s->num_cases(); ++c) {
+    EXPECT_EQ(again->case_parameter(c, "payload_kg"), 5.0);
+    EXPECT_EQ(again->case_name(c).substr(0, 6), s->case_parameter(c, "controller") == 1.0 ? "pd_mdd" : "phd_ph");
+  }
+
+  s->input("controller", {{"controller", 1.0}}, -1);  // both run pd_mdd: the list names each controller once
+  not_saved.clear();
+  EXPECT_NE(s->settings_toml(&not_saved).find("controllers = [\"phd_phd\", \"pd_mdd\"]"), std::string::npos);
+  ASSERT_EQ(not_saved.size(), 1u);
+  EXPECT_NE(not_saved[0].find("phd_phd_p0.00kg's controller pd_mdd: cases.controllers[0] cannot name a controller"),
+            std::string::npos) << not_saved[0];
+  fs::remove_all(dir);
+}
+
 TEST(DracoSession, BadKeysAndValuesGetTheTablesMessages) {
   auto s = open_draco_session("draco_stand", with({"cases.controllers=[\"phd_phd\"]", "sim.duration_s=1"}));
   s->step(10);

@@ -183,6 +183,51 @@ TEST(RodSession, TipMassChangesLiveWithTheStateKept) {
   EXPECT_NE(s->resolved_toml().find("tip_masses_kg = [1.5, 4.56]"), std::string::npos);
 }
 
+// "Save as experiment": a tip mass moved live is saved in robot.tip_masses_kg when every case of its
+// mass index carries it; else the file keeps its mass and the case is named as not saved.
+TEST(RodSession, SavedSettingsFoldTheLiveTipMassesIntoTheFile) {
+  const auto s = open("rod_step", {"sim.duration_s=2.0", "cases.controllers=[\"pd\", \"phd\"]"});
+  s->step(10);
+  const int pd = case_index(*s, "pd_m4.56kg"), phd = case_index(*s, "phd_m4.56kg");
+  s->input("tip_mass", {{"tip_mass_kg", 6.0}}, pd);
+  std::vector<std::string> not_saved;
+  const std::string one = s->settings_toml(&not_saved);
+  EXPECT_EQ(one, s->resolved_toml());  // the file keeps 4.56
+  ASSERT_EQ(not_saved.size(), 1u);
+  EXPECT_EQ(not_saved[0].rfind("pd_m4.56kg's tip mass 6 kg: robot.tip_masses_kg[1] applies to every controller", 0), 0u)
+      << not_saved[0];
+
+  s->input("tip_mass", {{"tip_mass_kg", 6.0}}, phd);
+  not_saved.clear();
+  const std::string both = s->settings_toml(&not_saved);
+  EXPECT_TRUE(not_saved.empty()) << not_saved.front();
+  const fs::path dir = fs::path(::testing::TempDir()) / ("phdlab_rod_save_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "saved.toml").string();
+  std::ofstream(path) << both;
+  Config c = Config::load_file(path);
+  const RodSpec spec = read_rod_spec(c);
+  std::vector<double> masses;
+  for (const RodCase& rc : spec.cases) masses.push_back(rc.tip_mass_kg);
+  EXPECT_EQ(masses, (std::vector<double>{0.66, 6.0, 0.66, 6.0}));
+  // The saved file opens to the session's settings: the same keys, the same mass on every case.
+  auto keys = [](const std::string& text) { return text.substr(text.find("\n\n")); };  // "# Source:" aside
+  RunOptions o;
+  const auto again = open_rod_session(path, o);
+  EXPECT_EQ(keys(again->resolved_toml()), keys(both));
+  EXPECT_EQ(again->settings_toml(), again->resolved_toml());
+  for (int k = 0; k < s->num_cases(); ++k) EXPECT_EQ(again->case_parameter(k, "tip_mass_kg"), s->case_parameter(k, "tip_mass_kg"));
+
+  // A mass another index has already cannot be saved (the masses are distinct).
+  s->input("tip_mass", {{"tip_mass_kg", 0.66}}, pd);
+  s->input("tip_mass", {{"tip_mass_kg", 0.66}}, phd);
+  not_saved.clear();
+  EXPECT_EQ(keys(s->settings_toml(&not_saved)), keys(s->resolved_toml()));  // [0.66, 4.56]: 0.66 is taken by index 0
+  ASSERT_EQ(not_saved.size(), 2u);
+  EXPECT_NE(not_saved[0].find("robot.tip_masses_kg[1] cannot take a mass another element has"), std::string::npos) << not_saved[0];
+  fs::remove_all(dir);
+}
+
 TEST(RodSession, SceneShowsEveryRigFromTheLiveState) {
   const auto s = open("rod_step", {"sim.duration_s=2.0"});
   const render::Scene a = s->scene();
