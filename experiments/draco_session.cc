@@ -464,9 +464,8 @@ class DracoSession final : public Session {
       const auto i = static_cast<std::size_t>(u.case_index);
       const std::string where = "robot.payloads_kg[" + std::to_string(i % per) + "]";
       lines.push_back(case_name(u.case_index) + "'s payload " + live_p[i] + " kg: " +
-                      (u.twice ? where + " cannot take a payload another element has (the payloads are distinct)"
-                               : where + " applies to every controller at once; move every case of that payload "
-                                         "together to save it"));
+                      (u.twice ? where + " cannot repeat another element's payload"
+                               : where + " is every controller's (move all its cases together)"));
     }
     std::vector<double> values;
     for (const std::string& m : saved_p) values.push_back(number.at(m));
@@ -494,9 +493,8 @@ class DracoSession final : public Session {
       const std::string where = "cases.controllers[" + std::to_string(i / per) + "]";
       lines.push_back(case_name(u.case_index) + "'s controller " + live_k[i] + ": " +
                       (!refused.empty() ? refused
-                       : u.twice ? where + " cannot name a controller another element names (each runs once)"
-                                 : where + " names the controller of every payload at once; switch every case of "
-                                           "that controller together to save it"));
+                       : u.twice ? where + " cannot repeat another element's controller"
+                                 : where + " is every payload's (switch all its cases together)"));
     }
     if (not_saved) not_saved->insert(not_saved->end(), lines.begin(), lines.end());
     return text;

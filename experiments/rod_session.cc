@@ -362,9 +362,8 @@ class RodSession final : public Session {
         const auto i = static_cast<std::size_t>(u.case_index);
         const std::string where = "robot.tip_masses_kg[" + std::to_string(i % file.size()) + "]";
         not_saved->push_back(case_name(u.case_index) + "'s tip mass " + live[i] + " kg: " +
-                             (u.twice ? where + " cannot take a mass another element has (the masses are distinct)"
-                                      : where + " applies to every controller at once; move every case of that mass "
-                                                "together to save it"));
+                             (u.twice ? where + " cannot repeat another element's mass"
+                                      : where + " is every controller's (move all its cases together)"));
       }
       for (std::size_t c = 0; c < custom_.size(); ++c) {
         if (custom_[c]) not_saved->push_back(case_name(static_cast<int>(c)) + "'s own law (set_rod_custom_law): no key says it");

@@ -109,7 +109,8 @@ class Session {
   // robot.payloads_kg), so element i of that list takes the live value only when every case of mass
   // index i carries the same one (a controller likewise for every case of its cases.controllers slot),
   // and the list stays distinct. Each setting it cannot express is left at the file's value and named
-  // in one line appended to *not_saved (when given), e.g. "pd_m4.56kg's tip mass 6 kg: ...". Running the
+  // in one line appended to *not_saved (when given), e.g. "pd_m4.56kg's tip mass 6 kg:
+  // robot.tip_masses_kg[1] is every controller's (move all its cases together)". Running the
   // text opens cases with the saved settings: its resolved keys are the text's own. The default (no
   // per-case settings): resolved_toml().
   virtual std::string settings_toml(std::vector<std::string>* not_saved = nullptr) const;

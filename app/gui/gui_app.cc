@@ -331,6 +331,8 @@ class GuiApp {
   std::array<float, 2> view_origin_{0.0f, 0.0f};  // the 3D view's top-left in the window [px]
   std::map<std::pair<std::string, int>, float> setting_drag_;  // a per-case slider while dragged
   std::string message_;                       // last screenshot / video / refusal, shown in the status line
+  std::string save_message_;                  // the message of the latest save, and what it did not save
+  std::vector<std::string> not_saved_;        //   (every line, as a tooltip over that message)
   double next_damping_s_ = 0.0;
   int view_w_ = 640, view_h_ = 480;
   int last_display_w_ = 0, last_display_h_ = 0;
@@ -826,8 +828,10 @@ void GuiApp::save_experiment(const std::string& path) {
     message_ = "saved " + path;
     if (!not_saved.empty()) {
       message_ += "; not saved: " + not_saved.front();
-      if (not_saved.size() > 1) message_ += " (and " + std::to_string(not_saved.size() - 1) + " more)";
+      if (not_saved.size() > 1) message_ += " (and " + std::to_string(not_saved.size() - 1) + " more: hover)";
     }
+    save_message_ = message_;
+    not_saved_ = std::move(not_saved);
   } catch (const InputError& e) {
     message_ = e.what();
   }
@@ -1136,6 +1140,12 @@ void GuiApp::panel_controls() {
   if (!message_.empty()) {
     ImGui::SameLine();
     ImGui::TextDisabled("  %s", message_.c_str());
+    if (message_ == save_message_ && !not_saved_.empty() && ImGui::IsItemHovered()) {
+      ImGui::BeginTooltip();
+      ImGui::TextUnformatted("not saved (the file's keys cannot say these):");
+      for (const std::string& line : not_saved_) ImGui::BulletText("%s", line.c_str());
+      ImGui::EndTooltip();
+    }
   }
   ImGui::End();
 }

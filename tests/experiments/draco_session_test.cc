@@ -150,7 +150,7 @@ TEST(DracoSession, SavedSettingsFoldTheLivePayloadsAndControllersIntoTheFile) {
   s->input("payload", {{"payload_kg", 5.0}}, 1);
   EXPECT_EQ(s->settings_toml(&not_saved), s->resolved_toml());
   ASSERT_EQ(not_saved.size(), 1u);
-  EXPECT_EQ(not_saved[0].rfind("pd_mdd_p0.00kg's payload 5 kg: robot.payloads_kg[0] applies to every controller", 0), 0u)
+  EXPECT_EQ(not_saved[0].rfind("pd_mdd_p0.00kg's payload 5 kg: robot.payloads_kg[0] is every controller's (move all its cases together)", 0), 0u)
       << not_saved[0];
 
   s->input("payload", {{"payload_kg", 5.0}}, 0);
@@ -176,7 +176,7 @@ TEST(DracoSession, SavedSettingsFoldTheLivePayloadsAndControllersIntoTheFile) {
   not_saved.clear();
   EXPECT_NE(s->settings_toml(&not_saved).find("controllers = [\"phd_phd\", \"pd_mdd\"]"), std::string::npos);
   ASSERT_EQ(not_saved.size(), 1u);
-  EXPECT_NE(not_saved[0].find("phd_phd_p0.00kg's controller pd_mdd: cases.controllers[0] cannot name a controller"),
+  EXPECT_NE(not_saved[0].find("phd_phd_p0.00kg's controller pd_mdd: cases.controllers[0] cannot repeat another element's controller"),
             std::string::npos) << not_saved[0];
   fs::remove_all(dir);
 }

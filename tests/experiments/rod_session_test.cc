@@ -194,7 +194,7 @@ TEST(RodSession, SavedSettingsFoldTheLiveTipMassesIntoTheFile) {
   const std::string one = s->settings_toml(&not_saved);
   EXPECT_EQ(one, s->resolved_toml());  // the file keeps 4.56
   ASSERT_EQ(not_saved.size(), 1u);
-  EXPECT_EQ(not_saved[0].rfind("pd_m4.56kg's tip mass 6 kg: robot.tip_masses_kg[1] applies to every controller", 0), 0u)
+  EXPECT_EQ(not_saved[0].rfind("pd_m4.56kg's tip mass 6 kg: robot.tip_masses_kg[1] is every controller's (move all its cases together)", 0), 0u)
       << not_saved[0];
 
   s->input("tip_mass", {{"tip_mass_kg", 6.0}}, phd);
@@ -224,7 +224,7 @@ TEST(RodSession, SavedSettingsFoldTheLiveTipMassesIntoTheFile) {
   not_saved.clear();
   EXPECT_EQ(keys(s->settings_toml(&not_saved)), keys(s->resolved_toml()));  // [0.66, 4.56]: 0.66 is taken by index 0
   ASSERT_EQ(not_saved.size(), 2u);
-  EXPECT_NE(not_saved[0].find("robot.tip_masses_kg[1] cannot take a mass another element has"), std::string::npos) << not_saved[0];
+  EXPECT_NE(not_saved[0].find("robot.tip_masses_kg[1] cannot repeat another element's mass"), std::string::npos) << not_saved[0];
   fs::remove_all(dir);
 }
 

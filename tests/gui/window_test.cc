@@ -777,7 +777,8 @@ quit = true
   EXPECT_GT(later.bad_fraction, d.bad_fraction);
 }
 
-// "Save as experiment": the saved file runs with `phdlab run` to the same resolved keys.
+// "Save as experiment": the saved file runs with `phdlab run` to the same resolved keys; a tip mass
+// moved on every case of its mass index is saved, one moved on a single case is named as not saved.
 TEST_F(Window, SavedExperimentRunsWithTheSameSettings) {
   const Result r = phdlab_gui("rod_chirp --set sim.duration_s=8 --script " + script(R"(
 [[step]]
@@ -787,7 +788,21 @@ value = "0.2"
 set = "controller.pd.k"
 value = "35"
 [[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 6.0 }
+case = 1
+[[step]]
+save = "half.toml"
+[[step]]
+state = "half.json"
+[[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 6.0 }
+case = 3
+[[step]]
 save = "mine.toml"
+[[step]]
+state = "saved.json"
 [[step]]
 quit = true
 )"));
@@ -809,7 +824,12 @@ quit = true
   const std::string saved = keys(read("mine.toml"));
   EXPECT_NE(saved.find("beta = 0.2"), std::string::npos) << saved;
   EXPECT_NE(saved.find("[controller.pd]\nb = \"match\"\nk = 35"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("tip_masses_kg = [0.66, 6.0]"), std::string::npos) << saved;
   EXPECT_EQ(keys(read("o/experiment.toml")), saved);
+  EXPECT_EQ(json("saved.json")["message"], "saved mine.toml");
+  EXPECT_NE(keys(read("half.toml")).find("tip_masses_kg = [0.66, 4.56]"), std::string::npos);
+  const std::string half = json("half.json")["message"];
+  EXPECT_EQ(half.rfind("saved half.toml; not saved: phd_m4.56kg's tip mass 6 kg: robot.tip_masses_kg[1] is every controller's", 0), 0u) << half;
 }
 
 // Another file opened from the window (the Open field and a dropped .toml share this path); a file
