@@ -446,7 +446,10 @@ class DracoSession final : public Session {
     std::vector<std::string> file_p, file_k, live_p, live_k;
     std::vector<int> slot_p, slot_k;
     std::map<std::string, double> number;  // each text back to its value, without a parse
-    for (double m : payloads) file_p.push_back(Config::format_number(m)), number[file_p.back()] = m;
+    for (double m : payloads) {
+      file_p.push_back(Config::format_number(m));
+      number[file_p.back()] = m;
+    }
     for (std::size_t i = 0; i < file_.spec.cases.size(); ++i) {
       const DracoCase now = case_now(i);
       if (i % per == 0) file_k.push_back(file_.spec.cases[i].controller);
