@@ -8,7 +8,8 @@
 //   sine      amplitude_Nm sin(2 pi f_hz t) from now until stopped (phase kept when f changes)
 //   stop      stops the file's excitation and any live chirp or sine
 //   tip_mass  the case's tip mass [kg], the state kept (a per-case setting, kept by reset(); a set() at
-//             t = 0 rebuilds the cases with the file's masses; not in resolved_toml())
+//             t = 0 rebuilds the cases with the file's masses; not in resolved_toml(), but saved by
+//             settings_toml() when every case of its mass index carries it)
 // A live chirp or sine replaces the file's excitation and each other. The torque enters the case's
 // tau_ext (channel tau_chirp_Nm) as the file's does, so it is drawn and recorded like any disturbance.
 #pragma once
