@@ -1353,8 +1353,11 @@ void GuiApp::start_identify() {
   stop_identify();
   ident_ = std::make_unique<Identification>();
   Identification* id = ident_.get();
-  // The worker reads only its copies: the settings as they stand, and the file's name.
-  id->worker = std::thread([id, toml = session_->resolved_toml(), source = options_.experiment] {
+  // The worker reads only its copies: the settings as they stand (live tip masses included where the
+  // file's keys can hold them, as "Save as experiment" writes them), and the file's name.
+  std::vector<std::string> not_held;
+  std::string settings = session_->settings_toml(&not_held);
+  id->worker = std::thread([id, toml = std::move(settings), source = options_.experiment] {
     try {
       id->result = exp::identify_rod(toml, source, [id](int done, int total) {
         id->done = done, id->total = std::max(1, total);
@@ -1367,6 +1370,7 @@ void GuiApp::start_identify() {
     id->finished = true;
   });
   message_ = "identifying the current parameters";
+  if (!not_held.empty()) message_ += "; at the file's value: " + not_held.front();
 }
 
 void GuiApp::stop_identify() {

@@ -704,13 +704,22 @@ quit = true
 }
 
 // "Identify" on a worker thread: the window keeps drawing frames and the live run goes on while the
-// batch path identifies the current parameters (the live beta 0.25, not the file's 0.3); then the Bode
+// batch path identifies the current parameters (the live beta 0.25, not the file's 0.3; the live 6 kg tip
+// mass of both 4.56 kg cases); then the Bode
 // plot and the eq. 13 fits, PHD's zeta beta/pi within 15 %.
 TEST_F(Window, IdentifyRunsOnAWorkerThreadAndShowsTheFit) {
   const Result r = phdlab_gui("rod_chirp --set sim.duration_s=20 --script " + script(R"(
 [[step]]
 set = "controller.phd.beta"
 value = "0.25"
+[[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 6.0 }
+case = 1
+[[step]]
+input = "tip_mass"
+args = { tip_mass_kg = 6.0 }
+case = 3
 [[step]]
 press = "run_pause"
 [[step]]
@@ -737,6 +746,7 @@ quit = true
   EXPECT_EQ(id["error"], "");
   ASSERT_EQ(id["cases"].size(), 4u) << id.dump();
   EXPECT_EQ(id["cases"][0]["name"], "phd_m0.66kg");
+  EXPECT_EQ(id["cases"][1]["name"], "phd_m6.00kg") << "the live tip masses, as Save as experiment keeps them";
   EXPECT_NEAR(id["cases"][0]["zeta"].get<double>(), 0.25 / 3.141592653589793, 0.15 * 0.25 / 3.141592653589793);
   EXPECT_GT(after["frames"].get<long>(), during["frames"].get<long>() + 2) << "frames drawn while it ran";
   EXPECT_GT(after["time_s"].get<double>(), during["time_s"].get<double>()) << "the live run went on";
