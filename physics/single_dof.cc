@@ -59,20 +59,20 @@ void rod_dof_velocities(const RobotModel& model, double qd, Eigen::VectorXd& out
 namespace {
 
 // Link motion at the rod's qd = 1 rad/s (followers at their multipliers): COM positions and velocities,
-// angular velocities, world frame, from the link frames at q.
+// angular velocities, world frame, from the link frames at q. Filled in place: the rod's gravity
+// compensation calls it every tick, so its buffers are reused (sized once per thread).
 struct UnitMotion {
-  std::vector<Eigen::Isometry3d> poses;  // world_from_link
-  std::vector<Eigen::Vector3d> com_m, v_com, w;
+  Eigen::VectorXd q;                     // [num_dofs] rad or m
+  std::vector<Eigen::Isometry3d> poses;  // [links] world_from_link
+  std::vector<Eigen::Vector3d> com_m, v_com, w, v_origin;  // [links] m, m/s, rad/s, m/s per rad/s of qd
 };
 
-UnitMotion unit_motion(const FollowerKinematics& f, double q_rad) {
+void unit_motion(const FollowerKinematics& f, double q_rad, UnitMotion& u) {
   const RobotModel& m = f.model;
-  UnitMotion u;
-  Eigen::VectorXd q;
-  rod_dof_positions(m, q_rad, q);
-  forward_kinematics(m, f.world_from_root, q, u.poses);
+  rod_dof_positions(m, q_rad, u.q);
+  forward_kinematics(m, f.world_from_root, u.q, u.poses);
   const size_t n = m.links.size();
-  std::vector<Eigen::Vector3d> v_origin(n, Eigen::Vector3d::Zero());
+  u.v_origin.assign(n, Eigen::Vector3d::Zero());
   u.w.assign(n, Eigen::Vector3d::Zero());
   u.com_m.assign(n, Eigen::Vector3d::Zero());
   u.v_com.assign(n, Eigen::Vector3d::Zero());
@@ -82,34 +82,40 @@ UnitMotion unit_motion(const FollowerKinematics& f, double q_rad) {
       const size_t p = static_cast<size_t>(j.parent_link);
       const Eigen::Vector3d origin = u.poses[l].translation();
       u.w[l] = u.w[p];
-      v_origin[l] = v_origin[p] + u.w[p].cross(origin - u.poses[p].translation());
+      u.v_origin[l] = u.v_origin[p] + u.w[p].cross(origin - u.poses[p].translation());
       if (j.moves()) {
         const double rate = j.mimic_joint.empty() ? 1.0 : j.mimic_multiplier;  // rad/s or m/s per rad/s
         const Eigen::Vector3d axis = u.poses[l].linear() * j.axis;
         if (j.type == JointType::Prismatic) {
-          v_origin[l] += rate * axis;
+          u.v_origin[l] += rate * axis;
         } else {
           u.w[l] += rate * axis;
         }
       }
     }
     u.com_m[l] = u.poses[l] * m.links[l].inertial.link_from_com.translation();
-    u.v_com[l] = v_origin[l] + u.w[l].cross(u.com_m[l] - u.poses[l].translation());
+    u.v_com[l] = u.v_origin[l] + u.w[l].cross(u.com_m[l] - u.poses[l].translation());
   }
+}
+
+// The calling thread's buffers, filled for q.
+const UnitMotion& unit_motion(const FollowerKinematics& f, double q_rad) {
+  thread_local UnitMotion u;
+  unit_motion(f, q_rad, u);
   return u;
 }
 
 }  // namespace
 
 double FollowerKinematics::gravity_torque_Nm(double q_rad) const {
-  const UnitMotion u = unit_motion(*this, q_rad);
+  const UnitMotion& u = unit_motion(*this, q_rad);
   double tau = 0.0;
   for (size_t l = 0; l < model.links.size(); ++l) tau += mass_kg[l] * gravity_mps2.dot(u.v_com[l]);
   return tau;
 }
 
 double FollowerKinematics::effective_inertia_kgm2(double q_rad) const {
-  const UnitMotion u = unit_motion(*this, q_rad);
+  const UnitMotion& u = unit_motion(*this, q_rad);
   double J = 0.0;
   for (size_t l = 0; l < model.links.size(); ++l) {
     const Inertial& in = model.links[l].inertial;
@@ -121,9 +127,9 @@ double FollowerKinematics::effective_inertia_kgm2(double q_rad) const {
 }
 
 double FollowerKinematics::potential_energy_J(double q_rad) const {
-  const UnitMotion at_q = unit_motion(*this, q_rad), at_0 = unit_motion(*this, 0.0);
+  const UnitMotion& at_q = unit_motion(*this, q_rad);
   double V = 0.0;
-  for (size_t l = 0; l < model.links.size(); ++l) V -= mass_kg[l] * gravity_mps2.dot(at_q.com_m[l] - at_0.com_m[l]);
+  for (size_t l = 0; l < model.links.size(); ++l) V -= mass_kg[l] * gravity_mps2.dot(at_q.com_m[l] - com_at_zero_m[l]);
   return V;
 }
 
@@ -147,7 +153,9 @@ SingleDofDynamics follower_dynamics(const RobotModel& model, int moving, const E
   SingleDofDynamics d;
   d.axis_joint = joint.axis;
   d.gravity_mps2 = gravity;
-  const UnitMotion u0 = unit_motion(*f, 0.0);
+  UnitMotion u0;
+  unit_motion(*f, 0.0, u0);
+  f->com_at_zero_m = u0.com_m;
   d.world_from_joint0 = u0.poses[joint.child_link].linear();
   const Eigen::Isometry3d joint_from_world = u0.poses[joint.child_link].inverse();
   Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();

@@ -35,6 +35,7 @@ struct FollowerKinematics {
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};
   std::vector<double> mass_kg;                        // [links], mass_scale applied
   std::vector<double> inertia_scale;                  // [links], mass_scale (the tensor scales with the mass)
+  std::vector<Eigen::Vector3d> com_at_zero_m;         // [links] link COMs at q = 0, world frame [m]
   double gravity_torque_Nm(double q_rad) const;       // s' G(q)
   double effective_inertia_kgm2(double q_rad) const;  // s' M(q) s
   double potential_energy_J(double q_rad) const;      // -sum m g . c(q), relative to q = 0
