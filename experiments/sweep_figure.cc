@@ -7,11 +7,9 @@
 #include <map>
 
 #include "experiments/config.h"
-#include "experiments/parallel.h"
 #include "render/figure_renderer.h"
 #include "render/font.h"
 #include "render/gl_context.h"
-#include "render/image.h"
 
 namespace fs = std::filesystem;
 
@@ -171,8 +169,7 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   return f;
 }
 
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
-                                             int threads) {
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
   std::vector<std::string> stems;
   if (spec.figures.empty()) return stems;
   std::vector<std::pair<std::string, render::Figure>> figures;
@@ -187,20 +184,10 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
   render::FigureRenderer renderer(*gl, font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
-  std::vector<render::Drawing> drawings;
-  std::vector<render::Image> images;
-  std::vector<std::size_t> order;
   for (const auto& [stem, f] : figures) {
-    drawings.push_back(render::layout_figure(f, font));
-    images.push_back(renderer.render(drawings.back()));
-    order.push_back(order.size());
+    render::write_figure(renderer, font, f, (out / stem).string());
     stems.push_back(stem);
   }
-  parallel_for(order, threads, [&](std::size_t i) {
-    const std::string path = (out / stems[i]).string();
-    render::write_png(path + ".png", images[i]);
-    render::write_svg(path + ".svg", drawings[i]);
-  });
   return stems;
 }
 

@@ -20,9 +20,7 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
 std::string sweep_figure_stem(const SweepFigure& figure);
 
 // Writes DIR/figures/<stem>.png and .svg of each [[figure]]; returns the stems written. A figure with
-// no point to draw yet (a partial sweep) is skipped. The figures are drawn one after another (llvmpipe
-// draws each on every core), then their files written `threads` at a time.
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
-                                             int threads = 1);
+// no point to draw yet (a partial sweep) is skipped.
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir);
 
 }  // namespace phd::exp

@@ -395,7 +395,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
   if (whole && (options.collect || figures)) {
     const SweepTable table = collect_sweep(result.out_dir);
     if (options.collect) write_sweep_results(result.out_dir, table);
-    if (figures) write_sweep_figures(spec, table, result.out_dir, worker_count(options.jobs, spec.figures.size()));
+    if (figures) write_sweep_figures(spec, table, result.out_dir);
   }
   return result;
 }

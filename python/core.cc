@@ -29,7 +29,6 @@
 #include "experiments/rod_session.h"
 #include "experiments/session.h"
 #include "experiments/sweep_collect.h"
-#include "experiments/sweep_figure.h"
 #include "experiments/sweep_run.h"
 #include "experiments/sweep_spec.h"
 #include "physics/errors.h"
@@ -232,11 +231,11 @@ py::tuple sweep(const std::string& name_or_path, std::optional<std::string> out,
   options.progress = false;
   options.rerun_failed = rerun_failed;
   options.force = force;
+  options.figures = true;  // results.csv and the figures, as `phdlab sweep run` writes them
   auto [r, table] = run_interruptible([&] {
     const exp::SweepSpec spec = exp::load_sweep(name_or_path, options.jobs);
     exp::SweepRunResult result = exp::run_sweep(spec, options);
-    exp::SweepTable results = exp::collect_sweep(result.out_dir);
-    exp::write_sweep_figures(spec, results, result.out_dir);
+    exp::SweepTable results = exp::collect_sweep(result.out_dir);  // the table returned to Python
     return std::make_pair(std::move(result), std::move(results));
   });
   return py::make_tuple(r.out_dir, r.selected, r.ran, r.skipped, r.failed, table_to_python(table));
