@@ -544,7 +544,7 @@ int GuiApp::run() {
     const render::GlApi& gl = window_->context().gl();
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     gl.Viewport(0, 0, dw, dh);
-    // The panels' background (they draw none while tiled: tiled_panel_flags()).
+    // The panels' background (they draw none while tiled: place(), panels_tiled()).
     const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
     gl.ClearColor(bg.x, bg.y, bg.z, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT);
@@ -819,16 +819,18 @@ void GuiApp::window_screenshot(const std::string& path) {
 // "Save as experiment": the session's resolved file (every key, with the changes made here) with the
 // per-case settings (tip mass, payload, controller) folded into its keys where they can say them
 // (Session::settings_toml), which `phdlab run` reads back to the same settings. The status line names
-// what the keys cannot say: the first such setting, and how many more.
+// what the keys cannot say: the first such setting and how many more; hovering it gives every reason.
 void GuiApp::save_experiment(const std::string& path) {
   try {
     std::vector<std::string> not_saved;
     const std::string text = session_->settings_toml(&not_saved);
     write_file_atomically(path, text, "experiment file");
     message_ = "saved " + path;
-    if (!not_saved.empty()) {
-      message_ += "; not saved: " + not_saved.front();
-      if (not_saved.size() > 1) message_ += " (and " + std::to_string(not_saved.size() - 1) + " more: hover)";
+    if (!not_saved.empty()) {  // the setting, short enough for the status line; its reason on hover
+      const std::string& first = not_saved.front();
+      message_ += "; not saved: " + first.substr(0, first.find(": "));
+      if (not_saved.size() > 1) message_ += " and " + std::to_string(not_saved.size() - 1) + " more";
+      message_ += " (hover: why)";
     }
     save_message_ = message_;
     not_saved_ = std::move(not_saved);
@@ -1246,7 +1248,8 @@ void GuiApp::panel_inputs() {
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", in.description.c_str());
     // Each field after its name and unit, "f0 [Hz] [0.05]", flowing onto more rows (indented past the
     // button) when the next does not fit.
-    const float indent = ImGui::GetCursorPosX() + button_w + gap, right = indent - button_w - gap + ImGui::GetContentRegionAvail().x;
+    const float row_x = ImGui::GetCursorPosX();  // the row's start (the button's line is done)
+    const float indent = row_x + button_w + gap, right = row_x + ImGui::GetContentRegionAvail().x;
     const float field_w = 3.8f * em;
     float x = indent;
     for (const exp::InputArg& a : in.args) {
@@ -1370,7 +1373,7 @@ void GuiApp::start_identify() {
     id->finished = true;
   });
   message_ = "identifying the current parameters";
-  if (!not_held.empty()) message_ += "; at the file's value: " + not_held.front();
+  if (!not_held.empty()) message_ += "; at the file's value: " + not_held.front().substr(0, not_held.front().find(": "));
 }
 
 void GuiApp::stop_identify() {

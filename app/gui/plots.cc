@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "app/gui/plots.h"
 
+#include "app/gui/plot_ticks.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,13 +41,16 @@ void draw_axes(ImDrawList* dl, ImVec2 p0, ImVec2 p1, const Range& xr, const Rang
   dl->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
   const ImU32 grid = IM_COL32(225, 228, 235, 255), text = IM_COL32(60, 60, 70, 255);
   char buf[32];
-  // As many x ticks as fit their labels (2 to 4 intervals), 4 y intervals.
+  // As many x ticks as fit their labels (2 to 4 intervals), 4 y intervals with the digits that tell
+  // them apart.
   const int nx = std::clamp(static_cast<int>((p1.x - p0.x) / 70.0f), 1, 4);
+  const int y_digits = y_tick_digits(yr.lo, yr.hi);
   for (int i = 0; i <= 4; ++i) {
     const float y = p1.y - (p1.y - p0.y) * static_cast<float>(i) / 4.0f;
     dl->AddLine(ImVec2(p0.x, y), ImVec2(p1.x, y), grid);
-    std::snprintf(buf, sizeof buf, "%.3g", yr.lo + (yr.hi - yr.lo) * i / 4.0);
-    dl->AddText(ImVec2(p0.x - kMarginLeft_px + 2.0f, y - 7.0f), text, buf);
+    std::snprintf(buf, sizeof buf, "%.*g", y_digits, yr.lo + (yr.hi - yr.lo) * i / 4.0);
+    const float tw = ImGui::CalcTextSize(buf).x;  // right-aligned, a long label reaching into the margin
+    dl->AddText(ImVec2(std::max(p0.x - kMarginLeft_px - 6.0f, p0.x - 3.0f - tw), y - 7.0f), text, buf);
   }
   for (int i = 0; i <= nx; ++i) {
     const float x = p0.x + (p1.x - p0.x) * static_cast<float>(i) / static_cast<float>(nx);

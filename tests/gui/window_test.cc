@@ -839,7 +839,7 @@ quit = true
   EXPECT_EQ(json("saved.json")["message"], "saved mine.toml");
   EXPECT_NE(keys(read("half.toml")).find("tip_masses_kg = [0.66, 4.56]"), std::string::npos);
   const std::string half = json("half.json")["message"];
-  EXPECT_EQ(half.rfind("saved half.toml; not saved: phd_m4.56kg's tip mass 6 kg: robot.tip_masses_kg[1] is every controller's", 0), 0u) << half;
+  EXPECT_EQ(half, "saved half.toml; not saved: phd_m4.56kg's tip mass 6 kg (hover: why)");
 }
 
 // Another file opened from the window (the Open field and a dropped .toml share this path); a file
