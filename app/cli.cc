@@ -16,6 +16,7 @@
 #include "experiments/session.h"
 #include "physics/errors.h"
 #include "physics/output_file.h"
+#include "render/dynamic_library.h"
 
 namespace phd::app {
 namespace {
@@ -175,6 +176,11 @@ int run_cli(int argc, char** argv) {
     if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: simulation failed: " << e.what() << kDivergenceHint << "\n";
     return kExitSimulationFailed;
+  } catch (const render::MissingLibraryError& e) {
+    // Not a bug: OSMesa or FFmpeg (loaded when a run first draws or encodes) is not installed.
+    if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
+    std::cerr << "phdlab: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: internal error: " << e.what() << "\n";

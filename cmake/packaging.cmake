@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # `cpack -G DEB` in the build tree: build/phdlab_<version>_amd64.deb, installing under /usr what
 # cmake/install.cmake installs. Depends: the shared libraries phdlab links, as dpkg-shlibdeps (dpkg-dev)
-# finds them, plus what it reads at run time without linking (the default font).
+# finds them, plus what it reads or loads at run time without linking (the default font, OSMesa, FFmpeg).
 set(CPACK_PACKAGE_NAME phdlab)
 set(CPACK_PACKAGE_VENDOR "The PHD Lab authors")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
@@ -21,7 +21,13 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${PHDLAB_PACKAGE_MAINTAINER}")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # phdlab_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")  # render/font.h's default font, opened at run time
+# Besides what dpkg-shlibdeps finds: render/font.h's default font, opened at run time, and the libraries
+# phd_render dlopens instead of linking (OSMesa, FFmpeg: PHDLAB_RUNTIME_DEPENDS, render/CMakeLists.txt),
+# with the versions their shlibs files ask for, as dpkg-shlibdeps would have written them.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")
+if(PHDLAB_RUNTIME_DEPENDS)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", ${PHDLAB_RUNTIME_DEPENDS}")
+endif()
 # `phdlab gui` needs an OpenGL driver (GLX loads it at run time); the headless commands do not.
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libgl1-mesa-dri")
 # The installed headers and CMake package: the controllers need Eigen's headers.

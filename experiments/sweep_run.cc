@@ -25,6 +25,7 @@
 #include "physics/errors.h"
 #include "physics/input_file.h"
 #include "physics/output_file.h"
+#include "render/dynamic_library.h"
 
 namespace fs = std::filesystem;
 
@@ -211,6 +212,8 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
     r = {false, 2, e.what()};
   } catch (const SimulationError& e) {
     r = {false, 3, std::string("simulation failed: ") + e.what()};
+  } catch (const render::MissingLibraryError& e) {
+    r = {false, 1, e.what()};  // OSMesa or FFmpeg is not installed: not a bug
   } catch (const std::exception& e) {
     r = {false, 1, std::string("internal error: ") + e.what()};
   }

@@ -90,7 +90,8 @@ class GlContext {
 
 // A headless OpenGL >= 3.3 core context through OSMesa (Mesa's llvmpipe on this machine), made current.
 // The renderer draws into its own framebuffer objects; OSMesa's own buffer is a small placeholder.
-// Throws std::runtime_error when OSMesa cannot give a 3.3 core context.
+// Throws std::runtime_error when OSMesa cannot give a 3.3 core context, MissingLibraryError
+// (render/dynamic_library.h) when libOSMesa cannot be loaded (the first context of a process loads it).
 std::unique_ptr<GlContext> create_osmesa_context();
 
 }  // namespace phd::render

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "render/gl_context.h"  // glcorearb.h first: gl.h (from osmesa.h) would hide its 1.x typedefs
 
-#include <GL/osmesa.h>
+#include <GL/osmesa.h>  // declarations only: the functions come from dlopen (osmesa())
 #include <sched.h>
 
 #include <algorithm>
@@ -11,6 +11,12 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "render/lazy_libraries.h"
+
+#ifndef PHD_OSMESA_SONAME
+#error "PHD_OSMESA_SONAME (e.g. \"libOSMesa.so.8\") comes from render/CMakeLists.txt"
+#endif
 
 namespace phd::render {
 
@@ -36,7 +42,34 @@ const GlApi& GlContext::gl() {
   return *api_;
 }
 
+LibraryName osmesa_library() { return {PHD_OSMESA_SONAME, PHD_OSMESA_PACKAGE, "for offscreen OpenGL drawing"}; }
+
 namespace {
+
+// The OSMesa functions phd_render calls (GL itself comes through OSMesaGetProcAddress).
+#define PHD_OSMESA_FUNCTIONS(X) \
+  X(OSMesaCreateContextAttribs) X(OSMesaMakeCurrent) X(OSMesaDestroyContext) X(OSMesaGetProcAddress)
+
+struct OsMesaApi {
+  DynamicLibrary library;
+#define PHD_OSMESA_MEMBER(name) decltype(&::name) name;
+  PHD_OSMESA_FUNCTIONS(PHD_OSMESA_MEMBER)
+#undef PHD_OSMESA_MEMBER
+  explicit OsMesaApi(const LibraryName& name)
+      : library(name)
+#define PHD_OSMESA_INIT(name) , name(library.function<decltype(&::name)>(#name))
+        PHD_OSMESA_FUNCTIONS(PHD_OSMESA_INIT)
+#undef PHD_OSMESA_INIT
+  {
+  }
+};
+
+// Loaded by the first context of the process and kept to its end (never unloaded: llvmpipe's threads
+// and Mesa's exit handlers live in it). A failed load throws and is retried by the next call.
+const OsMesaApi& osmesa() {
+  static const OsMesaApi* api = new OsMesaApi(osmesa_library());
+  return *api;
+}
 
 // llvmpipe's rasteriser threads, unless the user set LP_NUM_THREADS: one more than the cores. Its tiles
 // are shared out in bins, and with exactly one thread per core a core idles while the other finishes the
@@ -63,18 +96,18 @@ class OsMesaContext final : public GlContext {
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
                            OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                            OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    ctx_ = osmesa().OSMesaCreateContextAttribs(attribs, nullptr);
     if (ctx_ == nullptr) throw std::runtime_error("OSMesa: cannot create an OpenGL 3.3 core context");
     make_current();
   }
-  ~OsMesaContext() override { OSMesaDestroyContext(ctx_); }
+  ~OsMesaContext() override { osmesa().OSMesaDestroyContext(ctx_); }
 
   void make_current() override {
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, kSize, kSize)) {
+    if (!osmesa().OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, kSize, kSize)) {
       throw std::runtime_error("OSMesa: cannot make the context current");
     }
   }
-  void* proc_address(const char* name) override { return reinterpret_cast<void*>(OSMesaGetProcAddress(name)); }
+  void* proc_address(const char* name) override { return reinterpret_cast<void*>(osmesa().OSMesaGetProcAddress(name)); }
 
  protected:
   std::string kind() const override { return "OSMesa"; }
@@ -88,5 +121,7 @@ class OsMesaContext final : public GlContext {
 }  // namespace
 
 std::unique_ptr<GlContext> create_osmesa_context() { return std::make_unique<OsMesaContext>(); }
+
+void probe_osmesa(const LibraryName& osmesa) { OsMesaApi api(osmesa); }
 
 }  // namespace phd::render

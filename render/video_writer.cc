@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "render/video_writer.h"
 
+// Declarations only: the functions come from dlopen (ffmpeg() below), not from linking FFmpeg.
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/log.h>
+#include <libavutil/macros.h>
 #include <libavutil/opt.h>
 }
 
@@ -17,18 +19,80 @@ extern "C" {
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "physics/errors.h"
 #include "physics/output_file.h"
+#include "render/lazy_libraries.h"
 
 namespace phd::render {
 namespace {
 
+// The FFmpeg functions VideoWriter calls, with the library each comes from. X(library, name).
+#define PHD_FFMPEG_FUNCTIONS(X)                                                                               \
+  X(avutil, av_strerror) X(avutil, av_frame_alloc) X(avutil, av_frame_free)                                   \
+  X(avutil, av_frame_get_buffer) X(avutil, av_frame_make_writable) X(avutil, av_log_set_level)                \
+  X(avutil, av_opt_set) X(avcodec, av_packet_alloc) X(avcodec, av_packet_free)                                \
+  X(avcodec, av_packet_rescale_ts) X(avcodec, avcodec_alloc_context3) X(avcodec, avcodec_find_encoder)        \
+  X(avcodec, avcodec_free_context) X(avcodec, avcodec_open2)                                                  \
+  X(avcodec, avcodec_parameters_from_context) X(avcodec, avcodec_receive_packet)                              \
+  X(avcodec, avcodec_send_frame) X(avformat, av_interleaved_write_frame) X(avformat, av_write_trailer)        \
+  X(avformat, avformat_alloc_output_context2) X(avformat, avformat_free_context)                              \
+  X(avformat, avformat_new_stream) X(avformat, avformat_write_header) X(avformat, avio_closep)                \
+  X(avformat, avio_open)
+
+// The sonames of the headers compiled against: libavcodec.so.<LIBAVCODEC_VERSION_MAJOR> etc. They must be
+// those of the libraries pkg-config found (PHD_<LIB>_SONAME from render/CMakeLists.txt), whose Debian
+// packages (PHD_<LIB>_PACKAGE) the .deb depends on.
+#define PHD_SONAME(lib, major) "lib" #lib ".so." AV_STRINGIFY(major)
+constexpr const char* kAvutilSoname = PHD_SONAME(avutil, LIBAVUTIL_VERSION_MAJOR);
+constexpr const char* kAvcodecSoname = PHD_SONAME(avcodec, LIBAVCODEC_VERSION_MAJOR);
+constexpr const char* kAvformatSoname = PHD_SONAME(avformat, LIBAVFORMAT_VERSION_MAJOR);
+#undef PHD_SONAME
+static_assert(std::string_view(kAvutilSoname) == PHD_AVUTIL_SONAME, "libavutil headers and library differ");
+static_assert(std::string_view(kAvcodecSoname) == PHD_AVCODEC_SONAME, "libavcodec headers and library differ");
+static_assert(std::string_view(kAvformatSoname) == PHD_AVFORMAT_SONAME, "libavformat headers and library differ");
+constexpr const char* kVideoPurpose = "to write videos";
+
+struct FfmpegApi {
+  // avutil first: the others depend on it (dlopen loads them as dependencies anyway).
+  DynamicLibrary avutil, avcodec, avformat;
+#define PHD_FFMPEG_MEMBER(lib, name) decltype(&::name) name;
+  PHD_FFMPEG_FUNCTIONS(PHD_FFMPEG_MEMBER)
+#undef PHD_FFMPEG_MEMBER
+  FfmpegApi(const LibraryName& util, const LibraryName& codec, const LibraryName& format)
+      : avutil(util), avcodec(codec), avformat(format)
+#define PHD_FFMPEG_INIT(lib, name) , name(lib.function<decltype(&::name)>(#name))
+        PHD_FFMPEG_FUNCTIONS(PHD_FFMPEG_INIT)
+#undef PHD_FFMPEG_INIT
+  {
+  }
+};
+
+// Loaded by the first VideoWriter of the process and kept to its end. A failed load throws and is
+// retried by the next call.
+const FfmpegApi& ffmpeg() {
+  static const FfmpegApi* api = new FfmpegApi(avutil_library(), avcodec_library(), avformat_library());
+  return *api;
+}
+
+}  // namespace
+
+LibraryName avutil_library() { return {kAvutilSoname, PHD_AVUTIL_PACKAGE, kVideoPurpose}; }
+LibraryName avcodec_library() { return {kAvcodecSoname, PHD_AVCODEC_PACKAGE, kVideoPurpose}; }
+LibraryName avformat_library() { return {kAvformatSoname, PHD_AVFORMAT_PACKAGE, kVideoPurpose}; }
+
+void probe_ffmpeg(const LibraryName& avutil, const LibraryName& avcodec, const LibraryName& avformat) {
+  FfmpegApi api(avutil, avcodec, avformat);
+}
+
+namespace {
+
 std::string av_error(int code) {
   char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
-  av_strerror(code, buf, sizeof buf);
+  ffmpeg().av_strerror(code, buf, sizeof buf);
   return buf;
 }
 
@@ -106,22 +170,22 @@ struct VideoWriter::Impl {
 
   ~Impl() {
     stop_worker(/*drop=*/true);
-    if (frame) av_frame_free(&frame);
-    if (pkt) av_packet_free(&pkt);
-    if (enc) avcodec_free_context(&enc);
+    if (frame) ffmpeg().av_frame_free(&frame);
+    if (pkt) ffmpeg().av_packet_free(&pkt);
+    if (enc) ffmpeg().avcodec_free_context(&enc);
     if (fmt) {
-      if (opened_file) avio_closep(&fmt->pb);
-      avformat_free_context(fmt);
+      if (opened_file) ffmpeg().avio_closep(&fmt->pb);
+      ffmpeg().avformat_free_context(fmt);
     }
     if (!finished) std::remove(partial.c_str());
   }
 
   // Converts one RGBA frame to YUV 4:2:0 and hands it to the encoder (pts = frame index).
   void encode(const Image& image, long pts) {
-    if (av_frame_make_writable(frame) < 0) throw std::runtime_error("video: frame not writable");
+    if (ffmpeg().av_frame_make_writable(frame) < 0) throw std::runtime_error("video: frame not writable");
     rgba_to_yuv420p(image, frame->data, frame->linesize);
     frame->pts = pts;
-    if (int r = avcodec_send_frame(enc, frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
+    if (int r = ffmpeg().avcodec_send_frame(enc, frame); r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
     drain(false);
   }
 
@@ -197,14 +261,14 @@ struct VideoWriter::Impl {
   }
 
   void drain(bool flush) {
-    if (flush) avcodec_send_frame(enc, nullptr);
+    if (flush) ffmpeg().avcodec_send_frame(enc, nullptr);
     for (;;) {
-      const int r = avcodec_receive_packet(enc, pkt);
+      const int r = ffmpeg().avcodec_receive_packet(enc, pkt);
       if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return;
       if (r < 0) throw std::runtime_error("video: encoding failed: " + av_error(r));
-      av_packet_rescale_ts(pkt, enc->time_base, stream->time_base);
+      ffmpeg().av_packet_rescale_ts(pkt, enc->time_base, stream->time_base);
       pkt->stream_index = stream->index;
-      const int w = av_interleaved_write_frame(fmt, pkt);
+      const int w = ffmpeg().av_interleaved_write_frame(fmt, pkt);
       if (w < 0) throw InputError(path + ": cannot write video: " + av_error(w));
     }
   }
@@ -212,21 +276,22 @@ struct VideoWriter::Impl {
 
 VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings) : impl_(std::make_unique<Impl>()) {
   settings.validate();
-  av_log_set_level(AV_LOG_ERROR);  // no encoder statistics on stderr
+  // The first FFmpeg call loads the libraries (MissingLibraryError when one is missing), before any file.
+  ffmpeg().av_log_set_level(AV_LOG_ERROR);  // no encoder statistics on stderr
   Impl& m = *impl_;
   m.path = path;
   m.partial = partial_path(path);
   m.s = settings;
-  const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_H264);
+  const AVCodec* codec = ffmpeg().avcodec_find_encoder(AV_CODEC_ID_H264);
   m.h264 = codec != nullptr;
-  if (!codec) codec = avcodec_find_encoder(AV_CODEC_ID_MPEG4);
+  if (!codec) codec = ffmpeg().avcodec_find_encoder(AV_CODEC_ID_MPEG4);
   if (!codec) throw std::runtime_error("video: this FFmpeg has neither an H.264 nor an MPEG-4 encoder");
   m.codec = codec->name;
-  if (avformat_alloc_output_context2(&m.fmt, nullptr, "mp4", m.partial.c_str()) < 0 || !m.fmt) {
+  if (ffmpeg().avformat_alloc_output_context2(&m.fmt, nullptr, "mp4", m.partial.c_str()) < 0 || !m.fmt) {
     throw std::runtime_error("video: FFmpeg has no mp4 muxer");
   }
-  m.stream = avformat_new_stream(m.fmt, nullptr);
-  m.enc = avcodec_alloc_context3(codec);
+  m.stream = ffmpeg().avformat_new_stream(m.fmt, nullptr);
+  m.enc = ffmpeg().avcodec_alloc_context3(codec);
   m.enc->width = settings.width;
   m.enc->height = settings.height;
   m.enc->time_base = AVRational{1, settings.fps};
@@ -238,34 +303,34 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& settings)
   m.enc->thread_count = 1;
   if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if (m.h264) {
-    av_opt_set(m.enc->priv_data, "preset", settings.preset.c_str(), 0);
-    av_opt_set(m.enc->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);
+    ffmpeg().av_opt_set(m.enc->priv_data, "preset", settings.preset.c_str(), 0);
+    ffmpeg().av_opt_set(m.enc->priv_data, "crf", std::to_string(settings.crf).c_str(), 0);
     // x264's AVX-512 routines make the bitstream differ from run to run on this kind of machine (same
     // frames, one thread; measured: file sizes vary), its AVX2 ones do not: stay at AVX2 there.
-    if (__builtin_cpu_supports("avx512f")) av_opt_set(m.enc->priv_data, "x264-params", "asm=AVX2", 0);
+    if (__builtin_cpu_supports("avx512f")) ffmpeg().av_opt_set(m.enc->priv_data, "x264-params", "asm=AVX2", 0);
   } else {
     m.enc->bit_rate = static_cast<int64_t>(settings.width) * settings.height * settings.fps / 6;  // ~0.17 bit/px
     m.enc->max_b_frames = 0;
   }
-  if (int r = avcodec_open2(m.enc, codec, nullptr); r < 0) {
+  if (int r = ffmpeg().avcodec_open2(m.enc, codec, nullptr); r < 0) {
     throw std::runtime_error("video: cannot open encoder " + m.codec + ": " + av_error(r));
   }
-  avcodec_parameters_from_context(m.stream->codecpar, m.enc);
+  ffmpeg().avcodec_parameters_from_context(m.stream->codecpar, m.enc);
   m.stream->time_base = m.enc->time_base;
-  if (int r = avio_open(&m.fmt->pb, m.partial.c_str(), AVIO_FLAG_WRITE); r < 0) {
+  if (int r = ffmpeg().avio_open(&m.fmt->pb, m.partial.c_str(), AVIO_FLAG_WRITE); r < 0) {
     throw InputError(path + ": cannot write video: " + av_error(r));
   }
   m.opened_file = true;
-  if (int r = avformat_write_header(m.fmt, nullptr); r < 0) {
+  if (int r = ffmpeg().avformat_write_header(m.fmt, nullptr); r < 0) {
     throw InputError(path + ": cannot write video header: " + av_error(r));
   }
   m.header = true;
-  m.frame = av_frame_alloc();
+  m.frame = ffmpeg().av_frame_alloc();
   m.frame->format = AV_PIX_FMT_YUV420P;
   m.frame->width = settings.width;
   m.frame->height = settings.height;
-  if (av_frame_get_buffer(m.frame, 0) < 0) throw std::runtime_error("video: cannot allocate a frame");
-  m.pkt = av_packet_alloc();
+  if (ffmpeg().av_frame_get_buffer(m.frame, 0) < 0) throw std::runtime_error("video: cannot allocate a frame");
+  m.pkt = ffmpeg().av_packet_alloc();
   if (settings.queue_frames > 0) m.start_worker();
 }
 
@@ -307,8 +372,8 @@ void VideoWriter::finish() {
   m.stop_worker(/*drop=*/false);
   m.rethrow_worker_error();
   m.drain(true);
-  if (int r = av_write_trailer(m.fmt); r < 0) throw InputError(m.path + ": cannot write video trailer: " + av_error(r));
-  avio_closep(&m.fmt->pb);
+  if (int r = ffmpeg().av_write_trailer(m.fmt); r < 0) throw InputError(m.path + ": cannot write video trailer: " + av_error(r));
+  ffmpeg().avio_closep(&m.fmt->pb);
   m.opened_file = false;
   m.finished = true;  // the partial file is gone either way now
   commit_partial(m.partial, m.path, "video");

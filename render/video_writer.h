@@ -37,7 +37,9 @@ struct VideoSettings {
 
 class VideoWriter {
  public:
-  // Throws phd::InputError if the file cannot be created, std::runtime_error if FFmpeg fails.
+  // Throws phd::InputError if the file cannot be created, std::runtime_error if FFmpeg fails,
+  // MissingLibraryError (render/dynamic_library.h) if FFmpeg's libraries cannot be loaded (the first
+  // VideoWriter of a process loads them).
   VideoWriter(const std::string& path, const VideoSettings& settings);
   ~VideoWriter();
   VideoWriter(const VideoWriter&) = delete;
