@@ -95,7 +95,8 @@ trap 'remove_package; rm -rf "$tmp"' EXIT
 deb="$build/phdlab_${version}_amd64.deb"
 [ -f "$deb" ] || fail "cpack wrote no $deb"
 depends="$(dpkg-deb -f "$deb" Depends)"
-for lib in libbullet3.24 libdart6.12 libmujoco2.2.2 libfftw3-double3 libosmesa6 libavcodec59 fonts-dejavu-core; do
+for lib in libbullet3.24 libdart6.12 libmujoco2.2.2 libfftw3-double3 libosmesa6 libavcodec59 libavformat59 libavutil57 \
+    fonts-dejavu-core; do
   [[ "$depends" == *"$lib"* ]] || fail "$deb: Depends lacks $lib: $depends"
 done
 say "$deb: Depends: $depends"
