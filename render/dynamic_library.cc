@@ -27,7 +27,7 @@ std::string described(const LibraryName& n) {
 
 DynamicLibrary::DynamicLibrary(LibraryName name) : name_(std::move(name)) {
   dlerror();  // clear a stale error
-  handle_ = dlopen(name_.soname.c_str(), RTLD_NOW | RTLD_LOCAL);
+  handle_ = dlopen(name_.soname.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
   if (handle_ == nullptr) throw MissingLibraryError("cannot load " + described(name_) + ": " + last_dl_error());
 }
 

@@ -2,7 +2,10 @@
 // Shared libraries loaded when first needed (dlopen) instead of at program start: OSMesa (with LLVM) and
 // FFmpeg cost most of a `phdlab` process's start-up when linked, and most runs never draw or encode.
 //
-// A DynamicLibrary is an open handle (closed by its destructor); symbol<F>() looks a function up by name.
+// A DynamicLibrary is an open handle (closed by its destructor); function<F>() looks a function up by
+// name. A library once loaded stays mapped to the end of the process (RTLD_NODELETE), closed or not:
+// Mesa's llvmpipe keeps threads and exit handlers in it, and LeakSanitizer's suppressions name libraries
+// by their module (tests/sanitizers/lsan.supp), which an unloaded library no longer has.
 // Both throw MissingLibraryError with one line naming the library, the Debian package that provides it
 // and dlerror(). The function tables built on it (render/osmesa_context.cc, render/video_writer.cc) are
 // loaded once per process, on first use, and kept until the process ends.
@@ -29,7 +32,7 @@ struct LibraryName {
 
 class DynamicLibrary {
  public:
-  // dlopen(soname, RTLD_NOW | RTLD_LOCAL). Throws MissingLibraryError:
+  // dlopen(soname, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE). Throws MissingLibraryError:
   // "cannot load libOSMesa.so.8 (to draw scenes; Debian package libosmesa6): <dlerror>".
   explicit DynamicLibrary(LibraryName name);
   ~DynamicLibrary();
