@@ -9,7 +9,7 @@
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
 #include "physics/kinematics.h"
-#include "render/figure_renderer.h"
+#include "render/figure_raster.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/image.h"
@@ -149,8 +149,6 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
   const bool loops = !curves[0].loop_dq_rad.empty() && !curves[0].loop_dq_rad[0].empty();
   if (!impulse && !loops) return;
   render::Font font(media.font_path);
-  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
-  render::FigureRenderer fr(*gl, font, 4);
   const std::string dir = ctx.out->path("figures/x");  // creates figures/
   const std::string stem = dir.substr(0, dir.size() - 1);
   auto series = [&](const DracoCurves& c, const std::vector<double>& x, const std::vector<double>& y) {
@@ -179,7 +177,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
       f.axes[0].series.push_back(series(c, c.t_s, c.hip_rad));
       f.axes[1].series.push_back(series(c, c.t_s, c.knee_rad));
     }
-    render::write_figure(fr, font, f, stem + "impulse");
+    render::write_figure(font, f, stem + "impulse");
   }
   if (loops) {
     render::Figure f;
@@ -200,7 +198,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
         if (a < static_cast<int>(c.loop_dq_rad.size())) ax.series.push_back(series(c, c.loop_dq_rad[a], c.loop_tau_Nm[a]));
       }
     }
-    render::write_figure(fr, font, f, stem + "loops");
+    render::write_figure(font, f, stem + "loops");
   }
 }
 

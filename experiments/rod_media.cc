@@ -10,7 +10,7 @@
 #include "physics/errors.h"
 #include "physics/kinematics.h"
 #include "physics/single_dof.h"
-#include "render/figure_renderer.h"
+#include "render/figure_raster.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
@@ -279,19 +279,18 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   if (!figures && !video && !snapshot) return;
   if (snapshot) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
   render::Font font(media.font_path);
-  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
 
-  if (figures) {
+  if (figures) {  // drawn on the CPU: no GL context for a run without video or snapshot
     const std::string dir = ctx.out->path("figures/x");  // creates figures/
     const std::string stem = dir.substr(0, dir.size() - 1);
-    render::FigureRenderer fr(*gl, font, 4);
     if (spec.excitation == RodExcitation::kChirp) {
-      render::write_figure(fr, font, bode_figure(spec, media, results), stem + "bode");
-      render::write_figure(fr, font, loops_figure(spec, media, results), stem + "loops");
+      render::write_figure(font, bode_figure(spec, media, results), stem + "bode");
+      render::write_figure(font, loops_figure(spec, media, results), stem + "loops");
     }
-    render::write_figure(fr, font, timeseries_figure(spec, media, results), stem + "timeseries");
+    render::write_figure(font, timeseries_figure(spec, media, results), stem + "timeseries");
   }
   if (!video && !snapshot) return;
+  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
 
   const std::vector<std::shared_ptr<const physics::RobotModel>>& models = drawn_models;
   std::vector<const RodMediaTrace*> traces;

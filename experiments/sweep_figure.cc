@@ -7,9 +7,8 @@
 #include <map>
 
 #include "experiments/config.h"
-#include "render/figure_renderer.h"
+#include "render/figure_raster.h"
 #include "render/font.h"
-#include "render/gl_context.h"
 
 namespace fs = std::filesystem;
 
@@ -180,12 +179,10 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
   }
   if (figures.empty()) return stems;
   render::Font font;
-  std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
-  render::FigureRenderer renderer(*gl, font, 4);
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
   for (const auto& [stem, f] : figures) {
-    render::write_figure(renderer, font, f, (out / stem).string());
+    render::write_figure(font, f, (out / stem).string());
     stems.push_back(stem);
   }
   return stems;

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Figures for papers and for a live GUI: one pure description (axes, series, labels, legend, linear or
 // log axes, subplots), laid out once into a Drawing (pixel-space rectangles, polylines and text), which
-// is then drawn either with OpenGL (FigureRenderer, same context as the scene) or written as SVG.
+// is then rasterised on the CPU (render/figure_raster.h, no GL context) or written as SVG.
 //
 //   Figure f;  f.rows = 2;  f.axes.resize(2);
 //   f.axes[0].x = {"frequency [Hz]", true};  f.axes[0].series.push_back({"PHD", x, y, rgba});
-//   Drawing d = layout_figure(f, font);  write_svg("bode.svg", d);  renderer.render(d, image);
+//   Drawing d = layout_figure(f, font);  write_svg("bode.svg", d);  Image img = rasterize_drawing(d, font);
+//   write_figure(font, f, "figures/bode");  // both files
 //
 // Ticks: linear axes at 1, 2 or 5 x 10^k steps (4-8 ticks), limits widened to the ticks around the
 // data; log axes at the decades in range (labels 0.1, 1, 10 ...) with minor ticks at 2..9.

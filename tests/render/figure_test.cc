@@ -8,9 +8,8 @@
 
 #include "physics/errors.h"
 #include "render/figure.h"
-#include "render/figure_renderer.h"
+#include "render/figure_raster.h"
 #include "render/font.h"
-#include "render/gl_context.h"
 #include "render_test_util.h"
 
 namespace phd::render {
@@ -96,12 +95,10 @@ TEST(FigureLayout, DenseSeriesAreReducedAndLabelsMeasured) {
   EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
 }
 
-TEST(FigureRender, MatchesGoldenAndIsDeterministic) {
-  auto ctx = create_osmesa_context();
+TEST(FigureRaster, MatchesGoldenAndIsDeterministic) {
   Font font;
-  FigureRenderer fr(*ctx, font);
   const Drawing d = layout_figure(sample_figure(), font);
-  const Image a = fr.render(d), b = fr.render(d);
+  const Image a = rasterize_drawing(d, font), b = rasterize_drawing(d, font);
   EXPECT_TRUE(a.rgba == b.rgba);
   const ImageStats s = image_stats(a);
   EXPECT_GT(s.mean_luma, 180.0);  // white paper with ink
@@ -109,18 +106,18 @@ TEST(FigureRender, MatchesGoldenAndIsDeterministic) {
   rtest::expect_matches_golden(a, "figure");
 }
 
-TEST(FigureRender, WritesPngAndSvg) {
-  auto ctx = create_osmesa_context();
+TEST(FigureRaster, WritesPngAndSvg) {
   Font font;
-  FigureRenderer fr(*ctx, font);
   const std::string stem = ::testing::TempDir() + "phd_fig_test";
-  write_figure(fr, font, sample_figure(), stem);
-  EXPECT_EQ(read_png(stem + ".png").width, 320);
+  write_figure(font, sample_figure(), stem);
+  const Image png = read_png(stem + ".png");
+  EXPECT_EQ(png.width, 320);
+  for (size_t i = 3; i < png.rgba.size(); i += 4) ASSERT_EQ(png.rgba[i], 255) << "figures are opaque";
   std::ifstream svg(stem + ".svg");
   std::stringstream ss;
   ss << svg.rdbuf();
   EXPECT_NE(ss.str().find("</svg>"), std::string::npos);
-  EXPECT_THROW(write_figure(fr, font, sample_figure(), "/nonexistent_dir/fig"), InputError);
+  EXPECT_THROW(write_figure(font, sample_figure(), "/nonexistent_dir/fig"), InputError);
 }
 
 TEST(Font, MissingFontIsAOneLineInputError) {

@@ -1,0 +1,319 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "render/figure_raster.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace phd::render {
+namespace {
+
+constexpr int kSamples = 16;
+constexpr std::uint16_t kAllSamples = 0xFFFF;
+
+// Sample k of a pixel at ((k + 0.5) / 16, ((5 k) mod 16 + 0.5) / 16) [px] from its top-left corner: a
+// rank-1 lattice, one sample in every row and every column of the 16 x 16 sub-grid, so a near-horizontal
+// or near-vertical edge gets 16 coverage levels, and samples at least 0.19 px apart.
+struct SamplePattern {
+  std::array<double, kSamples> x{}, y{};
+  SamplePattern() {
+    for (int k = 0; k < kSamples; ++k) {
+      x[k] = (k + 0.5) / kSamples;
+      y[k] = ((5 * k) % kSamples + 0.5) / kSamples;
+    }
+  }
+};
+const SamplePattern kPattern;
+
+// Pixels [x0, x1) x [y0, y1).
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+PixelBox intersect(const PixelBox& a, const PixelBox& b) {
+  return {std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+}
+
+// Like the GL scissor of a clip box: whole pixels from the floor of its minimum to the ceiling of its maximum.
+PixelBox pixel_box(const Eigen::AlignedBox2d& b) {
+  return {static_cast<int>(std::floor(b.min().x())), static_cast<int>(std::floor(b.min().y())),
+          static_cast<int>(std::ceil(b.max().x())), static_cast<int>(std::ceil(b.max().y()))};
+}
+
+using Quad = std::array<Eigen::Vector2d, 4>;
+
+// The x extent [lo, hi] of the quad's part within the row band y in [y0, y0 + 1]: the extremes are
+// reached where its edges, clipped to the band, end.
+void band_extent(const Quad& q, double y0, double& lo, double& hi) {
+  const double y1 = y0 + 1.0;
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  for (int e = 0; e < 4; ++e) {
+    const Eigen::Vector2d& p = q[e];
+    const Eigen::Vector2d& r = q[(e + 1) % 4];
+    const double dy = r.y() - p.y();
+    double t0 = 0.0, t1 = 1.0;
+    if (dy == 0.0) {
+      if (p.y() < y0 || p.y() > y1) continue;
+    } else {
+      const double ta = (y0 - p.y()) / dy, tb = (y1 - p.y()) / dy;
+      t0 = std::max(t0, std::min(ta, tb));
+      t1 = std::min(t1, std::max(ta, tb));
+      if (t0 > t1) continue;
+    }
+    const double xa = p.x() + (r.x() - p.x()) * t0, xb = p.x() + (r.x() - p.x()) * t1;
+    lo = std::min({lo, xa, xb});
+    hi = std::max({hi, xa, xb});
+  }
+}
+
+// Calls emit(x, y, mask) for every pixel of `clip` the convex quad covers, mask holding its covered
+// samples (never 0). Rows from the quad's top to its bottom, per row only the span the quad crosses,
+// so the cost follows the covered area, not the bounding box.
+template <class Emit>
+void raster_quad(const Quad& q, const PixelBox& clip, Emit&& emit) {
+  double area2 = 0.0;
+  for (int e = 0; e < 4; ++e) area2 += q[e].x() * q[(e + 1) % 4].y() - q[(e + 1) % 4].x() * q[e].y();
+  if (!(std::abs(area2) > 1e-12)) return;
+  const double s = area2 > 0.0 ? 1.0 : -1.0;
+  // Edge functions E = a x + b y + c, >= 0 inside; their values at each sample relative to the pixel corner.
+  std::array<double, 4> a{}, b{}, c{}, lo_off{};
+  std::array<std::array<double, kSamples>, 4> off{};
+  for (int e = 0; e < 4; ++e) {
+    const Eigen::Vector2d& p = q[e];
+    const Eigen::Vector2d& r = q[(e + 1) % 4];
+    a[e] = -(r.y() - p.y()) * s;
+    b[e] = (r.x() - p.x()) * s;
+    c[e] = -(a[e] * p.x() + b[e] * p.y());
+    lo_off[e] = std::min(0.0, a[e]) + std::min(0.0, b[e]);
+    for (int k = 0; k < kSamples; ++k) off[e][k] = a[e] * kPattern.x[k] + b[e] * kPattern.y[k];
+  }
+  double ymin = q[0].y(), ymax = q[0].y();
+  for (const auto& p : q) {
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+  const int r0 = std::max(clip.y0, static_cast<int>(std::floor(ymin)));
+  const int r1 = std::min(clip.y1, static_cast<int>(std::ceil(ymax)));
+  for (int y = r0; y < r1; ++y) {
+    double xlo, xhi;
+    band_extent(q, y, xlo, xhi);
+    if (!(xlo <= xhi)) continue;
+    const int c0 = std::max(clip.x0, static_cast<int>(std::floor(xlo)));
+    const int c1 = std::min(clip.x1, static_cast<int>(std::ceil(xhi)));
+    for (int x = c0; x < c1; ++x) {
+      std::array<double, 4> base{};
+      bool full = true, empty = false;
+      for (int e = 0; e < 4; ++e) {
+        base[e] = a[e] * x + b[e] * y + c[e];
+        full = full && base[e] + lo_off[e] >= 0.0;
+        empty = empty || base[e] + std::abs(a[e]) + std::abs(b[e]) + lo_off[e] < 0.0;
+      }
+      if (empty) continue;
+      std::uint16_t mask = kAllSamples;
+      if (!full) {
+        mask = 0;
+        for (int k = 0; k < kSamples; ++k) {
+          const bool in = base[0] + off[0][k] >= 0.0 && base[1] + off[1][k] >= 0.0 && base[2] + off[2][k] >= 0.0 &&
+                          base[3] + off[3][k] >= 0.0;
+          mask = static_cast<std::uint16_t>(mask | (in ? 1u << k : 0u));
+        }
+        if (mask == 0) continue;
+      }
+      emit(x, y, mask);
+    }
+  }
+}
+
+// A colour as 0..255 channels and its alpha 0..1.
+struct Paint {
+  std::array<float, 3> rgb255{};
+  std::array<std::uint8_t, 3> rgb8{};
+  float alpha = 1.0f;
+  explicit Paint(const Eigen::Vector4d& rgba) {
+    for (int k = 0; k < 3; ++k) {
+      rgb255[k] = static_cast<float>(std::clamp(rgba[k], 0.0, 1.0) * 255.0);
+      rgb8[k] = static_cast<std::uint8_t>(rgb255[k] + 0.5f);
+    }
+    alpha = static_cast<float>(std::clamp(rgba[3], 0.0, 1.0));
+  }
+};
+
+// Source-over of `paint` at weight w (alpha times coverage, 0..1) onto an opaque pixel.
+inline void blend(std::uint8_t* px, const Paint& paint, float w) {
+  if (w >= 1.0f) {
+    px[0] = paint.rgb8[0];
+    px[1] = paint.rgb8[1];
+    px[2] = paint.rgb8[2];
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    const float d = px[k];
+    px[k] = static_cast<std::uint8_t>(d + (paint.rgb255[k] - d) * w + 0.5f);
+  }
+}
+
+class Rasterizer {
+ public:
+  Rasterizer(const Drawing& d, Font& font)
+      : d_(d), font_(font), image_(d.width_px, d.height_px), bounds_{0, 0, d.width_px, d.height_px},
+        cover_(static_cast<size_t>(d.width_px) * d.height_px, 0) {
+    touched_.reserve(static_cast<size_t>(d.width_px) * 8);
+  }
+
+  Image run() {
+    clear();
+    for (const DrawItem2d& item : d_.items) {
+      if (const auto* r = std::get_if<DrawRect>(&item)) {
+        draw_rect(*r);
+      } else if (const auto* l = std::get_if<DrawLine>(&item)) {
+        draw_line(*l);
+      } else if (const auto* t = std::get_if<DrawText>(&item)) {
+        draw_text(*t);
+      }
+    }
+    return std::move(image_);
+  }
+
+ private:
+  void clear() {
+    const Paint bg(Eigen::Vector4d(d_.background[0], d_.background[1], d_.background[2], 1.0));
+    for (size_t i = 0; i < image_.rgba.size(); i += 4) {
+      image_.rgba[i] = bg.rgb8[0];
+      image_.rgba[i + 1] = bg.rgb8[1];
+      image_.rgba[i + 2] = bg.rgb8[2];
+      image_.rgba[i + 3] = 255;
+    }
+  }
+
+  // One quad blended on its own (a fill: nothing of the same item overlaps it).
+  void fill_quad(const Quad& q, const Paint& paint) {
+    raster_quad(q, bounds_, [&](int x, int y, std::uint16_t mask) {
+      blend(image_.pixel(x, y), paint, paint.alpha * std::popcount(mask) / float(kSamples));
+    });
+  }
+
+  // Quads of one item are merged sample by sample into cover_ and blended once by resolve().
+  void cover_quad(const Quad& q, const PixelBox& clip) {
+    raster_quad(q, clip, [&](int x, int y, std::uint16_t mask) {
+      const std::uint32_t i = static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(d_.width_px) + x;
+      if (cover_[i] == 0) touched_.push_back(i);
+      cover_[i] = static_cast<std::uint16_t>(cover_[i] | mask);
+    });
+  }
+
+  void resolve(const Paint& paint) {
+    for (std::uint32_t i : touched_) {
+      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, paint.alpha * std::popcount(cover_[i]) / float(kSamples));
+      cover_[i] = 0;
+    }
+    touched_.clear();
+  }
+
+  // A segment as a quad of width w [px]; caps: extended by w / 2 at both ends.
+  void cover_segment(Eigen::Vector2d p, Eigen::Vector2d q, double w, bool caps, const PixelBox& clip) {
+    Eigen::Vector2d t = q - p;
+    const double len = t.norm();
+    if (len < 1e-9) return;
+    t /= len;
+    if (caps) {
+      p -= t * (0.5 * w);
+      q += t * (0.5 * w);
+    }
+    const Eigen::Vector2d n(-t.y() * 0.5 * w, t.x() * 0.5 * w);
+    cover_quad({p + n, q + n, q - n, p - n}, clip);
+  }
+
+  void draw_rect(const DrawRect& r) {
+    const Eigen::Vector2d a = r.box.min(), c = r.box.max(), b(c.x(), a.y()), dd(a.x(), c.y());
+    if (r.fill[3] > 0) fill_quad({a, b, c, dd}, Paint(r.fill));
+    if (r.stroke[3] > 0) {
+      for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, dd}, std::pair{dd, a}}) {
+        cover_segment(p, q, r.stroke_px, true, bounds_);
+      }
+      resolve(Paint(r.stroke));
+    }
+  }
+
+  void draw_line(const DrawLine& l) {
+    const PixelBox clip = l.clip < 0 ? bounds_ : intersect(bounds_, pixel_box(d_.clips.at(static_cast<size_t>(l.clip))));
+    if (l.style == Series::Style::Solid) {
+      for (size_t i = 1; i < l.points.size(); ++i) cover_segment(l.points[i - 1], l.points[i], l.width_px, true, clip);
+    } else {
+      cover_dashes(l, clip);
+    }
+    resolve(Paint(l.rgba));
+  }
+
+  // Dashes 4 w on, 2.5 w off; dots w on, 2 w off; the state carried across the polyline's points.
+  void cover_dashes(const DrawLine& l, const PixelBox& clip) {
+    const bool dashed = l.style == Series::Style::Dashed;
+    const double on = dashed ? 4 * l.width_px : l.width_px, off = dashed ? 2.5 * l.width_px : 2 * l.width_px;
+    bool on_state = true;
+    double remaining = on;
+    for (size_t i = 1; i < l.points.size(); ++i) {
+      const Eigen::Vector2d p = l.points[i - 1], q = l.points[i];
+      const double len = (q - p).norm();
+      double s = 0.0;
+      while (len - s > 1e-9) {
+        const double step = std::min(remaining, len - s);
+        if (on_state) cover_segment(p + (q - p) * (s / len), p + (q - p) * ((s + step) / len), l.width_px, false, clip);
+        s += step;
+        remaining -= step;
+        if (remaining <= 1e-9) {
+          on_state = !on_state;
+          remaining = on_state ? on : off;
+        }
+      }
+    }
+  }
+
+  // Glyph texel (column i, row j) lands on pixel p0 + along * i + down * j of the glyph's top-left
+  // corner p0; vertical text (along up, down to the right) covers the pixel above that point.
+  void draw_text(const DrawText& t) {
+    const Paint paint(t.rgba);
+    const int ox = static_cast<int>(std::lround(t.origin.x())), oy = static_cast<int>(std::lround(t.origin.y()));
+    double pen = 0.0;
+    for (char32_t ch : decode_utf8(t.text)) {
+      const Glyph& g = font_.glyph(ch, t.size_px);
+      const int along0 = static_cast<int>(std::lround(pen)) + g.left, down0 = -g.top;
+      for (int j = 0; j < g.height; ++j) {
+        for (int i = 0; i < g.width; ++i) {
+          const std::uint8_t cov = g.bitmap[static_cast<size_t>(j) * g.width + i];
+          if (cov == 0) continue;
+          const int x = t.vertical ? ox + down0 + j : ox + along0 + i;
+          const int y = t.vertical ? oy - along0 - i - 1 : oy + down0 + j;
+          if (x < 0 || y < 0 || x >= d_.width_px || y >= d_.height_px) continue;
+          blend(image_.pixel(x, y), paint, paint.alpha * cov / 255.0f);
+        }
+      }
+      pen += g.advance_px;
+    }
+  }
+
+  const Drawing& d_;
+  Font& font_;
+  Image image_;
+  PixelBox bounds_;
+  std::vector<std::uint16_t> cover_;    // [height][width] samples covered by the current item
+  std::vector<std::uint32_t> touched_;  // pixels with cover_ != 0
+};
+
+}  // namespace
+
+Image rasterize_drawing(const Drawing& drawing, Font& font) {
+  if (drawing.width_px <= 0 || drawing.height_px <= 0) return Image();
+  return Rasterizer(drawing, font).run();
+}
+
+void write_figure(Font& font, const Figure& figure, const std::string& stem) {
+  const Drawing d = layout_figure(figure, font);
+  write_png(stem + ".png", rasterize_drawing(d, font));
+  write_svg(stem + ".svg", d);
+}
+
+}  // namespace phd::render
