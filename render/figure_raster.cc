@@ -9,6 +9,10 @@
 #include <limits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace phd::render {
 namespace {
 
@@ -46,85 +50,151 @@ PixelBox pixel_box(const Eigen::AlignedBox2d& b) {
 
 using Quad = std::array<Eigen::Vector2d, 4>;
 
-// The x extent [lo, hi] of the quad's part within the row band y in [y0, y0 + 1]: the extremes are
-// reached where its edges, clipped to the band, end.
-void band_extent(const Quad& q, double y0, double& lo, double& hi) {
-  const double y1 = y0 + 1.0;
-  lo = std::numeric_limits<double>::infinity();
-  hi = -lo;
-  for (int e = 0; e < 4; ++e) {
-    const Eigen::Vector2d& p = q[e];
-    const Eigen::Vector2d& r = q[(e + 1) % 4];
-    const double dy = r.y() - p.y();
-    double t0 = 0.0, t1 = 1.0;
-    if (dy == 0.0) {
-      if (p.y() < y0 || p.y() > y1) continue;
-    } else {
-      const double ta = (y0 - p.y()) / dy, tb = (y1 - p.y()) / dy;
-      t0 = std::max(t0, std::min(ta, tb));
-      t1 = std::min(t1, std::max(ta, tb));
-      if (t0 > t1) continue;
-    }
-    const double xa = p.x() + (r.x() - p.x()) * t0, xb = p.x() + (r.x() - p.x()) * t1;
-    lo = std::min({lo, xa, xb});
-    hi = std::max({hi, xa, xb});
+// Bits set in each byte value.
+struct BitCounts {
+  std::array<std::uint8_t, 256> n{};
+  BitCounts() {
+    for (int v = 0; v < 256; ++v) n[v] = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(v)));
   }
-}
+  int operator()(std::uint16_t m) const { return n[m & 0xFF] + n[m >> 8]; }
+};
+const BitCounts kBits;
 
-// Calls emit(x, y, mask) for every pixel of `clip` the convex quad covers, mask holding its covered
-// samples (never 0). Rows from the quad's top to its bottom, per row only the span the quad crosses,
-// so the cost follows the covered area, not the bounding box.
-template <class Emit>
-void raster_quad(const Quad& q, const PixelBox& clip, Emit&& emit) {
-  double area2 = 0.0;
-  for (int e = 0; e < 4; ++e) area2 += q[e].x() * q[(e + 1) % 4].y() - q[(e + 1) % 4].x() * q[e].y();
-  if (!(std::abs(area2) > 1e-12)) return;
-  const double s = area2 > 0.0 ? 1.0 : -1.0;
-  // Edge functions E = a x + b y + c, >= 0 inside; their values at each sample relative to the pixel corner.
-  std::array<double, 4> a{}, b{}, c{}, lo_off{};
-  std::array<std::array<double, kSamples>, 4> off{};
-  for (int e = 0; e < 4; ++e) {
-    const Eigen::Vector2d& p = q[e];
-    const Eigen::Vector2d& r = q[(e + 1) % 4];
-    a[e] = -(r.y() - p.y()) * s;
-    b[e] = (r.x() - p.x()) * s;
-    c[e] = -(a[e] * p.x() + b[e] * p.y());
-    lo_off[e] = std::min(0.0, a[e]) + std::min(0.0, b[e]);
-    for (int k = 0; k < kSamples; ++k) off[e][k] = a[e] * kPattern.x[k] + b[e] * kPattern.y[k];
+// A convex quad ready for scanning: edge functions E_e(x, y) = a x + b y + c, >= 0 inside, scaled to
+// pixels of distance; per edge its sample offsets (E at each sample minus E at the pixel's top-left
+// corner) and the least of E over a pixel relative to that corner.
+struct PreparedQuad {
+  Quad q;
+  std::array<double, 4> a{}, b{}, c{}, corner_min{}, inv_a{}, inv_dy{};
+  std::array<std::array<float, kSamples>, 4> off{};
+  double ymin = 0.0, ymax = 0.0;
+
+  // False for a quad of no area.
+  bool prepare(const Quad& quad) {
+    q = quad;
+    double area2 = 0.0;
+    for (int e = 0; e < 4; ++e) area2 += q[e].x() * q[(e + 1) % 4].y() - q[(e + 1) % 4].x() * q[e].y();
+    if (!(std::abs(area2) > 1e-12)) return false;
+    const double s = area2 > 0.0 ? 1.0 : -1.0;
+    ymin = ymax = q[0].y();
+    for (int e = 0; e < 4; ++e) {
+      const Eigen::Vector2d& p = q[e];
+      const Eigen::Vector2d& r = q[(e + 1) % 4];
+      const double len = (r - p).norm();
+      const double dy = r.y() - p.y();
+      a[e] = len > 0.0 ? -dy * s / len : 0.0;
+      b[e] = len > 0.0 ? (r.x() - p.x()) * s / len : 0.0;
+      c[e] = -(a[e] * p.x() + b[e] * p.y());
+      corner_min[e] = std::min(0.0, a[e]) + std::min(0.0, b[e]);
+      inv_dy[e] = dy != 0.0 ? 1.0 / dy : 0.0;
+      inv_a[e] = a[e] != 0.0 ? 1.0 / a[e] : 0.0;
+      for (int k = 0; k < kSamples; ++k) off[e][k] = static_cast<float>(a[e] * kPattern.x[k] + b[e] * kPattern.y[k]);
+      ymin = std::min(ymin, p.y());
+      ymax = std::max(ymax, p.y());
+    }
+    return true;
   }
-  double ymin = q[0].y(), ymax = q[0].y();
-  for (const auto& p : q) {
-    ymin = std::min(ymin, p.y());
-    ymax = std::max(ymax, p.y());
+
+  // The x extent [lo, hi] of the quad's part within the row band y in [y0, y0 + 1]: the extremes are
+  // reached where its edges, clipped to the band, end.
+  void band_extent(double y0, double& lo, double& hi) const {
+    const double y1 = y0 + 1.0;
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    for (int e = 0; e < 4; ++e) {
+      const Eigen::Vector2d& p = q[e];
+      const Eigen::Vector2d& r = q[(e + 1) % 4];
+      double t0 = 0.0, t1 = 1.0;
+      if (inv_dy[e] == 0.0) {
+        if (p.y() < y0 || p.y() > y1) continue;
+      } else {
+        const double ta = (y0 - p.y()) * inv_dy[e], tb = (y1 - p.y()) * inv_dy[e];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+        if (t0 > t1) continue;
+      }
+      const double xa = p.x() + (r.x() - p.x()) * t0, xb = p.x() + (r.x() - p.x()) * t1;
+      lo = std::min({lo, xa, xb});
+      hi = std::max({hi, xa, xb});
+    }
   }
-  const int r0 = std::max(clip.y0, static_cast<int>(std::floor(ymin)));
-  const int r1 = std::min(clip.y1, static_cast<int>(std::ceil(ymax)));
+
+  // Pixels [x0, x1) of row y that lie wholly inside (every edge's least value over the pixel >= 0),
+  // clamped to [lo, hi); empty when x1 <= x0.
+  void full_span(int y, int lo, int hi, int& x0, int& x1) const {
+    double l = lo, h = hi - 1;  // inclusive pixel indices
+    for (int e = 0; e < 4; ++e) {
+      const double r = -(b[e] * y + c[e] + corner_min[e]);  // need a x >= r
+      if (a[e] > 0.0) {
+        l = std::max(l, std::ceil(r * inv_a[e]));
+      } else if (a[e] < 0.0) {
+        h = std::min(h, std::floor(r * inv_a[e]));
+      } else if (r > 0.0) {
+        h = l - 1;
+      }
+    }
+    if (h >= l) {
+      x0 = static_cast<int>(l);
+      x1 = static_cast<int>(h) + 1;
+    } else {
+      x0 = x1 = lo;
+    }
+  }
+
+  // The samples of pixel (x, y) inside the quad. The SSE2 path (every x86-64) and the portable one
+  // make the same single-precision additions and comparisons, so give the same bits.
+  std::uint16_t samples(int x, int y) const {
+    std::array<float, 4> base{};
+    for (int e = 0; e < 4; ++e) base[e] = static_cast<float>(a[e] * x + b[e] * y + c[e]);
+#if defined(__SSE2__)
+    const __m128 zero = _mm_setzero_ps();
+    unsigned mask = 0;
+    for (int g = 0; g < kSamples / 4; ++g) {
+      __m128 in = _mm_cmpge_ps(_mm_add_ps(_mm_set1_ps(base[0]), _mm_loadu_ps(&off[0][4 * g])), zero);
+      for (int e = 1; e < 4; ++e) {
+        in = _mm_and_ps(in, _mm_cmpge_ps(_mm_add_ps(_mm_set1_ps(base[e]), _mm_loadu_ps(&off[e][4 * g])), zero));
+      }
+      mask |= static_cast<unsigned>(_mm_movemask_ps(in)) << (4 * g);
+    }
+    return static_cast<std::uint16_t>(mask);
+#else
+    std::uint32_t mask = 0;
+    for (int k = 0; k < kSamples; ++k) {
+      const bool in = (base[0] + off[0][k] >= 0.0f) & (base[1] + off[1][k] >= 0.0f) & (base[2] + off[2][k] >= 0.0f) &
+                      (base[3] + off[3][k] >= 0.0f);
+      mask |= static_cast<std::uint32_t>(in) << k;
+    }
+    return static_cast<std::uint16_t>(mask);
+#endif
+  }
+};
+
+// Covers the pixels of `clip` that the convex quad touches: out.full(x0, x1, y) for runs of pixels
+// wholly inside, out.partial(x, y, mask) for the others with their covered samples (never 0). Rows from
+// the quad's top to its bottom, per row only the span the quad crosses, so the cost follows the covered
+// area, not the bounding box.
+template <class Out>
+void raster_quad(const Quad& quad, const PixelBox& clip, Out& out) {
+  PreparedQuad pq;
+  if (!pq.prepare(quad)) return;
+  const int r0 = std::max(clip.y0, static_cast<int>(std::floor(pq.ymin)));
+  const int r1 = std::min(clip.y1, static_cast<int>(std::ceil(pq.ymax)));
   for (int y = r0; y < r1; ++y) {
     double xlo, xhi;
-    band_extent(q, y, xlo, xhi);
+    pq.band_extent(y, xlo, xhi);
     if (!(xlo <= xhi)) continue;
     const int c0 = std::max(clip.x0, static_cast<int>(std::floor(xlo)));
     const int c1 = std::min(clip.x1, static_cast<int>(std::ceil(xhi)));
-    for (int x = c0; x < c1; ++x) {
-      std::array<double, 4> base{};
-      bool full = true, empty = false;
-      for (int e = 0; e < 4; ++e) {
-        base[e] = a[e] * x + b[e] * y + c[e];
-        full = full && base[e] + lo_off[e] >= 0.0;
-        empty = empty || base[e] + std::abs(a[e]) + std::abs(b[e]) + lo_off[e] < 0.0;
-      }
-      if (empty) continue;
-      std::uint16_t mask = kAllSamples;
-      if (!full) {
-        mask = 0;
-        for (int k = 0; k < kSamples; ++k) {
-          const bool in = base[0] + off[0][k] >= 0.0 && base[1] + off[1][k] >= 0.0 && base[2] + off[2][k] >= 0.0 &&
-                          base[3] + off[3][k] >= 0.0;
-          mask = static_cast<std::uint16_t>(mask | (in ? 1u << k : 0u));
-        }
-        if (mask == 0) continue;
-      }
-      emit(x, y, mask);
+    if (c0 >= c1) continue;
+    int f0, f1;
+    pq.full_span(y, c0, c1, f0, f1);
+    if (f1 <= f0) f0 = f1 = c1;  // no whole pixel: all of [c0, c1) is tested sample by sample
+    for (int x = c0; x < f0; ++x) {
+      if (const std::uint16_t m = pq.samples(x, y)) out.partial(x, y, m);
+    }
+    if (f1 > f0) out.full(f0, f1, y);
+    for (int x = f1; x < c1; ++x) {
+      if (const std::uint16_t m = pq.samples(x, y)) out.partial(x, y, m);
     }
   }
 }
@@ -160,7 +230,8 @@ inline void blend(std::uint8_t* px, const Paint& paint, float w) {
 class Rasterizer {
  public:
   Rasterizer(const Drawing& d, Font& font)
-      : d_(d), font_(font), image_(d.width_px, d.height_px), bounds_{0, 0, d.width_px, d.height_px},
+      : d_(d), font_(font), width_(static_cast<std::uint32_t>(d.width_px)), image_(d.width_px, d.height_px),
+        bounds_{0, 0, d.width_px, d.height_px},
         cover_(static_cast<size_t>(d.width_px) * d.height_px, 0) {
     touched_.reserve(static_cast<size_t>(d.width_px) * 8);
   }
@@ -191,24 +262,42 @@ class Rasterizer {
   }
 
   // One quad blended on its own (a fill: nothing of the same item overlaps it).
+  struct FillOut {
+    Image& image;
+    const Paint& paint;
+    void partial(int x, int y, std::uint16_t mask) {
+      blend(image.pixel(x, y), paint, paint.alpha * kBits(mask) / float(kSamples));
+    }
+    void full(int x0, int x1, int y) {
+      for (int x = x0; x < x1; ++x) blend(image.pixel(x, y), paint, paint.alpha);
+    }
+  };
   void fill_quad(const Quad& q, const Paint& paint) {
-    raster_quad(q, bounds_, [&](int x, int y, std::uint16_t mask) {
-      blend(image_.pixel(x, y), paint, paint.alpha * std::popcount(mask) / float(kSamples));
-    });
+    FillOut out{image_, paint};
+    raster_quad(q, bounds_, out);
   }
 
   // Quads of one item are merged sample by sample into cover_ and blended once by resolve().
+  struct CoverOut {
+    Rasterizer& r;
+    void partial(int x, int y, std::uint16_t mask) { r.add_cover(static_cast<std::uint32_t>(y) * r.width_ + x, mask); }
+    void full(int x0, int x1, int y) {
+      const std::uint32_t row = static_cast<std::uint32_t>(y) * r.width_;
+      for (int x = x0; x < x1; ++x) r.add_cover(row + x, kAllSamples);
+    }
+  };
+  void add_cover(std::uint32_t i, std::uint16_t mask) {
+    if (cover_[i] == 0) touched_.push_back(i);
+    cover_[i] = static_cast<std::uint16_t>(cover_[i] | mask);
+  }
   void cover_quad(const Quad& q, const PixelBox& clip) {
-    raster_quad(q, clip, [&](int x, int y, std::uint16_t mask) {
-      const std::uint32_t i = static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(d_.width_px) + x;
-      if (cover_[i] == 0) touched_.push_back(i);
-      cover_[i] = static_cast<std::uint16_t>(cover_[i] | mask);
-    });
+    CoverOut out{*this};
+    raster_quad(q, clip, out);
   }
 
   void resolve(const Paint& paint) {
     for (std::uint32_t i : touched_) {
-      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, paint.alpha * std::popcount(cover_[i]) / float(kSamples));
+      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, paint.alpha * kBits(cover_[i]) / float(kSamples));
       cover_[i] = 0;
     }
     touched_.clear();
@@ -297,6 +386,7 @@ class Rasterizer {
 
   const Drawing& d_;
   Font& font_;
+  std::uint32_t width_;
   Image image_;
   PixelBox bounds_;
   std::vector<std::uint16_t> cover_;    // [height][width] samples covered by the current item
@@ -312,7 +402,7 @@ Image rasterize_drawing(const Drawing& drawing, Font& font) {
 
 void write_figure(Font& font, const Figure& figure, const std::string& stem) {
   const Drawing d = layout_figure(figure, font);
-  write_png(stem + ".png", rasterize_drawing(d, font));
+  write_png(stem + ".png", rasterize_drawing(d, font), PngFilter::None);
   write_svg(stem + ".svg", d);
 }
 

@@ -5,34 +5,82 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csetjmp>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <unordered_set>
+#include <vector>
 
 #include "physics/errors.h"
 #include "physics/output_file.h"
 
 namespace phd::render {
 
-void write_png(const std::string& path, const Image& image) {
+namespace {
+
+struct PngError {
+  char message[200] = "libpng failed";
+};
+
+void png_fail(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", message);
+  png_longjmp(png, 1);
+}
+void png_ignore_warning(png_structp, png_const_charp) {}
+
+// Encodes rows of `channels` (3: RGB, 4: RGBA) bytes per pixel to f. libpng reports errors by a
+// longjmp back to the setjmp here, so this function holds nothing a jump would leak but the png
+// structs, destroyed on both paths.
+bool encode_png(std::FILE* f, const std::uint8_t* pixels, int width, int height, int channels, int filters,
+                PngError& error) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_fail, png_ignore_warning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
+               channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, filters);
+  png_write_info(png, info);
+  const size_t stride = static_cast<size_t>(width) * channels;
+  for (int y = 0; y < height; ++y) png_write_row(png, pixels + stride * y);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const Image& image, PngFilter filter) {
   if (image.width <= 0 || image.height <= 0) throw InputError(path + ": cannot write PNG: empty image");
-  png_image png;
-  std::memset(&png, 0, sizeof png);
-  png.version = PNG_IMAGE_VERSION;
-  png.width = static_cast<png_uint_32>(image.width);
-  png.height = static_cast<png_uint_32>(image.height);
-  png.format = PNG_FORMAT_RGBA;
+  const size_t n = static_cast<size_t>(image.width) * image.height;
+  bool opaque = true;
+  for (size_t i = 0; i < n && opaque; ++i) opaque = image.rgba[i * 4 + 3] == 255;
+  std::vector<std::uint8_t> rgb;
+  if (opaque) {  // the same pixels in 3/4 of the bytes: smaller and quicker to compress
+    rgb.resize(n * 3);
+    for (size_t i = 0; i < n; ++i) std::memcpy(&rgb[i * 3], &image.rgba[i * 4], 3);
+  }
   const std::string partial = partial_path(path);
   FILE* f = std::fopen(partial.c_str(), "wb");
   if (f == nullptr) throw InputError(path + ": cannot write PNG: " + std::strerror(errno));
-  const int ok = png_image_write_to_stdio(&png, f, 0, image.rgba.data(), 0, nullptr);
+  PngError error;
+  const int filters = filter == PngFilter::None ? PNG_FILTER_NONE : PNG_ALL_FILTERS;
+  const bool ok = encode_png(f, opaque ? rgb.data() : image.rgba.data(), image.width, image.height, opaque ? 3 : 4,
+                             filters, error);
   const bool closed = std::fclose(f) == 0;
   if (!ok || !closed) {
     std::remove(partial.c_str());
-    throw InputError(path + ": cannot write PNG: " + (ok ? std::string("write failed (disk full?)") : std::string(png.message)));
+    throw InputError(path + ": cannot write PNG: " + (ok ? std::string("write failed (disk full?)") : std::string(error.message)));
   }
   commit_partial(partial, path, "PNG");
 }

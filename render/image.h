@@ -18,9 +18,15 @@ struct Image {
   const std::uint8_t* pixel(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
 };
 
+// PNG row filters: Adaptive lets libpng choose one per row (photographic images such as rendered
+// scenes); None suits flat-colour drawings (figures), whose files come out both smaller and about twice
+// as quick to compress unfiltered (README, "Figures on the CPU").
+enum class PngFilter { Adaptive, None };
+
 // Writes through a partial file beside it and a rename (physics/output_file.h); never over a non-file. Throws phd::InputError("<path>: cannot write PNG: ...")
-// when the file cannot be written (missing folder, no permission).
-void write_png(const std::string& path, const Image& image);
+// when the file cannot be written (missing folder, no permission). An image opaque everywhere is
+// written as RGB (read_png gives it back with alpha 255), any other as RGBA.
+void write_png(const std::string& path, const Image& image, PngFilter filter = PngFilter::Adaptive);
 // Throws phd::InputError when the file is missing or not a PNG.
 Image read_png(const std::string& path);
 

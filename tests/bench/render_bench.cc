@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Renderer speed (OSMesa / llvmpipe, this machine): frames per second of the rod scene, wall time per
-// second of 30 fps video (render + H.264 encode), and MuJoCo's renderer on a comparable scene.
+// second of 30 fps video (render + H.264 encode), and MuJoCo's renderer on a comparable scene; the
+// CPU figure rasteriser's ms per shipped-size figure (BM_FigureRaster).
 //
 //   LP_NUM_THREADS=2 build/bin/phdlab_bench --benchmark_filter=Render
 //
@@ -11,6 +12,7 @@
 
 #include <GL/osmesa.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -19,6 +21,7 @@
 
 #include "experiments/rod_media.h"
 #include "physics/kinematics.h"
+#include "render/figure_raster.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
@@ -121,6 +124,72 @@ BENCHMARK(BM_RenderRodScene)->Args({640, 480, -1, -1, 0})->Args({1280, 720, -1, 
     ->Args({640, 480, -1, -1, 1})->Args({1280, 720, -1, -1, 1})->Args({640, 480, 4, 1, 0})
     ->Args({640, 480, 2, 1, 0})->Args({640, 480, 0, 1, 0})->Args({640, 480, 0, 0, 0})->Args({1280, 720, 0, 0, 0})
     ->Args({640, 480, 4, 0, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A figure of the shipped size and kind (rod_chirp's bode.png: 1100x800, magnitude on log-log axes over
+// phase): 4 measured series of 4000 noisy points each, 4 dashed fits, legend, minor grid.
+render::Figure shipped_size_figure() {
+  render::Figure f;
+  f.width_px = 1100;
+  f.height_px = 800;
+  f.title = "receptance of the rod, measured (solid) and fitted (dashed)";
+  f.rows = 2;
+  f.axes.resize(2);
+  f.axes[0].x = {"frequency [Hz]", true, std::nullopt, std::nullopt};
+  f.axes[0].y = {"|q / tau| [rad/(N m)]", true, std::nullopt, std::nullopt};
+  f.axes[0].legend_pos = render::Axes::LegendPos::BottomLeft;
+  f.axes[1].x = f.axes[0].x;
+  f.axes[1].y = {"phase [deg]", false, std::nullopt, std::nullopt};
+  f.axes[1].legend = false;
+  const Eigen::Vector4d colors[] = {{0.05, 0.25, 0.70, 1}, {0.35, 0.65, 0.98, 1}, {0.75, 0.10, 0.08, 1}, {0.98, 0.55, 0.20, 1}};
+  for (int c = 0; c < 4; ++c) {
+    const double fn_hz = c % 2 == 0 ? 1.6 : 0.65, zeta = 0.1 + 0.05 * c;
+    render::Series mag, phase, fit;
+    mag.label = "case " + std::to_string(c);
+    mag.rgba = phase.rgba = fit.rgba = colors[c];
+    fit.style = render::Series::Style::Dashed;
+    for (int i = 0; i < 4000; ++i) {
+      const double f_hz = 0.05 * std::pow(100.0, i / 3999.0), r = f_hz / fn_hz;
+      const double noise = 1.0 + 0.3 * r * std::sin(i * 1.7 + c) * std::sin(i * 0.31);
+      const double h = 0.05 / std::hypot(1.0 - r * r, 2.0 * zeta * r);
+      mag.x.push_back(f_hz);
+      mag.y.push_back(h * noise);
+      phase.x.push_back(f_hz);
+      phase.y.push_back(-std::atan2(2.0 * zeta * r, 1.0 - r * r) * 180.0 / M_PI + 20.0 * (noise - 1.0));
+      if (i % 40 == 0) {
+        fit.x.push_back(f_hz);
+        fit.y.push_back(h);
+      }
+    }
+    f.axes[0].series.push_back(mag);
+    f.axes[0].series.push_back(fit);
+    f.axes[1].series.push_back(phase);
+  }
+  return f;
+}
+
+// ms per shipped-size figure on the CPU (render/figure_raster.h), one thread. Arg 0: rasterize_drawing
+// of the laid-out Drawing alone; 1: write_figure, i.e. layout, rasterising, PNG and SVG files.
+void BM_FigureRaster(benchmark::State& state) {
+  render::Font font;
+  const render::Figure fig = shipped_size_figure();
+  const render::Drawing d = render::layout_figure(fig, font);
+  const std::string stem = (std::filesystem::temp_directory_path() / "phdlab_bench_figure").string();
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      const render::Image img = render::rasterize_drawing(d, font);
+      benchmark::DoNotOptimize(img.rgba.data());
+    } else {
+      render::write_figure(font, fig, stem);
+    }
+  }
+  if (state.range(0) != 0) {
+    state.counters["png_kB"] = double(std::filesystem::file_size(stem + ".png")) / 1e3;
+    std::filesystem::remove(stem + ".png");
+    std::filesystem::remove(stem + ".svg");
+  }
+  state.SetLabel(state.range(0) == 0 ? "1100x800 bode-like figure, raster only" : "1100x800 bode-like figure, layout + raster + PNG + SVG");
+}
+BENCHMARK(BM_FigureRaster)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The rod_chirp video: 4 rigs, captions, H.264 encode; one iteration = one video of kVideoSeconds at
 // 30 fps, opened, filled and finished (a 1 s video also pays x264's start-up and the flush of its

@@ -51,6 +51,19 @@ TEST(Png, RoundTrip) {
   EXPECT_EQ(b.height, 48);
   EXPECT_TRUE(a.rgba == b.rgba);
   EXPECT_FALSE(has_partial_beside(path));
+  // An opaque image is stored as RGB (colour type 2, byte 25 of the file), one with any alpha < 255 as
+  // RGBA (6); both read back as they were, unfiltered too.
+  auto colour_type = [&] {
+    std::ifstream f(path, std::ios::binary);
+    const std::string head((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    return head.size() > 25 ? int(static_cast<unsigned char>(head[25])) : -1;
+  };
+  EXPECT_EQ(colour_type(), 2);
+  Image c = gradient(64, 48, 7);
+  c.pixel(5, 6)[3] = 200;
+  write_png(path, c, PngFilter::None);
+  EXPECT_EQ(colour_type(), 6);
+  EXPECT_TRUE(read_png(path).rgba == c.rgba);
 }
 
 TEST(Png, UnwritablePathIsAnInputError) {
