@@ -69,9 +69,12 @@ struct PreparedQuad {
   std::array<std::array<float, kSamples>, 4> off{};
   double ymin = 0.0, ymax = 0.0;
 
-  // False for a quad of no area.
+  // False for a quad of no area or with a non-finite corner.
   bool prepare(const Quad& quad) {
     q = quad;
+    for (const auto& p : q) {
+      if (!p.allFinite()) return false;
+    }
     double area2 = 0.0;
     for (int e = 0; e < 4; ++e) area2 += q[e].x() * q[(e + 1) % 4].y() - q[(e + 1) % 4].x() * q[e].y();
     if (!(std::abs(area2) > 1e-12)) return false;
@@ -177,15 +180,15 @@ template <class Out>
 void raster_quad(const Quad& quad, const PixelBox& clip, Out& out) {
   PreparedQuad pq;
   if (!pq.prepare(quad)) return;
-  const int r0 = std::max(clip.y0, static_cast<int>(std::floor(pq.ymin)));
-  const int r1 = std::min(clip.y1, static_cast<int>(std::ceil(pq.ymax)));
-  for (int y = r0; y < r1; ++y) {
+  // Limits clamped in double before they become ints: a quad may reach far beyond the image.
+  const double ry0 = std::max<double>(clip.y0, std::floor(pq.ymin)), ry1 = std::min<double>(clip.y1, std::ceil(pq.ymax));
+  if (!(ry0 < ry1)) return;
+  for (int y = static_cast<int>(ry0); y < static_cast<int>(ry1); ++y) {
     double xlo, xhi;
     pq.band_extent(y, xlo, xhi);
-    if (!(xlo <= xhi)) continue;
-    const int c0 = std::max(clip.x0, static_cast<int>(std::floor(xlo)));
-    const int c1 = std::min(clip.x1, static_cast<int>(std::ceil(xhi)));
-    if (c0 >= c1) continue;
+    const double cx0 = std::max<double>(clip.x0, std::floor(xlo)), cx1 = std::min<double>(clip.x1, std::ceil(xhi));
+    if (!(cx0 < cx1)) continue;
+    const int c0 = static_cast<int>(cx0), c1 = static_cast<int>(cx1);
     int f0, f1;
     pq.full_span(y, c0, c1, f0, f1);
     if (f1 <= f0) f0 = f1 = c1;  // no whole pixel: all of [c0, c1) is tested sample by sample

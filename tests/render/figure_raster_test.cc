@@ -118,6 +118,21 @@ TEST(FigureRaster, SolidLinesHaveSquareCapsDashesNone) {
   for (int x : {9, 12, 15, 18, 21}) EXPECT_EQ(red(img, x, 29), 255) << x;
 }
 
+TEST(FigureRaster, GeometryFarOutsideOrNotFiniteIsCutOrSkipped) {
+  Font font;
+  Drawing d = blank(50, 40);
+  d.items.emplace_back(line({{-1e12, 20.5}, {1e12, 20.5}}, 1.0));
+  d.items.emplace_back(line({{10, 5}, {std::nan(""), 30}}, 1.0));
+  d.items.emplace_back(DrawRect{Eigen::AlignedBox2d(Eigen::Vector2d(-1e15, 30), Eigen::Vector2d(1e15, 1e15)),
+                                Eigen::Vector4d(1, 0, 0, 1), Eigen::Vector4d::Zero(), 1.0});
+  const Image img = rasterize_drawing(d, font);
+  EXPECT_EQ(red(img, 0, 20), 0);
+  EXPECT_EQ(red(img, 49, 20), 0);
+  EXPECT_EQ(red(img, 10, 10), 255);  // the segment to NaN is not drawn
+  EXPECT_EQ((std::array<int, 3>{img.pixel(25, 35)[0], img.pixel(25, 35)[1], img.pixel(25, 35)[2]}),
+            (std::array<int, 3>{255, 0, 0}));
+}
+
 TEST(FigureRaster, ClipBoxCutsLinesAtWholePixels) {
   Font font;
   Drawing d = blank(100, 50);
