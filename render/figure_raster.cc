@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -49,16 +50,6 @@ PixelBox pixel_box(const Eigen::AlignedBox2d& b) {
 }
 
 using Quad = std::array<Eigen::Vector2d, 4>;
-
-// Bits set in each byte value.
-struct BitCounts {
-  std::array<std::uint8_t, 256> n{};
-  BitCounts() {
-    for (int v = 0; v < 256; ++v) n[v] = static_cast<std::uint8_t>(std::popcount(static_cast<unsigned>(v)));
-  }
-  int operator()(std::uint16_t m) const { return n[m & 0xFF] + n[m >> 8]; }
-};
-const BitCounts kBits;
 
 // A convex quad ready for scanning: edge functions E_e(x, y) = a x + b y + c, >= 0 inside, scaled to
 // pixels of distance; per edge its sample offsets (E at each sample minus E at the pixel's top-left
@@ -235,8 +226,13 @@ class Rasterizer {
   Rasterizer(const Drawing& d, Font& font)
       : d_(d), font_(font), width_(static_cast<std::uint32_t>(d.width_px)), image_(d.width_px, d.height_px),
         bounds_{0, 0, d.width_px, d.height_px},
-        cover_(static_cast<size_t>(d.width_px) * d.height_px, 0) {
+        cover_(static_cast<size_t>(d.width_px) * d.height_px, 0),
+        block_(static_cast<size_t>(d.width_px) * d.height_px, 0) {
     touched_.reserve(static_cast<size_t>(d.width_px) * 8);
+    // Room for a block per 8 pixels (address space only: pages are touched as blocks are made), so
+    // that the pool is seldom moved as it grows.
+    pool_.reserve(static_cast<size_t>(d.width_px) * d.height_px / 8 * 3 * kSamples);
+    owner_.reserve(static_cast<size_t>(d.width_px) * d.height_px / 8);
   }
 
   Image run() {
@@ -250,6 +246,7 @@ class Rasterizer {
         draw_text(*t);
       }
     }
+    resolve_blocks();
     return std::move(image_);
   }
 
@@ -264,23 +261,82 @@ class Rasterizer {
     }
   }
 
-  // One quad blended on its own (a fill: nothing of the same item overlaps it).
-  struct FillOut {
-    Image& image;
-    const Paint& paint;
-    void partial(int x, int y, std::uint16_t mask) {
-      blend(image.pixel(x, y), paint, paint.alpha * kBits(mask) / float(kSamples));
+  // Colour per sample where a pixel needs it. A pixel is one colour (image_) until an item covers part
+  // of it; from then on it has a block of 16 sample colours (pool_, block_ its index + 1), each blended
+  // on its own as the samples of a multisampled target are, until an opaque item covers it whole; the
+  // blocks are averaged into the image at the end. So a line drawn over another one of the same place
+  // hides it, edges included, rather than both showing through each other's partial coverage.
+  std::uint8_t* samples_of(std::uint32_t i) {
+    if (block_[i] == 0) {
+      const std::uint8_t* px = &image_.rgba[static_cast<size_t>(i) * 4];
+      const size_t at = pool_.size();
+      pool_.resize(at + 3 * kSamples);
+      for (int k = 0; k < kSamples; ++k) std::memcpy(&pool_[at + 3 * k], px, 3);
+      owner_.push_back(i);
+      block_[i] = static_cast<std::uint32_t>(owner_.size());
     }
+    return &pool_[static_cast<size_t>(block_[i] - 1) * 3 * kSamples];
+  }
+
+  // Blends `paint` at its alpha into the samples `mask` of pixel i.
+  void paint_samples(std::uint32_t i, std::uint16_t mask, const Paint& paint) {
+    if (mask == kAllSamples && (paint.alpha >= 1.0f || block_[i] == 0)) {
+      if (paint.alpha >= 1.0f) block_[i] = 0;  // covered whole: one colour again
+      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, paint.alpha);
+      return;
+    }
+    std::uint8_t* s = samples_of(i);
+    for (unsigned m = mask; m != 0; m &= m - 1) {
+      std::uint8_t* sample = s + 3 * std::countr_zero(m);
+      if (paint.alpha >= 1.0f) {
+        std::memcpy(sample, paint.rgb8.data(), 3);
+      } else {
+        blend(sample, paint, paint.alpha);
+      }
+    }
+  }
+
+  // Blends `paint` at weight w into the whole of pixel i (glyph coverage).
+  void paint_pixel(std::uint32_t i, const Paint& paint, float w) {
+    if (block_[i] == 0) {
+      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, w);
+      return;
+    }
+    std::uint8_t* s = &pool_[static_cast<size_t>(block_[i] - 1) * 3 * kSamples];
+    for (int k = 0; k < kSamples; ++k) blend(s + 3 * k, paint, w);
+  }
+
+  // Each pixel that still has a block becomes the rounded mean of its samples.
+  void resolve_blocks() {
+    for (std::uint32_t b = 1; b <= owner_.size(); ++b) {
+      const std::uint32_t i = owner_[b - 1];
+      if (block_[i] != b) continue;  // dropped when an opaque item covered the pixel whole
+      const std::uint8_t* s = &pool_[static_cast<size_t>(b - 1) * 3 * kSamples];
+      std::uint8_t* px = &image_.rgba[static_cast<size_t>(i) * 4];
+      for (int c = 0; c < 3; ++c) {
+        unsigned sum = 0;
+        for (int k = 0; k < kSamples; ++k) sum += s[3 * k + c];
+        px[c] = static_cast<std::uint8_t>((sum + kSamples / 2) / kSamples);
+      }
+    }
+  }
+
+  // One quad painted on its own (a fill: nothing of the same item overlaps it).
+  struct FillOut {
+    Rasterizer& r;
+    const Paint& paint;
+    void partial(int x, int y, std::uint16_t mask) { r.paint_samples(static_cast<std::uint32_t>(y) * r.width_ + x, mask, paint); }
     void full(int x0, int x1, int y) {
-      for (int x = x0; x < x1; ++x) blend(image.pixel(x, y), paint, paint.alpha);
+      const std::uint32_t row = static_cast<std::uint32_t>(y) * r.width_;
+      for (int x = x0; x < x1; ++x) r.paint_samples(row + x, kAllSamples, paint);
     }
   };
   void fill_quad(const Quad& q, const Paint& paint) {
-    FillOut out{image_, paint};
+    FillOut out{*this, paint};
     raster_quad(q, bounds_, out);
   }
 
-  // Quads of one item are merged sample by sample into cover_ and blended once by resolve().
+  // Quads of one item are merged sample by sample into cover_ and painted once by resolve().
   struct CoverOut {
     Rasterizer& r;
     void partial(int x, int y, std::uint16_t mask) { r.add_cover(static_cast<std::uint32_t>(y) * r.width_ + x, mask); }
@@ -300,7 +356,7 @@ class Rasterizer {
 
   void resolve(const Paint& paint) {
     for (std::uint32_t i : touched_) {
-      blend(&image_.rgba[static_cast<size_t>(i) * 4], paint, paint.alpha * kBits(cover_[i]) / float(kSamples));
+      paint_samples(i, cover_[i], paint);
       cover_[i] = 0;
     }
     touched_.clear();
@@ -380,7 +436,7 @@ class Rasterizer {
           const int x = t.vertical ? ox + down0 + j : ox + along0 + i;
           const int y = t.vertical ? oy - along0 - i - 1 : oy + down0 + j;
           if (x < 0 || y < 0 || x >= d_.width_px || y >= d_.height_px) continue;
-          blend(image_.pixel(x, y), paint, paint.alpha * cov / 255.0f);
+          paint_pixel(static_cast<std::uint32_t>(y) * width_ + x, paint, paint.alpha * cov / 255.0f);
         }
       }
       pen += g.advance_px;
@@ -394,6 +450,9 @@ class Rasterizer {
   PixelBox bounds_;
   std::vector<std::uint16_t> cover_;    // [height][width] samples covered by the current item
   std::vector<std::uint32_t> touched_;  // pixels with cover_ != 0
+  std::vector<std::uint32_t> block_;    // [height][width] 0, or 1 + the index of the pixel's sample block
+  std::vector<std::uint8_t> pool_;      // sample blocks: [block][sample][R, G, B]
+  std::vector<std::uint32_t> owner_;    // [block] the pixel it was made for
 };
 
 }  // namespace

@@ -6,9 +6,11 @@
 // along the polyline, their on/off state carried across points, without caps). Quads are covered with
 // 16 samples per pixel (one sample in each row and column of a 16 x 16 sub-grid), and the samples an
 // item covers are merged before it is blended, so the overlapping quads of one line count once.
-// Items are blended source-over in drawing order onto the opaque background; lines are clipped to
-// their clip box widened to whole pixels (floor of its minimum, ceiling of its maximum). Text is blended
-// from the font's glyph bitmaps at integer pixel positions; vertical text reads upwards.
+// Items are blended source-over in drawing order onto the opaque background, sample by sample where
+// a pixel is partly covered (as in a multisampled target: a line drawn over another in the same place
+// hides it, edges included), then each pixel is the mean of its samples. Lines are clipped to their
+// clip box widened to whole pixels (floor of its minimum, ceiling of its maximum). Text is blended from
+// the font's glyph bitmaps at integer pixel positions; vertical text reads upwards.
 // The result is opaque and the same bytes on every run.
 #pragma once
 

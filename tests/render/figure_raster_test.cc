@@ -97,6 +97,22 @@ TEST(FigureRaster, ThinLineCoverageSumsToItsArea) {
   EXPECT_EQ(red(rasterize_drawing(twice, font), 20, 10), 128);
 }
 
+TEST(FigureRaster, ALineOverAnotherInTheSamePlaceHidesItEdgesIncluded) {
+  Font font;
+  Drawing d = blank(40, 20);
+  d.items.emplace_back(line({{5, 10.5}, {35, 10.5}}, 1.4, Series::Style::Solid, {0, 0, 1, 1}));  // blue
+  d.items.emplace_back(line({{5, 10.5}, {35, 10.5}}, 1.4, Series::Style::Solid, {1, 0, 0, 1}));  // red on top
+  const Image img = rasterize_drawing(d, font);
+  int edge_pixels = 0;
+  for (int y = 8; y <= 12; ++y) {
+    const std::uint8_t* p = img.pixel(20, y);
+    EXPECT_EQ(p[1], p[2]) << "row " << y << ": blue shows through";  // red over white only: G == B
+    edge_pixels += p[1] != 0 && p[1] != 255;
+  }
+  EXPECT_EQ(edge_pixels, 2);  // y in [9.8, 11.2]: rows 9 and 11 partly covered
+  EXPECT_EQ(img.pixel(20, 10)[0], 255);
+}
+
 TEST(FigureRaster, SolidLinesHaveSquareCapsDashesNone) {
   Font font;
   Drawing d = blank(120, 40);
