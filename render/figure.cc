@@ -19,7 +19,6 @@
 namespace phd::render {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct AxisMap {
   double lo = 0.0, hi = 1.0;  // data limits

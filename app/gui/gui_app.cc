@@ -302,7 +302,7 @@ class GuiApp {
   ParamsPanel params_;
   ViewCamera camera_;
   render::Scene scene_;
-  bool running_ = false, follow_ = false, help_ = false, quit_ = false, dirty_layout_ = true;
+  bool running_ = false, follow_ = false, help_ = false, quit_ = false;
   std::string error_;                         // the session's SimulationError, while not reset
   double error_time_s_ = 0.0;
   std::string save_path_;                     // "Save as experiment" field
