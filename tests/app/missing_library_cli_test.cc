@@ -21,7 +21,8 @@ BadInput missing(const std::string& name, const std::string& args, const render:
 
 TEST(MissingLibrary, DrawingWithoutOsMesaIsOneLineAndWritesNothing) {
   expect_refused(missing("no_osmesa_snapshot", "snapshot rod_step --time 0.1 --out s.png", render::osmesa_library()));
-  expect_refused(missing("no_osmesa_run", "run rod_step --set sim.duration_s=0.6 --quiet --out o", render::osmesa_library()));
+  expect_refused(missing("no_osmesa_video", "run rod_step --set sim.duration_s=0.6 --video --quiet --out o",
+                         render::osmesa_library()));
 }
 
 TEST(MissingLibrary, AVideoWithoutFfmpegIsOneLineAndWritesNothing) {
@@ -29,14 +30,16 @@ TEST(MissingLibrary, AVideoWithoutFfmpegIsOneLineAndWritesNothing) {
                          render::avformat_library()));
 }
 
-TEST(MissingLibrary, ARunThatNeitherDrawsNorEncodesNeedsNeither) {
+// Figures are rasterised on the CPU (render/figure_raster.h): a run that writes them needs no OpenGL.
+TEST(MissingLibrary, ARunThatNeitherDrawsScenesNorEncodesNeedsNeither) {
   const fs::path d = scratch_dir("no_osmesa_no_figures");
   write_file(d / "lib" / render::osmesa_library().soname, "");
   write_file(d / "lib" / render::avcodec_library().soname, "");
-  const CliResult r = phdlab_in(d, "run rod_step --set sim.duration_s=0.6 --no-figures --quiet --out o",
+  const CliResult r = phdlab_in(d, "run rod_step --set sim.duration_s=0.6 --quiet --out o",
                                 "LD_LIBRARY_PATH=\"$PWD/lib\"");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(d / "o" / "summary.json")) << r.output;
+  EXPECT_TRUE(fs::exists(d / "o" / "figures" / "timeseries.png")) << r.output;
 }
 
 }  // namespace
