@@ -5,11 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "experiments/figure_files.h"
 #include "experiments/output.h"
 #include "physics/draco_robot.h"
 #include "physics/errors.h"
 #include "physics/kinematics.h"
-#include "render/figure_raster.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/image.h"
@@ -148,7 +148,6 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
   const bool impulse = !curves[0].t_s.empty();
   const bool loops = !curves[0].loop_dq_rad.empty() && !curves[0].loop_dq_rad[0].empty();
   if (!impulse && !loops) return;
-  render::Font font(media.font_path);
   const std::string dir = ctx.out->path("figures/x");  // creates figures/
   const std::string stem = dir.substr(0, dir.size() - 1);
   auto series = [&](const DracoCurves& c, const std::vector<double>& x, const std::vector<double>& y) {
@@ -161,6 +160,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
     s.y = y;
     return s;
   };
+  std::vector<FigureFile> files;
   if (impulse) {
     render::Figure f;
     f.width_px = media.figure_width_px;
@@ -177,7 +177,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
       f.axes[0].series.push_back(series(c, c.t_s, c.hip_rad));
       f.axes[1].series.push_back(series(c, c.t_s, c.knee_rad));
     }
-    render::write_figure(font, f, stem + "impulse");
+    files.push_back({std::move(f), stem + "impulse"});
   }
   if (loops) {
     render::Figure f;
@@ -198,8 +198,9 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
         if (a < static_cast<int>(c.loop_dq_rad.size())) ax.series.push_back(series(c, c.loop_dq_rad[a], c.loop_tau_Nm[a]));
       }
     }
-    render::write_figure(font, f, stem + "loops");
+    files.push_back({std::move(f), stem + "loops"});
   }
+  write_figure_files(files, media.font_path, ctx.options.jobs);
 }
 
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,

@@ -10,7 +10,7 @@
 #include "physics/errors.h"
 #include "physics/kinematics.h"
 #include "physics/single_dof.h"
-#include "render/figure_raster.h"
+#include "experiments/figure_files.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
@@ -278,18 +278,19 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
   if (!figures && !video && !snapshot) return;
   if (snapshot) check_snapshot_time(*ctx.options.snapshot_time_s, spec.duration_s);
-  render::Font font(media.font_path);
-
-  if (figures) {  // drawn on the CPU: no GL context for a run without video or snapshot
+  if (figures) {  // drawn on the CPU, on the run's threads: no GL context for a run without video or snapshot
     const std::string dir = ctx.out->path("figures/x");  // creates figures/
     const std::string stem = dir.substr(0, dir.size() - 1);
+    std::vector<FigureFile> files;
     if (spec.excitation == RodExcitation::kChirp) {
-      render::write_figure(font, bode_figure(spec, media, results), stem + "bode");
-      render::write_figure(font, loops_figure(spec, media, results), stem + "loops");
+      files.push_back({bode_figure(spec, media, results), stem + "bode"});
+      files.push_back({loops_figure(spec, media, results), stem + "loops"});
     }
-    render::write_figure(font, timeseries_figure(spec, media, results), stem + "timeseries");
+    files.push_back({timeseries_figure(spec, media, results), stem + "timeseries"});
+    write_figure_files(files, media.font_path, ctx.options.jobs);
   }
   if (!video && !snapshot) return;
+  render::Font font(media.font_path);
   std::unique_ptr<render::GlContext> gl = render::create_osmesa_context();
 
   const std::vector<std::shared_ptr<const physics::RobotModel>>& models = drawn_models;

@@ -7,7 +7,7 @@
 #include <map>
 
 #include "experiments/config.h"
-#include "render/figure_raster.h"
+#include "experiments/figure_files.h"
 #include "render/font.h"
 
 namespace fs = std::filesystem;
@@ -168,7 +168,8 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   return f;
 }
 
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir) {
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
+                                             int jobs) {
   std::vector<std::string> stems;
   if (spec.figures.empty()) return stems;
   std::vector<std::pair<std::string, render::Figure>> figures;
@@ -178,13 +179,14 @@ std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepT
     figures.emplace_back(sweep_figure_stem(fig), std::move(f));
   }
   if (figures.empty()) return stems;
-  render::Font font;
   const fs::path out = fs::path(dir) / "figures";
   fs::create_directories(out);
-  for (const auto& [stem, f] : figures) {
-    render::write_figure(font, f, (out / stem).string());
+  std::vector<FigureFile> files;
+  for (auto& [stem, f] : figures) {
+    files.push_back({std::move(f), (out / stem).string()});
     stems.push_back(stem);
   }
+  write_figure_files(files, render::kDefaultFontPath, jobs);
   return stems;
 }
 

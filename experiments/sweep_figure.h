@@ -20,7 +20,9 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
 std::string sweep_figure_stem(const SweepFigure& figure);
 
 // Writes DIR/figures/<stem>.png and .svg of each [[figure]]; returns the stems written. A figure with
-// no point to draw yet (a partial sweep) is skipped.
-std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir);
+// no point to draw yet (a partial sweep) is skipped. The figures are written on up to `jobs` threads (0: one
+// per core), the same bytes whatever `jobs`.
+std::vector<std::string> write_sweep_figures(const SweepSpec& spec, const SweepTable& table, const std::string& dir,
+                                             int jobs = 0);
 
 }  // namespace phd::exp

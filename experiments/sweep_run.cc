@@ -398,7 +398,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
   if (whole && (options.collect || figures)) {
     const SweepTable table = collect_sweep(result.out_dir);
     if (options.collect) write_sweep_results(result.out_dir, table);
-    if (figures) write_sweep_figures(spec, table, result.out_dir);
+    if (figures) write_sweep_figures(spec, table, result.out_dir, options.jobs);
   }
   return result;
 }
