@@ -284,7 +284,13 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   options.validate();
   Impl& w = *impl_;
   w.options = options;
-  w.config = std::make_unique<btDefaultCollisionConfiguration>();
+  // Bullet's default pools hold 4096 contact manifolds and 4096 collision algorithms, ~4 MB that its
+  // constructor clears: most of a World's set-up, paid by every case and sweep point. Our models touch
+  // the ground at a few places (a rod: nowhere), and past a pool's end Bullet allocates from the heap.
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = 64;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = 64;
+  w.config = std::make_unique<btDefaultCollisionConfiguration>(pools);
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.config.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
   w.solver = std::make_unique<btMultiBodyConstraintSolver>();

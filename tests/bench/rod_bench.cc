@@ -111,6 +111,20 @@ void BM_BulletRodBareStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BulletRodBareStep)->Unit(benchmark::kMicrosecond);
 
+// Setting up a World holding the rod (every case and sweep point makes its own): Bullet's collision
+// configuration, dispatcher, broadphase and dynamics world, the multibody built from the model.
+void BM_WorldWithRod(benchmark::State& state) {
+  const auto model = rod_model();
+  physics::BodyOptions bo;
+  bo.collisions = false;
+  for (auto _ : state) {
+    physics::World world(physics::WorldOptions{});
+    world.add_body(model, bo);
+    benchmark::DoNotOptimize(world.native_body(0));
+  }
+}
+BENCHMARK(BM_WorldWithRod)->Unit(benchmark::kMicrosecond);
+
 // One timeseries.csv row of a rod case (15 numbers) into a CsvStream buffer and the file, per row:
 // the rows of rod_chirp's first case over its first 4 s, written again and again.
 void BM_RodTimeseriesRow(benchmark::State& state) {
