@@ -7,31 +7,54 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <tuple>
 
 namespace phd::exp {
 namespace {
 
 using cd = std::complex<double>;
 
+// FFTW_ESTIMATE: the plan (and so every bit of the result) does not depend on timing measurements.
+// Plans are made once per length and alignment class of the arrays (what FFTW's choice depends on) and
+// reused: planning a 60 000-point transform cost about twice as much as running it. The last kKeptPlans
+// stay; one evicted while another thread runs it is destroyed when that thread lets it go. Planning and
+// destroying are not thread-safe in FFTW (hence the lock); executing a plan on new arrays of its
+// alignment class (fftw_execute_dft_r2c) is.
+constexpr std::size_t kKeptPlans = 8;
+std::recursive_mutex fftw_planner;  // recursive: an eviction under the lock may run the deleter
+
+std::shared_ptr<fftw_plan_s> r2c_plan(int n, double* in, fftw_complex* out) {
+  static std::map<std::tuple<int, int, int>, std::pair<std::shared_ptr<fftw_plan_s>, std::uint64_t>> plans;
+  static std::uint64_t uses = 0;
+  std::lock_guard<std::recursive_mutex> lock(fftw_planner);
+  const auto key = std::make_tuple(n, fftw_alignment_of(in), fftw_alignment_of(reinterpret_cast<double*>(out)));
+  auto it = plans.find(key);
+  if (it == plans.end()) {
+    if (plans.size() >= kKeptPlans) {
+      plans.erase(std::min_element(plans.begin(), plans.end(),
+                                   [](const auto& a, const auto& b) { return a.second.second < b.second.second; }));
+    }
+    std::shared_ptr<fftw_plan_s> plan(fftw_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE), [](fftw_plan p) {
+      std::lock_guard<std::recursive_mutex> destroy_lock(fftw_planner);
+      fftw_destroy_plan(p);
+    });
+    it = plans.emplace(key, std::make_pair(std::move(plan), std::uint64_t{0})).first;
+  }
+  it->second.second = ++uses;
+  return it->second.first;
+}
+
 std::vector<cd> real_dft(const std::vector<double>& x) {
   const int n = static_cast<int>(x.size());
-  std::vector<double> in(x);
+  std::vector<double> in(x);  // FFTW's interface takes a non-const input
   std::vector<cd> out(n / 2 + 1);
-  // FFTW_ESTIMATE: the plan (and so every bit of the result) does not depend on timing measurements.
-  // Planning is not thread-safe in FFTW; executing a plan is.
-  static std::mutex planner;
-  fftw_plan plan;
-  {
-    std::lock_guard<std::mutex> lock(planner);
-    plan = fftw_plan_dft_r2c_1d(n, in.data(), reinterpret_cast<fftw_complex*>(out.data()), FFTW_ESTIMATE);
-  }
-  fftw_execute(plan);
-  {
-    std::lock_guard<std::mutex> lock(planner);
-    fftw_destroy_plan(plan);
-  }
+  fftw_complex* o = reinterpret_cast<fftw_complex*>(out.data());
+  const std::shared_ptr<fftw_plan_s> plan = r2c_plan(n, in.data(), o);
+  fftw_execute_dft_r2c(plan.get(), in.data(), o);
   return out;
 }
 

@@ -6,10 +6,12 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <random>
 
 #include "controllers/impedance.h"
+#include "experiments/analysis.h"
 #include "experiments/csv_stream.h"
 #include "experiments/experiment.h"
 #include "experiments/rod_experiment.h"
@@ -124,6 +126,19 @@ void BM_WorldWithRod(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_WorldWithRod)->Unit(benchmark::kMicrosecond);
+
+// The FRF of one rod case (eq. 13's input): two real DFTs of a 60 s record at 1 kHz (n = 60 000), the
+// ratio over the chirp band.
+void BM_RodCaseFrf(benchmark::State& state) {
+  std::vector<double> u(60000), y(60000);
+  for (size_t i = 0; i < u.size(); ++i) {
+    const double t = 1e-3 * static_cast<double>(i);
+    u[i] = std::sin(2.0 * M_PI * (0.05 + 0.04 * t) * t);
+    y[i] = 0.1 * std::sin(2.0 * M_PI * (0.05 + 0.04 * t) * t - 0.3);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(exp::compute_frf(u, y, 1e-3, 0.05, 5.0).h.size());
+}
+BENCHMARK(BM_RodCaseFrf)->Unit(benchmark::kMillisecond);
 
 // One timeseries.csv row of a rod case (15 numbers) into a CsvStream buffer and the file, per row:
 // the rows of rod_chirp's first case over its first 4 s, written again and again.

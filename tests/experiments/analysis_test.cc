@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
+#include <thread>
 
 namespace phd::exp {
 namespace {
@@ -116,3 +118,44 @@ TEST(Analysis, StepMetricsOfASecondOrderSystem) {
 
 }  // namespace
 }  // namespace phd::exp
+
+// FFTW plans are kept per length and alignment and evicted past a few: whichever plan runs, on
+// whichever thread, the FRF is the same bits, and it is the DFT's ratio.
+TEST(Analysis, FrfIsTheSameBitsWhateverPlanCacheStateAndThread) {
+  auto signals = [](int n) {
+    std::vector<double> u(n), y(n);
+    for (int i = 0; i < n; ++i) {
+      u[i] = std::sin(0.37 * i) + 0.2 * std::cos(1.9 * i);
+      y[i] = 0.5 * std::sin(0.37 * i - 0.4) + 0.05 * std::cos(1.9 * i + 0.2);
+    }
+    return std::make_pair(u, y);
+  };
+  auto frf_of = [&](int n) {
+    const auto [u, y] = signals(n);
+    return phd::exp::compute_frf(u, y, 1e-3, 1.0, 400.0).h;
+  };
+  std::vector<std::vector<std::complex<double>>> first;
+  for (int n = 64; n < 64 + 12; ++n) first.push_back(frf_of(n));  // more lengths than plans kept
+  for (int n = 64 + 11; n >= 64; --n) EXPECT_TRUE(frf_of(n) == first[n - 64]) << "n = " << n;
+  std::vector<std::vector<std::complex<double>>> other(12);
+  std::thread t([&] {
+    for (int n = 64; n < 64 + 12; ++n) other[n - 64] = frf_of(n);
+  });
+  for (int n = 64 + 11; n >= 64; --n) EXPECT_TRUE(frf_of(n) == first[n - 64]) << "n = " << n;
+  t.join();
+  for (int n = 64; n < 64 + 12; ++n) EXPECT_TRUE(other[n - 64] == first[n - 64]) << "thread, n = " << n;
+  // Against the DFT written out, at n = 70: H(f_k) = Y_k / U_k.
+  const int n = 70;
+  const auto [u, y] = signals(n);
+  const phd::exp::Frf frf = phd::exp::compute_frf(u, y, 1e-3, 1.0, 400.0);
+  for (size_t j = 0; j < frf.f_hz.size(); ++j) {
+    const int k = static_cast<int>(std::lround(frf.f_hz[j] * n * 1e-3));
+    std::complex<double> U = 0.0, Y = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const std::complex<double> w = std::polar(1.0, -2.0 * M_PI * k * i / n);
+      U += u[i] * w;
+      Y += y[i] * w;
+    }
+    EXPECT_NEAR(std::abs(frf.h[j] - Y / U), 0.0, 1e-9 * std::abs(Y / U)) << "bin " << k;
+  }
+}
