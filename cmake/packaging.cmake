@@ -23,7 +23,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # Besides what dpkg-shlibdeps finds: render/font.h's default font, opened at run time, and the libraries
 # phd_render dlopens instead of linking (OSMesa, FFmpeg: PHDLAB_RUNTIME_DEPENDS, render/CMakeLists.txt),
-# with the versions their shlibs files ask for, as dpkg-shlibdeps would have written them.
+# with the versions their shlibs files ask for (at least what dpkg-shlibdeps, reading FFmpeg's .symbols
+# files, would ask for: 7:5.1.9 where it would write 7:5.0).
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core")
 if(PHDLAB_RUNTIME_DEPENDS)
   string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", ${PHDLAB_RUNTIME_DEPENDS}")

@@ -4,8 +4,9 @@
 # linked libraries):
 #   <VAR>_SONAME   the library's SONAME (readelf -d), e.g. libOSMesa.so.8: the name dlopen loads
 #   <VAR>_PACKAGE  the Debian package holding <dir>/<SONAME> (dpkg -S), e.g. libosmesa6; empty off Debian
-#   <VAR>_DEPENDS  that package's Depends entry from its shlibs file (what dpkg-shlibdeps would write),
-#                  e.g. "libosmesa6 (>= 10.2~)"; the bare package name without a shlibs file
+#   <VAR>_DEPENDS  that package's Depends entry from its shlibs file, e.g. "libosmesa6 (>= 10.2~)"; the
+#                  bare package name without a shlibs file. (dpkg-shlibdeps would prefer a .symbols file
+#                  where there is one, and so sometimes ask for an older minimum version.)
 find_program(PHD_READELF NAMES ${CMAKE_READELF} readelf REQUIRED)
 find_program(PHD_DPKG dpkg)
 find_program(PHD_DPKG_QUERY dpkg-query)
@@ -19,12 +20,30 @@ function(phd_runtime_library var library)
   set(package "")
   set(depends "")
   if(PHD_DPKG)
+    # dpkg knows a file by the path its package installed; on a merged-/usr system the library may have
+    # been found through /lib, and the SONAME may be a symlink: try those spellings.
     get_filename_component(dir ${library} DIRECTORY)
-    execute_process(COMMAND ${PHD_DPKG} -S ${dir}/${soname} OUTPUT_VARIABLE owner RESULT_VARIABLE rc ERROR_QUIET)
-    if(rc EQUAL 0 AND owner MATCHES "^([^:,\n]+)")
+    file(REAL_PATH ${dir}/${soname} real)
+    set(candidates ${dir}/${soname} ${real})
+    foreach(path IN ITEMS ${dir}/${soname} ${real})
+      if(path MATCHES "^/usr(/.*)$")
+        list(APPEND candidates ${CMAKE_MATCH_1})
+      else()
+        list(APPEND candidates /usr${path})
+      endif()
+    endforeach()
+    set(owner "")
+    foreach(path IN LISTS candidates)
+      execute_process(COMMAND ${PHD_DPKG} -S ${path} OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_QUIET)
+      if(rc EQUAL 0 AND out MATCHES "^([^,: \n]+(:[^,: \n]+)?):")
+        set(owner ${CMAKE_MATCH_1})  # "libosmesa6:amd64": dpkg-query wants it as dpkg -S prints it
+        break()
+      endif()
+    endforeach()
+    if(owner MATCHES "^([^:]+)")
       set(package ${CMAKE_MATCH_1})
       set(depends ${package})
-      execute_process(COMMAND ${PHD_DPKG_QUERY} --control-path ${package} shlibs OUTPUT_VARIABLE shlibs_file
+      execute_process(COMMAND ${PHD_DPKG_QUERY} --control-path ${owner} shlibs OUTPUT_VARIABLE shlibs_file
         OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc ERROR_QUIET)
       if(rc EQUAL 0 AND EXISTS "${shlibs_file}")
         # Lines "<name> <major> <depends>" (libOSMesa.so.8 -> "libOSMesa 8 libosmesa6 (>= 10.2~)").
@@ -36,6 +55,9 @@ function(phd_runtime_library var library)
           set(depends "${CMAKE_MATCH_1}")
         endif()
       endif()
+    else()
+      message(WARNING "${library}: no Debian package holds ${soname} (dpkg -S); a .deb built here will not "
+                      "depend on it, and a run that needs it names no package to install")
     endif()
   endif()
   set(${var}_SONAME ${soname} PARENT_SCOPE)

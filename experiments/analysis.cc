@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
@@ -28,7 +29,9 @@ constexpr std::size_t kKeptPlans = 8;
 std::recursive_mutex fftw_planner;  // recursive: an eviction under the lock may run the deleter
 
 std::shared_ptr<fftw_plan_s> r2c_plan(int n, double* in, fftw_complex* out) {
-  static std::map<std::tuple<int, int, int>, std::pair<std::shared_ptr<fftw_plan_s>, std::uint64_t>> plans;
+  // Never destroyed (nor are the plans it holds at exit): a thread still in real_dft while the process
+  // exits, such as a Python daemon thread, must not find it gone.
+  static auto& plans = *new std::map<std::tuple<int, int, int>, std::pair<std::shared_ptr<fftw_plan_s>, std::uint64_t>>;
   static std::uint64_t uses = 0;
   std::lock_guard<std::recursive_mutex> lock(fftw_planner);
   const auto key = std::make_tuple(n, fftw_alignment_of(in), fftw_alignment_of(reinterpret_cast<double*>(out)));

@@ -145,6 +145,9 @@ void Figure::validate() const {
   for (const Axes& a : axes) {
     for (const Series& s : a.series) {
       if (s.x.size() != s.y.size()) throw std::invalid_argument("Figure: series '" + s.label + "' x and y differ in size");
+      if (!(s.width_px > 0.0 && s.width_px <= 64.0)) {
+        throw std::invalid_argument("Figure: series '" + s.label + "' width_px in (0, 64]");
+      }
     }
   }
 }

@@ -44,9 +44,11 @@ PixelBox intersect(const PixelBox& a, const PixelBox& b) {
 }
 
 // Like the GL scissor of a clip box: whole pixels from the floor of its minimum to the ceiling of its maximum.
+// Clamped to +-2^30 first (an empty box is +-DBL_MAX; a NaN becomes 0), so the casts are defined.
 PixelBox pixel_box(const Eigen::AlignedBox2d& b) {
-  return {static_cast<int>(std::floor(b.min().x())), static_cast<int>(std::floor(b.min().y())),
-          static_cast<int>(std::ceil(b.max().x())), static_cast<int>(std::ceil(b.max().y()))};
+  auto to_int = [](double v) { return std::isnan(v) ? 0 : static_cast<int>(std::clamp(v, -1073741824.0, 1073741824.0)); };
+  return {to_int(std::floor(b.min().x())), to_int(std::floor(b.min().y())), to_int(std::ceil(b.max().x())),
+          to_int(std::ceil(b.max().y()))};
 }
 
 using Quad = std::array<Eigen::Vector2d, 4>;
@@ -399,6 +401,7 @@ class Rasterizer {
 
   // Dashes 4 w on, 2.5 w off; dots w on, 2 w off; the state carried across the polyline's points.
   void cover_dashes(const DrawLine& l, const PixelBox& clip) {
+    if (!(l.width_px > 0.0)) return;  // no ink, and a dash period of 0 would never end
     const bool dashed = l.style == Series::Style::Dashed;
     const double on = dashed ? 4 * l.width_px : l.width_px, off = dashed ? 2.5 * l.width_px : 2 * l.width_px;
     bool on_state = true;

@@ -41,10 +41,12 @@ const Glyph& Font::glyph(char32_t code, int size_px) {
   if (it != cache_.end()) return it->second;
   face_->set_size(size_px);
   Glyph g;
-  if (FT_Load_Char(face_->face, code, FT_LOAD_RENDER) == 0) {
+  // Outlines rendered to 8-bit coverage; a font's embedded bitmaps (1-bit, or colour) are not read as such.
+  if (FT_Load_Char(face_->face, code, FT_LOAD_RENDER | FT_LOAD_NO_BITMAP) == 0) {
     const FT_GlyphSlot s = face_->face->glyph;
-    g.width = static_cast<int>(s->bitmap.width);
-    g.height = static_cast<int>(s->bitmap.rows);
+    const bool gray = s->bitmap.pixel_mode == FT_PIXEL_MODE_GRAY && s->bitmap.pitch >= static_cast<int>(s->bitmap.width);
+    g.width = gray ? static_cast<int>(s->bitmap.width) : 0;  // otherwise an advance without ink
+    g.height = gray ? static_cast<int>(s->bitmap.rows) : 0;
     g.left = s->bitmap_left;
     g.top = s->bitmap_top;
     g.advance_px = s->advance.x / 64.0;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Small GL helpers shared by the scene and figure renderers: shader programs and an offscreen,
+// Small GL helpers of the scene renderer: shader programs and an offscreen,
 // multisampled render target with a resolve step into a single-sample colour texture.
 #pragma once
 

@@ -149,6 +149,26 @@ TEST(FigureRaster, GeometryFarOutsideOrNotFiniteIsCutOrSkipped) {
             (std::array<int, 3>{255, 0, 0}));
 }
 
+// A dashed line of no width draws nothing and ends (its dash period would be 0); a clip box that is
+// empty or not finite clips everything away.
+TEST(FigureRaster, ZeroWidthDashesAndDegenerateClipBoxesDrawNothing) {
+  Font font;
+  Drawing d = blank(40, 30);
+  d.items.emplace_back(line({{2, 10}, {38, 10}}, 0.0, Series::Style::Dashed));
+  d.items.emplace_back(line({{2, 12}, {38, 12}}, 0.0, Series::Style::Dotted));
+  d.clips.emplace_back();  // empty: min = +DBL_MAX, max = -DBL_MAX
+  d.clips.emplace_back(Eigen::Vector2d(std::nan(""), 0.0), Eigen::Vector2d(40.0, std::nan("")));
+  for (int c : {0, 1}) {
+    DrawLine l = line({{2, 20}, {38, 20}}, 2.0);
+    l.clip = c;
+    d.items.emplace_back(l);
+  }
+  const Image img = rasterize_drawing(d, font);
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 40; ++x) ASSERT_EQ(red(img, x, y), 255) << x << ", " << y;
+  }
+}
+
 TEST(FigureRaster, ClipBoxCutsLinesAtWholePixels) {
   Font font;
   Drawing d = blank(100, 50);

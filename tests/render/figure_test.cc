@@ -120,6 +120,14 @@ TEST(FigureRaster, WritesPngAndSvg) {
   EXPECT_THROW(write_figure(font, sample_figure(), "/nonexistent_dir/fig"), InputError);
 }
 
+TEST(Figure, ASeriesOfNoWidthIsRefused) {
+  Figure f = sample_figure();
+  f.axes[0].series[0].width_px = 0.0;
+  EXPECT_THROW(f.validate(), std::invalid_argument);
+  f.axes[0].series[0].width_px = std::nan("");
+  EXPECT_THROW(f.validate(), std::invalid_argument);
+}
+
 TEST(Font, MissingFontIsAOneLineInputError) {
   try {
     Font f("/nonexistent/NoSuchFont.ttf");
