@@ -180,7 +180,7 @@ int run_cli(int argc, char** argv) {
     // Not a bug: OSMesa or FFmpeg (loaded when a run first draws or encodes) is not installed.
     if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: error: " << e.what() << "\n";
-    return 1;
+    return kExitMissingLibrary;
   } catch (const std::exception& e) {
     if (const int sig = exp::interrupt_signal().load()) return report_interrupted(sig);
     std::cerr << "phdlab: internal error: " << e.what() << "\n";

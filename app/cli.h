@@ -14,6 +14,7 @@ namespace phd::app {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitSimulationFailed = 3;
+inline constexpr int kExitMissingLibrary = 4;  // OSMesa or FFmpeg, loaded on first use, is not installed
 
 int run_cli(int argc, char** argv);
 

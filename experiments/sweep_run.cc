@@ -213,7 +213,7 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
   } catch (const SimulationError& e) {
     r = {false, 3, std::string("simulation failed: ") + e.what()};
   } catch (const render::MissingLibraryError& e) {
-    r = {false, 1, e.what()};  // OSMesa or FFmpeg is not installed: not a bug
+    r = {false, 4, e.what()};  // OSMesa or FFmpeg is not installed: not a bug (phdlab's exit status 4)
   } catch (const std::exception& e) {
     r = {false, 1, std::string("internal error: ") + e.what()};
   }

@@ -10,7 +10,7 @@
 //                                    it), shard and index runs share it, so those cooperate by index
 //   DIR/results.csv, results.json    sweep_collect.h, written at the end
 //
-// status.json: {"status": "ok" | "failed", "exit_status": 0 | 2 | 3 | 1, "message", "wall_time_s", "host",
+// status.json: {"status": "ok" | "failed", "exit_status": 0 | 2 | 3 | 4 | 1 (phdlab's exit statuses), "message", "wall_time_s", "host",
 // "pid", "program_version", "index", "run_id"}. A point whose folder exists is complete: run again, the
 // sweep skips it (failed ones too unless rerun_failed; everything with force). kill -9 at any moment
 // leaves only complete folders under runs/ and stale staging folders that the next run removes.

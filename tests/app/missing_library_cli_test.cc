@@ -12,7 +12,7 @@ namespace {
 
 // A BadInput case whose folder holds lib/<soname of `library`>, an empty file, found before the real one.
 BadInput missing(const std::string& name, const std::string& args, const render::LibraryName& library) {
-  return {name, args, 1,
+  return {name, args, 4,
           {"phdlab: error: cannot load " + library.soname, "Debian package " + library.package,
            "lib/" + library.soname + ": file too short"},
           [soname = library.soname](const fs::path& d) { write_file(d / "lib" / soname, ""); },
