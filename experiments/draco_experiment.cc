@@ -84,7 +84,7 @@ std::vector<CaseResult> run_cases(DracoRun& run, const DracoNeeds& needs) {
   auto simulate = [&](const DracoSpec& s, int ci) {
     RecordTable* memory = records ? &records->cases[static_cast<std::size_t>(ci)].tables["timeseries"] : nullptr;
     return simulate_case(s, spec.cases[ci], run.plants.at(spec.cases[ci].payload_kg), run.nominal, needs, ctx.progress,
-                         static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses, memory);
+                         "cases", static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, csv_out, poses, memory);
   };
   std::vector<CaseResult> results(nc);
   std::vector<size_t> fixed, tuned;
@@ -113,7 +113,7 @@ std::vector<CaseResult> reference_runs(DracoRun& run, const DracoNeeds& needs) {
   for (int ci = 0; ci < nc; ++ci) all[ci] = ci;
   parallel_for(all, run.ctx.options.jobs, [&](size_t ci) {
     refs[ci] = simulate_case(ref_spec, spec.cases[ci], run.plants.at(spec.cases[ci].payload_kg), run.nominal, needs,
-                             run.ctx.progress, static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, nullptr);
+                             run.ctx.progress, "reference runs without the impulse", static_cast<double>(ci) / nc, static_cast<double>(ci + 1) / nc, nullptr);
   });
   return refs;
 }

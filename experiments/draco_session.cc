@@ -397,7 +397,7 @@ void tune(DracoFile& f) {
     auto it = targets.find(ci);
     if (it == targets.end()) {
       const DracoCase& dc = f.spec.cases[ci];
-      it = targets.emplace(ci, simulate_case(f.spec, dc, f.plants.at(dc.payload_kg), f.nominal, needs, quiet, 0, 0, nullptr)).first;
+      it = targets.emplace(ci, simulate_case(f.spec, dc, f.plants.at(dc.payload_kg), f.nominal, needs, quiet, "", 0, 0, nullptr)).first;
     }
     return it->second;
   };

@@ -273,7 +273,7 @@ CaseResult DracoRecorder::finish(const DracoCaseSim& sim) {
 
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
                          std::shared_ptr<const physics::RobotModel> nominal, const DracoNeeds& needs, Progress& progress,
-                         double progress_lo, double progress_hi, const OutputDir* csv_out,
+                         std::string_view progress_phase, double progress_lo, double progress_hi, const OutputDir* csv_out,
                          const std::vector<std::int64_t>* pose_ticks, RecordTable* memory) {
   DracoCaseSim sim(spec, dc, std::move(plant), std::move(nominal));
   DracoRecorder recorder(spec, sim, needs, csv_out, pose_ticks, memory);
@@ -283,7 +283,7 @@ CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared
     recorder.add(tick);
     if (!tick.fell && (tick.i & 1023) == 0) {
       throw_if_interrupted();
-      progress.update(progress_lo + (progress_hi - progress_lo) * static_cast<double>(tick.i) / steps, "case " + dc.name);
+      progress.update_share(progress_phase, progress_lo, progress_hi, static_cast<double>(tick.i) / steps, "case " + dc.name);
     }
   }
   return recorder.finish(sim);
@@ -324,9 +324,16 @@ void tune_overshoot_matches(DracoSpec& spec, const std::function<const CaseResul
                             const DracoPlants& plants, std::shared_ptr<const physics::RobotModel> nominal,
                             const DracoNeeds& needs, int hip_dof, Progress& progress) {
   const int nc = static_cast<int>(spec.cases.size());
+  constexpr int kIterations = 9;  // bisection steps on log(damping scale)
+  std::vector<int> matched;        // the cases searched, for the progress line's shares
   for (int ci = 0; ci < nc; ++ci) {
+    const DracoController& k = spec.controller_of(spec.cases[ci]);
+    if (k.match_by == MatchBy::kImpulseOvershoot && spec.cases[ci].payload_kg == spec.payloads_kg.front()) matched.push_back(ci);
+  }
+  const double searches = static_cast<double>(matched.size());
+  for (std::size_t m = 0; m < matched.size(); ++m) {
+    const int ci = matched[m];
     DracoController& k = spec.controller_of(spec.cases[ci]);
-    if (k.match_by != MatchBy::kImpulseOvershoot || spec.cases[ci].payload_kg != spec.payloads_kg.front()) continue;
     int target = -1;
     for (int cj = 0; cj < nc; ++cj) {
       if (spec.cases[cj].controller == k.match_to && spec.cases[cj].payload_kg == spec.payloads_kg.front()) target = cj;
@@ -336,11 +343,13 @@ void tune_overshoot_matches(DracoSpec& spec, const std::function<const CaseResul
     DracoSpec short_spec = spec;  // the search only needs the response to the impulse
     short_spec.duration_s = std::min(spec.duration_s, spec.impulse_time_s + 2.0);
     double lo = std::log(0.02), hi = std::log(5.0);  // overshoot falls as the damping scale grows
-    const double at = static_cast<double>(ci) / nc;
-    for (int it = 0; it < 9; ++it) {
+    for (int it = 0; it < kIterations; ++it) {
       const double mid = 0.5 * (lo + hi);
+      const double share_lo = (static_cast<double>(m) + static_cast<double>(it) / kIterations) / searches;
       const CaseResult tr = simulate_case(short_spec, with_damping_scale(spec.cases[ci], std::exp(mid)),
-                                          plants.at(spec.cases[ci].payload_kg), nominal, needs, progress, at, at, nullptr);
+                                          plants.at(spec.cases[ci].payload_kg), nominal, needs, progress,
+                                          "matching the impulse overshoot", share_lo, share_lo + 1.0 / (kIterations * searches),
+                                          nullptr);
       const double got = tr.fell ? kInf : impulse_of(short_spec, tr, hip_dof).overshoot;
       (got > want ? lo : hi) = mid;
     }

@@ -69,10 +69,11 @@ class DracoRecorder {
   std::vector<double> row_;
 };
 
-// One case run to its end (or its fall) through the recorder; progress in [lo, hi] of the run.
+// One case run to its end (or its fall) through the recorder; its progress is the share [lo, hi) of the
+// phase `progress_phase` (Progress::update_share).
 CaseResult simulate_case(const DracoSpec& spec, const DracoCase& dc, std::shared_ptr<const physics::RobotModel> plant,
                          std::shared_ptr<const physics::RobotModel> nominal, const DracoNeeds& needs, Progress& progress,
-                         double progress_lo, double progress_hi, const OutputDir* csv_out,
+                         std::string_view progress_phase, double progress_lo, double progress_hi, const OutputDir* csv_out,
                          const std::vector<std::int64_t>* pose_ticks = nullptr, RecordTable* memory = nullptr);
 
 // impulse_metrics of joint d's q about a baseline (see draco_experiment.h): q - q_ref with a reference

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -374,26 +375,48 @@ void throw_if_interrupted() {
   if (const int sig = interrupt_signal().load(std::memory_order_relaxed)) throw Interrupted(sig);
 }
 
-Progress::Progress(std::string label, bool enabled)
-    : label_(std::move(label)), enabled_(enabled), start_(std::chrono::steady_clock::now()), last_(start_) {}
+Progress::Progress(std::string label, bool enabled, std::chrono::steady_clock::duration first_after)
+    : label_(std::move(label)),
+      enabled_(enabled),
+      first_after_(first_after),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 Progress::~Progress() {
-  if (shown_) std::fprintf(stderr, "\n");
+  if (open_line_) std::fprintf(stderr, "\n");
 }
 
 void Progress::update(double fraction, std::string_view what) {
   if (!enabled_) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  show(fraction, what);
+}
+
+void Progress::update_share(std::string_view phase, double lo, double hi, double fraction, std::string_view what) {
+  if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = shares_.find(phase);
+  if (it == shares_.end()) it = shares_.emplace(std::string(phase), std::map<double, double>{}).first;
+  it->second[lo] = (hi - lo) * std::clamp(fraction, 0.0, 1.0);
+  double done = 0.0;
+  for (const auto& [share_lo, part] : it->second) done += part;
+  std::string line(phase);
+  line += ", ";
+  line += what;
+  show(done, line);
+}
+
+void Progress::show(double fraction, std::string_view what) {
   const auto now = std::chrono::steady_clock::now();
-  if (now - start_ < std::chrono::seconds(1)) return;
+  if (now - start_ < first_after_) return;
   const bool tty = ::isatty(2);
-  if (shown_ && now - last_ < (tty ? std::chrono::milliseconds(200) : std::chrono::seconds(5))) return;
+  if (printed_ && now - last_ < (tty ? std::chrono::milliseconds(200) : std::chrono::seconds(5))) return;
   last_ = now;
-  shown_ = true;
+  printed_ = true;
+  open_line_ = tty;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   std::fprintf(stderr, "%s%s: %3.0f%% %.*s (%.1f s)%s", tty ? "\r" : "", label_.c_str(), 100.0 * fraction,
                static_cast<int>(what.size()), what.data(), elapsed, tty ? "\033[K" : "\n");
-  if (!tty) shown_ = false;
   std::fflush(stderr);
 }
 

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -84,18 +85,32 @@ std::atomic<int>& interrupt_signal();
 // Throws phd::Interrupted when a signal asked the run to stop.
 void throw_if_interrupted();
 
-// A progress line on stderr, shown only once the task has run for more than a second. Thread-safe.
+// A progress line on stderr, shown only once the task has run for more than a second, then at most every
+// 0.2 s on a terminal (rewritten in place) and every 5 s elsewhere (one line each: logs of CI and batch
+// jobs). Thread-safe.
 class Progress {
  public:
-  Progress(std::string label, bool enabled);
+  // `first_after`: how long the task runs before its first line (tests shorten it).
+  Progress(std::string label, bool enabled,
+           std::chrono::steady_clock::duration first_after = std::chrono::seconds(1));
   ~Progress();
+  // The task is `fraction` (0..1) done.
   void update(double fraction, std::string_view what);
+  // A share [lo, hi) of the phase `phase` (e.g. one case of n on its own thread) is `fraction` done: the
+  // line shows the phase's whole progress, the sum of its shares, so cases running side by side do not
+  // make it jump back and forth. A phase met again goes on from where it was.
+  void update_share(std::string_view phase, double lo, double hi, double fraction, std::string_view what);
 
  private:
+  void show(double fraction, std::string_view what);  // under mutex_
+
   std::string label_;
   bool enabled_;
-  bool shown_ = false;
+  bool printed_ = false;    // a line was printed (the throttle runs from it)
+  bool open_line_ = false;  // a terminal line without its newline yet
+  std::chrono::steady_clock::duration first_after_;
   std::chrono::steady_clock::time_point start_, last_;
+  std::map<std::string, std::map<double, double>, std::less<>> shares_;  // phase -> lo -> done part of the whole
   std::mutex mutex_;  // cases may report from several threads
 };
 

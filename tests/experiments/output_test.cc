@@ -7,10 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "physics/errors.h"
 
@@ -216,6 +219,32 @@ TEST(OutputDir, WriteErrorsNameTheTarget) {
     EXPECT_NE(std::string(e.what()).find((d / "r" / "blocked").string()), std::string::npos) << e.what();
     EXPECT_EQ(std::string(e.what()).find(".partial"), std::string::npos) << e.what();
   }
+}
+
+// Off a terminal (as under CTest) the progress line is one line each 5 s at most, however often the
+// cases report; shares of a phase add up, so cases on two threads do not make it jump back and forth.
+TEST(Progress, OffATerminalLinesAreThrottledAndSharesAddUp) {
+  ASSERT_FALSE(::isatty(2)) << "run with stderr not a terminal";
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("exp", true, std::chrono::steady_clock::duration::zero());
+    for (int i = 0; i < 200; ++i) p.update(i / 200.0, "case a");
+  }
+  const std::string one = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 1) << one;
+  EXPECT_NE(one.find("exp:   0% case a"), std::string::npos) << one;
+
+  ::testing::internal::CaptureStderr();
+  {
+    Progress p("exp", true, std::chrono::milliseconds(50));
+    p.update_share("cases", 0.0, 0.5, 0.8, "case a");  // before the first line: kept, not shown
+    p.update_share("refs", 0.0, 1.0, 0.9, "case a");   // another phase: its own shares
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    p.update_share("cases", 0.5, 1.0, 0.5, "case b");  // a 80 % of its half, b 50 % of its: 65 %
+  }
+  const std::string shares = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(std::count(shares.begin(), shares.end(), '\n'), 1) << shares;
+  EXPECT_NE(shares.find("exp:  65% cases, case b"), std::string::npos) << shares;
 }
 
 }  // namespace
