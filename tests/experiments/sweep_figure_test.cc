@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <tuple>
+
+#include "physics/errors.h"
 
 namespace phd::exp {
 namespace {
@@ -49,6 +53,40 @@ TEST(SweepFigure, LinesPerControllerWithTheoryOnLogAxes) {
   const render::Figure lin = sweep_figure(spec, {"zeta_loop", "robot.tip_masses_kg", false}, table());
   EXPECT_FALSE(lin.axes[0].x.log);
   EXPECT_EQ(lin.axes[0].series.size(), 2u) << "no theory lines when not asked";
+}
+
+// A metric or axis that is no number column of the results is refused in one line naming the sweep
+// file, the figure's key and the nearest columns, before any figure is drawn (it was left out silently).
+TEST(SweepFigure, AMisspeltMetricOrAxisIsRefusedWithTheNearestColumns) {
+  SweepSpec spec;
+  spec.name = "s";
+  spec.path = "my_sweep.toml";
+  SweepAxis axis;
+  axis.key = "robot.tip_masses_kg";
+  spec.axes = {axis};
+  const std::string dir = ::testing::TempDir() + "phd_sweep_figure_bad";
+  for (const auto& [fig, key, got] : {std::tuple<SweepFigure, std::string, std::string>{
+                                          {"zeta_lop", "robot.tip_masses_kg", true}, "figure[0].metric", "zeta_lop"},
+                                      std::tuple<SweepFigure, std::string, std::string>{
+                                          {"zeta_loop", "robot.tip_mass_kg", true}, "figure[0].axis", "robot.tip_mass_kg"}}) {
+    spec.figures = {fig};
+    try {
+      write_sweep_figures(spec, table(), dir, 1);
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      for (const std::string& part : {std::string("my_sweep.toml: ") + key, "'" + got + "'", std::string("closest: ")}) {
+        EXPECT_NE(m.find(part), std::string::npos) << part << " not in: " << m;
+      }
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/figures")) << "nothing drawn";
+  // A sweep with no complete point yet cannot tell: no error.
+  SweepTable none = table();
+  for (auto& row : none.rows) row[3] = "failed";
+  spec.figures = {{"zeta_lop", "robot.tip_masses_kg", true}};
+  EXPECT_TRUE(write_sweep_figures(spec, none, dir, 1).empty());
 }
 
 }  // namespace
