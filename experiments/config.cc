@@ -8,8 +8,10 @@
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
+#include "experiments/nearest_names.h"
 #include "physics/errors.h"
 #include "physics/input_file.h"
 
@@ -173,7 +175,9 @@ bool is_bare_word(const std::string& text) {
   });
 }
 
-void apply_overrides(toml::table& table, const std::vector<std::string>& overrides) {
+// Applies each override; `origins` gets each key's "--set 'key=value'" for the messages.
+void apply_overrides(toml::table& table, const std::vector<std::string>& overrides,
+                     std::map<std::string, std::string>& origins) {
   for (const std::string& o : overrides) {
     const std::string shown = "--set '" + printable(o) + "'";
     for (const char ch : o) {
@@ -209,6 +213,7 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
     if (!insert_path(table, split_key(key), std::move(*parsed.get("v")))) {
       throw InputError(shown + ": key '" + key + "' goes through a value that is not a table");
     }
+    origins[key] = shown;
   }
 }
 
@@ -225,7 +230,7 @@ Config Config::load_file(const std::string& path, const std::vector<std::string>
     s << path << ":" << e.source().begin.line << ": malformed TOML: " << e.description();
     throw InputError(s.str());
   }
-  apply_overrides(c.table_, overrides);
+  apply_overrides(c.table_, overrides, c.overrides_);
   return c;
 }
 
@@ -240,8 +245,16 @@ Config Config::load_string(const std::string& text, const std::string& source_na
     s << source_name << ":" << e.source().begin.line << ": malformed TOML: " << e.description();
     throw InputError(s.str());
   }
-  apply_overrides(c.table_, overrides);
+  apply_overrides(c.table_, overrides, c.overrides_);
   return c;
+}
+
+std::string Config::origin(const std::string& key) const {
+  for (const auto& [k, shown] : overrides_) {
+    const bool same = k == key, inside = key.size() > k.size() && key.compare(0, k.size(), k) == 0 && key[k.size()] == '.';
+    if (same || inside) return " (from " + shown + ")";
+  }
+  return "";
 }
 
 const toml::node* Config::find(const std::string& key) const {
@@ -260,7 +273,7 @@ bool Config::has(const std::string& key) const { return find(key) != nullptr; }
 void Config::fail(const std::string& key, const std::string& expected) const {
   std::string got;
   if (const toml::node* n = find(key)) got = ", got " + describe(*n);
-  throw InputError(source_ + ": key '" + key + "': expected " + expected + got);
+  throw InputError(source_ + ": key '" + key + "': expected " + expected + got + origin(key));
 }
 
 void Config::fail_element(const std::string& key, size_t index, const std::string& expected) const {
@@ -268,7 +281,8 @@ void Config::fail_element(const std::string& key, size_t index, const std::strin
   if (const toml::node* n = find(key)) {
     if (const toml::array* a = n->as_array(); a != nullptr && index < a->size()) got = ", got " + describe(*a->get(index));
   }
-  throw InputError(source_ + ": key '" + key + "[" + std::to_string(index) + "]': expected " + expected + got);
+  throw InputError(source_ + ": key '" + key + "[" + std::to_string(index) + "]': expected " + expected + got +
+                   origin(key));
 }
 
 void Config::check_name(const std::string& key, const std::string& name) const {
@@ -487,7 +501,12 @@ void Config::check_unknown_keys() const {
   collect_leaves(table_, "", leaves);
   for (const std::string& k : leaves) {
     if (read_.count(k) == 0) {
-      throw InputError(source_ + ": unknown key '" + k + "' (misspelt, or not used by this experiment)");
+      const std::vector<std::string> known(read_.begin(), read_.end());
+      const std::vector<std::string> near = nearest_names(k, known, 1, std::max<int>(2, static_cast<int>(k.size()) / 5));
+      const std::string from = origin(k);  // " (from --set '...')"
+      throw InputError(source_ + ": unknown key '" + k + "' (" + (from.empty() ? "" : from.substr(2, from.size() - 3) + "; ") +
+                       "misspelt, or not used by this experiment" +
+                       (near.empty() ? "" : "; did you mean '" + near[0] + "'?") + ")");
     }
   }
 }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -101,7 +102,11 @@ class Config {
   template <class T, class IsType>
   T get_scalar(const std::string& key, const std::optional<T>& def, IsType is_type, const char* expected);
 
+  // " (from --set 'key=value')" when `key` (or a table holding it) was set on the command line, else "".
+  std::string origin(const std::string& key) const;
+
   std::string source_;
+  std::map<std::string, std::string> overrides_;  // key -> "--set 'key=value'"
   toml::table table_;
   toml::table resolved_;
   std::set<std::string> read_;

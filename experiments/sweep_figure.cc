@@ -7,6 +7,7 @@
 #include <map>
 
 #include "experiments/config.h"
+#include "experiments/nearest_names.h"
 #include "physics/errors.h"
 #include "experiments/figure_files.h"
 #include "render/font.h"
@@ -171,20 +172,6 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
 
 namespace {
 
-// Levenshtein distance of two names (for the nearest columns a misspelt metric may have meant).
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 // A figure's metric and axis must be numeric columns of the results once a point is complete: a
 // misspelt metric would otherwise leave the figure out without a word.
 void check_figure_columns(const SweepSpec& spec, const SweepTable& table) {
@@ -201,15 +188,14 @@ void check_figure_columns(const SweepSpec& spec, const SweepTable& table) {
                                     std::pair<std::string, std::string>{"axis", spec.figures[i].axis}}) {
       const std::size_t c = table.column(name);
       if (c < numeric.size() && numeric[c]) continue;
-      std::vector<std::pair<std::size_t, std::string>> near;  // (distance, column), nearest first
+      std::vector<std::string> columns;
       for (std::size_t k = 0; k < numeric.size(); ++k) {
-        if (numeric[k] && table.columns[k] != "index") near.emplace_back(edit_distance(name, table.columns[k]), table.columns[k]);
+        if (numeric[k] && table.columns[k] != "index") columns.push_back(table.columns[k]);
       }
-      std::sort(near.begin(), near.end());
       std::string closest;
-      for (std::size_t k = 0; k < near.size() && k < 3; ++k) closest += (k ? ", " : "") + near[k].second;
+      for (const std::string& c : nearest_names(name, columns, 3)) closest += (closest.empty() ? "" : ", ") + c;
       throw InputError(spec.path + ": figure[" + std::to_string(i) + "]." + key + ": expected one of the " +
-                       std::to_string(near.size()) + " number columns of results.csv (closest: " + closest +
+                       std::to_string(columns.size()) + " number columns of results.csv (closest: " + closest +
                        "), got '" + name + "'; results.csv is written, no figure drawn");
     }
   }

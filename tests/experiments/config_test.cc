@@ -48,6 +48,29 @@ TEST(Config, ErrorsNameTheFileAndTheKey) {
   EXPECT_NE(e.find("one of \"pd\", \"phd\""), std::string::npos) << e;
 }
 
+// A bad key or value given with --set says so (the file is not to blame) and an unknown key names
+// the nearest key the experiment reads.
+TEST(Config, ErrorsOfAnOverrideNameTheSetAndTheNearestKey) {
+  Config c = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.beta=abc"});
+  std::string e = error_of([&] { c.get_double("controller.phd.beta"); });
+  EXPECT_NE(e.find("exp.toml: key 'controller.phd.beta': expected a number, got \"abc\" (from --set "
+                   "'controller.phd.beta=abc')"),
+            std::string::npos)
+      << e;
+  Config typo = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.bta=0.3"});
+  typo.get_double("controller.phd.beta");
+  e = error_of([&] { typo.check_unknown_keys(); });
+  EXPECT_NE(e.find("unknown key 'controller.phd.bta' (from --set 'controller.phd.bta=0.3'; misspelt, or not used by "
+                   "this experiment; did you mean 'controller.phd.beta'?)"),
+            std::string::npos)
+      << e;
+  Config plain = Config::load_string("[sim]\ndt_s = 0.001\nzzz = 1\n", "exp.toml");
+  plain.get_double("sim.dt_s");
+  e = error_of([&] { plain.check_unknown_keys(); });
+  EXPECT_EQ(e.find("--set"), std::string::npos) << e;
+  EXPECT_EQ(e.find("did you mean"), std::string::npos) << "nothing near 'sim.zzz': " << e;
+}
+
 TEST(Config, MalformedInputs) {
   std::string e = error_of([] { Config::load_string("a = [1, 2\n", "bad.toml"); });
   EXPECT_NE(e.find("bad.toml:"), std::string::npos) << e;
