@@ -175,7 +175,7 @@ bool is_bare_word(const std::string& text) {
   });
 }
 
-// Applies each override; `origins` gets each key's "--set 'key=value'" for the messages.
+// Applies each override; `origins` gets, per key, where its value came from, for the messages.
 void apply_overrides(toml::table& table, const std::vector<std::string>& overrides,
                      std::map<std::string, std::string>& origins) {
   for (const std::string& o : overrides) {
@@ -213,7 +213,7 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
     if (!insert_path(table, split_key(key), std::move(*parsed.get("v")))) {
       throw InputError(shown + ": key '" + key + "' goes through a value that is not a table");
     }
-    origins[key] = shown;
+    origins[key] = "set as '" + printable(o) + "', not from the file";  // --set, or a session's change
   }
 }
 
@@ -252,7 +252,7 @@ Config Config::load_string(const std::string& text, const std::string& source_na
 std::string Config::origin(const std::string& key) const {
   for (const auto& [k, shown] : overrides_) {
     const bool same = k == key, inside = key.size() > k.size() && key.compare(0, k.size(), k) == 0 && key[k.size()] == '.';
-    if (same || inside) return " (from " + shown + ")";
+    if (same || inside) return " (" + shown + ")";
   }
   return "";
 }
@@ -503,7 +503,7 @@ void Config::check_unknown_keys() const {
     if (read_.count(k) == 0) {
       const std::vector<std::string> known(read_.begin(), read_.end());
       const std::vector<std::string> near = nearest_names(k, known, 1, std::max<int>(2, static_cast<int>(k.size()) / 5));
-      const std::string from = origin(k);  // " (from --set '...')"
+      const std::string from = origin(k);  // " (set as '...', not from the file)"
       throw InputError(source_ + ": unknown key '" + k + "' (" + (from.empty() ? "" : from.substr(2, from.size() - 3) + "; ") +
                        "misspelt, or not used by this experiment" +
                        (near.empty() ? "" : "; did you mean '" + near[0] + "'?") + ")");

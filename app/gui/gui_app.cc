@@ -303,6 +303,7 @@ class GuiApp {
   ViewCamera camera_;
   render::Scene scene_;
   bool running_ = false, follow_ = false, help_ = false, quit_ = false;
+  bool script_failed_ = false;  // a step refused or timed out: the window's exit status is 2
   std::string error_;                         // the session's SimulationError, while not reset
   double error_time_s_ = 0.0;
   std::string save_path_;                     // "Save as experiment" field
@@ -594,7 +595,7 @@ int GuiApp::run() {
                   1e3 * (process_cpu_s() - cpu_at_warm_up_s_) / static_cast<double>(frames_ - kWarmUpFrames));
     }
   }
-  return 0;
+  return script_failed_ ? 2 : 0;
 }
 
 void GuiApp::handle_shortcuts() {
@@ -956,6 +957,11 @@ bool GuiApp::run_script_step() {
     case ScriptStep::Kind::kSet: {
       const std::string why = params_.apply(*session_, s.key, s.value);
       message_ = why.empty() ? "set " + s.key + " = " + s.value : why;
+      if (!why.empty()) {  // the script goes on, as a person's would; the exit status tells
+        std::cerr << "phdlab: gui script: step at line " << s.line << ": set " << s.key << " = " << s.value
+                  << " refused: " << why << "\n";
+        script_failed_ = true;
+      }
       refresh_laws();
       return true;
     }
@@ -969,6 +975,7 @@ bool GuiApp::run_script_step() {
       }
       if (wall_s() - script_wait_start_s_ > s.timeout_s) {
         std::cerr << "phdlab: gui script: step at line " << s.line << ": identify did not finish within " << s.timeout_s << " s\n";
+        script_failed_ = true;
         quit_ = true;
         script_pos_ = script_.size();
       }
@@ -997,6 +1004,7 @@ bool GuiApp::run_script_step() {
       if (wall_s() - script_wait_start_s_ > s.timeout_s) {
         std::cerr << "phdlab: gui script: step at line " << s.line << ": " << s.path << " did not appear within "
                   << s.timeout_s << " s\n";
+        script_failed_ = true;
         quit_ = true;
         script_pos_ = script_.size();
       }

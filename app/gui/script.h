@@ -39,7 +39,9 @@
 //   quit = true
 //
 // A script starts the window paused; only `ticks` and a pressed run_pause advance the simulation.
-// Relative paths are relative to the working directory.
+// Relative paths are relative to the working directory. A `set` the key table refuses is reported on
+// stderr ("phdlab: gui script: step at line N: ... refused: why") and the script goes on; a wait that
+// times out ends it. Either makes the window's exit status 2.
 #pragma once
 
 #include <cstdint>

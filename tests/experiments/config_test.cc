@@ -53,21 +53,21 @@ TEST(Config, ErrorsNameTheFileAndTheKey) {
 TEST(Config, ErrorsOfAnOverrideNameTheSetAndTheNearestKey) {
   Config c = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.beta=abc"});
   std::string e = error_of([&] { c.get_double("controller.phd.beta"); });
-  EXPECT_NE(e.find("exp.toml: key 'controller.phd.beta': expected a number, got \"abc\" (from --set "
-                   "'controller.phd.beta=abc')"),
+  EXPECT_NE(e.find("exp.toml: key 'controller.phd.beta': expected a number, got \"abc\" (set as "
+                   "'controller.phd.beta=abc', not from the file)"),
             std::string::npos)
       << e;
   Config typo = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.bta=0.3"});
   typo.get_double("controller.phd.beta");
   e = error_of([&] { typo.check_unknown_keys(); });
-  EXPECT_NE(e.find("unknown key 'controller.phd.bta' (from --set 'controller.phd.bta=0.3'; misspelt, or not used by "
+  EXPECT_NE(e.find("unknown key 'controller.phd.bta' (set as 'controller.phd.bta=0.3', not from the file; misspelt, or not used by "
                    "this experiment; did you mean 'controller.phd.beta'?)"),
             std::string::npos)
       << e;
   Config plain = Config::load_string("[sim]\ndt_s = 0.001\nzzz = 1\n", "exp.toml");
   plain.get_double("sim.dt_s");
   e = error_of([&] { plain.check_unknown_keys(); });
-  EXPECT_EQ(e.find("--set"), std::string::npos) << e;
+  EXPECT_EQ(e.find("set as"), std::string::npos) << e;
   EXPECT_EQ(e.find("did you mean"), std::string::npos) << "nothing near 'sim.zzz': " << e;
 }
 

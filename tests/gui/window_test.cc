@@ -185,7 +185,10 @@ state = "state.json"
 [[step]]
 quit = true
 )"));
-  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.status, 2) << "a refused step: " << r.output;
+  EXPECT_NE(r.output.find("step at line 2: set controller.pd.b = 500 refused: controller.pd.b: expected a number in [0, 100]"),
+            std::string::npos)
+      << r.output;
   const nlohmann::json s = json("state.json");
   EXPECT_EQ(s["tick"], 4000);
   EXPECT_DOUBLE_EQ(s["time_s"].get<double>(), 4.0);
@@ -527,7 +530,7 @@ TEST_F(Window, BadInputAndNoDisplayAreOneLineExit2) {
   EXPECT_FALSE(fs::exists(dir_ / "config/phdlab/imgui.ini"));  // no window was opened
 }
 
-// `phdlab gui rod_chirp` itself: the real rod session (four cases), a refused typed value, 45 s of the
+// `phdlab gui rod_chirp` itself: the real rod session (four cases), a refused typed value (exit status 2), 45 s of the
 // chirp. PHD's live eq. 14 damping at the light tip mass is beta/pi within 15 %, and PD's falls as the
 // inertia grows (the paper's point, live).
 TEST_F(Window, PhdlabGuiRodChirpLive) {
@@ -546,7 +549,10 @@ state = "state.json"
 [[step]]
 quit = true
 )"));
-  ASSERT_EQ(r.status, 0) << r.output;
+  // The refused step is reported and the script goes on; the exit status says a step was refused.
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("gui script: step at line 2: set controller.phd.beta = 2 refused:"), std::string::npos)
+      << r.output;
   const nlohmann::json s = json("state.json");
   EXPECT_EQ(s["kind"], "rod");
   EXPECT_EQ(s["tick"], 45000);
