@@ -191,7 +191,13 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
     if (eq == std::string::npos || eq == 0) {
       throw InputError(shown + ": expected key=value, e.g. --set controller.phd.beta=0.3");
     }
-    const std::string key = o.substr(0, eq), text = o.substr(eq + 1);
+    // Spaces around the key and the value are dropped ("controller.phd.beta = 0.2" as TOML writes it).
+    auto trim = [](std::string s) {
+      const auto first = s.find_first_not_of(' '), last = s.find_last_not_of(' ');
+      return first == std::string::npos ? std::string() : s.substr(first, last - first + 1);
+    };
+    const std::string key = trim(o.substr(0, eq)), text = trim(o.substr(eq + 1));
+    if (key.empty()) throw InputError(shown + ": expected key=value, e.g. --set controller.phd.beta=0.3");
     for (const std::string& part : split_key(key)) {
       if (!is_key_part(part)) {
         throw InputError(shown + ": key '" + key + "' is not a dotted key of letters, digits, '_' and '-' (e.g. sim.dt_s)");

@@ -161,6 +161,12 @@ TEST(Config, SetValuesAreOneTomlValue) {
   EXPECT_EQ(c.get_doubles("arr"), (std::vector<double>{1.0, 2.5}));
   EXPECT_FALSE(c.get_bool("b"));
   EXPECT_EQ(c.get_string("t"), "1e-3x");  // a word; get_double would then refuse it, naming the key
+  // Spaces around '=' as TOML writes them are fine.
+  Config spaced = Config::load_string("", "x.toml", {"sim.dt_s = 0.002", " w =  match "});
+  EXPECT_DOUBLE_EQ(spaced.get_double("sim.dt_s"), 0.002);
+  EXPECT_EQ(spaced.get_string("w"), "match");
+  e = error_of([] { Config::load_string("a = 1\n", "x.toml", {" =1"}); });
+  EXPECT_NE(e.find("expected key=value"), std::string::npos) << e;
 }
 
 TEST(Config, ResolvedTomlIsShortestAndReadsBackEqual) {
