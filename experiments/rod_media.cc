@@ -39,10 +39,14 @@ Eigen::Vector4d case_color(const RodSpec& spec, size_t i) {
   return {rgb.x(), rgb.y(), rgb.z(), 1.0};
 }
 
+// "PHD, m = 0.66 kg"; with the controller's name when it is not its law's ("PHD phd_matched, m = ..."),
+// so two controllers of one law are told apart in a legend.
 std::string case_label(const RodCase& c) {
-  char buf[96];
-  std::string ctrl = ctrl::to_string(c.law.type);
+  char buf[160];
+  const std::string law = ctrl::to_string(c.law.type);
+  std::string ctrl = law;
   for (char& ch : ctrl) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  if (!c.controller.empty() && c.controller != law) ctrl += " " + c.controller;
   std::snprintf(buf, sizeof buf, "%s, m = %.2f kg", ctrl.c_str(), c.tip_mass_kg);
   return buf;
 }
