@@ -65,7 +65,7 @@ void add_submit(SweepCli& c) {
       ->check(CLI::Range(1, 1000000));
   c.submit->add_option("--sbatch-arg", c.slurm.sbatch_args, "Extra #SBATCH argument (repeatable), e.g. --mem=2G")
       ->allow_extra_args(false);
-  c.submit->add_flag("--dry-run", c.slurm.dry_run, "Only write DIR/slurm/*.sbatch; submit nothing");
+  c.submit->add_flag("--dry-run", c.slurm.dry_run, "Only write DIR/manifest.csv and DIR/slurm/*.sbatch (the tasks need both); submit nothing");
 }
 
 int run_plan(SweepCli& c) {
