@@ -41,6 +41,18 @@ int report_interrupted(int sig) {
 }
 
 // --seed as given: a negative or non-integer value is refused here, naming the option.
+// The summary's per-case warnings (numbers the run could not measure well, and why), one line each.
+void print_case_warnings(const nlohmann::json& summary) {
+  if (!summary.contains("cases")) return;
+  for (const auto& c : summary["cases"]) {
+    if (!c.contains("warnings")) continue;
+    for (const auto& w : c["warnings"]) {
+      std::fprintf(stderr, "phdlab: warning: %s: %s\n", c.value("name", std::string("?")).c_str(),
+                   w.get<std::string>().c_str());
+    }
+  }
+}
+
 std::uint64_t parse_seed(const std::string& text) {
   std::int64_t v = -1;  // the file's seed key holds the same range (a TOML integer >= 0)
   const char* end = text.data() + text.size();
@@ -146,6 +158,7 @@ int run_cli(int argc, char** argv) {
       options.progress = !quiet;
       options.figures = !no_figures;
       const exp::RunOutcome outcome = exp::run_experiment(experiment, options);
+      print_case_warnings(outcome.summary);
       std::printf("%s\n", outcome.out_dir.c_str());
       return kExitOk;
     }

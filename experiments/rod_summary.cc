@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
 
 #include "physics/errors.h"
 
@@ -223,6 +226,42 @@ void select_loops(const RodSpec& spec, const RodSignals& sig, double f_res, RodC
   if (out) out->write_text(c.name + "/loops.csv", csv.to_string());
 }
 
+// When a chirp case's damping ratios cannot be trusted, why, in words a user can act on:
+// - zeta_frf needs FRF bins inside the resonance: its half-power band is 2 zeta f_n wide (the model's
+//   zeta and f_n) and the FRF's bins 1 / T apart. With fewer than kMinBandBins bins across the band the
+//   fit overestimates light damping (rod_inertia_sweep, PD: within 1 % at 1.7 bins, +19 % at 1.2, +40 %
+//   at 0.9);
+// - zeta_loop needs a few loops near the resonance to average over;
+// - the eq. 13 fit itself may miss the FRF (rms of the log error above 1: |H| off by a factor e).
+std::vector<std::string> rod_case_warnings(const RodSpec& spec, const RodCase& c, const RodCaseResult& r) {
+  std::vector<std::string> w;
+  if (!r.fit || !r.frf) return w;
+  char buf[320];
+  const double zeta = c.law.nominal_zeta(r.inertia_kgm2);
+  const double fn_hz = std::sqrt(c.law.stiffness_Nm_per_rad() / r.inertia_kgm2) / (2.0 * M_PI);
+  constexpr double kMinBandBins = 1.5;
+  const double band_hz = 2.0 * zeta * fn_hz, bins = band_hz / r.frf->resolution_hz;
+  if (std::isfinite(bins) && bins > 0.0 && bins < kMinBandBins) {
+    std::snprintf(buf, sizeof buf,
+                  "zeta_frf: the resonance's half-power band 2 zeta f_n = %.3g Hz (model) spans %.2g FRF bins of "
+                  "%.3g Hz; below %.2g the fit overestimates light damping: sim.duration_s = %.3g s or more would "
+                  "give %.2g",
+                  band_hz, bins, r.frf->resolution_hz, kMinBandBins, spec.duration_s * kMinBandBins / bins, kMinBandBins);
+    w.push_back(buf);
+  }
+  if (r.loop_cycles_used < 3) {
+    std::snprintf(buf, sizeof buf, "zeta_loop: from %d loop%s near the resonance (3 or more make it steady)",
+                  r.loop_cycles_used, r.loop_cycles_used == 1 ? "" : "s");
+    w.push_back(buf);
+  }
+  if (r.fit->rms_log_error > 1.0) {
+    std::snprintf(buf, sizeof buf, "fit: the eq. 13 model misses the FRF by an rms log error of %.3g (above 1)",
+                  r.fit->rms_log_error);
+    w.push_back(buf);
+  }
+  return w;
+}
+
 nlohmann::json case_json(const RodSpec& spec, const RodCase& c, const RodCaseResult& r) {
   nlohmann::json j;
   j["name"] = c.name;
@@ -256,6 +295,7 @@ nlohmann::json case_json(const RodSpec& spec, const RodCase& c, const RodCaseRes
                 {"resolution_hz", r.frf->resolution_hz},
                 {"bins", r.frf->f_hz.size()}};
     j["loops"] = r.loops_json;
+    if (const std::vector<std::string> w = rod_case_warnings(spec, c, r); !w.empty()) j["warnings"] = w;
   }
   if (r.step) {
     const StepMetrics& m = *r.step;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "experiments/sweep_collect.h"
 
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <map>
@@ -59,6 +60,10 @@ void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::s
       flatten(v, key, out);
     } else if (v.is_number() || v.is_string() || v.is_boolean() || v.is_null()) {
       out[key] = v;
+    } else if (v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const auto& e) { return e.is_string(); })) {
+      std::string joined;  // a list of texts (a case's "warnings") as one cell
+      for (const auto& e : v) joined += (joined.empty() ? "" : "; ") + e.get<std::string>();
+      out[key] = joined;
     }
   }
 }
