@@ -2,23 +2,37 @@
 #include "app/gui/plot_ticks.h"
 
 #include <cstdio>
-#include <string_view>
+
+#include "render/figure.h"
 
 namespace phd::gui {
+namespace {
 
-int y_tick_digits(double lo, double hi) {
-  int digits = 3;
-  for (; digits < 8; ++digits) {
-    bool distinct = true;
-    char a[32], b[32];
-    for (int i = 0; i < 4 && distinct; ++i) {
-      std::snprintf(a, sizeof a, "%.*g", digits, lo + (hi - lo) * i / 4.0);
-      std::snprintf(b, sizeof b, "%.*g", digits, lo + (hi - lo) * (i + 1) / 4.0);
-      distinct = std::string_view(a) != b;
-    }
-    if (distinct) break;
+bool neighbours_differ(const std::vector<AxisTick>& t) {
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t[i].label == t[i - 1].label) return false;
   }
-  return digits;
+  return true;
+}
+
+}  // namespace
+
+std::vector<AxisTick> axis_ticks(double lo, double hi, int target, std::size_t min_ticks) {
+  std::vector<double> values = render::linear_ticks(lo, hi, target);
+  for (int finer = 2 * target; values.size() < min_ticks && finer <= 8 * target; finer *= 2) {
+    values = render::linear_ticks(lo, hi, finer);
+  }
+  std::vector<AxisTick> ticks;
+  const double step = values.size() > 1 ? values[1] - values[0] : hi - lo;
+  for (double v : values) ticks.push_back({v, render::tick_label(v, step)});
+  for (int digits = 3; !neighbours_differ(ticks) && digits <= 12; ++digits) {
+    for (AxisTick& t : ticks) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.*g", digits, t.value);
+      t.label = t.value == 0.0 ? "0" : buf;
+    }
+  }
+  return ticks;
 }
 
 }  // namespace phd::gui

@@ -40,25 +40,27 @@ void draw_axes(ImDrawList* dl, ImVec2 p0, ImVec2 p1, const Range& xr, const Rang
                const char* x_label) {
   dl->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
   const ImU32 grid = IM_COL32(225, 228, 235, 255), text = IM_COL32(60, 60, 70, 255);
-  char buf[32];
-  // As many x ticks as fit their labels (2 to 4 intervals), 4 y intervals with the digits that tell
-  // them apart.
+  // Round-valued ticks (plot_ticks.h): about 4 y intervals, and as many x intervals as fit their labels
+  // (1 to 4).
   const int nx = std::clamp(static_cast<int>((p1.x - p0.x) / 70.0f), 1, 4);
-  const int y_digits = y_tick_digits(yr.lo, yr.hi);
-  for (int i = 0; i <= 4; ++i) {
-    const float y = p1.y - (p1.y - p0.y) * static_cast<float>(i) / 4.0f;
+  for (const AxisTick& t : axis_ticks(yr.lo, yr.hi, 4, 3)) {
+    const float y = p1.y - (p1.y - p0.y) * static_cast<float>((t.value - yr.lo) / (yr.hi - yr.lo));
     dl->AddLine(ImVec2(p0.x, y), ImVec2(p1.x, y), grid);
-    std::snprintf(buf, sizeof buf, "%.*g", y_digits, yr.lo + (yr.hi - yr.lo) * i / 4.0);
-    const float tw = ImGui::CalcTextSize(buf).x;  // right-aligned, a long label reaching into the margin
-    dl->AddText(ImVec2(std::max(p0.x - kMarginLeft_px - 6.0f, p0.x - 3.0f - tw), y - 7.0f), text, buf);
+    const float tw = ImGui::CalcTextSize(t.label.c_str()).x;  // right-aligned, a long label reaching into the margin
+    dl->AddText(ImVec2(std::max(p0.x - kMarginLeft_px - 6.0f, p0.x - 3.0f - tw), y - 7.0f), text, t.label.c_str());
   }
-  for (int i = 0; i <= nx; ++i) {
-    const float x = p0.x + (p1.x - p0.x) * static_cast<float>(i) / static_cast<float>(nx);
+  // Labels from the right, each left out where it would touch the one after it (a narrow plot keeps
+  // its right-hand labels).
+  const std::vector<AxisTick> xt = axis_ticks(xr.lo, xr.hi, nx);
+  float next_left = std::numeric_limits<float>::infinity();
+  for (std::size_t k = xt.size(); k-- > 0;) {
+    const float x = p0.x + (p1.x - p0.x) * static_cast<float>((xt[k].value - xr.lo) / (xr.hi - xr.lo));
     dl->AddLine(ImVec2(x, p0.y), ImVec2(x, p1.y), grid);
-    std::snprintf(buf, sizeof buf, "%.2g", xr.lo + (xr.hi - xr.lo) * i / nx);
-    const float tw = ImGui::CalcTextSize(buf).x;
-    if (p1.x - p0.x < 2.2f * tw && i == 0) continue;  // a narrow plot: the right-hand label only
-    dl->AddText(ImVec2(std::clamp(x - tw * 0.5f, p0.x - 20.0f, p1.x - tw), p1.y + 2.0f), text, buf);
+    const float tw = ImGui::CalcTextSize(xt[k].label.c_str()).x;
+    const float left = std::clamp(x - tw * 0.5f, p0.x - 20.0f, p1.x - tw);
+    if (left + tw + 6.0f > next_left) continue;
+    dl->AddText(ImVec2(left, p1.y + 2.0f), text, xt[k].label.c_str());
+    next_left = left;
   }
   dl->AddRect(p0, p1, IM_COL32(150, 150, 160, 255));
   // "title (x_label)" above the frame, left; the legend goes on the same line, right.
