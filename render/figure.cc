@@ -78,18 +78,21 @@ struct AxisTicks {
   std::vector<std::string> labels;
 };
 
-AxisTicks make_ticks(const Axis& a, double& lo, double& hi) {
+// `length_px`: the axis's approximate length; `spacing_px`: the least room a label needs along it.
+AxisTicks make_ticks(const Axis& a, double& lo, double& hi, double length_px, double spacing_px) {
   AxisTicks t;
   if (a.log) {
     t.major = log_ticks(lo, hi, false);
     t.minor = log_ticks(lo, hi, true);
-    if (t.major.size() < 2) {  // less than a decade: 1-2-5 ticks
-      t.major.clear();
-      for (double v : t.minor) {
-        const double m = v / std::pow(10.0, std::floor(std::log10(v) + 1e-9));
-        if (std::abs(m - 1.0) < 1e-6 || std::abs(m - 2.0) < 1e-6 || std::abs(m - 5.0) < 1e-6) t.major.push_back(v);
-      }
+    // Less than a decade, or fewer than three decades labelled (0.2 .. 10 showed "1" and "10") where the
+    // axis has room: ticks at 1, 2 and 5 x 10^k.
+    std::vector<double> one_two_five;
+    for (double v : t.minor) {
+      const double m = v / std::pow(10.0, std::floor(std::log10(v) + 1e-9));
+      if (std::abs(m - 1.0) < 1e-6 || std::abs(m - 2.0) < 1e-6 || std::abs(m - 5.0) < 1e-6) one_two_five.push_back(v);
     }
+    const bool room = static_cast<double>(one_two_five.size()) * spacing_px <= length_px;
+    if (t.major.size() < 2 || (t.major.size() < 3 && room)) t.major = one_two_five;
     for (double v : t.major) t.labels.push_back(tick_label(v, v));
   } else {
     const double step = nice_step(lo, hi, 6);
@@ -246,8 +249,10 @@ Drawing layout_figure(const Figure& fig, Font& font) {
     const double cx0 = c * cell_w, cy0 = top + r * cell_h;
     auto [xlo, xhi] = data_range(ax, true);
     auto [ylo, yhi] = data_range(ax, false);
-    const AxisTicks xt = make_ticks(ax.x, xlo, xhi);
-    const AxisTicks yt = make_ticks(ax.y, ylo, yhi);
+    // Room for labels, from the cell (the plot box is laid out from the labels): x labels are a few
+    // characters wide, y labels a line high.
+    const AxisTicks xt = make_ticks(ax.x, xlo, xhi, cell_w - 100.0, 4.0 * fs_small);
+    const AxisTicks yt = make_ticks(ax.y, ylo, yhi, cell_h - 70.0, 2.2 * fs_small);
     double ylab_w = 0.0;
     for (const std::string& s : yt.labels) ylab_w = std::max(ylab_w, font.text_width(s, fs_small));
 

@@ -9,7 +9,8 @@
 //   write_figure(font, f, "figures/bode");  // both files
 //
 // Ticks: linear axes at 1, 2 or 5 x 10^k steps (4-8 ticks), limits widened to the ticks around the
-// data; log axes at the decades in range (labels 0.1, 1, 10 ...) with minor ticks at 2..9.
+// data; log axes at the decades in range (labels 0.1, 1, 10 ...) with minor ticks at 2..9, or at 1, 2
+// and 5 x 10^k when fewer than three decades are in range and the axis has room for their labels.
 #pragma once
 
 #include <Eigen/Geometry>
