@@ -150,6 +150,7 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   for (size_t i = 0; i < order.size(); ++i) {
     const Eigen::Vector4d color = kColors[i % std::size(kColors)];
     render::Series s{order[i], {}, {}, color, 2.0};
+    s.marker_px = 6.0;  // the sweep's points, where the line is only drawn between them
     for (const auto& [x, y] : measured[order[i]]) {
       s.x.push_back(x);
       s.y.push_back(y);

@@ -302,6 +302,16 @@ Drawing layout_figure(const Figure& fig, Font& font) {
         l.points.emplace_back(mx(s.x[i]), my(s.y[i]));
       }
       flush();
+      if (s.marker_px > 0.0) {
+        const double h = 0.5 * s.marker_px;
+        for (size_t i = 0; i < s.x.size(); ++i) {
+          if (!usable(s.x[i], ax.x.log) || !usable(s.y[i], ax.y.log)) continue;
+          const Eigen::Vector2d p(mx(s.x[i]), my(s.y[i]));
+          if (!box.contains(p)) continue;  // markers are not clipped: none outside the plot
+          d.items.emplace_back(DrawRect{Eigen::AlignedBox2d(p - Eigen::Vector2d(h, h), p + Eigen::Vector2d(h, h)), s.rgba,
+                                        Eigen::Vector4d::Zero(), 1.0});
+        }
+      }
     }
     // Frame, ticks, labels.
     d.items.emplace_back(DrawRect{box, Eigen::Vector4d(0, 0, 0, 0), kInk, 1.0});

@@ -29,6 +29,7 @@ struct Series {
   Eigen::Vector4d rgba{0.1, 0.3, 0.8, 1.0};
   double width_px = 1.6;
   enum class Style { Solid, Dashed, Dotted } style = Style::Solid;
+  double marker_px = 0.0;             // > 0: a filled square this wide at each point inside the plot (sweep points)
 };
 
 struct Axis {

@@ -120,6 +120,33 @@ TEST(FigureRaster, WritesPngAndSvg) {
   EXPECT_THROW(write_figure(font, sample_figure(), "/nonexistent_dir/fig"), InputError);
 }
 
+// Markers: a filled square in the series' colour at each point inside the plot, none for a point the
+// axis limits leave out.
+TEST(Figure, MarkersAreSquaresAtThePointsInsideThePlot) {
+  Font font;
+  Figure f;
+  f.width_px = 320;
+  f.height_px = 240;
+  f.axes.resize(1);
+  f.axes[0].x.max = 2.5;  // the point at x = 3 lies outside
+  Series s;
+  s.x = {0.0, 1.0, 2.0, 3.0};
+  s.y = {0.0, 1.0, 0.5, 0.2};
+  s.rgba = {0.9, 0.2, 0.1, 1.0};
+  s.marker_px = 6.0;
+  f.axes[0].series.push_back(s);
+  const Drawing d = layout_figure(f, font);
+  int markers = 0;
+  for (const DrawItem2d& item : d.items) {
+    const auto* r = std::get_if<DrawRect>(&item);
+    if (r == nullptr || r->fill != s.rgba) continue;
+    ++markers;
+    EXPECT_NEAR(r->box.sizes().x(), 6.0, 1e-12);
+    EXPECT_NEAR(r->box.sizes().y(), 6.0, 1e-12);
+  }
+  EXPECT_EQ(markers, 3);
+}
+
 TEST(Figure, ASeriesOfNoWidthIsRefused) {
   Figure f = sample_figure();
   f.axes[0].series[0].width_px = 0.0;
