@@ -17,7 +17,7 @@
 namespace phd::render {
 
 // A shared library PHD Lab needs at run time is missing or unusable (not a bug, not bad input): the
-// message says which Debian package to install. The CLI prints it without "internal error".
+// message says which Debian package to install. The CLI prints it without "internal error", exit status 4.
 class MissingLibraryError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
