@@ -216,10 +216,13 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
     if (parsed.size() != 1 || parsed.get("v") == nullptr) {
       throw InputError(shown + ": expected one TOML value after '='");
     }
+    // As the value reads once parsed, so that --set sim.engine=warp and Python's set={"sim.engine": "warp"}
+    // (sent as "warp" quoted) are told the same.
+    const std::string value_text = toml_value(*parsed.get("v"));
     if (!insert_path(table, split_key(key), std::move(*parsed.get("v")))) {
       throw InputError(shown + ": key '" + key + "' goes through a value that is not a table");
     }
-    origins[key] = "set as '" + printable(o) + "', not from the file";  // --set, or a session's change
+    origins[key] = "set as " + key + " = " + value_text + ", not from the file";  // --set, or a session's change
   }
 }
 
@@ -509,7 +512,7 @@ void Config::check_unknown_keys() const {
     if (read_.count(k) == 0) {
       const std::vector<std::string> known(read_.begin(), read_.end());
       const std::vector<std::string> near = nearest_names(k, known, 1, std::max<int>(2, static_cast<int>(k.size()) / 5));
-      const std::string from = origin(k);  // " (set as '...', not from the file)"
+      const std::string from = origin(k);  // " (set as ... = ..., not from the file)"
       throw InputError(source_ + ": unknown key '" + k + "' (" + (from.empty() ? "" : from.substr(2, from.size() - 3) + "; ") +
                        "misspelt, or not used by this experiment" +
                        (near.empty() ? "" : "; did you mean '" + near[0] + "'?") + ")");

@@ -102,12 +102,12 @@ class Config {
   template <class T, class IsType>
   T get_scalar(const std::string& key, const std::optional<T>& def, IsType is_type, const char* expected);
 
-  // " (set as 'key=value', not from the file)" when `key` (or a table holding it) came from an override
+  // " (set as key = value, not from the file)" when `key` (or a table holding it) came from an override
   // (--set, or a session's change), else "".
   std::string origin(const std::string& key) const;
 
   std::string source_;
-  std::map<std::string, std::string> overrides_;  // key -> "set as 'key=value', not from the file"
+  std::map<std::string, std::string> overrides_;  // key -> "set as key = value, not from the file"
   toml::table table_;
   toml::table resolved_;
   std::set<std::string> read_;

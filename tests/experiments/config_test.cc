@@ -54,13 +54,13 @@ TEST(Config, ErrorsOfAnOverrideNameTheSetAndTheNearestKey) {
   Config c = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.beta=abc"});
   std::string e = error_of([&] { c.get_double("controller.phd.beta"); });
   EXPECT_NE(e.find("exp.toml: key 'controller.phd.beta': expected a number, got \"abc\" (set as "
-                   "'controller.phd.beta=abc', not from the file)"),
+                   "controller.phd.beta = \"abc\", not from the file)"),
             std::string::npos)
       << e;
   Config typo = Config::load_string("[controller.phd]\nbeta = 0.2\n", "exp.toml", {"controller.phd.bta=0.3"});
   typo.get_double("controller.phd.beta");
   e = error_of([&] { typo.check_unknown_keys(); });
-  EXPECT_NE(e.find("unknown key 'controller.phd.bta' (set as 'controller.phd.bta=0.3', not from the file; misspelt, or not used by "
+  EXPECT_NE(e.find("unknown key 'controller.phd.bta' (set as controller.phd.bta = 0.3, not from the file; misspelt, or not used by "
                    "this experiment; did you mean 'controller.phd.beta'?)"),
             std::string::npos)
       << e;
