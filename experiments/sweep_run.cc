@@ -66,6 +66,7 @@ class SweepLock {
       throw InputError(dir.string() + ": a phdlab sweep run of the whole sweep is using this folder (" + holder +
                        "); wait for it to finish or use another --out");
     }
+    exclusive_ = exclusive;
     if (exclusive) {
       const std::string who = "pid " + std::to_string(::getpid()) + " on " + host_name() + "\n";
       if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, who.data(), who.size(), 0) != static_cast<ssize_t>(who.size())) {
@@ -73,7 +74,12 @@ class SweepLock {
       }
     }
   }
+  // The file stays (removing a lock file another process may be opening would let two hold it); the
+  // holder's name goes, so that it does not read as a run that is still going.
   ~SweepLock() {
+    if (fd_ >= 0 && exclusive_ && ::ftruncate(fd_, 0) != 0) {
+      // Only the courtesy text stays behind.
+    }
     if (fd_ >= 0) ::close(fd_);
   }
   SweepLock(const SweepLock&) = delete;
@@ -81,6 +87,7 @@ class SweepLock {
 
  private:
   int fd_ = -1;
+  bool exclusive_ = false;
 };
 
 // Staging names: "<folder>@<host>@<pid>" and whatever OutputDir derives from them.
@@ -394,6 +401,10 @@ SweepRunResult run_sweep(const SweepSpec& spec, const SweepOptions& options) {
   result.ran = ran;
   for (std::size_t i : selected) {
     if (point_status(result.out_dir, spec.points[i]) == "failed") ++result.failed;
+  }
+  if (whole) {  // no point is being staged now: the staging folder goes when empty
+    std::error_code ec;
+    fs::remove(fs::path(result.out_dir) / "runs" / ".partial", ec);
   }
   if (whole && (options.collect || figures)) {
     const SweepTable table = collect_sweep(result.out_dir);

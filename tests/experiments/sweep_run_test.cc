@@ -78,6 +78,9 @@ TEST(SweepRun, RecordsFailuresGoesOnAndResumes) {
   r = run_sweep(s, o);
   EXPECT_EQ(r.skipped, 3u);
   EXPECT_EQ(r.ran, 2u);
+  // Done with the whole sweep: no staging folder left, and the lock file names no holder.
+  EXPECT_FALSE(fs::exists(d / "out" / "runs" / ".partial"));
+  EXPECT_EQ(read(d / "out" / ".sweep.lock"), "");
   EXPECT_EQ(r.failed, 1u);
   const std::string figure = read(d / "out" / "figures" / "zeta_frf_over_k.png");
   EXPECT_GT(figure.size(), 1000u);
