@@ -40,7 +40,6 @@ int report_interrupted(int sig) {
   return 128 + sig;
 }
 
-// --seed as given: a negative or non-integer value is refused here, naming the option.
 // The summary's per-case warnings (numbers the run could not measure well, and why), one line each.
 void print_case_warnings(const nlohmann::json& summary) {
   if (!summary.contains("cases")) return;
@@ -53,6 +52,7 @@ void print_case_warnings(const nlohmann::json& summary) {
   }
 }
 
+// --seed as given: a negative or non-integer value is refused here, naming the option.
 std::uint64_t parse_seed(const std::string& text) {
   std::int64_t v = -1;  // the file's seed key holds the same range (a TOML integer >= 0)
   const char* end = text.data() + text.size();

@@ -259,9 +259,9 @@ Config Config::load_string(const std::string& text, const std::string& source_na
 }
 
 std::string Config::origin(const std::string& key) const {
-  for (const auto& [k, shown] : overrides_) {
+  for (const auto& [k, text] : overrides_) {
     const bool same = k == key, inside = key.size() > k.size() && key.compare(0, k.size(), k) == 0 && key[k.size()] == '.';
-    if (same || inside) return " (" + shown + ")";
+    if (same || inside) return text;
   }
   return "";
 }
@@ -282,7 +282,8 @@ bool Config::has(const std::string& key) const { return find(key) != nullptr; }
 void Config::fail(const std::string& key, const std::string& expected) const {
   std::string got;
   if (const toml::node* n = find(key)) got = ", got " + describe(*n);
-  throw InputError(source_ + ": key '" + key + "': expected " + expected + got + origin(key));
+  const std::string from = origin(key);
+  throw InputError(source_ + ": key '" + key + "': expected " + expected + got + (from.empty() ? "" : " (" + from + ")"));
 }
 
 void Config::fail_element(const std::string& key, size_t index, const std::string& expected) const {
@@ -290,8 +291,9 @@ void Config::fail_element(const std::string& key, size_t index, const std::strin
   if (const toml::node* n = find(key)) {
     if (const toml::array* a = n->as_array(); a != nullptr && index < a->size()) got = ", got " + describe(*a->get(index));
   }
+  const std::string from = origin(key);
   throw InputError(source_ + ": key '" + key + "[" + std::to_string(index) + "]': expected " + expected + got +
-                   origin(key));
+                   (from.empty() ? "" : " (" + from + ")"));
 }
 
 void Config::check_name(const std::string& key, const std::string& name) const {
@@ -512,8 +514,8 @@ void Config::check_unknown_keys() const {
     if (read_.count(k) == 0) {
       const std::vector<std::string> known(read_.begin(), read_.end());
       const std::vector<std::string> near = nearest_names(k, known, 1, std::max<int>(2, static_cast<int>(k.size()) / 5));
-      const std::string from = origin(k);  // " (set as ... = ..., not from the file)"
-      throw InputError(source_ + ": unknown key '" + k + "' (" + (from.empty() ? "" : from.substr(2, from.size() - 3) + "; ") +
+      const std::string from = origin(k);
+      throw InputError(source_ + ": unknown key '" + k + "' (" + (from.empty() ? "" : from + "; ") +
                        "misspelt, or not used by this experiment" +
                        (near.empty() ? "" : "; did you mean '" + near[0] + "'?") + ")");
     }

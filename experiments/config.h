@@ -102,7 +102,7 @@ class Config {
   template <class T, class IsType>
   T get_scalar(const std::string& key, const std::optional<T>& def, IsType is_type, const char* expected);
 
-  // " (set as key = value, not from the file)" when `key` (or a table holding it) came from an override
+  // "set as key = value, not from the file" when `key` (or a table holding it) came from an override
   // (--set, or a session's change), else "".
   std::string origin(const std::string& key) const;
 

@@ -7,15 +7,14 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "experiments/figure_files.h"
 #include "physics/errors.h"
 #include "physics/kinematics.h"
 #include "physics/single_dof.h"
-#include "experiments/figure_files.h"
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
 #include "render/text_overlay.h"
-#include "physics/errors.h"
 #include "physics/input_file.h"
 
 namespace phd::exp {

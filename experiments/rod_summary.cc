@@ -226,11 +226,15 @@ void select_loops(const RodSpec& spec, const RodSignals& sig, double f_res, RodC
   if (out) out->write_text(c.name + "/loops.csv", csv.to_string());
 }
 
+// The model's natural frequency sqrt(k / J) / (2 pi) [Hz] of a case.
+double model_natural_frequency_hz(const RodCase& c, const RodCaseResult& r) {
+  return std::sqrt(c.law.stiffness_Nm_per_rad() / r.inertia_kgm2) / (2.0 * M_PI);
+}
+
 // When a chirp case's damping ratios cannot be trusted, why, in words a user can act on:
 // - zeta_frf needs FRF bins inside the resonance: its half-power band is 2 zeta f_n wide (the model's
 //   zeta and f_n) and the FRF's bins 1 / T apart. With fewer than kMinBandBins bins across the band the
-//   fit overestimates light damping (rod_inertia_sweep, PD: within 1 % at 1.7 bins, +19 % at 1.2, +40 %
-//   at 0.9);
+//   fit overestimates light damping (the threshold's measurements: README, "summary.json");
 // - zeta_loop needs a few loops near the resonance to average over;
 // - the eq. 13 fit itself may miss the FRF (rms of the log error above 1: |H| off by a factor e).
 std::vector<std::string> rod_case_warnings(const RodSpec& spec, const RodCase& c, const RodCaseResult& r) {
@@ -238,7 +242,7 @@ std::vector<std::string> rod_case_warnings(const RodSpec& spec, const RodCase& c
   if (!r.fit || !r.frf) return w;
   char buf[320];
   const double zeta = c.law.nominal_zeta(r.inertia_kgm2);
-  const double fn_hz = std::sqrt(c.law.stiffness_Nm_per_rad() / r.inertia_kgm2) / (2.0 * M_PI);
+  const double fn_hz = model_natural_frequency_hz(c, r);
   constexpr double kMinBandBins = 1.5;
   const double band_hz = 2.0 * zeta * fn_hz, bins = band_hz / r.frf->resolution_hz;
   if (std::isfinite(bins) && bins > 0.0 && bins < kMinBandBins) {
@@ -272,7 +276,7 @@ nlohmann::json case_json(const RodSpec& spec, const RodCase& c, const RodCaseRes
   j["tip_mass_kg"] = c.tip_mass_kg;
   j["inertia_kgm2"] = r.inertia_kgm2;
   j["nominal_zeta"] = c.law.nominal_zeta(r.inertia_kgm2);
-  j["model_natural_frequency_hz"] = std::sqrt(c.law.stiffness_Nm_per_rad() / r.inertia_kgm2) / (2.0 * M_PI);
+  j["model_natural_frequency_hz"] = model_natural_frequency_hz(c, r);
   j["max_abs_displacement_rad"] = r.max_abs_displacement_rad;
   j["max_abs_torque_Nm"] = r.max_abs_torque_Nm;
   if (r.fit) {

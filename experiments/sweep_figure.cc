@@ -7,9 +7,9 @@
 #include <map>
 
 #include "experiments/config.h"
+#include "experiments/figure_files.h"
 #include "experiments/nearest_names.h"
 #include "physics/errors.h"
-#include "experiments/figure_files.h"
 #include "render/font.h"
 
 namespace fs = std::filesystem;
@@ -194,7 +194,7 @@ void check_figure_columns(const SweepSpec& spec, const SweepTable& table) {
         if (numeric[k] && table.columns[k] != "index") columns.push_back(table.columns[k]);
       }
       std::string closest;
-      for (const std::string& c : nearest_names(name, columns, 3)) closest += (closest.empty() ? "" : ", ") + c;
+      for (const std::string& near : nearest_names(name, columns, 3)) closest += (closest.empty() ? "" : ", ") + near;
       throw InputError(spec.path + ": figure[" + std::to_string(i) + "]." + key + ": expected one of the " +
                        std::to_string(columns.size()) + " number columns of results.csv (closest: " + closest +
                        "), got '" + name + "'; results.csv is written, no figure drawn");

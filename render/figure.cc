@@ -19,7 +19,6 @@
 namespace phd::render {
 namespace {
 
-
 struct AxisMap {
   double lo = 0.0, hi = 1.0;  // data limits
   bool log = false;

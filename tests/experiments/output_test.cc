@@ -224,8 +224,7 @@ TEST(OutputDir, WriteErrorsNameTheTarget) {
 // Off a terminal (as under CTest) the progress line is one line each 5 s at most, however often the
 // cases report; shares of a phase add up, so cases on two threads do not make it jump back and forth.
 TEST(Progress, OffATerminalLinesAreThrottledAndSharesAddUp) {
-  ASSERT_FALSE(::isatty(2)) << "run with stderr not a terminal";
-  ::testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();  // stderr is then a file, not a terminal
   {
     Progress p("exp", true, std::chrono::steady_clock::duration::zero());
     for (int i = 0; i < 200; ++i) p.update(i / 200.0, "case a");
