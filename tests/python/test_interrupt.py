@@ -14,29 +14,54 @@ import phdlab
 LONG = {"sim.duration_s": 600.0, "cases.controllers": ["phd"], "robot.tip_masses_kg": [0.66]}
 
 
-@pytest.fixture(autouse=True)
-def python_handles_sigint():
-    # A process started in the background by a non-interactive shell inherits SIGINT ignored; Python then
-    # installs no KeyboardInterrupt handler and interrupt_main() does nothing. Install it for these tests.
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, previous)
+class Interrupter:
+    """Calls `how` (a Ctrl-C) every 20 ms from 50 ms on, until the first one raises KeyboardInterrupt.
 
+    One timed Ctrl-C raced the work: a 600 s session steps in about 0.3 s here, so a Ctrl-C at 0.3 s could
+    come after it had finished (DID NOT RAISE) and then interrupt pytest itself. Repeating it makes the test
+    independent of the machine's speed. Within the with-block SIGINT's handler raises KeyboardInterrupt as
+    Python's own does, but only once: a Ctrl-C sent while the first was being raised is absorbed. (The
+    handler is installed here also because a process started in the background by a non-interactive shell
+    inherits SIGINT ignored, and then Python installs none and interrupt_main() does nothing.)
+    """
 
-def interrupt_after(seconds, how):
-    t = threading.Timer(seconds, how)
-    t.start()
-    return t
+    def __init__(self, how):
+        self.how = how
+        self.raised = threading.Event()
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+
+    def _handler(self, signum, frame):
+        if not self.raised.is_set():
+            self.raised.set()
+            raise KeyboardInterrupt
+
+    def _loop(self):
+        if self.raised.wait(0.05):
+            return
+        while True:
+            self.how()
+            if self.raised.wait(0.02):
+                return
+
+    def __enter__(self):
+        self.previous = signal.signal(signal.SIGINT, self._handler)
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.raised.set()
+        self.thread.join()
+        time.sleep(0.01)  # the main thread runs a Ctrl-C still pending (absorbed) before the handler goes
+        signal.signal(signal.SIGINT, self.previous)
+        return False
 
 
 @pytest.mark.parametrize("how", [_thread.interrupt_main, lambda: os.kill(os.getpid(), signal.SIGINT)],
                          ids=["interrupt_main", "SIGINT"])
 def test_keyboard_interrupt_stops_a_run_and_writes_nothing(tmp_path, how):
     t0 = time.monotonic()
-    timer = interrupt_after(0.5, how)
-    with pytest.raises(KeyboardInterrupt):
+    with Interrupter(how), pytest.raises(KeyboardInterrupt):
         phdlab.run("rod_chirp", set=LONG, out=tmp_path / "out", jobs=1)
-    timer.join()
     assert time.monotonic() - t0 < 10.0  # 600 s of simulation take far longer
     assert os.listdir(tmp_path) == []  # no output, no partial folder, no lock file
     # The module runs again normally (the stop request was cleared).
@@ -46,10 +71,8 @@ def test_keyboard_interrupt_stops_a_run_and_writes_nothing(tmp_path, how):
 
 def test_keyboard_interrupt_stops_a_session_step():
     s = phdlab.Session("rod_chirp", set=LONG)
-    timer = interrupt_after(0.3, _thread.interrupt_main)
-    with pytest.raises(KeyboardInterrupt):
+    with Interrupter(_thread.interrupt_main), pytest.raises(KeyboardInterrupt):
         s.step(s.total_ticks)
-    timer.join()
     assert 0 < s.tick < s.total_ticks
     tick = s.tick
     s.step(10)
@@ -59,8 +82,6 @@ def test_keyboard_interrupt_stops_a_session_step():
 def test_keyboard_interrupt_in_a_python_law():
     s = phdlab.Session("rod_chirp", set=LONG)
     s.set_law(0, lambda dq, dqd, t: 20.0 * dq - 0.4 * dqd)
-    timer = interrupt_after(0.3, _thread.interrupt_main)
-    with pytest.raises(KeyboardInterrupt):
+    with Interrupter(_thread.interrupt_main), pytest.raises(KeyboardInterrupt):
         s.step(s.total_ticks)
-    timer.join()
     assert 0 < s.tick < s.total_ticks
