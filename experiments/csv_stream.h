@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "experiments/row_stream.h"
+
 namespace phd::exp {
 
 class OutputDir;
@@ -30,24 +32,24 @@ inline constexpr std::size_t kShortestDoubleChars = 48;
 // out here; integers, infinities and NaN are left to std::to_chars.
 char* write_shortest(char* p, double value);
 
-class CsvStream {
+class CsvStream final : public RowStream {
  public:
   // path: the file written (inside a run's temporary folder); target: the name a write error gives (the
   // file's final place, which the user knows). Writes the header line. Throws InputError if it cannot open.
   CsvStream(const std::string& path, std::string target, const std::vector<std::string>& names);
   // Closes the file without reporting (an unfinished stream belongs to a failed run, whose folder goes).
-  ~CsvStream();
+  ~CsvStream() override;
   CsvStream(const CsvStream&) = delete;
   CsvStream& operator=(const CsvStream&) = delete;
 
   // One row of columns() values. Throws InputError naming the target when a flush fails.
-  void row(const double* values);
-  void row(std::initializer_list<double> values) { row(values.begin()); }
+  void row(const double* values) override;
+  using RowStream::row;
   // Flushes and closes. Throws InputError naming the target on any write error.
-  void close();
+  void close() override;
 
-  std::size_t columns() const { return columns_; }
-  const std::string& target() const { return target_; }
+  std::size_t columns() const override { return columns_; }
+  const std::string& target() const override { return target_; }
 
  private:
   void flush();

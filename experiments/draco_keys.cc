@@ -167,8 +167,11 @@ std::vector<KeySpec> disturbance_and_checks() {
       number("balance.slip_m", 0.01, 0.0, 1.0, "m", "balance.ok: largest foot slip"),
       number("balance.foot_tilt_deg", 2.0, 0.0, 90.0, "deg", "balance.ok: largest foot tilt"),
       number("balance.contact_height_m", 0.005, 1e-4, 0.1, "m", "a toe/heel point below this is in contact"),
-      flag("output.timeseries", true, "write <case>/timeseries.csv"),
-      integer("output.decimate", 10, 1, 1e6, "every n-th tick in timeseries.csv"),
+      flag("output.timeseries", true, "write <case>/timeseries.csv (or .npy: output.timeseries_format)"),
+      choice("output.timeseries_format", "csv", {"csv", "npy"},
+             "csv: text, shortest round-trip numbers; npy: NumPy structured array, a float64 field per column (same "
+             "numbers, bit for bit)"),
+      integer("output.decimate", 10, 1, 1e6, "every n-th tick in the time series"),
       {.key = "cases.controllers", .type = KeyType::kStrings,
        .description = "controllers run, in this order (cases: controllers x robot.payloads_kg)",
        .default_note = "every [controller.*] table, in file order", .min_items = 1, .distinct = true},

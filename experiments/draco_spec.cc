@@ -267,6 +267,7 @@ void read_fall_balance_output(Config& c, DracoSpec& s) {
   s.balance_tilt_deg = c.number(t, "balance.foot_tilt_deg");
   s.contact_height_m = c.number(t, "balance.contact_height_m");
   s.write_timeseries = c.flag(t, "output.timeseries");
+  s.timeseries_format = timeseries_format_from_name(c.text(t, "output.timeseries_format"));
   s.decimate = static_cast<int>(c.integer(t, "output.decimate"));
 }
 

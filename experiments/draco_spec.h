@@ -13,6 +13,7 @@
 
 #include "controllers/whole_body_controller.h"
 #include "experiments/config.h"
+#include "experiments/row_stream.h"
 #include "physics/control_model.h"
 #include "physics/draco_robot.h"
 #include "physics/robot_model.h"
@@ -96,6 +97,7 @@ struct DracoSpec {
   double contact_height_m = 0.005;    // a toe/heel point counts as in contact below this height
   // [output]
   bool write_timeseries = true;
+  TimeseriesFormat timeseries_format = TimeseriesFormat::kCsv;
   int decimate = 10;
 
   std::vector<DracoController> controllers;

@@ -213,7 +213,7 @@ DracoRecorder::DracoRecorder(const DracoSpec& spec, DracoCaseSim& sim, const Dra
   if (pose_ticks) r_.poses.start(*pose_ticks, n);
   if (csv_out || memory_) {
     const std::vector<std::string> columns = draco_columns(sim.nominal(), sim.state());
-    if (csv_out) csv_ = open_csv_stream(*csv_out, sim.case_spec().name + "/timeseries.csv", columns);
+    if (csv_out) csv_ = open_timeseries_stream(*csv_out, sim.case_spec().name, columns, spec.timeseries_format);
     if (memory_) {
       memory_->names = columns;
       memory_->columns.assign(columns.size(), {});

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "experiments/analysis.h"
-#include "experiments/csv_stream.h"
+#include "experiments/row_stream.h"
 #include "experiments/draco_media.h"
 #include "experiments/draco_session.h"
 #include "experiments/experiment.h"
@@ -64,7 +64,7 @@ class DracoRecorder {
   int decimate_;
   bool poses_;
   CaseResult r_;
-  std::unique_ptr<CsvStream> csv_;
+  std::unique_ptr<RowStream> csv_;
   RecordTable* memory_ = nullptr;
   std::vector<double> row_;
 };

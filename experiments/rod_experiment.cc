@@ -121,8 +121,8 @@ void run_rod_experiment(RunContext& ctx) {
     case_rec.figure = figures;
     case_rec.chirp_figure = figures && i == 0 && spec.excitation != RodExcitation::kNone;
     case_rec.frame_ticks = rec.frame_ticks;
-    std::unique_ptr<CsvStream> csv;
-    if (ctx.out && spec.write_timeseries) csv = open_csv_stream(*ctx.out, c.name + "/timeseries.csv", rod_sample_channels());
+    std::unique_ptr<RowStream> csv;
+    if (ctx.out && spec.write_timeseries) csv = open_timeseries_stream(*ctx.out, c.name, rod_sample_channels(), spec.timeseries_format);
     case_rec.timeseries = csv.get();
     if (records != nullptr && spec.write_timeseries) case_rec.memory = &records->cases[i].tables["timeseries"];
     RodSignals sig = simulate_rod_case(spec, c, models.simulated[c.tip_mass_kg], ctx.seed * 1000 + i, case_rec, r);

@@ -154,9 +154,12 @@ std::vector<KeySpec> analysis_and_output_keys() {
       {.key = "analysis.loop_frequencies_hz", .type = T::kNumbers, .def = std::vector<double>{0.2, 4.0}, .min = 1e-4,
        .unit = "Hz", .description = "extra single loops written (Fig. 6 d, f)",
        .range_note = "in [excitation.f0_hz, excitation.f1_hz] with a chirp, else <= 0.5 / sim.dt_s", .min_items = 0},
-      {.key = "output.timeseries", .type = T::kBool, .def = true, .description = "write <case>/timeseries.csv"},
+      {.key = "output.timeseries", .type = T::kBool, .def = true, .description = "write <case>/timeseries.csv (or .npy: output.timeseries_format)"},
+      {.key = "output.timeseries_format", .type = T::kChoice, .def = std::string("csv"), .choices = {"csv", "npy"},
+       .description = "csv: text, shortest round-trip numbers; npy: NumPy structured array, a float64 field per "
+                      "column (same numbers, bit for bit)"},
       {.key = "output.decimate", .type = T::kInteger, .def = std::int64_t{1}, .min = 1, .max = 1e6,
-       .description = "timeseries.csv keeps every n-th tick"},
+       .description = "the time series keeps every n-th tick"},
   };
 }
 

@@ -353,6 +353,7 @@ void read_analysis_and_output(Config& c, RodSpec& s) {
       ? c.numbers(t, "analysis.loop_frequencies_hz", {.min = s.chirp.f0_hz, .max = s.chirp.f1_hz})
       : c.numbers(t, "analysis.loop_frequencies_hz", {.max = 0.5 / s.dt_s});
   s.write_timeseries = c.flag(t, "output.timeseries");
+  s.timeseries_format = timeseries_format_from_name(c.text(t, "output.timeseries_format"));
   s.decimate = static_cast<int>(c.integer(t, "output.decimate"));
 }
 

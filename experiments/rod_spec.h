@@ -12,6 +12,7 @@
 #include "controllers/joint_impedance.h"
 #include "controllers/signal_filters.h"
 #include "experiments/config.h"
+#include "experiments/row_stream.h"
 #include "experiments/signals.h"
 #include "physics/robot_model.h"
 
@@ -68,6 +69,7 @@ struct RodSpec {
   std::vector<double> loop_frequencies_hz{0.2, 4.0};  // extra single loops written (Fig. 6 d, f)
   // [output]
   bool write_timeseries = true;
+  TimeseriesFormat timeseries_format = TimeseriesFormat::kCsv;
   int decimate = 1;
 
   std::vector<RodCase> cases;

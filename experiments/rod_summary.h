@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "experiments/analysis.h"
-#include "experiments/csv_stream.h"
+#include "experiments/row_stream.h"
 #include "experiments/output.h"
 #include "experiments/rod_session.h"
 #include "experiments/rod_spec.h"
@@ -70,7 +70,7 @@ struct RodSignals {
 
 // What the recorder keeps besides the signals and the summary maxima.
 struct RodRecording {
-  CsvStream* timeseries = nullptr;         // timeseries.csv rows (every spec.decimate-th), or none
+  RowStream* timeseries = nullptr;         // timeseries.{csv,npy} rows (every spec.decimate-th), or none
   RecordTable* memory = nullptr;          // the same rows kept in memory (RunOptions::records), or none
   bool figure = false;                    // the timeseries figure's series
   bool chirp_figure = false;              // ... and the excitation torque's

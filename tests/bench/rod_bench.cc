@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -90,26 +91,36 @@ BENCHMARK(BM_BulletRodDirectStep)->Arg(1)->Arg(0)->ArgName("limits")->Unit(bench
 
 // Bullet's bare step of the same multibody, no World and no controller: gravity, articulated-body
 // accelerations, velocity and position integration, forces cleared. The floor the paths above approach.
-void BM_BulletRodBareStep(benchmark::State& state) {
-  physics::WorldOptions wo;
-  physics::World world(wo);
-  physics::BodyOptions bo;
-  bo.collisions = false;
-  world.add_body(rod_model(), bo);
-  btMultiBody& mb = *world.native_body(0);
-  const btVector3 g(0.0, 0.0, -9.81);
-  btAlignedObjectArray<btScalar> r;
-  btAlignedObjectArray<btVector3> v;
-  btAlignedObjectArray<btMatrix3x3> m;
-  for (auto _ : state) {
+class BareRod {
+ public:
+  BareRod() : world_(physics::WorldOptions{}) {
+    physics::BodyOptions bo;
+    bo.collisions = false;
+    world_.add_body(rod_model(), bo);
+  }
+  void step() {
+    btMultiBody& mb = *world_.native_body(0);
+    const btVector3 g(0.0, 0.0, -9.81);
     mb.addJointTorque(0, -20.0 * mb.getJointPos(0) - 0.3 * mb.getJointVel(0));
     mb.addBaseForce(g * mb.getBaseMass());
     for (int j = 0; j < mb.getNumLinks(); ++j) mb.addLinkForce(j, g * mb.getLinkMass(j));
-    mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1e-3, r, v, m, false, false, false);
+    mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(1e-3, r_, v_, m_, false, false, false);
     mb.stepPositionsMultiDof(1e-3);
     mb.clearForcesAndTorques();
   }
-  benchmark::DoNotOptimize(mb.getJointPos(0));
+  double q_rad() { return world_.native_body(0)->getJointPos(0); }
+
+ private:
+  physics::World world_;
+  btAlignedObjectArray<btScalar> r_;
+  btAlignedObjectArray<btVector3> v_;
+  btAlignedObjectArray<btMatrix3x3> m_;
+};
+
+void BM_BulletRodBareStep(benchmark::State& state) {
+  BareRod rod;
+  for (auto _ : state) rod.step();
+  benchmark::DoNotOptimize(rod.q_rad());
 }
 BENCHMARK(BM_BulletRodBareStep)->Unit(benchmark::kMicrosecond);
 
@@ -175,23 +186,43 @@ void BM_Rk4RodStep(benchmark::State& state) {
 BENCHMARK(BM_Rk4RodStep)->Unit(benchmark::kMicrosecond);
 
 // The whole default run, as `phdlab run rod_chirp --no-figures` does it (outputs written to a temporary
-// folder). Args: outputs on/off, threads (1: the one-core figure of the issue; 2: both cores).
+// folder). Args: outputs (0: none, 1: as shipped, time series in CSV, 2: time series in .npy), threads
+// (1: the one-core figure of the issue; 2: both cores). Counter x_bare_steps: the run's wall time over
+// that of its 240k bare steps (BareRod), timed just before it in the same iteration, so that the VM's
+// swings in speed between spells cancel out (issue 14's target: 2 on one thread; with 2 threads the
+// ratio is of the 2-thread wall time to the 1-thread bare steps).
 void BM_RodChirpRun(benchmark::State& state) {
   const bool outputs = state.range(0) != 0;
+  const bool npy = state.range(0) == 2;
   const std::string out = (std::filesystem::temp_directory_path() / "phdlab_bench_rod_chirp").string();
+  constexpr int kSteps = 4 * 60000;  // 4 cases x 60 s at 1 kHz
+  using Clock = std::chrono::steady_clock;
+  double ratio_sum = 0.0;
   for (auto _ : state) {
+    state.PauseTiming();
+    BareRod rod;
+    const auto b0 = Clock::now();
+    for (int i = 0; i < kSteps; ++i) rod.step();
+    benchmark::DoNotOptimize(rod.q_rad());
+    const double bare_s = std::chrono::duration<double>(Clock::now() - b0).count();
+    state.ResumeTiming();
+    const auto r0 = Clock::now();
     exp::RunOptions opt;
     opt.out_dir = out;
     opt.progress = false;
     opt.figures = false;
     opt.write_outputs = outputs;
     opt.jobs = static_cast<int>(state.range(1));
+    if (npy) opt.overrides.push_back("output.timeseries_format = \"npy\"");
     benchmark::DoNotOptimize(exp::run_experiment("rod_chirp", opt).summary.size());
+    ratio_sum += std::chrono::duration<double>(Clock::now() - r0).count() / bare_s;
   }
+  state.counters["x_bare_steps"] = ratio_sum / static_cast<double>(state.iterations());
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_RodChirpRun)
     ->Args({1, 1})
+    ->Args({2, 1})
     ->Args({0, 1})
     ->Args({1, 2})
     ->ArgNames({"outputs", "threads"})

@@ -108,3 +108,33 @@ def test_draco_timeseries_equal_the_csv_files(cli, tmp_path):
         assert len(case.timeseries[header[0]]) == csv.shape[0] >= 99  # 0.5 s at 1 kHz, every 5th tick
         for k, name in enumerate(header):
             np.testing.assert_array_equal(case.timeseries[name], csv[:, k])  # the CSV's shortest digits read back exactly
+
+
+@pytest.mark.parametrize("experiment, sets", [("rod_chirp", {}), ("draco_stand", {"sim.duration_s": 0.5})])
+def test_npy_timeseries_hold_the_csvs_numbers_bit_for_bit(cli, cli_rod_chirp, tmp_path, experiment, sets):
+    import pandas as pd
+    args = sum((["--set", "%s=%s" % (k, phdlab._toml(v, k))] for k, v in sets.items()), [])
+    if experiment == "rod_chirp":
+        csv_dir = cli_rod_chirp
+    else:
+        csv_dir = tmp_path / "csv"
+        p = cli("run", experiment, *args, "--quiet", "--no-figures", "--out", csv_dir)
+        assert p.returncode == 0, p.stderr
+    r = phdlab.run(experiment, set={**sets, "output.timeseries_format": "npy"}, out=tmp_path / "npy", figures=False)
+    for case in r.cases:
+        folder = tmp_path / "npy" / case.name
+        assert not (folder / "timeseries.csv").exists()
+        a = np.load(folder / "timeseries.npy")  # a structured array: one float64 field per CSV column
+        csv = pd.read_csv(csv_dir / case.name / "timeseries.csv", float_precision="round_trip")
+        assert list(a.dtype.names) == list(csv.columns) == list(case.timeseries)
+        assert all(a.dtype[name] == np.dtype("<f8") for name in a.dtype.names)
+        frame = pd.DataFrame(a)
+        assert frame.shape == csv.shape
+        assert (frame.to_numpy().view(np.uint64) == csv.to_numpy().view(np.uint64)).all()  # same bits, -0 and NaN too
+        np.testing.assert_array_equal(a[a.dtype.names[1]], case.timeseries[a.dtype.names[1]])
+    # The folder's summary is the CSV run's: the format changes the file, not the numbers.
+    def without_wall_clock(summary):
+        for c in summary["cases"]:
+            c.get("qp", {}).pop("solve_time_wall_clock_us", None)  # DRACO's QP timing: the machine's, not the run's
+        return summary
+    assert without_wall_clock(r.summary) == without_wall_clock(json.loads((csv_dir / "summary.json").read_text()))
