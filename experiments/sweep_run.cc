@@ -263,6 +263,35 @@ std::string point_status(const std::string& dir, const SweepPoint& point) {
   return j["status"].get<std::string>();
 }
 
+namespace {
+
+// The refusals of a folder whose manifest is not this sweep's. The same axes and values under other run
+// ids mean the experiments resolved differently when it was planned: another phdlab version (a key added
+// or changed) or an edited base experiment, whose results a resume would mix with these.
+std::string other_ids_refusal(const std::string& dir) {
+  return "--out " + dir + ": holds this sweep's points under other run ids: its experiments resolved differently when it " +
+         "was planned (another phdlab version, or an edited base experiment), and resuming would mix the two; use another --out";
+}
+
+std::string other_sweep_refusal(const SweepSpec& spec, const std::string& dir) {
+  return "--out " + dir + ": holds the manifest of another sweep (or of an edited sweep file), not of " + spec.path +
+         "; use another --out";
+}
+
+// Whether two manifests' rows differ in their run ids only.
+bool only_ids_differ(const std::vector<std::vector<std::string>>& a, const std::vector<std::vector<std::string>>& b) {
+  if (a.size() != b.size() || a.empty() || a[0] != b[0]) return false;
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    if (a[i].size() != b[i].size() || a[i].size() < 2) return false;
+    for (std::size_t c = 0; c < a[i].size(); ++c) {
+      if (c != 1 && a[i][c] != b[i][c]) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void check_sweep_dir(const SweepSpec& spec, const std::string& dir) {
   std::error_code ec;
   const fs::path d(dir);
@@ -270,9 +299,10 @@ void check_sweep_dir(const SweepSpec& spec, const std::string& dir) {
   if (!fs::is_directory(d, ec)) throw InputError("--out " + dir + ": exists and is not a folder");
   const fs::path manifest = d / "manifest.csv";
   if (fs::exists(manifest, ec)) {
-    if (read_text(manifest) != manifest_csv(spec)) {
-      throw InputError("--out " + dir + ": holds the manifest of another sweep (or of an edited sweep file), not of " +
-                       spec.path + "; use another --out");
+    const std::string text = read_text(manifest);
+    const std::string planned = manifest_csv(spec);
+    if (text != planned) {
+      throw InputError(only_ids_differ(parse_csv(text), parse_csv(planned)) ? other_ids_refusal(dir) : other_sweep_refusal(spec, dir));
     }
     return;
   }
@@ -288,8 +318,7 @@ bool adopt_manifest(SweepSpec& spec, const std::string& dir) {
   std::error_code ec;
   if (!fs::is_regular_file(manifest, ec)) return false;
   const auto rows = parse_csv(read_text(manifest));
-  const std::string refused = "--out " + dir + ": holds the manifest of another sweep (or of an edited sweep file), not of " +
-                              spec.path + "; use another --out";
+  const std::string refused = other_sweep_refusal(spec, dir);
   std::vector<std::string> header = {"index", "run_id"};
   for (const auto& a : spec.axes) header.push_back(a.key);
   if (spec.repeats > 1) {
@@ -306,6 +335,7 @@ bool adopt_manifest(SweepSpec& spec, const std::string& dir) {
       expected.push_back(std::to_string(p.seed));
     }
     const bool id_ok = row.size() > 1 && row[1].size() == 16 && row[1].find_first_not_of("0123456789abcdef") == std::string::npos;
+    if (id_ok && row != expected && only_ids_differ({rows[0], row}, {rows[0], expected})) throw InputError(other_ids_refusal(dir));
     if (row != expected || !id_ok) throw InputError(refused);
     p.run_id = row[1];
   }

@@ -129,6 +129,14 @@ TEST(SweepRun, RefusesAnotherSweepsFolder) {
   fs::create_directories(d / "out");
   std::ofstream(d / "out" / "manifest.csv") << "index,run_id,x\n0,0000000000000000,1\n";
   EXPECT_NE(error_of([&] { run_sweep(s, quiet(d / "out", 1)); }).find("manifest of another sweep"), std::string::npos);
+  // The same points planned when the experiments resolved otherwise (another version added a key): said so.
+  std::string other_ids = manifest_csv(s);
+  other_ids.replace(other_ids.find(s.points[0].run_id), 16, "0123456789abcdef");
+  std::ofstream(d / "out" / "manifest.csv") << other_ids;
+  const std::string m = error_of([&] { run_sweep(s, quiet(d / "out", 1)); });
+  EXPECT_NE(m.find("this sweep's points under other run ids"), std::string::npos) << m;
+  EXPECT_NE(m.find("another phdlab version"), std::string::npos) << m;
+  EXPECT_EQ(read(d / "out" / "manifest.csv"), other_ids) << "the folder is left as it was";
 }
 
 TEST(SweepRun, APartlyCheckedSweepTakesTheOtherRunIdsFromTheManifest) {
@@ -149,7 +157,7 @@ TEST(SweepRun, APartlyCheckedSweepTakesTheOtherRunIdsFromTheManifest) {
   other.replace(other.find(full.points[3].run_id), 16, "0123456789abcdef");  // point 3 was another experiment
   std::ofstream(d / "out" / "manifest.csv") << other;
   SweepSpec again = load_sweep(path, 1, [](std::size_t) { return std::vector<std::size_t>{3}; });
-  EXPECT_NE(error_of([&] { adopt_manifest(again, (d / "out").string()); }).find("manifest of another sweep"),
+  EXPECT_NE(error_of([&] { adopt_manifest(again, (d / "out").string()); }).find("this sweep's points under other run ids"),
             std::string::npos);
 }
 
