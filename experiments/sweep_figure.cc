@@ -140,12 +140,12 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   render::Figure f;
   f.width_px = 960;
   f.height_px = 640;
-  f.title = spec.name + ": " + figure.metric + " over " + figure.axis;
+  f.title = figure.title.empty() ? spec.name + ": " + figure.metric + " over " + figure.axis : figure.title;
   f.axes.resize(1);
   render::Axes& ax = f.axes[0];
-  ax.x.label = figure.axis;
+  ax.x.label = figure.x_label.empty() ? figure.axis : figure.x_label;
   ax.x.log = log_x;
-  ax.y.label = figure.metric;
+  ax.y.label = figure.y_label.empty() ? figure.metric : figure.y_label;
   ax.y.log = log_x && positive;
   for (size_t i = 0; i < order.size(); ++i) {
     const Eigen::Vector4d color = kColors[i % std::size(kColors)];

@@ -472,11 +472,14 @@ void read_figures(const SweepReader& r, SweepSpec& s) {
     const std::string prefix = "figure[" + std::to_string(i) + "].";
     const toml::table* ft = fa->get(i)->as_table();
     if (ft == nullptr) r.fail("figure[" + std::to_string(i) + "]", "a table ([[figure]])", fa->get(i));
-    r.check_known(*ft, prefix, {"metric", "axis", "theory"});
+    r.check_known(*ft, prefix, {"metric", "axis", "theory", "title", "x_label", "y_label"});
     SweepFigure f;
     f.metric = r.text(*ft, prefix, "metric", std::nullopt);
     f.axis = r.text(*ft, prefix, "axis", s.axes[0].key);  // an axis key, or a scalar of the cases' summaries
     f.theory = r.flag(*ft, prefix, "theory", true);
+    f.title = r.text(*ft, prefix, "title", std::string());
+    f.x_label = r.text(*ft, prefix, "x_label", std::string());
+    f.y_label = r.text(*ft, prefix, "y_label", std::string());
     s.figures.push_back(f);
   }
 }

@@ -55,6 +55,9 @@ struct SweepFigure {
   std::string metric;                  // a scalar of each case's summary ("zeta_frf", "fit.zeta_msd")
   std::string axis;                    // along x: an axis key, or a scalar column of results.csv ("payload_kg")
   bool theory = true;                  // PD: b / (2 sqrt(k J)); PHD: beta / pi (when the metric is a zeta)
+  std::string title = "";              // empty: "NAME: metric over axis"
+  std::string x_label = "";            // empty: the axis
+  std::string y_label = "";            // empty: the metric
 };
 
 struct SweepSpec {

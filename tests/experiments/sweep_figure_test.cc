@@ -36,7 +36,7 @@ TEST(SweepFigure, LinesPerControllerWithTheoryOnLogAxes) {
   axis.key = "robot.tip_masses_kg";
   axis.log = true;
   spec.axes = {axis};
-  const render::Figure f = sweep_figure(spec, {"zeta_loop", "robot.tip_masses_kg", true}, table());
+  const render::Figure f = sweep_figure(spec, SweepFigure{.metric = "zeta_loop", .axis = "robot.tip_masses_kg", .theory = true}, table());
   ASSERT_EQ(f.axes.size(), 1u);
   const render::Axes& ax = f.axes[0];
   EXPECT_TRUE(ax.x.log);
@@ -47,12 +47,30 @@ TEST(SweepFigure, LinesPerControllerWithTheoryOnLogAxes) {
   EXPECT_NEAR(ax.series[1].y[1], 0.23 / (2.0 * std::sqrt(20.0 * 2.5)), 1e-15);
   EXPECT_EQ(ax.series[3].y, (std::vector<double>{0.3 / M_PI, 0.3 / M_PI}));
   EXPECT_EQ(ax.series[1].style, render::Series::Style::Dashed);
-  EXPECT_EQ(sweep_figure_stem({"fit.zeta_msd", "robot.tip_masses_kg", true}), "fit_zeta_msd_over_tip_masses_kg");
+  EXPECT_EQ(sweep_figure_stem(SweepFigure{.metric = "fit.zeta_msd", .axis = "robot.tip_masses_kg", .theory = true}), "fit_zeta_msd_over_tip_masses_kg");
 
   spec.axes[0].log = false;
-  const render::Figure lin = sweep_figure(spec, {"zeta_loop", "robot.tip_masses_kg", false}, table());
+  const render::Figure lin = sweep_figure(spec, SweepFigure{.metric = "zeta_loop", .axis = "robot.tip_masses_kg", .theory = false}, table());
   EXPECT_FALSE(lin.axes[0].x.log);
   EXPECT_EQ(lin.axes[0].series.size(), 2u) << "no theory lines when not asked";
+}
+
+TEST(SweepFigure, TitleAndAxisLabelsAreTheFilesOrTheColumnNames) {
+  SweepSpec spec;
+  spec.name = "s";
+  SweepAxis axis;
+  axis.key = "robot.tip_masses_kg";
+  spec.axes = {axis};
+  const render::Figure plain = sweep_figure(spec, SweepFigure{.metric = "zeta_loop", .axis = "robot.tip_masses_kg"}, table());
+  EXPECT_EQ(plain.title, "s: zeta_loop over robot.tip_masses_kg");
+  EXPECT_EQ(plain.axes[0].x.label, "robot.tip_masses_kg");
+  EXPECT_EQ(plain.axes[0].y.label, "zeta_loop");
+  const render::Figure named = sweep_figure(
+      spec, SweepFigure{.metric = "zeta_loop", .axis = "robot.tip_masses_kg", .title = "T", .x_label = "tip mass (kg)", .y_label = "ζ"},
+      table());
+  EXPECT_EQ(named.title, "T");
+  EXPECT_EQ(named.axes[0].x.label, "tip mass (kg)");
+  EXPECT_EQ(named.axes[0].y.label, "ζ");
 }
 
 // A metric or axis that is no number column of the results is refused in one line naming the sweep
@@ -66,9 +84,9 @@ TEST(SweepFigure, AMisspeltMetricOrAxisIsRefusedWithTheNearestColumns) {
   spec.axes = {axis};
   const std::string dir = ::testing::TempDir() + "phd_sweep_figure_bad";
   for (const auto& [fig, key, got] : {std::tuple<SweepFigure, std::string, std::string>{
-                                          {"zeta_lop", "robot.tip_masses_kg", true}, "figure[0].metric", "zeta_lop"},
+                                          SweepFigure{.metric = "zeta_lop", .axis = "robot.tip_masses_kg", .theory = true}, "figure[0].metric", "zeta_lop"},
                                       std::tuple<SweepFigure, std::string, std::string>{
-                                          {"zeta_loop", "robot.tip_mass_kg", true}, "figure[0].axis", "robot.tip_mass_kg"}}) {
+                                          SweepFigure{.metric = "zeta_loop", .axis = "robot.tip_mass_kg", .theory = true}, "figure[0].axis", "robot.tip_mass_kg"}}) {
     spec.figures = {fig};
     try {
       write_sweep_figures(spec, table(), dir, 1);
@@ -85,7 +103,7 @@ TEST(SweepFigure, AMisspeltMetricOrAxisIsRefusedWithTheNearestColumns) {
   // A sweep with no complete point yet cannot tell: no error.
   SweepTable none = table();
   for (auto& row : none.rows) row[3] = "failed";
-  spec.figures = {{"zeta_lop", "robot.tip_masses_kg", true}};
+  spec.figures = {SweepFigure{.metric = "zeta_lop", .axis = "robot.tip_masses_kg", .theory = true}};
   EXPECT_TRUE(write_sweep_figures(spec, none, dir, 1).empty());
 }
 

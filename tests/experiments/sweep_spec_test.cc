@@ -110,6 +110,12 @@ TEST(SweepSpec, ShippedSweepsPlan) {
   EXPECT_EQ(s.points.back().values[0], "10.0");
   EXPECT_EQ(load_sweep("rod_beta_sweep").points.size(), 18u);
   EXPECT_EQ(load_sweep("draco_payload_sweep").base_kind, "draco");
+  ASSERT_EQ(s.figures.size(), 2u);
+  EXPECT_EQ(s.figures[1].x_label, "tip mass (kg)") << "the shipped figures name their axes in words";
+  EXPECT_NE(s.figures[1].y_label.find("(zeta_loop)"), std::string::npos) << "... and the column they draw";
+  EXPECT_NE(error_of([] { load_sweep(write_sweep("bad_label", kHead + "[[axis]]\nkey = \"robot.tip_masses_kg\"\nvalues = [0.5]\n" + "[[figure]]\nmetric = \"zeta_frf\"\nx_label = 3\n")); })
+                .find("figure[0].x_label"),
+            std::string::npos);
 }
 
 TEST(SweepSpec, CsvFieldsQuoteOnlyWhenNeeded) {
