@@ -145,12 +145,14 @@ void run_draco_experiment(RunContext& ctx) {
   write_draco_figures(ctx, run.media, run.aj.hip_name, run.aj.knee_name, run.aj.loop_names, curves);
   if (run.record_poses) {
     std::vector<std::string> labels;
+    std::vector<Eigen::Vector4d> label_rgba;
     std::vector<const DracoPoseTrace*> traces;
     for (int ci = 0; ci < nc; ++ci) {
       labels.push_back(spec.cases[ci].name);
+      label_rgba.push_back(draco_case_rgba(spec, ci));
       traces.push_back(&results[ci].poses);
     }
-    write_draco_media(ctx, run.media, spec.duration_s, run.drawn_model, labels, traces);
+    write_draco_media(ctx, run.media, spec.duration_s, run.drawn_model, labels, label_rgba, traces);
   }
 }
 

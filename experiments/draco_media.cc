@@ -13,6 +13,7 @@
 #include "render/font.h"
 #include "render/gl_context.h"
 #include "render/image.h"
+#include "render/palette.h"
 #include "render/scene_renderer.h"
 #include "render/text_overlay.h"
 #include "render/video_writer.h"
@@ -20,10 +21,20 @@
 namespace phd::exp {
 namespace {
 
-const Eigen::Vector4d kCaseColors[] = {{0.10, 0.35, 0.80, 1.0}, {0.80, 0.30, 0.10, 1.0}, {0.15, 0.55, 0.25, 1.0},
-                                       {0.55, 0.20, 0.60, 1.0}, {0.45, 0.45, 0.45, 1.0}};
+// The hue of each controller of the file (render/palette.h), by its laws: mass-dependent damping green,
+// PHD in either layer blue, PD red.
+std::vector<std::size_t> draco_hues(const DracoSpec& spec) {
+  std::vector<render::LawHue> laws;
+  for (const DracoController& k : spec.controllers) {
+    laws.push_back(k.low_level == LowLevelLaw::kMassDependent                                    ? render::LawHue::kMassDependent
+                   : k.low_level == LowLevelLaw::kPhd || k.acceleration == AccelerationLaw::kPhd ? render::LawHue::kPhd
+                                                                                                   : render::LawHue::kPd);
+  }
+  return render::controller_hues(laws);
+}
 
-const Eigen::Vector4d& case_color(std::size_t i) { return kCaseColors[i % std::size(kCaseColors)]; }
+// Case i's colour where no spec is at hand (a label beyond the given colours).
+Eigen::Vector4d case_color(std::size_t i) { return render::case_rgba(i); }
 
 
 }  // namespace
@@ -153,7 +164,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
   auto series = [&](const DracoCurves& c, const std::vector<double>& x, const std::vector<double>& y) {
     render::Series s;
     s.label = c.label;
-    s.rgba = case_color(static_cast<std::size_t>(c.color));
+    s.rgba = c.rgba;
     s.style = c.dashed ? render::Series::Style::Dashed : render::Series::Style::Solid;
     s.width_px = 1.4;
     s.x = x;
@@ -203,9 +214,31 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
   write_figure_files(files, media.font_path, ctx.options.jobs);
 }
 
+Eigen::Vector4d draco_case_rgba(const DracoSpec& spec, int ci) {
+  const DracoCase& dc = spec.cases[static_cast<std::size_t>(ci)];
+  const std::vector<std::size_t> hues = draco_hues(spec);
+  std::size_t hue = 0, shade = 0;
+  for (std::size_t c = 0; c < spec.controllers.size(); ++c) {
+    if (spec.controllers[c].name == dc.controller) hue = hues[c];
+  }
+  for (std::size_t p = 0; p < spec.payloads_kg.size(); ++p) {
+    if (spec.payloads_kg[p] == dc.payload_kg) shade = p;
+  }
+  return render::case_rgba(hue, render::shade_of(shade, spec.payloads_kg.size()));
+}
+
+Eigen::Vector4d draco_controller_rgba(const DracoSpec& spec, const std::string& controller) {
+  const std::vector<std::size_t> hues = draco_hues(spec);
+  for (std::size_t c = 0; c < spec.controllers.size(); ++c) {
+    if (spec.controllers[c].name == controller) return render::case_rgba(hues[c]);
+  }
+  return render::case_rgba(0);
+}
+
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,
                        std::shared_ptr<const physics::RobotModel> model,
-                       const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces) {
+                       const std::vector<std::string>& labels, const std::vector<Eigen::Vector4d>& label_rgba,
+                       const std::vector<const DracoPoseTrace*>& traces) {
   const bool video = ctx.out && ctx.options.video;
   const bool snapshot = ctx.options.snapshot_time_s.has_value();
   if (!video && !snapshot) return;
@@ -239,7 +272,8 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
       const DracoPoseTrace& tr = *traces[i];
       if (tr.ticks() > 0 && t_s > static_cast<double>(tr.ticks() - 1) * tr.dt_s + 1e-9) label += " (fell)";
       const int lfs = std::max(9, h / 40);
-      render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, case_color(i));
+      const Eigen::Vector4d rgba = i < label_rgba.size() ? label_rgba[i] : case_color(i);
+      render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, rgba);
     }
   };
 

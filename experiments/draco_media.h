@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/draco_spec.h"
 #include "experiments/experiment.h"
 #include "experiments/media.h"
 #include "physics/robot_model.h"
@@ -75,10 +76,16 @@ struct DracoSceneBuilder {
   Eigen::VectorXd q_scratch;                            // [n] one tick's joint angles
 };
 
+// Case ci's colour in the GUI and the video's labels: its controller's hue (file order), lighter per
+// payload (render/palette.h). Figures draw payload cases in the controller's hue, dashed.
+Eigen::Vector4d draco_case_rgba(const DracoSpec& spec, int ci);
+// The figures' colour of a controller's cases (its hue, unshaded).
+Eigen::Vector4d draco_controller_rgba(const DracoSpec& spec, const std::string& controller);
+
 // What the figures show of one case (filled by the DRACO runner).
 struct DracoCurves {
   std::string label;
-  int color = 0;                           // colour index (one per controller)
+  Eigen::Vector4d rgba{0.0, 0.0, 0.0, 1.0};  // its controller's colour (draco_controller_rgba)
   bool dashed = false;                     // payload cases
   std::vector<double> t_s;                 // impulse response time from the impulse [s]
   std::vector<double> hip_rad, knee_rad;   // q - q_ref (the run without the impulse) [rad]
@@ -93,10 +100,11 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
                          const std::vector<DracoCurves>& curves);
 
 // After the simulation: video (ctx.options.video) and snapshot (ctx.options.snapshot_time_s, which must
-// lie in [0, duration_s]). labels[i] names case i in the frames.
+// lie in [0, duration_s]). labels[i] names case i in the frames, in colour label_rgba[i].
 // model: DRACO with its meshes (physics::draco::load(urdf, true)), read before the run.
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,
                        std::shared_ptr<const physics::RobotModel> model,
-                       const std::vector<std::string>& labels, const std::vector<const DracoPoseTrace*>& traces);
+                       const std::vector<std::string>& labels, const std::vector<Eigen::Vector4d>& label_rgba,
+                       const std::vector<const DracoPoseTrace*>& traces);
 
 }  // namespace phd::exp

@@ -430,6 +430,10 @@ class DracoSession final : public Session {
   const KeyTable& keys() const override { return draco_keys(); }
   int num_cases() const override { return static_cast<int>(sims_.size()); }
   const std::string& case_name(int c) const override { return file_.spec.cases.at(c).name; }
+  Eigen::Vector4d case_rgba(int c) const override {
+    (void)file_.spec.cases.at(static_cast<std::size_t>(c));
+    return draco_case_rgba(file_.spec, c);
+  }
   double dt_s() const override { return file_.spec.dt_s; }
   std::int64_t total_ticks() const override { return file_.spec.steps(); }
   std::int64_t tick() const override { return tick_; }

@@ -364,9 +364,7 @@ nlohmann::json case_summary(const DracoSpec& spec, int ci, const CaseResult& r, 
   const DracoController& k = spec.controller_of(dc);
   cv.label = dc.name;
   cv.dashed = dc.payload_kg != spec.payloads_kg.front();
-  for (std::size_t c = 0; c < spec.controllers.size(); ++c) {
-    if (spec.controllers[c].name == dc.controller) cv.color = static_cast<int>(c);
-  }
+  cv.rgba = draco_controller_rgba(spec, dc.controller);
   nlohmann::json j;
   j["name"] = dc.name;
   j["controller"] = dc.controller;

@@ -13,6 +13,7 @@
 #include "physics/single_dof.h"
 #include "render/font.h"
 #include "render/gl_context.h"
+#include "render/palette.h"
 #include "render/scene_renderer.h"
 #include "render/text_overlay.h"
 #include "physics/input_file.h"
@@ -20,23 +21,32 @@
 namespace phd::exp {
 namespace {
 
-// Case colours: one hue per controller (PHD blue, PD red, then green, purple), lighter per tip mass.
-Eigen::Vector4d case_color(const RodSpec& spec, size_t i) {
+}  // namespace
+
+Eigen::Vector4d rod_case_rgba(const RodSpec& spec, std::size_t i) {
   std::vector<std::string> controllers;
   std::vector<double> masses;
   for (const RodCase& c : spec.cases) {
     if (std::find(controllers.begin(), controllers.end(), c.controller) == controllers.end()) controllers.push_back(c.controller);
     if (std::find(masses.begin(), masses.end(), c.tip_mass_kg) == masses.end()) masses.push_back(c.tip_mass_kg);
   }
+  std::vector<render::LawHue> laws;
+  for (const std::string& name : controllers) {
+    const auto c = std::find_if(spec.cases.begin(), spec.cases.end(), [&](const RodCase& rc) { return rc.controller == name; });
+    const ctrl::ImpedanceType t = c->law.type;
+    laws.push_back(t == ctrl::ImpedanceType::Phd ? render::LawHue::kPhd
+                   : t == ctrl::ImpedanceType::Pd ? render::LawHue::kPd
+                                                   : render::LawHue::kOther);
+  }
   const RodCase& c = spec.cases[i];
   const size_t ci = std::find(controllers.begin(), controllers.end(), c.controller) - controllers.begin();
   const size_t mi = std::find(masses.begin(), masses.end(), c.tip_mass_kg) - masses.begin();
-  static const Eigen::Vector3d dark[] = {{0.05, 0.25, 0.70}, {0.75, 0.10, 0.08}, {0.10, 0.50, 0.15}, {0.45, 0.15, 0.55}};
-  static const Eigen::Vector3d light[] = {{0.35, 0.65, 0.98}, {0.98, 0.55, 0.20}, {0.45, 0.80, 0.35}, {0.80, 0.50, 0.85}};
-  const double w = masses.size() > 1 ? double(mi) / (masses.size() - 1) : 0.0;
-  const Eigen::Vector3d rgb = dark[ci % 4] * (1.0 - w) + light[ci % 4] * w;
-  return {rgb.x(), rgb.y(), rgb.z(), 1.0};
+  return render::case_rgba(render::controller_hues(laws)[ci], render::shade_of(mi, masses.size()));
 }
+
+namespace {
+
+Eigen::Vector4d case_color(const RodSpec& spec, size_t i) { return rod_case_rgba(spec, i); }
 
 // "PHD, m = 0.66 kg"; with the controller's name when it is not its law's ("PHD phd_matched, m = ..."),
 // so two controllers of one law are told apart in a legend.
@@ -188,6 +198,7 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
     ext.y = results[0].media.tau_chirp_Nm;
     f.axes[1].series.insert(f.axes[1].series.begin(), std::move(ext));
   }
+  for (render::Axes& ax : f.axes) ax.legend_pos = render::least_crowded_corner(ax);  // off the transient
 
   return f;
 }

@@ -28,6 +28,9 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
                      const std::vector<RodCaseResult>& results,
                      const std::vector<std::shared_ptr<const physics::RobotModel>>& drawn_models);
 
+// Case i's colour in figures, video and the GUI: its controller's hue (file order), lighter per tip mass.
+Eigen::Vector4d rod_case_rgba(const RodSpec& spec, std::size_t i);
+
 // The scene at sample index `tick` of every case: rigs side by side, centre-of-mass balls, torque arrows.
 // models[i]: the rod model of case i. Exposed for tests and benchmarks.
 struct RodSceneBuilder {

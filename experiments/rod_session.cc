@@ -297,6 +297,10 @@ class RodSession final : public Session {
   const KeyTable& keys() const override { return rod_keys(); }
   int num_cases() const override { return static_cast<int>(sims_.size()); }
   const std::string& case_name(int c) const override { return loaded_.spec.cases.at(static_cast<std::size_t>(c)).name; }
+  Eigen::Vector4d case_rgba(int c) const override {
+    (void)loaded_.spec.cases.at(static_cast<std::size_t>(c));
+    return rod_case_rgba(loaded_.spec, static_cast<std::size_t>(c));
+  }
   double dt_s() const override { return loaded_.spec.dt_s; }
   std::int64_t total_ticks() const override { return rod_steps(loaded_.spec); }
   std::int64_t tick() const override { return tick_; }

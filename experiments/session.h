@@ -84,6 +84,7 @@ class Session {
   virtual const KeyTable& keys() const = 0;                   // the kind's key table
   virtual int num_cases() const = 0;
   virtual const std::string& case_name(int c) const = 0;      // "phd_m0.66kg"
+  virtual Eigen::Vector4d case_rgba(int c) const = 0;          // its colour, as in the run's figures
   virtual double dt_s() const = 0;
   virtual std::int64_t total_ticks() const = 0;               // the file's sim.duration_s in ticks
 

@@ -11,14 +11,13 @@
 #include "experiments/nearest_names.h"
 #include "physics/errors.h"
 #include "render/font.h"
+#include "render/palette.h"
 
 namespace fs = std::filesystem;
 
 namespace phd::exp {
 namespace {
 
-const Eigen::Vector4d kColors[] = {{0.85, 0.33, 0.10, 1.0}, {0.00, 0.45, 0.74, 1.0}, {0.47, 0.67, 0.19, 1.0},
-                                   {0.49, 0.18, 0.56, 1.0}, {0.93, 0.69, 0.13, 1.0}, {0.30, 0.75, 0.93, 1.0}};
 
 std::optional<double> number_at(const SweepTable& t, const std::vector<nlohmann::json>& row, const std::string& col) {
   const std::size_t c = t.column(col);
@@ -71,25 +70,7 @@ void place_legend_and_range(render::Axes& ax) {
     ax.y.min = std::exp(ylo) / 1.25;
     ax.y.max = std::exp(yhi) * 1.25;
   }
-  using Pos = render::Axes::LegendPos;
-  const Pos corners[] = {Pos::TopRight, Pos::TopLeft, Pos::BottomRight, Pos::BottomLeft};
-  size_t best = 0, best_count = SIZE_MAX;
-  for (size_t c = 0; c < 4; ++c) {
-    const bool right = c == 0 || c == 2, top = c < 2;
-    size_t count = 0;
-    for (const auto& s : ax.series) {
-      for (size_t i = 0; i < s.x.size(); ++i) {
-        const double u = xhi > xlo ? (tx(s.x[i]) - xlo) / (xhi - xlo) : 0.5;
-        const double v = yhi > ylo ? (ty(s.y[i]) - ylo) / (yhi - ylo) : 0.5;
-        count += (right ? u > 0.55 : u < 0.45) && (top ? v > 0.6 : v < 0.4);
-      }
-    }
-    if (count < best_count) {
-      best = c;
-      best_count = count;
-    }
-  }
-  ax.legend_pos = corners[best];
+  ax.legend_pos = render::least_crowded_corner(ax);
 }
 
 }  // namespace
@@ -101,6 +82,20 @@ std::string sweep_figure_stem(const SweepFigure& figure) {
   return stem;
 }
 
+namespace {
+
+// A results row's controller law as a hue: the rod's law.type, DRACO's two layers.
+render::LawHue law_hue(const SweepTable& table, const std::vector<nlohmann::json>& row) {
+  const std::string rod = text_at(table, row, "law.type");
+  const std::string acc = text_at(table, row, "law.acceleration.type"), low = text_at(table, row, "law.low_level.type");
+  if (low == "mass_dependent") return render::LawHue::kMassDependent;
+  if (rod == "phd" || acc == "phd" || low == "phd") return render::LawHue::kPhd;
+  if (rod == "pd" || low == "pd") return render::LawHue::kPd;
+  return render::LawHue::kOther;
+}
+
+}  // namespace
+
 render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, const SweepTable& table) {
   const auto axis = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const SweepAxis& a) { return a.key == figure.axis; });
   const bool log_x = axis != spec.axes.end() && axis->log;
@@ -109,6 +104,12 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   std::map<std::string, std::vector<std::pair<double, double>>> measured, theory;
   std::vector<std::string> order;
   std::map<std::string, std::string> law_type;
+  // Colours (render/palette.h): a hue per controller by its law, a shade per combination of the other
+  // axes' values.
+  std::vector<std::string> controllers;
+  std::vector<render::LawHue> laws;
+  std::map<std::string, std::vector<std::string>> variants;  // controller -> its lines' "others", in order
+  std::map<std::string, std::pair<std::string, std::string>> line_of;  // line -> (controller, others)
   for (const auto& row : table.rows) {
     if (text_at(table, row, "status") != "ok") continue;
     // One line per controller and combination of the other axes' values (along a column of the results
@@ -120,10 +121,19 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
       const std::size_t c = table.column(a.key);
       if (c < row.size()) others += (others.empty() ? "" : ", ") + a.key + " = " + cell_label(row[c]);
     }
+    const std::string controller = ctrl;
     if (!others.empty()) ctrl += " (" + others + ")";
     const auto x = number_at(table, row, figure.axis), y = number_at(table, row, figure.metric);
     if (!x || !y) continue;
-    if (!measured.count(ctrl)) order.push_back(ctrl);
+    if (!measured.count(ctrl)) {
+      order.push_back(ctrl);
+      line_of[ctrl] = {controller, others};
+      if (std::find(controllers.begin(), controllers.end(), controller) == controllers.end()) {
+        controllers.push_back(controller);
+        laws.push_back(law_hue(table, row));
+      }
+      variants[controller].push_back(others);
+    }
     measured[ctrl].push_back({*x, *y});
     law_type[ctrl] = text_at(table, row, "law.type");
     if (zeta) {
@@ -148,7 +158,12 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   ax.y.label = figure.y_label.empty() ? figure.metric : figure.y_label;
   ax.y.log = log_x && positive;
   for (size_t i = 0; i < order.size(); ++i) {
-    const Eigen::Vector4d color = kColors[i % std::size(kColors)];
+    const auto& [controller, others] = line_of[order[i]];
+    const auto& vs = variants[controller];
+    const std::size_t hue = render::controller_hues(laws)[static_cast<std::size_t>(
+        std::find(controllers.begin(), controllers.end(), controller) - controllers.begin())];
+    const std::size_t shade = static_cast<std::size_t>(std::find(vs.begin(), vs.end(), others) - vs.begin());
+    const Eigen::Vector4d color = render::case_rgba(hue, render::shade_of(shade, vs.size()));
     render::Series s{order[i], {}, {}, color, 2.0};
     s.marker_px = 6.0;  // the sweep's points, where the line is only drawn between them
     for (const auto& [x, y] : measured[order[i]]) {

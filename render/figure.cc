@@ -154,6 +154,41 @@ void Figure::validate() const {
   }
 }
 
+Axes::LegendPos least_crowded_corner(const Axes& ax) {
+  auto tx = [&](double x) { return ax.x.log ? std::log(x) : x; };
+  auto ty = [&](double y) { return ax.y.log ? std::log(y) : y; };
+  double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
+  for (const auto& s : ax.series) {
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(tx(s.x[i])) || !std::isfinite(ty(s.y[i]))) continue;
+      xlo = std::min(xlo, tx(s.x[i]));
+      xhi = std::max(xhi, tx(s.x[i]));
+      ylo = std::min(ylo, ty(s.y[i]));
+      yhi = std::max(yhi, ty(s.y[i]));
+    }
+  }
+  using Pos = Axes::LegendPos;
+  if (!std::isfinite(xlo) || !std::isfinite(ylo)) return Pos::TopRight;
+  const Pos corners[] = {Pos::TopRight, Pos::TopLeft, Pos::BottomRight, Pos::BottomLeft};
+  std::size_t best = 0, best_count = SIZE_MAX;
+  for (std::size_t c = 0; c < 4; ++c) {
+    const bool right = c == 0 || c == 2, top = c < 2;
+    std::size_t count = 0;
+    for (const auto& s : ax.series) {
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        const double u = xhi > xlo ? (tx(s.x[i]) - xlo) / (xhi - xlo) : 0.5;
+        const double v = yhi > ylo ? (ty(s.y[i]) - ylo) / (yhi - ylo) : 0.5;
+        count += (right ? u > 0.55 : u < 0.45) && (top ? v > 0.6 : v < 0.4);
+      }
+    }
+    if (count < best_count) {
+      best = c;
+      best_count = count;
+    }
+  }
+  return corners[best];
+}
+
 std::vector<double> linear_ticks(double lo, double hi, int target) {
   std::vector<double> t;
   if (!(hi > lo)) return t;

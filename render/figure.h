@@ -57,6 +57,11 @@ struct Figure {
   void validate() const;              // throws std::invalid_argument
 };
 
+// The corner of ax with the fewest data points of its series (in the axes' linear or log units, over
+// the data's extent): where the legend hides the least. Ties go to the earlier of top right, top left,
+// bottom right, bottom left.
+Axes::LegendPos least_crowded_corner(const Axes& ax);
+
 // Tick positions (data units) for an axis range; `log`: decades (and minor ticks when asked).
 std::vector<double> linear_ticks(double lo, double hi, int target = 6);
 std::vector<double> log_ticks(double lo, double hi, bool minor);

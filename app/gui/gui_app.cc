@@ -224,6 +224,12 @@ class GuiApp {
   void end_perturbation();
   void panel_match();
   std::vector<std::pair<std::string, std::string>> match_targets() const;
+  // Case c's colour: the run's figures' (render/palette.h), so a case looks the same here and there.
+  ImU32 case_color(int c) const {
+    const Eigen::Vector4d rgba = session_->case_rgba(c);
+    return ImGui::ColorConvertFloat4ToU32(ImVec4(static_cast<float>(rgba.x()), static_cast<float>(rgba.y()),
+                                                 static_cast<float>(rgba.z()), static_cast<float>(rgba.w())));
+  }
   std::string match(const std::string& controller);  // a "Match" button: "" when applied, else the reason
   void panel_plots();
   void overlay_help();

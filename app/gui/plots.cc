@@ -82,12 +82,6 @@ bool begin_plot(const char* id, ImVec2 size, ImVec2& p0, ImVec2& p1) {
 
 }  // namespace
 
-ImU32 case_color(int c) {
-  static const ImU32 kColors[] = {IM_COL32(214, 39, 40, 255), IM_COL32(31, 119, 180, 255), IM_COL32(255, 127, 14, 255),
-                                  IM_COL32(44, 160, 44, 255), IM_COL32(148, 103, 189, 255), IM_COL32(140, 86, 75, 255)};
-  return kColors[static_cast<std::size_t>(c) % (sizeof kColors / sizeof kColors[0])];
-}
-
 void plot_time_series(const char* id, ImVec2 size, const std::vector<TimeSeries>& series, double t0_s, double t1_s,
                       const char* y_label) {
   ImVec2 p0, p1;

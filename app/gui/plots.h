@@ -37,7 +37,4 @@ struct BodeSeries {
 };
 void plot_bode(const char* id, ImVec2 size, const std::vector<BodeSeries>& series, const char* title);
 
-// The colour of case c (the same in every plot).
-ImU32 case_color(int c);
-
 }  // namespace phd::gui

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "experiments/session.h"
+#include "render/palette.h"
 #include "physics/errors.h"
 
 namespace phd::test {
@@ -51,6 +52,7 @@ class FakeRodSession final : public exp::Session {
   const exp::KeyTable& keys() const override { return fake_keys(); }
   int num_cases() const override { return 2; }
   const std::string& case_name(int c) const override { return names_[c]; }
+  Eigen::Vector4d case_rgba(int c) const override { return render::case_rgba(static_cast<std::size_t>(c)); }
   double dt_s() const override { return dt_s_; }
   std::int64_t total_ticks() const override { return 600000; }
   std::int64_t tick() const override { return tick_; }
