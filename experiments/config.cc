@@ -228,10 +228,14 @@ void apply_overrides(toml::table& table, const std::vector<std::string>& overrid
 
 }  // namespace
 
-Config Config::load_file(const std::string& path, const std::vector<std::string>& overrides) {
+Config Config::load_file(const std::string& path, const std::vector<std::string>& overrides,
+                         const std::string& overrides_dir) {
   const std::string text = physics::read_regular_file(path, physics::kMaxExperimentFileBytes, "experiment file");
   Config c;
   c.source_ = path;
+  std::error_code ec;
+  c.overrides_dir_ = overrides_dir.empty() ? std::filesystem::current_path(ec).string()
+                                           : std::filesystem::absolute(overrides_dir, ec).lexically_normal().string();
   try {
     c.table_ = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
@@ -256,6 +260,20 @@ Config Config::load_string(const std::string& text, const std::string& source_na
   }
   apply_overrides(c.table_, overrides, c.overrides_);
   return c;
+}
+
+std::optional<std::string> Config::override_dir(const std::string& key) const {
+  if (origin(key).empty()) return std::nullopt;
+  if (overrides_dir_.empty()) return std::filesystem::current_path().string();  // load_string's
+  return overrides_dir_;
+}
+
+void Config::record_text(const std::string& key, const std::string& value) { record_value(key, value); }
+
+void Config::record_texts(const std::string& key, const std::vector<std::string>& values) {
+  toml::array a;
+  for (const std::string& v : values) a.push_back(v);
+  record(key, a);
 }
 
 std::string Config::origin(const std::string& key) const {

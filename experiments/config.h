@@ -28,11 +28,21 @@ std::string exact_label(double v);
 class Config {
  public:
   // Parses a file, then applies overrides "dotted.key=value" (value in TOML syntax; bare words are strings).
-  static Config load_file(const std::string& path, const std::vector<std::string>& overrides = {});
+  // overrides_dir: where a relative path given by an override is looked for first (the command line's
+  // and Python's: the current directory, the default; a sweep's: the sweep file's folder).
+  static Config load_file(const std::string& path, const std::vector<std::string>& overrides = {},
+                          const std::string& overrides_dir = "");
   static Config load_string(const std::string& text, const std::string& source_name,
                             const std::vector<std::string>& overrides = {});
 
   const std::string& source() const { return source_; }
+  // The folder a relative path under `key` is looked for in first: overrides_dir when an override set
+  // the key (or a table holding it), else none.
+  std::optional<std::string> override_dir(const std::string& key) const;
+  // Records `value` as the value used for `key` in resolved_toml() (a path made absolute, so that the
+  // resolved experiment runs the same from its output folder).
+  void record_text(const std::string& key, const std::string& value);
+  void record_texts(const std::string& key, const std::vector<std::string>& values);
   bool has(const std::string& key) const;
 
   // Typed reads. With a default the key is optional; without, it is required.
@@ -107,6 +117,7 @@ class Config {
   std::string origin(const std::string& key) const;
 
   std::string source_;
+  std::string overrides_dir_;  // absolute
   std::map<std::string, std::string> overrides_;  // key -> "set as key = value, not from the file"
   toml::table table_;
   toml::table resolved_;

@@ -74,12 +74,29 @@ std::string resolve_experiment(const std::string& name_or_path) {
                    names + ")");
 }
 
+namespace {
+
+// The experiment file's folder, absolute ("my.toml" has the current directory's).
+fs::path source_folder(const Config& config) {
+  const fs::path parent = fs::path(config.source()).parent_path();
+  return fs::absolute(parent.empty() ? fs::path(".") : parent).lexically_normal();
+}
+
+}  // namespace
+
 std::vector<std::string> read_package_path(Config& config, const KeyTable& table) {
   std::vector<std::string> out;
   if (!config.has("robot.package_path")) return out;
+  // Relative entries: beside the file, or where the override was given; recorded absolute, so that the
+  // resolved experiment in the output folder finds them too.
+  const std::optional<std::string> given_in = config.override_dir("robot.package_path");
+  const fs::path base = given_in ? fs::path(*given_in) : source_folder(config);
+  bool relative = false;
   for (const std::string& p : config.texts(table, "robot.package_path")) {
-    out.push_back(fs::path(p).is_absolute() ? p : (fs::path(config.source()).parent_path() / p).string());
+    relative = relative || !fs::path(p).is_absolute();
+    out.push_back(fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string());
   }
+  if (relative) config.record_texts("robot.package_path", out);
   return out;
 }
 
@@ -87,7 +104,7 @@ std::vector<std::string> mesh_data_roots(const Config& config) {
   return {fs::path(config.source()).parent_path().string(), data_dir()};
 }
 
-std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path) {
+std::string resolve_data_path(Config& config, const std::string& key, const std::string& path) {
   const fs::path p(path);
   std::error_code ec;
   // Found, but not a regular file (a FIFO would block, /dev/zero never ends): refused, naming the key.
@@ -99,11 +116,26 @@ std::string resolve_data_path(const Config& config, const std::string& key, cons
     if (!fs::exists(p, ec)) config.fail(key, "an existing file (" + path + " not found)");
     return regular(p);
   }
-  const fs::path beside = fs::path(config.source()).parent_path() / p;
-  if (fs::exists(beside, ec)) return regular(beside);
+  // A relative path from an override is the user's: the current directory's (a sweep's: its folder's)
+  // first. Found there or beside the file, it is recorded absolute, so that the resolved experiment in
+  // the output folder finds it too; found in the data folder it stays as written.
+  std::string looked;
+  if (const std::optional<std::string> given_in = config.override_dir(key)) {
+    const fs::path there = (fs::path(*given_in) / p).lexically_normal();
+    if (fs::exists(there, ec)) {
+      config.record_text(key, regular(there));
+      return there.string();
+    }
+    looked = there.string() + ", ";
+  }
+  const fs::path beside = (source_folder(config) / p).lexically_normal();
+  if (fs::exists(beside, ec)) {
+    config.record_text(key, regular(beside));
+    return beside.string();
+  }
   const fs::path in_data = fs::path(data_dir()) / p;
   if (fs::exists(in_data, ec)) return regular(in_data);
-  config.fail(key, "an existing file (looked for " + beside.string() + " and " + in_data.string() + ")");
+  config.fail(key, "an existing file (looked for " + looked + beside.string() + " and " + in_data.string() + ")");
 }
 
 namespace {
@@ -123,7 +155,7 @@ RunOutcome run_experiment(const std::string& name_or_path, const RunOptions& opt
   const std::string path = resolve_experiment(name_or_path);
   std::vector<std::string> overrides = options.overrides;
   if (options.seed) overrides.push_back("seed=" + std::to_string(*options.seed));  // --seed wins over the file
-  Config config = Config::load_file(path, overrides);
+  Config config = Config::load_file(path, overrides, options.overrides_dir);
   const std::string name = config.get_name("name", fs::path(path).stem().string());  // a folder name
   config.get_string("description", std::string());
   std::string kind;

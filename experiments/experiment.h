@@ -29,12 +29,14 @@ std::string data_dir();
 std::string find_data_dir(const char* env_data_dir, const std::string& executable);
 // An experiment name ("rod_chirp") or a path to a TOML file. Throws InputError listing shipped names.
 std::string resolve_experiment(const std::string& name_or_path);
-// A path from an experiment file: absolute; else relative to the experiment file's folder if it exists
-// there; else relative to data_dir(). Throws InputError naming the key when nothing exists.
-std::string resolve_data_path(const Config& config, const std::string& key, const std::string& path);
+// A path from an experiment file: absolute; else, when an override gave it, relative to the override's
+// folder (Config::override_dir) if it exists there; else relative to the experiment file's folder; else
+// to data_dir(). Found in the first two, the absolute path is recorded in the resolved experiment.
+// Throws InputError naming the key when nothing exists.
+std::string resolve_data_path(Config& config, const std::string& key, const std::string& path);
 // Where a robot's meshes are looked for (physics::UrdfLoadOptions): `robot.package_path` of `table`,
 // read only when given (so a shipped file's resolved form is unchanged), relative entries made relative
-// to the experiment file's folder; and the data roots of relative mesh paths (that folder, data_dir()).
+// to the experiment file's folder (or the override's) and recorded absolute; and the data roots of relative mesh paths (that folder, data_dir()).
 std::vector<std::string> read_package_path(Config& config, const KeyTable& table);
 std::vector<std::string> mesh_data_roots(const Config& config);
 
@@ -61,6 +63,7 @@ struct RunRecords {
 
 struct RunOptions {
   std::vector<std::string> overrides;     // "dotted.key=value"
+  std::string overrides_dir;              // relative paths in overrides: looked for here first (empty: the current directory)
   std::optional<std::uint64_t> seed;      // overrides the file's seed
   std::string out_dir;                    // empty: runs/<name>-<timestamp>
   bool progress = true;                   // progress line on stderr for runs over a second

@@ -366,6 +366,7 @@ void check_points(SweepSpec& s, int jobs, const std::vector<std::size_t>& which)
     SweepPoint& p = s.points[i];
     RunOptions opt;
     opt.overrides = p.overrides;
+    opt.overrides_dir = std::filesystem::absolute(s.path).parent_path().string();  // as run_point gives it
     opt.check_only = true;
     opt.progress = false;
     opt.figures = false;
