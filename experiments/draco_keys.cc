@@ -79,7 +79,7 @@ std::vector<KeySpec> top_and_sim() {
            "replace an unphysical <inertia> of a moving link by the nearest physical tensor (a warning per link)"),
       {.key = "robot.package_path", .type = KeyType::kStrings, .def = std::vector<std::string>{},
        .description = "folders searched for package://<name>/ before $PHDLAB_PACKAGE_PATH, $ROS_PACKAGE_PATH and the URDF's folders",
-       .range_note = "folders (relative: to the experiment file)", .min_items = 0},
+       .range_note = "folders (relative: to the experiment file, or to where --set gave them)", .min_items = 0},
       text("robot.torso_link", layout.torso, "the torso: the URDF's root link, the floating base (z up, x forward)"),
       {.key = "robot.payloads_kg", .type = KeyType::kNumbers, .def = V{0.0}, .min = 0.0, .max = 200.0, .unit = "kg",
        .description = "extra mass on robot.payload_link of the simulated robot, one case per value (controller not told)",

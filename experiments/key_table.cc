@@ -163,21 +163,64 @@ const KeySpec& KeyTable::at(std::string_view key) const {
   return *k;
 }
 
+namespace {
+
+// text in lines of at most `width` characters, broken at spaces (a longer word is cut).
+std::vector<std::string> wrap(const std::string& text, std::size_t width) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    std::size_t end = text.find(' ', at);
+    if (end == std::string::npos) end = text.size();
+    std::string word = text.substr(at, end - at);
+    at = end + 1;
+    while (word.size() > width) {
+      if (!line.empty()) lines.push_back(std::move(line)), line.clear();
+      lines.push_back(word.substr(0, width));
+      word.erase(0, width);
+    }
+    if (!line.empty() && line.size() + 1 + word.size() > width) lines.push_back(std::move(line)), line.clear();
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty() || lines.empty()) lines.push_back(line);
+  return lines;
+}
+
+}  // namespace
+
+// Columns no wider than kMax (the key never cut): a long default, range or description continues on the
+// next lines, indented, so that a row reads in a terminal; the key stays the first word of its row.
 std::string KeyTable::to_text() const {
   const char* head[] = {"key", "type", "default", "allowed", "unit", "description"};
+  constexpr std::size_t kMax[] = {SIZE_MAX, 12, 24, 30, 12, 56};
   std::vector<std::array<std::string, 6>> rows;
   rows.push_back({head[0], head[1], head[2], head[3], head[4], head[5]});
   for (const KeySpec& k : keys_) {
     rows.push_back({k.key, k.type_text(), k.default_text(), k.range_text(), k.unit.empty() ? "-" : k.unit, k.description});
   }
-  std::array<size_t, 5> width{};
+  std::array<size_t, 6> width{};
   for (const auto& r : rows) {
-    for (size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], r[c].size());
+    for (size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], std::min(r[c].size(), kMax[c]));
   }
   std::string out;
   for (const auto& r : rows) {
-    for (size_t c = 0; c < width.size(); ++c) out += r[c] + std::string(width[c] - r[c].size() + 2, ' ');
-    out += r[5] + "\n";
+    std::array<std::vector<std::string>, 6> cells;
+    std::size_t lines = 1;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      cells[c] = c == 0 ? std::vector<std::string>{r[c]} : wrap(r[c], width[c]);
+      lines = std::max(lines, cells[c].size());
+    }
+    for (std::size_t l = 0; l < lines; ++l) {
+      std::string line;
+      for (size_t c = 0; c < cells.size(); ++c) {
+        const std::string cell = l < cells[c].size() ? cells[c][l] : "";
+        line += cell;
+        if (c + 1 < cells.size()) line += std::string(width[c] - std::min(width[c], cell.size()) + 2, ' ');
+      }
+      line.erase(line.find_last_not_of(' ') + 1);
+      out += line + "\n";
+    }
   }
   return out;
 }

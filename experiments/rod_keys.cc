@@ -44,7 +44,7 @@ std::vector<KeySpec> top_and_sim_keys() {
        .description = "replace an unphysical <inertia> of a moving link by the nearest physical tensor (a warning per link)"},
       {.key = "robot.package_path", .type = T::kStrings, .def = std::vector<std::string>{},
        .description = "folders searched for package://<name>/ before $PHDLAB_PACKAGE_PATH, $ROS_PACKAGE_PATH and the URDF's folders",
-       .range_note = "folders (relative: to the experiment file)", .min_items = 0},
+       .range_note = "folders (relative: to the experiment file, or to where --set gave them)", .min_items = 0},
       {.key = "robot.tip_masses_kg", .type = T::kNumbers, .def = std::vector<double>{0.66, 4.56}, .min = 1e-3,
        .max = 100.0, .unit = "kg", .description = "tip masses: one case per controller and mass (0.66 kg: J = 0.190 kg m^2)",
        .min_items = 1, .distinct = true},

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "experiments/config.h"
 #include "physics/errors.h"
 
@@ -64,6 +66,15 @@ TEST(KeyTable, DescribesRanges) {
   const std::string text = table().to_text();
   EXPECT_NE(text.find("sim.dt_s"), std::string::npos);
   EXPECT_NE(text.find("hysteretic damping"), std::string::npos);
+  // Long cells continue on indented lines: every line fits a wide terminal and every row starts with
+  // its key (what scripts split on), continuation lines with a space.
+  std::istringstream lines(text);
+  std::size_t keys = 0;
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_LE(line.size(), 180u) << line;
+    if (!line.empty() && line[0] != ' ') ++keys;
+  }
+  EXPECT_EQ(keys, table().keys().size() + 1) << "the header and one row per key";
 }
 
 TEST(KeyTable, ConfigReadsThroughTheTable) {

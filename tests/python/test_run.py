@@ -25,7 +25,7 @@ def test_list_experiments_and_keys():
 def test_keys_match_the_command_line(cli):
     p = cli("keys", "rod_step")
     assert p.returncode == 0
-    rows = [line.split()[0] for line in p.stdout.splitlines()[2:] if line.strip()]
+    rows = [line.split()[0] for line in p.stdout.splitlines()[2:] if line.strip() and not line.startswith(" ")]
     assert rows == [k["key"] for k in phdlab.keys("rod_step")]
 
 
