@@ -26,7 +26,7 @@ from . import analysis, laws
 InputError.__module__ = SimulationError.__module__ = __name__  # shown as phdlab.InputError
 
 __all__ = ["InputError", "SimulationError", "list_experiments", "keys", "run", "RunResult", "CaseResult", "Session",
-           "sweep", "collect", "SweepResult", "laws", "analysis", "data_dir"]
+           "sweep", "collect", "SweepResult", "laws", "analysis", "data_dir", "load_timeseries"]
 
 
 def data_dir():
@@ -227,6 +227,33 @@ def collect(out):
     """The results table of a sweep folder, complete or partial (as `phdlab sweep collect DIR`, which it
     also writes): a pandas DataFrame, or a dict of numpy arrays without pandas."""
     return _table(_core.collect(str(out)))
+
+
+def load_timeseries(path):
+    """A case's time series from an output folder: {channel: float64 array}, the same numbers whether the
+    run wrote timeseries.npy (output.timeseries_format = "npy") or timeseries.csv. `path`: the file, or the
+    case folder holding one (e.g. a sweep point's runs/3-<id>/phd_m0.66kg)."""
+    import os
+    import numpy as np
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        found = [os.path.join(path, n) for n in ("timeseries.npy", "timeseries.csv") if os.path.isfile(os.path.join(path, n))]
+        if not found:
+            raise InputError("%s: no timeseries.npy or timeseries.csv in this folder (was output.timeseries false?)" % path)
+        path = found[0]
+    if not os.path.isfile(path):
+        raise InputError("%s: no such file" % path)
+    if path.endswith(".npy"):
+        a = np.load(path, allow_pickle=False)
+        if a.dtype.names is None:
+            raise InputError("%s: expected a structured array (a field per channel), got dtype %s" % (path, a.dtype))
+        return {name: np.ascontiguousarray(a[name]) for name in a.dtype.names}
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if data.size and data.shape[1] != len(header):
+        raise InputError("%s: %d columns in the header, %d in the rows" % (path, len(header), data.shape[1]))
+    return {name: np.ascontiguousarray(data[:, j]) if data.size else np.zeros(0) for j, name in enumerate(header)}
 
 
 class Sample(dict):

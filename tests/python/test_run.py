@@ -132,9 +132,23 @@ def test_npy_timeseries_hold_the_csvs_numbers_bit_for_bit(cli, cli_rod_chirp, tm
         assert frame.shape == csv.shape
         assert (frame.to_numpy().view(np.uint64) == csv.to_numpy().view(np.uint64)).all()  # same bits, -0 and NaN too
         np.testing.assert_array_equal(a[a.dtype.names[1]], case.timeseries[a.dtype.names[1]])
+        from_npy, from_csv = phdlab.load_timeseries(folder), phdlab.load_timeseries(csv_dir / case.name)
+        assert list(from_npy) == list(from_csv) == list(case.timeseries)
+        for name in from_npy:
+            assert (from_npy[name].view(np.uint64) == from_csv[name].view(np.uint64)).all(), name
     # The folder's summary is the CSV run's: the format changes the file, not the numbers.
     def without_wall_clock(summary):
         for c in summary["cases"]:
             c.get("qp", {}).pop("solve_time_wall_clock_us", None)  # DRACO's QP timing: the machine's, not the run's
         return summary
     assert without_wall_clock(r.summary) == without_wall_clock(json.loads((csv_dir / "summary.json").read_text()))
+
+
+def test_load_timeseries_bad_input(tmp_path):
+    with pytest.raises(phdlab.InputError, match="no timeseries.npy or timeseries.csv"):
+        phdlab.load_timeseries(tmp_path)
+    with pytest.raises(phdlab.InputError, match="no such file"):
+        phdlab.load_timeseries(tmp_path / "none.npy")
+    np.save(tmp_path / "plain.npy", np.zeros((3, 2)))
+    with pytest.raises(phdlab.InputError, match="structured array"):
+        phdlab.load_timeseries(tmp_path / "plain.npy")
