@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <limits>
 
+#include "experiments/experiment.h"
 #include "physics/errors.h"
 #include "physics/input_file.h"
+#include "render/font.h"
 #include "render/scene_renderer.h"
 
 namespace phd::exp {
@@ -23,7 +25,9 @@ Eigen::Vector3d read_vec3(Config& c, const KeyTable& t, const std::string& key) 
 void check_font(Config& c, const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    c.fail("render.font", "an existing TrueType font file (" + path + " not found; install fonts-dejavu-core)");
+    const bool shipped_default = path == render::kDefaultFontPath;
+    c.fail("render.font", "an existing TrueType font file (" + path + " not found" +
+                              (shipped_default ? std::string("; install fonts-dejavu-core") : std::string()) + ")");
   }
   try {
     physics::check_regular_file(path, physics::kMaxFontFileBytes, "font file");
@@ -56,6 +60,8 @@ void read_frame_settings(Config& c, const KeyTable& t, MediaSpec& m) {
   m.shadows = c.flag(t, "render.shadows");
   m.video.preset = c.text(t, "render.video_preset");
   m.font_path = c.text(t, "render.font");
+  // A relative font is found as the URDF is (where --set gave it, beside the file, in the data folder).
+  if (!std::filesystem::path(m.font_path).is_absolute()) m.font_path = resolve_data_path(c, "render.font", m.font_path);
   check_font(c, m.font_path);
 }
 
