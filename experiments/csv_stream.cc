@@ -148,7 +148,10 @@ CsvStream::CsvStream(const std::string& path, std::string target, const std::vec
   magnitudes_.resize(columns_);
   starts_.resize(columns_ + 1);
   std::string head;
-  for (std::size_t c = 0; c < names.size(); ++c) head += (c ? "," : "") + names[c];
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (c) head += ',';
+    head += csv_field(names[c]);
+  }
   head += '\n';
   if (std::fwrite(head.data(), 1, head.size(), file_) != head.size()) fail();
 }

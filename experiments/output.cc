@@ -328,11 +328,21 @@ char* format_rows(const CsvTable& t, size_t begin, size_t end, int decimate, cha
 
 std::string header(const CsvTable& t) {
   std::string out;
-  for (size_t c = 0; c < t.names.size(); ++c) out += (c ? "," : "") + t.names[c];
+  for (size_t c = 0; c < t.names.size(); ++c) {
+    if (c) out += ',';
+    out += csv_field(t.names[c]);
+  }
   return out + '\n';
 }
 
 }  // namespace
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
 
 std::string CsvTable::to_string(int decimate) const {
   if (decimate < 1) decimate = 1;

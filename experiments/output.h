@@ -13,6 +13,10 @@
 
 namespace phd::exp {
 
+// One CSV field: as is, or double-quoted (quotes doubled) when it holds a comma, quote or newline (a
+// column named after a URDF joint may).
+std::string csv_field(const std::string& text);
+
 // Column-major table written as CSV with shortest round-trip number formatting (std::to_chars).
 struct CsvTable {
   std::vector<std::string> names;              // [columns] header, units in the names

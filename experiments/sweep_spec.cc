@@ -390,13 +390,6 @@ std::int64_t derived_seed(std::int64_t sweep_seed, std::size_t index) {
   return static_cast<std::int64_t>(splitmix64(state) >> 33);
 }
 
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string out = "\"";
-  for (char c : text) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
 std::string resolve_sweep(const std::string& name_or_path) {
   std::error_code ec;
   if (fs::exists(name_or_path, ec) && !fs::is_directory(name_or_path, ec)) return name_or_path;
@@ -510,6 +503,12 @@ void plan_points(const SweepReader& r, SweepSpec& s, const std::vector<AxisRead>
 }
 
 }  // namespace
+
+std::string sweep_base(const std::string& sweep_path) {
+  const SweepReader r(sweep_path, parse_toml_file(sweep_path, "sweep file"));
+  std::string kind;
+  return resolve_base(r, r.text(r.table(), "", "base", std::nullopt), kind);
+}
 
 SweepSpec load_sweep(const std::string& name_or_path, int jobs, const SweepPointSelection& select) {
   SweepSpec s;

@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include "experiments/output.h"
+
 namespace phd::exp {
 
 enum class SweepMode { kGrid, kZip, kRandom };
@@ -82,6 +84,9 @@ using SweepPointSelection = std::function<std::vector<std::size_t>(std::size_t c
 
 // A shipped sweep's name or a path to a sweep file, as resolve_experiment does for experiments.
 std::string resolve_sweep(const std::string& name_or_path);
+// The base experiment file of the sweep file at sweep_path (resolved as load_sweep resolves it), without
+// planning its points. Throws InputError as load_sweep does for a bad base.
+std::string sweep_base(const std::string& sweep_path);
 
 // Reads the sweep file, plans its points and checks every one with the base's reader (on `jobs`
 // threads, 0: one per core; the result does not depend on it). Throws InputError (one line naming the
@@ -99,7 +104,6 @@ std::string manifest_csv(const SweepSpec& spec);
 // in [0, 2^31).
 std::int64_t derived_seed(std::int64_t sweep_seed, std::size_t index);
 
-// One CSV field: as is, or double-quoted (quotes doubled) when it holds a comma, quote or newline.
-std::string csv_field(const std::string& text);
+// csv_field: experiments/output.h.
 
 }  // namespace phd::exp

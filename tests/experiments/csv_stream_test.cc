@@ -164,6 +164,14 @@ TEST(CsvStream, HeaderOnlyAndOneColumnMatchCsvTable) {
   EXPECT_EQ(slurp(d / "a.csv"), "t_s,q_rad\n");
 }
 
+TEST(CsvStream, ANameWithACommaOrQuoteIsQuotedAsCsvTableQuotesIt) {
+  // Column names come from a user's URDF joints: "l'kn,ee" must not add a column to the header.
+  const fs::path d = scratch("quoted");
+  const std::vector<std::string> names{"t_s", "q_l'kn,ee_rad", "say \"hi\""};
+  EXPECT_EQ(streamed(d / "a.csv", names, columns(3, 3), 1), tabled(d / "b.csv", names, columns(3, 3), 1));
+  EXPECT_EQ(slurp(d / "a.csv").substr(0, slurp(d / "a.csv").find('\n')), "t_s,\"q_l'kn,ee_rad\",\"say \"\"hi\"\"\"");
+}
+
 TEST(CsvStream, WriteErrorNamesTheTargetNotTheTemporaryFile) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   CsvStream s("/dev/full", "runs/x/case/timeseries.csv", {"a", "b"});
