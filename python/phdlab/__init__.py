@@ -233,27 +233,46 @@ def load_timeseries(path):
     """A case's time series from an output folder: {channel: float64 array}, the same numbers whether the
     run wrote timeseries.npy (output.timeseries_format = "npy") or timeseries.csv. `path`: the file, or the
     case folder holding one (e.g. a sweep point's runs/3-<id>/phd_m0.66kg)."""
+    import csv
     import os
     import numpy as np
     path = os.fspath(path)
     if os.path.isdir(path):
         found = [os.path.join(path, n) for n in ("timeseries.npy", "timeseries.csv") if os.path.isfile(os.path.join(path, n))]
         if not found:
-            raise InputError("%s: no timeseries.npy or timeseries.csv in this folder (was output.timeseries false?)" % path)
+            cases = sorted(n for n in os.listdir(path) if os.path.isdir(os.path.join(path, n)) and n != "figures")
+            hint = (" (it holds case folders: %s)" % ", ".join(cases)) if cases else " (was output.timeseries false?)"
+            raise InputError("%s: no timeseries.npy or timeseries.csv in this folder%s" % (path, hint))
         path = found[0]
-    if not os.path.isfile(path):
+    if not os.path.exists(path):
         raise InputError("%s: no such file" % path)
-    if path.endswith(".npy"):
-        a = np.load(path, allow_pickle=False)
-        if a.dtype.names is None:
-            raise InputError("%s: expected a structured array (a field per channel), got dtype %s" % (path, a.dtype))
-        return {name: np.ascontiguousarray(a[name]) for name in a.dtype.names}
-    with open(path) as f:
-        header = f.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if data.size and data.shape[1] != len(header):
-        raise InputError("%s: %d columns in the header, %d in the rows" % (path, len(header), data.shape[1]))
-    return {name: np.ascontiguousarray(data[:, j]) if data.size else np.zeros(0) for j, name in enumerate(header)}
+    if not os.path.isfile(path):
+        raise InputError("%s: not a regular file" % path)
+    if not path.endswith((".npy", ".csv")):
+        raise InputError("%s: expected a timeseries.npy or timeseries.csv" % path)
+    try:
+        if path.endswith(".npy"):
+            # phdlab's own files: a header over numpy's default 10 000 bytes (long joint names) is trusted.
+            a = np.load(path, allow_pickle=False, max_header_size=1 << 24)
+            if a.dtype.names is None:
+                raise InputError("%s: expected a structured array (a field per channel), got dtype %s" % (path, a.dtype))
+            table = {name: np.ascontiguousarray(a[name]) for name in a.dtype.names}
+        else:
+            with open(path, newline="", encoding="utf-8") as f:
+                header = next(csv.reader(f), [])  # quoted names (a joint named "a,b") as written
+                rows = list(csv.reader(f))
+            if any(len(r) != len(header) for r in rows):
+                bad = next(i for i, r in enumerate(rows) if len(r) != len(header))
+                raise InputError("%s: line %d: %d fields, the header has %d" % (path, bad + 2, len(rows[bad]), len(header)))
+            data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
+            table = {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(header)}
+    except InputError:
+        raise
+    except (ValueError, OSError, EOFError, UnicodeDecodeError) as e:
+        raise InputError("%s: cannot read as a time series: %s" % (path, e)) from None
+    if not table or next(iter(table)) != "t_s":
+        raise InputError("%s: not a time series (its first column is %r, expected 't_s')" % (path, next(iter(table), None)))
+    return table
 
 
 class Sample(dict):

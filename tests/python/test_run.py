@@ -152,3 +152,20 @@ def test_load_timeseries_bad_input(tmp_path):
     np.save(tmp_path / "plain.npy", np.zeros((3, 2)))
     with pytest.raises(phdlab.InputError, match="structured array"):
         phdlab.load_timeseries(tmp_path / "plain.npy")
+    (tmp_path / "ragged.csv").write_text("t_s,q_rad\n0,1\n0.001\n")
+    with pytest.raises(phdlab.InputError, match="line 3: 1 fields, the header has 2"):
+        phdlab.load_timeseries(tmp_path / "ragged.csv")
+    (tmp_path / "frf.csv").write_text("f_hz,h\n0.1,2\n")
+    with pytest.raises(phdlab.InputError, match="expected 't_s'"):
+        phdlab.load_timeseries(tmp_path / "frf.csv")
+    (tmp_path / "summary.json").write_text("{}")
+    with pytest.raises(phdlab.InputError, match="expected a timeseries"):
+        phdlab.load_timeseries(tmp_path / "summary.json")
+    (tmp_path / "cut.npy").write_bytes((tmp_path / "plain.npy").read_bytes()[:-5])
+    with pytest.raises(phdlab.InputError, match="cannot read as a time series"):
+        phdlab.load_timeseries(tmp_path / "cut.npy")
+    (tmp_path / "quoted.csv").write_text('t_s,"q_a,b"\n0,1\n')  # a joint named "a,b", as phdlab quotes it
+    assert list(phdlab.load_timeseries(tmp_path / "quoted.csv")) == ["t_s", "q_a,b"]
+    (tmp_path / "case").mkdir()
+    with pytest.raises(phdlab.InputError, match="it holds case folders: case"):
+        phdlab.load_timeseries(tmp_path)
