@@ -11,9 +11,11 @@
 
 #include "app/gui/gui_cli.h"
 #include "experiments/build_info.h"
+#include "experiments/config.h"
 #include "app/sweep_cli.h"
 #include "experiments/experiment.h"
 #include "experiments/session.h"
+#include "experiments/sweep_spec.h"
 #include "physics/errors.h"
 #include "physics/output_file.h"
 #include "render/dynamic_library.h"
@@ -146,10 +148,15 @@ int run_cli(int argc, char** argv) {
       return kExitOk;
     }
     if (keys->parsed()) {
-      const std::string path = exp::resolve_experiment(keys_experiment);
+      std::string path = exp::resolve_experiment(keys_experiment);
+      std::string sweep_note;
+      if (exp::Config::load_file(path).get_string("kind", std::string()) == "sweep") {  // its axes and [set] take its base's keys
+        sweep_note = "# " + path + " is a sweep: its [set] and axes take the keys of its base, " + exp::sweep_base(path) + ".\n";
+        path = exp::sweep_base(path);
+      }
       const std::string kind = exp::experiment_kind(path);
-      std::printf("# Keys of %s experiments (kind = \"%s\", e.g. %s). A segment <name> stands for any table name.\n%s",
-                  kind.c_str(), kind.c_str(), path.c_str(), exp::key_table(kind).to_text().c_str());
+      std::printf("%s# Keys of %s experiments (kind = \"%s\", e.g. %s). A segment <name> stands for any table name.\n%s",
+                  sweep_note.c_str(), kind.c_str(), kind.c_str(), path.c_str(), exp::key_table(kind).to_text().c_str());
       return kExitOk;
     }
     if (run->parsed()) {

@@ -165,7 +165,8 @@ const KeySpec& KeyTable::at(std::string_view key) const {
 
 namespace {
 
-// text in lines of at most `width` characters, broken at spaces (a longer word is cut).
+// text in lines of at most `width` characters, broken at spaces; a longer word (a path) is broken after
+// its last '/' or ',' that fits, else cut.
 std::vector<std::string> wrap(const std::string& text, std::size_t width) {
   std::vector<std::string> lines;
   std::string line;
@@ -177,8 +178,10 @@ std::vector<std::string> wrap(const std::string& text, std::size_t width) {
     at = end + 1;
     while (word.size() > width) {
       if (!line.empty()) lines.push_back(std::move(line)), line.clear();
-      lines.push_back(word.substr(0, width));
-      word.erase(0, width);
+      std::size_t cut = word.find_last_of("/,", width - 1);
+      cut = cut == std::string::npos || cut == 0 ? width : cut + 1;
+      lines.push_back(word.substr(0, cut));
+      word.erase(0, cut);
     }
     if (!line.empty() && line.size() + 1 + word.size() > width) lines.push_back(std::move(line)), line.clear();
     line += (line.empty() ? "" : " ") + word;

@@ -32,7 +32,9 @@ std::vector<KeySpec> top_and_sim_keys() {
       {.key = "sim.engine", .type = T::kChoice, .def = std::string("bullet"), .choices = {"bullet", "rk4"},
        .description = "Bullet (Featherstone multibody) or the RK4 reference integrator of the same equation"},
       {.key = "robot.urdf", .type = T::kString, .def = std::string("assets/rod/rod.urdf"),
-       .description = "the rig: any fixed-base URDF (robot.joint moves, the others are locked)", .range_note = "an existing URDF file"},
+       .description = "the rig: any fixed-base URDF (robot.joint moves, the others are locked); relative: where --set gave "
+                      "it, beside the file, then in the data folder",
+       .range_note = "an existing URDF file"},
       {.key = "robot.tip_link", .type = T::kString, .def = std::string("tip"),
        .description = "the link whose mass is set per case", .range_note = "a link carried by robot.joint"},
       {.key = "robot.joint", .type = T::kString, .description = "the moving joint, by its URDF name",
