@@ -227,14 +227,6 @@ Eigen::Vector4d draco_case_rgba(const DracoSpec& spec, int ci) {
   return render::case_rgba(hue, render::shade_of(shade, spec.payloads_kg.size()));
 }
 
-Eigen::Vector4d draco_controller_rgba(const DracoSpec& spec, const std::string& controller) {
-  const std::vector<std::size_t> hues = draco_hues(spec);
-  for (std::size_t c = 0; c < spec.controllers.size(); ++c) {
-    if (spec.controllers[c].name == controller) return render::case_rgba(hues[c]);
-  }
-  return render::case_rgba(0);
-}
-
 void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_s,
                        std::shared_ptr<const physics::RobotModel> model,
                        const std::vector<std::string>& labels, const std::vector<Eigen::Vector4d>& label_rgba,

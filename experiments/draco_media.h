@@ -76,16 +76,14 @@ struct DracoSceneBuilder {
   Eigen::VectorXd q_scratch;                            // [n] one tick's joint angles
 };
 
-// Case ci's colour in the GUI and the video's labels: its controller's hue (file order), lighter per
-// payload (render/palette.h). Figures draw payload cases in the controller's hue, dashed.
+// Case ci's colour in figures, the GUI and the video's labels: its controller's hue (by its laws),
+// lighter per payload (render/palette.h); figures also draw payload cases dashed.
 Eigen::Vector4d draco_case_rgba(const DracoSpec& spec, int ci);
-// The figures' colour of a controller's cases (its hue, unshaded).
-Eigen::Vector4d draco_controller_rgba(const DracoSpec& spec, const std::string& controller);
 
 // What the figures show of one case (filled by the DRACO runner).
 struct DracoCurves {
   std::string label;
-  Eigen::Vector4d rgba{0.0, 0.0, 0.0, 1.0};  // its controller's colour (draco_controller_rgba)
+  Eigen::Vector4d rgba{0.0, 0.0, 0.0, 1.0};  // its colour (draco_case_rgba)
   bool dashed = false;                     // payload cases
   std::vector<double> t_s;                 // impulse response time from the impulse [s]
   std::vector<double> hip_rad, knee_rad;   // q - q_ref (the run without the impulse) [rad]

@@ -364,7 +364,7 @@ nlohmann::json case_summary(const DracoSpec& spec, int ci, const CaseResult& r, 
   const DracoController& k = spec.controller_of(dc);
   cv.label = dc.name;
   cv.dashed = dc.payload_kg != spec.payloads_kg.front();
-  cv.rgba = draco_controller_rgba(spec, dc.controller);
+  cv.rgba = draco_case_rgba(spec, ci);  // lighter per payload, as in the GUI (and dashed: cv.dashed)
   nlohmann::json j;
   j["name"] = dc.name;
   j["controller"] = dc.controller;

@@ -270,8 +270,9 @@ namespace {
 // ids mean the experiments resolved differently when it was planned: another phdlab version (a key added
 // or changed) or an edited base experiment, whose results a resume would mix with these.
 std::string other_ids_refusal(const std::string& dir) {
-  return "--out " + dir + ": holds this sweep's points under other run ids: its experiments resolved differently when it " +
-         "was planned (another phdlab version, or an edited base experiment), and resuming would mix the two; use another --out";
+  return "--out " + dir + ": holds this sweep's points under other run ids: their experiments resolved differently when it " +
+         "was planned (an edited [set] or base experiment, a moved URDF, another phdlab version), and resuming would mix the " +
+         "two; use another --out, or remove " + dir + " to start over";
 }
 
 std::string other_sweep_refusal(const SweepSpec& spec, const std::string& dir) {

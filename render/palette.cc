@@ -31,7 +31,7 @@ std::vector<std::size_t> controller_hues(const std::vector<LawHue>& laws) {
 Eigen::Vector4d case_rgba(std::size_t hue, double shade) {
   static const Eigen::Vector3d dark[kHues] = {{0.05, 0.25, 0.70}, {0.75, 0.10, 0.08}, {0.10, 0.50, 0.15},
                                          {0.45, 0.15, 0.55}, {0.50, 0.30, 0.10}, {0.30, 0.30, 0.30}};
-  static const Eigen::Vector3d light[kHues] = {{0.35, 0.65, 0.98}, {0.98, 0.55, 0.20}, {0.45, 0.80, 0.35},
+  static const Eigen::Vector3d light[kHues] = {{0.35, 0.65, 0.98}, {0.97, 0.50, 0.50}, {0.45, 0.80, 0.35},
                                           {0.80, 0.50, 0.85}, {0.85, 0.65, 0.35}, {0.65, 0.65, 0.65}};
   const std::size_t h = hue % std::size(dark);
   const double w = std::clamp(shade, 0.0, 1.0);
