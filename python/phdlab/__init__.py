@@ -60,11 +60,14 @@ def _toml(value, key):
         return repr(value)
     if isinstance(value, str):
         return _json.dumps(value)  # a TOML basic string
+    if hasattr(value, "__fspath__"):  # pathlib.Path: a path key (robot.urdf, render.font)
+        import os
+        return _toml(os.fspath(value), key)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml(v, key) for v in value) + "]"
     if hasattr(value, "tolist"):  # numpy scalars and arrays
         return _toml(value.tolist(), key)
-    raise InputError("set: key '%s': expected a number, bool, string or list, got %s" % (key, type(value).__name__))
+    raise InputError("set: key '%s': expected a number, bool, string, path or list, got %s" % (key, type(value).__name__))
 
 
 def _overrides(set):

@@ -74,5 +74,10 @@ def test_bad_python_arguments():
         phdlab.run("rod_chirp", jobs=0)
     with pytest.raises(phdlab.InputError, match="set"):
         phdlab.run("rod_chirp", set={"sim.dt_s": object()})
+    # A pathlib.Path is taken as a path (relative: the current directory's, as --set's).
+    import pathlib
+    urdf = pathlib.Path(phdlab.data_dir()) / "assets" / "rod" / "rod.urdf"
+    s = phdlab.Session("rod_chirp", set={"robot.urdf": urdf, "sim.duration_s": 5.0})
+    assert len(s.cases) == 4 and 'urdf = "%s"' % urdf in s.resolved_toml
     with pytest.raises(phdlab.InputError, match="rod session"):
         phdlab.Session("draco_stand", set={"sim.duration_s": 0.1}).set_law(0, lambda dq, dqd, t: 0.0)
