@@ -208,6 +208,7 @@ void write_draco_figures(RunContext& ctx, const MediaSpec& media, const std::str
       for (const DracoCurves& c : curves) {
         if (a < static_cast<int>(c.loop_dq_rad.size())) ax.series.push_back(series(c, c.loop_dq_rad[a], c.loop_tau_Nm[a]));
       }
+      ax.legend_pos = render::least_crowded_corner(ax);  // off the loops
     }
     files.push_back({std::move(f), stem + "loops"});
   }

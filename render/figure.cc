@@ -48,6 +48,9 @@ std::pair<double, double> data_range(const Axes& ax, bool x_axis) {
     lo = a.log ? 1.0 : 0.0;
     hi = a.log ? 10.0 : 1.0;
   }
+  // A log y axis is not widened to its ticks as a linear one is: a fifth of a decade above the highest
+  // point, so that a resonance peak does not touch the frame.
+  if (!x_axis && a.log && lo <= hi && !a.max) hi *= std::pow(10.0, 0.2);
   if (a.min) lo = *a.min;
   if (a.max) hi = *a.max;
   if (hi <= lo) {
@@ -353,7 +356,11 @@ Drawing layout_figure(const Figure& fig, Font& font) {
     for (double v : yt.major) line({left - 5.0, my(v)}, {left, my(v)}, kInk, 1.0);
     if (ax.x.log) for (double v : xt.minor) line({mx(v), bottom}, {mx(v), bottom + 3.0}, kInk, 1.0);
     if (ax.y.log) for (double v : yt.minor) line({left - 3.0, my(v)}, {left, my(v)}, kInk, 1.0);
-    for (size_t i = 0; i < xt.major.size(); ++i) text(xt.labels[i], mx(xt.major[i]), bottom + 8.0, fs_small, 0.5, 0.0, false);
+    for (size_t i = 0; i < xt.major.size(); ++i) {  // centred on its tick, but inside the cell (the last one)
+      const double half = 0.5 * font.text_width(xt.labels[i], fs_small);
+      const double xc = std::min(mx(xt.major[i]), cx0 + cell_w - 2.0 - half);
+      text(xt.labels[i], xc, bottom + 8.0, fs_small, 0.5, 0.0, false);
+    }
     for (size_t i = 0; i < yt.major.size(); ++i) text(yt.labels[i], left - 8.0, my(yt.major[i]), fs_small, 1.0, 0.5, false);
     if (!ax.x.label.empty()) text(ax.x.label, 0.5 * (left + right), bottom + 10.0 + fs_small * 1.4, fs, 0.5, 0.0, false);
     if (!ax.y.label.empty()) text(ax.y.label, cx0 + 10.0, 0.5 * (ptop + bottom), fs, 0.5, 0.0, true);
