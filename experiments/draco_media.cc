@@ -33,9 +33,6 @@ std::vector<std::size_t> draco_hues(const DracoSpec& spec) {
   return render::controller_hues(laws);
 }
 
-// Case i's colour where no spec is at hand (a label beyond the given colours).
-Eigen::Vector4d case_color(std::size_t i) { return render::case_rgba(i); }
-
 
 }  // namespace
 
@@ -265,7 +262,7 @@ void write_draco_media(RunContext& ctx, const MediaSpec& media, double duration_
       const DracoPoseTrace& tr = *traces[i];
       if (tr.ticks() > 0 && t_s > static_cast<double>(tr.ticks() - 1) * tr.dt_s + 1e-9) label += " (fell)";
       const int lfs = std::max(9, h / 40);
-      const Eigen::Vector4d rgba = i < label_rgba.size() ? label_rgba[i] : case_color(i);
+      const Eigen::Vector4d rgba = i < label_rgba.size() ? label_rgba[i] : render::case_rgba(i);
       render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs, rgba);
     }
   };

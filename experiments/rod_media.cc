@@ -46,8 +46,6 @@ Eigen::Vector4d rod_case_rgba(const RodSpec& spec, std::size_t i) {
 
 namespace {
 
-Eigen::Vector4d case_color(const RodSpec& spec, size_t i) { return rod_case_rgba(spec, i); }
-
 // "PHD, m = 0.66 kg"; with the controller's name when it is not its law's ("PHD phd_matched, m = ..."),
 // so two controllers of one law are told apart in a legend.
 std::string case_label(const RodCase& c) {
@@ -97,7 +95,7 @@ render::Figure bode_figure(const RodSpec& spec, const MediaSpec& media, const st
     if (!r.frf || !r.fit) continue;
     render::Series m, p, fm, fp;
     m.label = case_label(spec.cases[i]);
-    m.rgba = p.rgba = fm.rgba = fp.rgba = case_color(spec, i);
+    m.rgba = p.rgba = fm.rgba = fp.rgba = rod_case_rgba(spec, i);
     m.width_px = p.width_px = 1.6;
     fm.width_px = fp.width_px = 1.4;
     fm.style = fp.style = render::Series::Style::Dashed;
@@ -153,7 +151,7 @@ render::Figure loops_figure(const RodSpec& spec, const MediaSpec& media, const s
       char buf[64];
       std::snprintf(buf, sizeof buf, ", %.2f Hz", loop->cycle.f_hz);
       s.label = case_label(spec.cases[i]) + buf;
-      s.rgba = case_color(spec, i);
+      s.rgba = rod_case_rgba(spec, i);
       s.x = loop->dq_rad;
       s.y = loop->tau_controller_Nm;
       ax.series.push_back(std::move(s));
@@ -180,7 +178,7 @@ render::Figure timeseries_figure(const RodSpec& spec, const MediaSpec& media, co
     const RodMediaTrace& t = results[i].media;
     render::Series q, tau;
     q.label = case_label(spec.cases[i]);
-    q.rgba = tau.rgba = case_color(spec, i);
+    q.rgba = tau.rgba = rod_case_rgba(spec, i);
     q.width_px = tau.width_px = 1.1;
     q.x = t.q_t_s;
     q.y = t.q_rad;
@@ -329,7 +327,7 @@ void write_rod_media(RunContext& ctx, const RodSpec& spec, const MediaSpec& medi
       const std::string label = case_label(spec.cases[i]);
       const int lfs = std::max(9, h / 40);
       render::draw_text(frame, font, label, px.x() - 0.5 * font.text_width(label, lfs), px.y(), lfs,
-                        case_color(spec, i));
+                        rod_case_rgba(spec, i));
     }
   };
   render_media(ctx, media, spec.duration_s, *gl, [&](double t, render::Scene& scene) { builder.build(traces, t, scene); },

@@ -54,21 +54,17 @@ std::optional<double> theory_zeta(const SweepTable& t, const std::vector<nlohman
 // A margin around the data on a log y axis (lines are not drawn on the frame), and the legend in the
 // corner with the fewest points under it.
 void place_legend_and_range(render::Axes& ax) {
-  double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
-  auto tx = [&](double x) { return ax.x.log ? std::log(x) : x; };
-  auto ty = [&](double y) { return ax.y.log ? std::log(y) : y; };
+  double ylo = INFINITY, yhi = -INFINITY;
   for (const auto& s : ax.series) {
-    for (size_t i = 0; i < s.x.size(); ++i) {
-      xlo = std::min(xlo, tx(s.x[i]));
-      xhi = std::max(xhi, tx(s.x[i]));
-      ylo = std::min(ylo, ty(s.y[i]));
-      yhi = std::max(yhi, ty(s.y[i]));
+    for (double y : s.y) {
+      ylo = std::min(ylo, y);
+      yhi = std::max(yhi, y);
     }
   }
-  if (!std::isfinite(xlo) || !std::isfinite(ylo)) return;
+  if (!std::isfinite(ylo)) return;  // no points
   if (ax.y.log) {
-    ax.y.min = std::exp(ylo) / 1.25;
-    ax.y.max = std::exp(yhi) * 1.25;
+    ax.y.min = ylo / 1.25;
+    ax.y.max = yhi * 1.25;
   }
   ax.legend_pos = render::least_crowded_corner(ax);
 }
@@ -157,11 +153,12 @@ render::Figure sweep_figure(const SweepSpec& spec, const SweepFigure& figure, co
   ax.x.log = log_x;
   ax.y.label = figure.y_label.empty() ? figure.metric : figure.y_label;
   ax.y.log = log_x && positive;
+  const std::vector<std::size_t> hues = render::controller_hues(laws);  // [controllers]
   for (size_t i = 0; i < order.size(); ++i) {
     const auto& [controller, others] = line_of[order[i]];
     const auto& vs = variants[controller];
-    const std::size_t hue = render::controller_hues(laws)[static_cast<std::size_t>(
-        std::find(controllers.begin(), controllers.end(), controller) - controllers.begin())];
+    const std::size_t hue = hues[static_cast<std::size_t>(std::find(controllers.begin(), controllers.end(), controller) -
+                                                          controllers.begin())];
     const std::size_t shade = static_cast<std::size_t>(std::find(vs.begin(), vs.end(), others) - vs.begin());
     const Eigen::Vector4d color = render::case_rgba(hue, render::shade_of(shade, vs.size()));
     render::Series s{order[i], {}, {}, color, 2.0};
