@@ -222,9 +222,4 @@ void CsvStream::fail() {
   throw InputError(target_ + ": cannot write file (disk full?)");
 }
 
-std::unique_ptr<CsvStream> open_csv_stream(const OutputDir& out, const std::string& relative,
-                                           const std::vector<std::string>& names) {
-  return std::make_unique<CsvStream>(out.path(relative), out.final_path() + "/" + relative, names);
-}
-
 }  // namespace phd::exp

@@ -3,24 +3,20 @@
 // series in memory. The bytes are those of CsvTable::write for the same rows (header, then every number
 // in shortest round-trip form, comma-separated, one line per row).
 //
-//   auto csv = open_csv_stream(out, "case/timeseries.csv", {"t_s", "q_rad"});
-//   for (...) csv->row({t, q});      // buffered: one write per ~1 MB
-//   csv->close();                    // flushes; throws InputError naming the target on a write error
+//   CsvStream csv(temporary_path, final_path, {"t_s", "q_rad"});   // or open_timeseries_stream (row_stream.h)
+//   for (...) csv.row({t, q});       // buffered: one write per ~1 MB
+//   csv.close();                     // flushes; throws InputError naming the target on a write error
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
-#include <initializer_list>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "experiments/row_stream.h"
 
 namespace phd::exp {
-
-class OutputDir;
 
 // Room write_shortest needs at p: the longest form of a double is 24 characters, but it may write
 // (and then not count) a few more.
@@ -66,8 +62,5 @@ class CsvStream final : public RowStream {
   std::vector<std::uint64_t> magnitudes_;
   std::vector<std::uint32_t> starts_;
 };
-
-// The stream for `relative` in out's temporary folder, errors naming its final path.
-std::unique_ptr<CsvStream> open_csv_stream(const OutputDir& out, const std::string& relative, const std::vector<std::string>& names);
 
 }  // namespace phd::exp

@@ -197,15 +197,5 @@ TEST(CsvStream, OpenErrorNamesTheTarget) {
   }
 }
 
-TEST(CsvStream, OpenedForAnOutputDirNamesTheFinalPath) {
-  const fs::path d = scratch("outdir");
-  OutputDir out((d / "run").string());
-  auto s = open_csv_stream(out, "case/timeseries.csv", {"t_s"});
-  EXPECT_EQ(s->target(), out.final_path() + "/case/timeseries.csv");
-  s->row({0.5});
-  s->close();
-  EXPECT_EQ(slurp(out.path("case/timeseries.csv")), "t_s\n0.5\n");
-}
-
 }  // namespace
 }  // namespace phd::exp
