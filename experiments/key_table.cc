@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "experiments/config.h"
 
@@ -177,13 +178,13 @@ std::vector<std::string> wrap(const std::string& text, std::size_t width) {
     std::string word = text.substr(at, end - at);
     at = end + 1;
     while (word.size() > width) {
-      if (!line.empty()) lines.push_back(std::move(line)), line.clear();
+      if (!line.empty()) lines.push_back(std::exchange(line, std::string()));
       std::size_t cut = word.find_last_of("/,", width - 1);
       cut = cut == std::string::npos || cut == 0 ? width : cut + 1;
       lines.push_back(word.substr(0, cut));
       word.erase(0, cut);
     }
-    if (!line.empty() && line.size() + 1 + word.size() > width) lines.push_back(std::move(line)), line.clear();
+    if (!line.empty() && line.size() + 1 + word.size() > width) lines.push_back(std::exchange(line, std::string()));
     line += (line.empty() ? "" : " ") + word;
   }
   if (!line.empty() || lines.empty()) lines.push_back(line);

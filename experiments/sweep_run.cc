@@ -206,7 +206,7 @@ PointRun run_point(const SweepSpec& spec, const SweepPoint& p, const fs::path& d
   PointRun r;
   RunOptions opt;
   opt.overrides = p.overrides;
-  opt.overrides_dir = fs::absolute(spec.path).parent_path().string();  // a [set] path is the sweep file's
+  opt.overrides_dir = sweep_overrides_dir(spec);
   opt.out_dir = stage.string();
   opt.progress = false;
   opt.figures = false;

@@ -366,7 +366,7 @@ void check_points(SweepSpec& s, int jobs, const std::vector<std::size_t>& which)
     SweepPoint& p = s.points[i];
     RunOptions opt;
     opt.overrides = p.overrides;
-    opt.overrides_dir = std::filesystem::absolute(s.path).parent_path().string();  // as run_point gives it
+    opt.overrides_dir = sweep_overrides_dir(s);
     opt.check_only = true;
     opt.progress = false;
     opt.figures = false;
@@ -503,6 +503,8 @@ void plan_points(const SweepReader& r, SweepSpec& s, const std::vector<AxisRead>
 }
 
 }  // namespace
+
+std::string sweep_overrides_dir(const SweepSpec& spec) { return fs::absolute(spec.path).parent_path().string(); }
 
 std::string sweep_base(const std::string& sweep_path) {
   const SweepReader r(sweep_path, parse_toml_file(sweep_path, "sweep file"));

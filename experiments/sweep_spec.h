@@ -87,6 +87,9 @@ std::string resolve_sweep(const std::string& name_or_path);
 // The base experiment file of the sweep file at sweep_path (resolved as load_sweep resolves it), without
 // planning its points. Throws InputError as load_sweep does for a bad base.
 std::string sweep_base(const std::string& sweep_path);
+// Where a relative path among a point's overrides ([set], axis values) is looked for: the sweep file's
+// folder (RunOptions::overrides_dir), the same when the points are checked and when they run.
+std::string sweep_overrides_dir(const SweepSpec& spec);
 
 // Reads the sweep file, plans its points and checks every one with the base's reader (on `jobs`
 // threads, 0: one per core; the result does not depend on it). Throws InputError (one line naming the
