@@ -367,6 +367,7 @@ struct DracoFile {
   AnalysisJoints aj;
   MediaSpec media;
   DracoPlants plants;
+  std::vector<Eigen::Vector4d> rgba;  // [cases] their colours, fixed by the spec (the GUI asks every frame)
 };
 
 DracoFile read_file(const std::string& path, const std::vector<std::string>& overrides) {
@@ -384,6 +385,7 @@ DracoFile read_file(const std::string& path, const std::vector<std::string>& ove
   f.media = read_media_spec(c, draco_keys(), draco_media_defaults());
   c.check_unknown_keys();
   f.plants = load_plants(f.spec, f.nominal);
+  for (int ci = 0; ci < static_cast<int>(f.spec.cases.size()); ++ci) f.rgba.push_back(draco_case_rgba(f.spec, ci));
   return f;
 }
 
@@ -430,10 +432,7 @@ class DracoSession final : public Session {
   const KeyTable& keys() const override { return draco_keys(); }
   int num_cases() const override { return static_cast<int>(sims_.size()); }
   const std::string& case_name(int c) const override { return file_.spec.cases.at(c).name; }
-  Eigen::Vector4d case_rgba(int c) const override {
-    (void)file_.spec.cases.at(static_cast<std::size_t>(c));
-    return draco_case_rgba(file_.spec, c);
-  }
+  Eigen::Vector4d case_rgba(int c) const override { return file_.rgba.at(static_cast<std::size_t>(c)); }
   double dt_s() const override { return file_.spec.dt_s; }
   std::int64_t total_ticks() const override { return file_.spec.steps(); }
   std::int64_t tick() const override { return tick_; }

@@ -297,10 +297,7 @@ class RodSession final : public Session {
   const KeyTable& keys() const override { return rod_keys(); }
   int num_cases() const override { return static_cast<int>(sims_.size()); }
   const std::string& case_name(int c) const override { return loaded_.spec.cases.at(static_cast<std::size_t>(c)).name; }
-  Eigen::Vector4d case_rgba(int c) const override {
-    (void)loaded_.spec.cases.at(static_cast<std::size_t>(c));
-    return rod_case_rgba(loaded_.spec, static_cast<std::size_t>(c));
-  }
+  Eigen::Vector4d case_rgba(int c) const override { return loaded_.rgba.at(static_cast<std::size_t>(c)); }
   double dt_s() const override { return loaded_.spec.dt_s; }
   std::int64_t total_ticks() const override { return rod_steps(loaded_.spec); }
   std::int64_t tick() const override { return tick_; }
@@ -494,6 +491,7 @@ class RodSession final : public Session {
     MediaSpec media;
     std::uint64_t seed = 0;
     std::string resolved_toml;
+    std::vector<Eigen::Vector4d> rgba;  // [cases] their colours, fixed by the spec (the GUI asks every frame)
   };
 
   // The file with the overrides, read as `phdlab run` reads it; PD "match" damping identified.
@@ -513,6 +511,7 @@ class RodSession final : public Session {
                                    std::to_string(rod_steps(l.spec)) + ")");
     }
     l.resolved_toml = c.resolved_toml();
+    for (std::size_t i = 0; i < l.spec.cases.size(); ++i) l.rgba.push_back(rod_case_rgba(l.spec, i));
     return l;
   }
 
