@@ -101,7 +101,7 @@ std::vector<std::string> read_package_path(Config& config, const KeyTable& table
 }
 
 std::vector<std::string> mesh_data_roots(const Config& config) {
-  return {fs::path(config.source()).parent_path().string(), data_dir()};
+  return {source_folder(config).string(), data_dir()};
 }
 
 std::string resolve_data_path(Config& config, const std::string& key, const std::string& path) {
