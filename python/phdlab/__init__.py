@@ -18,6 +18,7 @@ no output folder behind. C++ runs with the GIL released.
 
 import json as _json
 import math as _math
+import os as _os
 
 from . import _core
 from ._core import InputError, SimulationError
@@ -61,8 +62,7 @@ def _toml(value, key):
     if isinstance(value, str):
         return _json.dumps(value)  # a TOML basic string
     if hasattr(value, "__fspath__"):  # pathlib.Path: a path key (robot.urdf, render.font)
-        import os
-        return _toml(os.fspath(value), key)
+        return _toml(_os.fspath(value), key)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml(v, key) for v in value) + "]"
     if hasattr(value, "tolist"):  # numpy scalars and arrays
@@ -237,19 +237,18 @@ def load_timeseries(path):
     run wrote timeseries.npy (output.timeseries_format = "npy") or timeseries.csv. `path`: the file, or the
     case folder holding one (e.g. a sweep point's runs/3-<id>/phd_m0.66kg)."""
     import csv
-    import os
     import numpy as np
-    path = os.fspath(path)
-    if os.path.isdir(path):
-        found = [os.path.join(path, n) for n in ("timeseries.npy", "timeseries.csv") if os.path.isfile(os.path.join(path, n))]
+    path = _os.fspath(path)
+    if _os.path.isdir(path):
+        found = [_os.path.join(path, n) for n in ("timeseries.npy", "timeseries.csv") if _os.path.isfile(_os.path.join(path, n))]
         if not found:
-            cases = sorted(n for n in os.listdir(path) if os.path.isdir(os.path.join(path, n)) and n != "figures")
+            cases = sorted(n for n in _os.listdir(path) if _os.path.isdir(_os.path.join(path, n)) and n != "figures")
             hint = (" (it holds case folders: %s)" % ", ".join(cases)) if cases else " (was output.timeseries false?)"
             raise InputError("%s: no timeseries.npy or timeseries.csv in this folder%s" % (path, hint))
         path = found[0]
-    if not os.path.exists(path):
+    if not _os.path.exists(path):
         raise InputError("%s: no such file" % path)
-    if not os.path.isfile(path):
+    if not _os.path.isfile(path):
         raise InputError("%s: not a regular file" % path)
     if not path.endswith((".npy", ".csv")):
         raise InputError("%s: expected a timeseries.npy or timeseries.csv" % path)
@@ -264,8 +263,8 @@ def load_timeseries(path):
             with open(path, newline="", encoding="utf-8") as f:
                 header = next(csv.reader(f), [])  # quoted names (a joint named "a,b") as written
                 rows = list(csv.reader(f))
-            if any(len(r) != len(header) for r in rows):
-                bad = next(i for i, r in enumerate(rows) if len(r) != len(header))
+            bad = next((i for i, r in enumerate(rows) if len(r) != len(header)), None)
+            if bad is not None:
                 raise InputError("%s: line %d: %d fields, the header has %d" % (path, bad + 2, len(rows[bad]), len(header)))
             data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
             table = {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(header)}
